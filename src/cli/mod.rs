@@ -1,0 +1,3 @@
+//! One module per subcommand of the binary.
+
+pub mod model;

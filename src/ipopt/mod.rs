@@ -1,0 +1,1 @@
+//! Safe wrapper around Ipopt (filled in by the ipopt work).

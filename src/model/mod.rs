@@ -1,0 +1,1 @@
+//! Rigid-body model (filled in by the model work).
