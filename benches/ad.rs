@@ -1,0 +1,3 @@
+//! Benchmark placeholder.
+mod common;
+fn main() {}
