@@ -6,5 +6,13 @@
 //! checked by `verify` and summarised by `analysis`.
 
 pub mod ad;
+pub mod coords;
+pub mod gait;
+pub mod guess;
 pub mod ipopt;
 pub mod model;
+pub mod problem;
+pub mod robot;
+pub mod solution;
+pub mod solve;
+pub mod transcription;

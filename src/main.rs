@@ -16,15 +16,23 @@ struct Cli {
 enum Command {
     /// Evaluate a robot model at given states and print its dynamics terms as JSON.
     Model(cli::model::ModelArgs),
+    /// Solve a gait problem file and write its solution.
+    Solve(cli::solve::SolveArgs),
 }
 
 fn main() {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Model(args) => cli::model::run(&args),
+        Command::Model(args) => cli::model::run(&args).map(|()| true),
+        Command::Solve(args) => cli::solve::run(&args),
     };
-    if let Err(err) = result {
-        eprintln!("error: {err:#}");
-        std::process::exit(1);
+    match result {
+        Ok(true) => {}
+        // The command ran but did not reach its goal (e.g. Ipopt did not converge); it said why.
+        Ok(false) => std::process::exit(2),
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            std::process::exit(1);
+        }
     }
 }

@@ -1,3 +1,4 @@
 //! One module per subcommand of the binary.
 
 pub mod model;
+pub mod solve;

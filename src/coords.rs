@@ -1,0 +1,218 @@
+//! Coordinate maps: a problem's coordinates `r` enter the full model linearly, `q = G r + q0`,
+//! `v = G rdot`, `a = G rddot`.
+//!
+//! This module owns the map and its actuation: which reduced coordinates carry a motor torque and
+//! how many motors share it. It knows the model's coordinate names, nothing of gaits or the NLP.
+
+use crate::ad::Scalar;
+use crate::model::Model;
+
+/// Number of floating-base coordinates in front of the actuated joints (x, y, z, yaw, pitch, roll).
+pub const BASE_DOF: usize = 6;
+
+/// A linear map from reduced coordinates into the full model's 18 (or `nq`) coordinates.
+#[derive(Clone, Debug)]
+pub struct CoordinateMap {
+    /// Names of the reduced coordinates, for reports and solution files.
+    names: Vec<String>,
+    /// For each full coordinate, the reduced coordinate it copies (`G` has 0/1 entries with at
+    /// most one 1 per row), or `None` where it is held at `q0`.
+    source: Vec<Option<usize>>,
+    /// The fixed offset `q0`.
+    offset: Vec<f64>,
+    /// The reduced coordinates that carry a torque, in the order of the torque variables.
+    joints: Vec<ActuatedCoordinate>,
+}
+
+/// What a joint does in its leg, which decides the bounds that apply to it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKind {
+    /// Abduction/adduction joint at the trunk.
+    Hip,
+    /// Joint between hip and thigh.
+    Thigh,
+    /// Knee.
+    Calf,
+    /// Anything else.
+    Other,
+}
+
+impl JointKind {
+    /// The name used in joint names and problem files.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointKind::Hip => "hip",
+            JointKind::Thigh => "thigh",
+            JointKind::Calf => "calf",
+            JointKind::Other => "other",
+        }
+    }
+
+    /// Classifies a URDF joint name such as `FR_calf_joint`.
+    pub fn from_joint_name(name: &str) -> Self {
+        [JointKind::Hip, JointKind::Thigh, JointKind::Calf]
+            .into_iter()
+            .find(|k| name.contains(&format!("_{}", k.name())))
+            .unwrap_or(JointKind::Other)
+    }
+}
+
+/// A reduced coordinate that carries one torque variable.
+#[derive(Clone, Debug)]
+pub struct ActuatedCoordinate {
+    /// Index of the reduced coordinate.
+    pub coord: usize,
+    /// Contact group (leg pair) the joint belongs to; `usize::MAX` when it belongs to none.
+    pub group: usize,
+    /// Its role in the leg.
+    pub kind: JointKind,
+    /// The full model's actuated joints (0-based among the joints) it drives; every motor
+    /// receives the whole torque, so a motor's limits apply to the torque variable.
+    pub motors: Vec<usize>,
+}
+
+impl CoordinateMap {
+    /// The identity map: every full coordinate is a problem coordinate, each joint its own motor.
+    pub fn identity(model: &Model) -> Self {
+        let nq = model.nq();
+        let mut names = vec!["x", "y", "z", "yaw", "pitch", "roll"]
+            .into_iter()
+            .map(String::from)
+            .collect::<Vec<_>>();
+        names.extend(model.actuated_joint_names().iter().cloned());
+        let joints = model
+            .actuated_joint_names()
+            .iter()
+            .enumerate()
+            .map(|(j, name)| ActuatedCoordinate {
+                coord: BASE_DOF + j,
+                group: usize::MAX,
+                kind: JointKind::from_joint_name(name),
+                motors: vec![j],
+            })
+            .collect();
+        CoordinateMap { names, source: (0..nq).map(Some).collect(), offset: vec![0.0; nq], joints }
+    }
+
+    /// The sagittal map of the formulation for a quadruped whose legs each have a hip, a thigh and
+    /// a calf joint: `r = [x, z, pitch, <pair 0> thigh, calf, <pair 1> thigh, calf, ...]`, with y,
+    /// yaw, roll and the hips held at 0 and every leg of a pair copying the pair's joints.
+    ///
+    /// Each pair is `(name, leg prefixes)`, e.g. `("front", ["FR", "FL"])`; the joints are found
+    /// as `<prefix>_hip_joint`, `<prefix>_thigh_joint`, `<prefix>_calf_joint`.
+    pub fn sagittal(model: &Model, pairs: &[(&str, &[String])]) -> Result<Self, String> {
+        let joint_index = |name: String| -> Result<usize, String> {
+            model
+                .actuated_joint_names()
+                .iter()
+                .position(|n| *n == name)
+                .map(|j| j + BASE_DOF)
+                .ok_or_else(|| format!("the model has no actuated joint named `{name}`"))
+        };
+        let nq = model.nq();
+        let mut source = vec![None; nq];
+        source[0] = Some(0);
+        source[2] = Some(1);
+        source[4] = Some(2);
+        let mut names: Vec<String> = ["x", "z", "pitch"].iter().map(|s| s.to_string()).collect();
+        let mut joints = Vec::new();
+        for (pair_index, (pair, legs)) in pairs.iter().enumerate() {
+            for (kind, offset) in [(JointKind::Thigh, 0), (JointKind::Calf, 1)] {
+                let coord = 3 + 2 * pair_index + offset;
+                names.push(format!("{pair}_{}", kind.name()));
+                let mut motors = Vec::new();
+                for leg in legs.iter() {
+                    // The hip must exist; it is held at its offset 0.
+                    joint_index(format!("{leg}_hip_joint"))?;
+                    let full = joint_index(format!("{leg}_{}_joint", kind.name()))?;
+                    if source[full].is_some() {
+                        return Err(format!("leg `{leg}` appears in more than one pair"));
+                    }
+                    source[full] = Some(coord);
+                    motors.push(full - BASE_DOF);
+                }
+                joints.push(ActuatedCoordinate { coord, group: pair_index, kind, motors });
+            }
+        }
+        Ok(CoordinateMap { names, source, offset: vec![0.0; nq], joints })
+    }
+
+    /// Number of reduced coordinates.
+    pub fn dim(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Number of full coordinates.
+    pub fn full_dim(&self) -> usize {
+        self.source.len()
+    }
+
+    /// Names of the reduced coordinates.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// Index of the reduced coordinate with this name.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.names.iter().position(|n| n == name)
+    }
+
+    /// The reduced coordinates that carry a torque, in torque-variable order.
+    pub fn joints(&self) -> &[ActuatedCoordinate] {
+        &self.joints
+    }
+
+    /// The full coordinates `q = G r + q0`.
+    pub fn position<T: Scalar>(&self, r: &[T]) -> Vec<T> {
+        self.source
+            .iter()
+            .zip(&self.offset)
+            .map(|(s, &q0)| match s {
+                Some(i) => r[*i] + q0,
+                None => T::constant(q0),
+            })
+            .collect()
+    }
+
+    /// The full velocities (or accelerations) `G rdot`.
+    pub fn velocity<T: Scalar>(&self, rdot: &[T]) -> Vec<T> {
+        self.source
+            .iter()
+            .map(|s| match s {
+                Some(i) => rdot[*i],
+                None => T::zero(),
+            })
+            .collect()
+    }
+
+    /// Projects a full generalized force onto the reduced coordinates: `G^T w`.
+    pub fn project<T: Scalar>(&self, w: &[T]) -> Vec<T> {
+        let mut out = vec![T::zero(); self.dim()];
+        for (row, s) in self.source.iter().enumerate() {
+            if let Some(i) = s {
+                out[*i] += w[row];
+            }
+        }
+        out
+    }
+
+    /// The reduced generalized force of the torque variables, `G^T S tau_full`.
+    pub fn actuation<T: Scalar>(&self, tau: &[T]) -> Vec<T> {
+        let mut out = vec![T::zero(); self.dim()];
+        for (joint, &t) in self.joints.iter().zip(tau) {
+            out[joint.coord] += t * joint.motors.len() as f64;
+        }
+        out
+    }
+
+    /// Reduced coordinates back from full ones (the inverse on the image of the map).
+    pub fn reduce(&self, q: &[f64]) -> Vec<f64> {
+        let mut r = vec![0.0; self.dim()];
+        for (row, s) in self.source.iter().enumerate().rev() {
+            if let Some(i) = s {
+                r[*i] = q[row] - self.offset[row];
+            }
+        }
+        r
+    }
+}

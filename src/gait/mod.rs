@@ -1,0 +1,249 @@
+//! Gaits as hybrid systems described by data: contact groups, a cycle of domains with their stance
+//! sets, and the events between them (touch-down with a plastic impact, lift-off).
+//!
+//! PF, BE, BG and B2 are four descriptions of this one type, written in problem files; this module
+//! validates a description and derives its events. It knows nothing of the model or the NLP.
+
+use std::fmt;
+
+/// A set of feet that touch down and lift off together (a leg pair in the paper's gaits).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactGroup {
+    /// Name used in problem and solution files, e.g. `front`.
+    pub name: String,
+    /// Leg prefixes of the model, e.g. `["FR", "FL"]`.
+    pub legs: Vec<String>,
+    /// Contact frames of the model (the feet), one per leg.
+    pub frames: Vec<String>,
+}
+
+/// One phase of the cycle with a fixed set of feet on the ground.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Domain {
+    /// Name used in reports, e.g. `F` or `flight`.
+    pub name: String,
+    /// Indices of the contact groups in stance, ascending.
+    pub stance: Vec<usize>,
+    /// Number of collocation intervals.
+    pub intervals: usize,
+    /// Lower and upper bound of the duration, seconds.
+    pub duration_bounds: (f64, f64),
+    /// Duration of the initial guess, seconds.
+    pub duration_guess: f64,
+}
+
+impl Domain {
+    /// Whether the domain has no foot on the ground.
+    pub fn is_flight(&self) -> bool {
+        self.stance.is_empty()
+    }
+
+    /// Whether a contact group is in stance in this domain.
+    pub fn in_stance(&self, group: usize) -> bool {
+        self.stance.contains(&group)
+    }
+}
+
+/// What happens between two consecutive domains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventKind {
+    /// Groups land: `p_z = 0` before, a plastic impact into the next domain.
+    TouchDown,
+    /// Groups lift off: their force reaches zero; the state is continuous.
+    LiftOff,
+}
+
+/// The transition at the end of domain `from` into domain `to = (from + 1) % n`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Event {
+    /// Touch-down or lift-off.
+    pub kind: EventKind,
+    /// The groups that land or lift.
+    pub groups: Vec<usize>,
+    /// Domain that ends.
+    pub from: usize,
+    /// Domain that begins.
+    pub to: usize,
+}
+
+/// A periodic gait: contact groups, the cycle of domains and the derived events.
+#[derive(Clone, Debug)]
+pub struct Gait {
+    /// Name, e.g. `BG`.
+    pub name: String,
+    /// Contact groups referenced by the domains.
+    pub groups: Vec<ContactGroup>,
+    /// The cycle, in order; the last domain is followed by the first.
+    pub domains: Vec<Domain>,
+    /// `events[d]` ends domain `d`.
+    pub events: Vec<Event>,
+}
+
+/// Why a gait description cannot be used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GaitError(pub String);
+
+impl fmt::Display for GaitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for GaitError {}
+
+impl Gait {
+    /// Validates a description and derives the event at the end of each domain.
+    pub fn new(name: &str, groups: Vec<ContactGroup>, mut domains: Vec<Domain>) -> Result<Self, GaitError> {
+        let err = |m: String| Err(GaitError(m));
+        if groups.is_empty() {
+            return err("a gait needs at least one contact group".into());
+        }
+        if domains.len() < 2 {
+            return err(format!("a gait needs at least two domains, got {}", domains.len()));
+        }
+        for (i, g) in groups.iter().enumerate() {
+            if g.legs.is_empty() || g.legs.len() != g.frames.len() {
+                return err(format!(
+                    "contact group `{}` needs as many frames as legs (at least one), got {} legs and {} frames",
+                    g.name,
+                    g.legs.len(),
+                    g.frames.len()
+                ));
+            }
+            if groups[..i].iter().any(|h| h.name == g.name) {
+                return err(format!("contact group `{}` is defined twice", g.name));
+            }
+        }
+        for d in domains.iter_mut() {
+            d.stance.sort_unstable();
+            d.stance.dedup();
+            if d.intervals == 0 {
+                return err(format!("domain `{}` needs at least one interval", d.name));
+            }
+            let (lo, hi) = d.duration_bounds;
+            if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
+                return err(format!("domain `{}` has duration bounds [{lo}, {hi}]; they must satisfy 0 < lower <= upper < inf", d.name));
+            }
+            if !(lo..=hi).contains(&d.duration_guess) {
+                return err(format!(
+                    "domain `{}` has a duration guess {} outside its bounds [{lo}, {hi}]",
+                    d.name, d.duration_guess
+                ));
+            }
+            if let Some(&g) = d.stance.iter().find(|&&g| g >= groups.len()) {
+                return err(format!("domain `{}` names contact group {g}, which does not exist", d.name));
+            }
+        }
+        let n = domains.len();
+        let mut events = Vec::with_capacity(n);
+        for from in 0..n {
+            let to = (from + 1) % n;
+            let (a, b) = (&domains[from].stance, &domains[to].stance);
+            let landing: Vec<usize> = b.iter().copied().filter(|g| !a.contains(g)).collect();
+            let lifting: Vec<usize> = a.iter().copied().filter(|g| !b.contains(g)).collect();
+            let (kind, groups_changed) = match (landing.is_empty(), lifting.is_empty()) {
+                (false, true) => (EventKind::TouchDown, landing),
+                (true, false) => (EventKind::LiftOff, lifting),
+                (true, true) => {
+                    return err(format!(
+                        "domains `{}` and `{}` follow each other with the same stance set",
+                        domains[from].name, domains[to].name
+                    ))
+                }
+                (false, false) => {
+                    return err(format!(
+                        "between domains `{}` and `{}` some groups land while others lift; split it into two events",
+                        domains[from].name, domains[to].name
+                    ))
+                }
+            };
+            events.push(Event { kind, groups: groups_changed, from, to });
+        }
+        if !events.iter().any(|e| e.kind == EventKind::TouchDown) {
+            return err("a gait needs at least one touch-down".into());
+        }
+        Ok(Gait { name: name.to_string(), groups, domains, events })
+    }
+
+    /// Index of the contact group with this name.
+    pub fn group_index(&self, name: &str) -> Option<usize> {
+        self.groups.iter().position(|g| g.name == name)
+    }
+
+    /// The event that next lifts a group off, looking forward from the end of domain `d`.
+    pub fn next_lift_off(&self, d: usize) -> &Event {
+        (0..self.domains.len())
+            .map(|k| &self.events[(d + k) % self.domains.len()])
+            .find(|e| e.kind == EventKind::LiftOff)
+            .unwrap_or(&self.events[d])
+    }
+
+    /// A one-line description such as `F -LO(front)-> T -TD(rear)-> ...`.
+    pub fn describe(&self) -> String {
+        let mut s = String::new();
+        for (d, e) in self.domains.iter().zip(&self.events) {
+            let names: Vec<&str> = e.groups.iter().map(|&g| self.groups[g].name.as_str()).collect();
+            let tag = match e.kind {
+                EventKind::TouchDown => "TD",
+                EventKind::LiftOff => "LO",
+            };
+            s.push_str(&format!("{} -{}({})-> ", d.name, tag, names.join(",")));
+        }
+        s.push_str(&self.domains[0].name);
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn groups() -> Vec<ContactGroup> {
+        let g = |n: &str, a: &str, b: &str| ContactGroup {
+            name: n.into(),
+            legs: vec![a.into(), b.into()],
+            frames: vec![format!("{a}_foot"), format!("{b}_foot")],
+        };
+        vec![g("front", "FR", "FL"), g("rear", "RR", "RL")]
+    }
+
+    fn domain(name: &str, stance: &[usize]) -> Domain {
+        Domain { name: name.into(), stance: stance.to_vec(), intervals: 5, duration_bounds: (0.05, 1.0), duration_guess: 0.1 }
+    }
+
+    #[test]
+    fn bounding_with_gathered_suspension_has_the_papers_events() {
+        let gait = Gait::new(
+            "BG",
+            groups(),
+            vec![domain("F", &[0]), domain("T", &[]), domain("R", &[1]), domain("A", &[0, 1])],
+        )
+        .unwrap();
+        assert_eq!(gait.describe(), "F -LO(front)-> T -TD(rear)-> R -TD(front)-> A -LO(rear)-> F");
+        assert_eq!(gait.next_lift_off(3).groups, vec![1]);
+    }
+
+    #[test]
+    fn pronking_lifts_and_lands_both_pairs_at_once() {
+        let gait = Gait::new("PF", groups(), vec![domain("A", &[0, 1]), domain("T", &[])]).unwrap();
+        assert_eq!(gait.events[0].kind, EventKind::LiftOff);
+        assert_eq!(gait.events[0].groups, vec![0, 1]);
+        assert_eq!(gait.events[1].kind, EventKind::TouchDown);
+    }
+
+    #[test]
+    fn malformed_cycles_are_rejected_with_reasons() {
+        let e = Gait::new("X", groups(), vec![domain("F", &[0]), domain("R", &[1])]).unwrap_err();
+        assert!(e.0.contains("land while others lift"), "{e}");
+        let e = Gait::new("X", groups(), vec![domain("F", &[0]), domain("G", &[0])]).unwrap_err();
+        assert!(e.0.contains("same stance set"), "{e}");
+        let e = Gait::new("X", groups(), vec![domain("F", &[0])]).unwrap_err();
+        assert!(e.0.contains("at least two domains"), "{e}");
+        let mut d = domain("F", &[0]);
+        d.intervals = 0;
+        let e = Gait::new("X", groups(), vec![d, domain("T", &[])]).unwrap_err();
+        assert!(e.0.contains("at least one interval"), "{e}");
+        let e = Gait::new("X", groups(), vec![domain("F", &[0]), domain("T", &[7])]).unwrap_err();
+        assert!(e.0.contains("does not exist"), "{e}");
+    }
+}

@@ -1,0 +1,316 @@
+//! The problem file: its JSON schema, validation and path resolution.
+//!
+//! A problem file carries every number of the formulation explicitly (there are no hidden
+//! defaults): the model, the contact groups, the gait's domains, the speed and the bounds, Ipopt's
+//! options and the initial guess. Unknown fields are errors, and every error names the file, the
+//! field and the reason. Relative paths resolve against the problem file's folder.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::gait::{ContactGroup, Domain, Gait};
+
+/// A problem file that could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ProblemError {
+    /// The file could not be read.
+    #[error("{file}: cannot read the problem file: {source}")]
+    Read {
+        /// The file.
+        file: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The JSON is malformed or does not fit the schema.
+    #[error("{file}: field `{field}`: {reason}")]
+    Schema {
+        /// The file.
+        file: PathBuf,
+        /// Path of the offending field, e.g. `gait.domains[2].intervals`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+/// The problem file as written.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProblemFile {
+    /// Free text shown in reports.
+    #[serde(default)]
+    pub description: String,
+    /// URDF of the robot, relative to the problem file.
+    pub model: PathBuf,
+    /// Coordinates of the problem: `sagittal` (7 reduced coordinates, the paper's gaits).
+    pub coordinates: Coordinates,
+    /// Groups of feet that land and lift together.
+    pub contact_groups: Vec<ContactGroupSpec>,
+    /// The hybrid cycle.
+    pub gait: GaitSpec,
+    /// Average forward speed, m/s.
+    pub speed: f64,
+    /// Friction coefficient of the ground.
+    pub friction: f64,
+    /// Bounds on the motion.
+    pub bounds: BoundsSpec,
+    /// Minimum height of every swing foot at the middle point of a flight domain, m.
+    pub flight_clearance: f64,
+    /// Window for the landing foot's velocity just before touch-down, m/s.
+    pub touchdown_velocity: TouchdownVelocitySpec,
+    /// Ipopt options, by name: strings, numbers, or integers.
+    pub ipopt: BTreeMap<String, serde_json::Value>,
+    /// Ipopt options applied on top of `ipopt` when the solve starts from an earlier solution
+    /// (a warm start needs a small barrier parameter and small bound pushes).
+    pub warm_start_ipopt: BTreeMap<String, serde_json::Value>,
+    /// Where the solver starts.
+    pub initial_guess: InitialGuessSpec,
+}
+
+/// The coordinates a problem is solved in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Coordinates {
+    /// x, z, pitch and one thigh and calf per leg pair; left legs copy right legs.
+    Sagittal,
+}
+
+/// A contact group as written.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactGroupSpec {
+    /// Name used by the domains, e.g. `front`.
+    pub name: String,
+    /// Leg prefixes in the model, e.g. `["FR", "FL"]`.
+    pub legs: Vec<String>,
+    /// Contact frames (feet), one per leg, e.g. `["FR_foot", "FL_foot"]`.
+    pub frames: Vec<String>,
+}
+
+/// The gait as written.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitSpec {
+    /// Name, e.g. `BG`.
+    pub name: String,
+    /// The cycle of domains, in order.
+    pub domains: Vec<DomainSpec>,
+}
+
+/// A domain as written.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// Name, e.g. `F`.
+    pub name: String,
+    /// Names of the contact groups in stance; empty for flight.
+    pub stance: Vec<String>,
+    /// Collocation intervals.
+    pub intervals: usize,
+    /// `[lower, upper]` duration, s.
+    pub duration_bounds: [f64; 2],
+    /// Duration of the initial guess, s.
+    pub duration_guess: f64,
+}
+
+/// Bounds on the motion.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundsSpec {
+    /// Trunk pitch, degrees.
+    pub pitch_deg: [f64; 2],
+    /// Trunk height, m.
+    pub height: [f64; 2],
+    /// Thigh joints, degrees.
+    pub thigh_deg: [f64; 2],
+    /// Calf joints, degrees.
+    pub calf_deg: [f64; 2],
+    /// Calf joints while their leg is in stance, degrees.
+    pub stance_calf_deg: [f64; 2],
+    /// Bound every joint torque by its motor's effort limit from the URDF.
+    pub model_torque_limits: bool,
+    /// Bound every joint speed by its motor's velocity limit from the URDF.
+    pub model_velocity_limits: bool,
+}
+
+/// The landing foot's velocity window.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TouchdownVelocitySpec {
+    /// `[lower, upper]` forward velocity, m/s.
+    pub horizontal: [f64; 2],
+    /// `[lower, upper]` vertical velocity, m/s.
+    pub vertical: [f64; 2],
+}
+
+/// Where the solver starts.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "snake_case")]
+pub enum InitialGuessSpec {
+    /// The built-in heuristic of the formulation.
+    Heuristic {
+        /// Mean trunk height, m.
+        mean_height: f64,
+        /// Apex height of the swing feet's arcs, m.
+        swing_height: f64,
+    },
+    /// An earlier solution file, resampled to this problem's nodes where needed.
+    WarmStart {
+        /// The solution file, relative to the problem file.
+        solution: PathBuf,
+    },
+}
+
+/// A validated problem: the file's content, paths resolved, the gait built.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// Where it was read from (for messages).
+    pub path: PathBuf,
+    /// The file as written, with paths made absolute.
+    pub file: ProblemFile,
+    /// The gait described by the file.
+    pub gait: Gait,
+}
+
+impl Problem {
+    /// Reads and validates a problem file.
+    pub fn load(path: &Path) -> Result<Problem, ProblemError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|source| ProblemError::Read { file: path.to_path_buf(), source })?;
+        Self::from_json(&text, path)
+    }
+
+    /// Parses and validates problem JSON; `path` names it in messages and anchors relative paths.
+    pub fn from_json(text: &str, path: &Path) -> Result<Problem, ProblemError> {
+        let schema = |field: String, reason: String| ProblemError::Schema { file: path.to_path_buf(), field, reason };
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let mut file: ProblemFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let inner = e.into_inner();
+            let reason = if inner.is_syntax() || inner.is_eof() {
+                format!("malformed JSON: {inner}")
+            } else {
+                inner.to_string()
+            };
+            schema(if field == "." { "(top level)".into() } else { field }, reason)
+        })?;
+        let base = path.parent().unwrap_or(Path::new(""));
+        file.model = base.join(&file.model);
+        if let InitialGuessSpec::WarmStart { solution } = &mut file.initial_guess {
+            *solution = base.join(&*solution);
+        }
+        validate(&file).map_err(|(field, reason)| schema(field, reason))?;
+        if !file.model.is_file() {
+            return Err(schema("model".into(), format!("no such file: {}", file.model.display())));
+        }
+        let gait = build_gait(&file).map_err(|(field, reason)| schema(field, reason))?;
+        Ok(Problem { path: path.to_path_buf(), file, gait })
+    }
+}
+
+type FieldError = (String, String);
+
+fn check_range(field: &str, v: [f64; 2]) -> Result<(), FieldError> {
+    if v.iter().all(|x| x.is_finite()) && v[0] <= v[1] {
+        Ok(())
+    } else {
+        Err((field.into(), format!("must be [lower, upper] with finite lower <= upper, got {v:?}")))
+    }
+}
+
+fn check_positive(field: &str, v: f64) -> Result<(), FieldError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((field.into(), format!("must be a positive number, got {v}")))
+    }
+}
+
+fn validate(file: &ProblemFile) -> Result<(), FieldError> {
+    if !(file.speed.is_finite() && file.speed > 0.0) {
+        return Err((
+            "speed".into(),
+            format!(
+                "must be a positive number of m/s (the cost of transport divides by the distance travelled), got {}",
+                file.speed
+            ),
+        ));
+    }
+    check_positive("friction", file.friction)?;
+    if !(file.flight_clearance.is_finite() && file.flight_clearance >= 0.0) {
+        return Err(("flight_clearance".into(), format!("must be a non-negative height, got {}", file.flight_clearance)));
+    }
+    let b = &file.bounds;
+    check_range("bounds.pitch_deg", b.pitch_deg)?;
+    check_range("bounds.height", b.height)?;
+    check_range("bounds.thigh_deg", b.thigh_deg)?;
+    check_range("bounds.calf_deg", b.calf_deg)?;
+    check_range("bounds.stance_calf_deg", b.stance_calf_deg)?;
+    check_range("touchdown_velocity.horizontal", file.touchdown_velocity.horizontal)?;
+    check_range("touchdown_velocity.vertical", file.touchdown_velocity.vertical)?;
+    if file.touchdown_velocity.vertical[0] >= 0.0 || file.touchdown_velocity.vertical[1] >= 0.0 {
+        return Err((
+            "touchdown_velocity.vertical".into(),
+            "a landing foot moves down: both bounds must be negative".into(),
+        ));
+    }
+    for (table, options) in [("ipopt", &file.ipopt), ("warm_start_ipopt", &file.warm_start_ipopt)] {
+        for (name, value) in options {
+            if !(value.is_string() || value.is_number()) {
+                return Err((format!("{table}.{name}"), format!("must be a string or a number, got {value}")));
+            }
+        }
+    }
+    match &file.initial_guess {
+        InitialGuessSpec::Heuristic { mean_height, swing_height } => {
+            check_positive("initial_guess.heuristic.mean_height", *mean_height)?;
+            check_positive("initial_guess.heuristic.swing_height", *swing_height)?;
+        }
+        InitialGuessSpec::WarmStart { solution } => {
+            if !solution.is_file() {
+                return Err(("initial_guess.warm_start.solution".into(), format!("no such file: {}", solution.display())));
+            }
+        }
+    }
+    if file.coordinates == Coordinates::Sagittal && file.contact_groups.len() != 2 {
+        return Err((
+            "contact_groups".into(),
+            format!("sagittal coordinates need exactly two groups (front, rear), got {}", file.contact_groups.len()),
+        ));
+    }
+    Ok(())
+}
+
+fn build_gait(file: &ProblemFile) -> Result<Gait, FieldError> {
+    let groups: Vec<ContactGroup> = file
+        .contact_groups
+        .iter()
+        .map(|g| ContactGroup { name: g.name.clone(), legs: g.legs.clone(), frames: g.frames.clone() })
+        .collect();
+    let mut domains = Vec::new();
+    for (i, d) in file.gait.domains.iter().enumerate() {
+        let field = |f: &str| format!("gait.domains[{i}].{f}");
+        let mut stance = Vec::new();
+        for name in &d.stance {
+            let g = groups.iter().position(|g| &g.name == name).ok_or_else(|| {
+                (field("stance"), format!("no contact group is named `{name}`"))
+            })?;
+            stance.push(g);
+        }
+        if d.intervals == 0 {
+            return Err((field("intervals"), "must be at least 1".into()));
+        }
+        check_range(&field("duration_bounds"), d.duration_bounds)?;
+        check_positive(&field("duration_bounds"), d.duration_bounds[0])?;
+        domains.push(Domain {
+            name: d.name.clone(),
+            stance,
+            intervals: d.intervals,
+            duration_bounds: (d.duration_bounds[0], d.duration_bounds[1]),
+            duration_guess: d.duration_guess,
+        });
+    }
+    Gait::new(&file.gait.name, groups, domains).map_err(|e| ("gait".into(), e.0))
+}

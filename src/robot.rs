@@ -1,0 +1,139 @@
+//! The robot as a problem sees it: the full model, the coordinate map into it, and the contact
+//! groups (leg pairs) whose feet act as one point with one force.
+//!
+//! Every quantity here is evaluated in the full model and expressed in the problem's reduced
+//! coordinates; it is generic over the scalar type so that the transcription can record it.
+
+use std::sync::Arc;
+
+use crate::ad::Scalar;
+use crate::coords::CoordinateMap;
+use crate::gait::ContactGroup;
+use crate::model::{self, Model};
+
+/// The model, its coordinate map and its contact groups.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    /// The full rigid-body model.
+    pub model: Arc<Model>,
+    /// Problem coordinates to full coordinates.
+    pub map: CoordinateMap,
+    /// For each contact group, the indices of its feet among the model's contacts.
+    pub groups: Vec<Vec<usize>>,
+    /// World axes along which a group's force acts (x and z for sagittal problems).
+    pub force_axes: Vec<usize>,
+}
+
+impl Robot {
+    /// Builds the sagittal robot of a problem: the model loaded with every group's frames as its
+    /// contacts, in group order.
+    pub fn sagittal(model_path: &std::path::Path, groups: &[ContactGroup]) -> Result<Robot, String> {
+        let frames: Vec<&str> = groups.iter().flat_map(|g| g.frames.iter().map(|f| f.as_str())).collect();
+        let model = Model::from_urdf_file(model_path, &frames).map_err(|e| e.to_string())?;
+        let pairs: Vec<(&str, &[String])> = groups.iter().map(|g| (g.name.as_str(), g.legs.as_slice())).collect();
+        let map = CoordinateMap::sagittal(&model, &pairs)?;
+        let mut next = 0;
+        let groups = groups
+            .iter()
+            .map(|g| {
+                let idx: Vec<usize> = (next..next + g.frames.len()).collect();
+                next += g.frames.len();
+                idx
+            })
+            .collect();
+        Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 2] })
+    }
+
+    /// Number of problem coordinates.
+    pub fn dim(&self) -> usize {
+        self.map.dim()
+    }
+
+    /// Number of torque variables.
+    pub fn num_joints(&self) -> usize {
+        self.map.joints().len()
+    }
+
+    /// Number of force components of one group.
+    pub fn force_dim(&self) -> usize {
+        self.force_axes.len()
+    }
+
+    fn mean<T: Scalar>(&self, group: usize, each: impl Fn(usize) -> [T; 3]) -> [T; 3] {
+        let feet = &self.groups[group];
+        let mut sum = [T::zero(); 3];
+        for &c in feet {
+            let p = each(c);
+            for k in 0..3 {
+                sum[k] += p[k];
+            }
+        }
+        let w = 1.0 / feet.len() as f64;
+        [sum[0] * w, sum[1] * w, sum[2] * w]
+    }
+
+    /// Mean position of the group's feet.
+    pub fn group_position<T: Scalar>(&self, r: &[T], group: usize) -> [T; 3] {
+        let q = self.map.position(r);
+        self.mean(group, |c| model::contact_position(&self.model, &q, c))
+    }
+
+    /// Mean velocity of the group's feet.
+    pub fn group_velocity<T: Scalar>(&self, r: &[T], rd: &[T], group: usize) -> [T; 3] {
+        let (q, v) = (self.map.position(r), self.map.velocity(rd));
+        self.mean(group, |c| model::contact_velocity(&self.model, &q, &v, c))
+    }
+
+    /// Mean acceleration of the group's feet, `J a + Jdot v`.
+    pub fn group_acceleration<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], group: usize) -> [T; 3] {
+        let (q, v, a) = (self.map.position(r), self.map.velocity(rd), self.map.velocity(rdd));
+        self.mean(group, |c| model::contact_acceleration(&self.model, &q, &v, &a, c))
+    }
+
+    /// The reduced generalized force of a group force `f` (components along `force_axes`)
+    /// shared equally by the group's feet: `G^T J_mean^T f`.
+    pub fn group_generalized_force<T: Scalar>(&self, q: &[T], group: usize, f: &[T]) -> Vec<T> {
+        let nq = self.model.nq();
+        let mut full = vec![T::zero(); nq];
+        let w = 1.0 / self.groups[group].len() as f64;
+        for &c in &self.groups[group] {
+            let jac = model::contact_jacobian(&self.model, q, c);
+            for (k, &axis) in self.force_axes.iter().enumerate() {
+                let fk = f[k] * w;
+                for i in 0..nq {
+                    full[i] += jac[axis * nq + i] * fk;
+                }
+            }
+        }
+        self.map.project(&full)
+    }
+
+    /// The reduced mass matrix times `w`: `G^T M(q) G w`.
+    pub fn mass_times<T: Scalar>(&self, q: &[T], w: &[T]) -> Vec<T> {
+        let nq = self.model.nq();
+        let zero = vec![T::zero(); nq];
+        let mut full = vec![T::zero(); nq];
+        model::inverse_dynamics_with_gravity(&self.model, q, &zero, &self.map.velocity(w), 0.0, &mut full);
+        self.map.project(&full)
+    }
+
+    /// The reduced equations of motion's residual:
+    /// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g` for the stance groups `stance`.
+    pub fn dynamics_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], tau: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+        let q = self.map.position(r);
+        let (v, a) = (self.map.velocity(rd), self.map.velocity(rdd));
+        let mut full = vec![T::zero(); self.model.nq()];
+        model::inverse_dynamics(&self.model, &q, &v, &a, &mut full);
+        let mut out = self.map.project(&full);
+        for (o, t) in out.iter_mut().zip(self.map.actuation(tau)) {
+            *o -= t;
+        }
+        let d = self.force_dim();
+        for (k, &g) in stance.iter().enumerate() {
+            for (o, f) in out.iter_mut().zip(self.group_generalized_force(&q, g, &forces[k * d..(k + 1) * d])) {
+                *o -= f;
+            }
+        }
+        out
+    }
+}

@@ -1,0 +1,330 @@
+//! Solution files: every variable by domain and point, the Bezier matrices, the impulses, the
+//! multipliers (for warm starts) and the summary; and how an earlier solution becomes the start of
+//! a new problem, resampled where the node counts differ.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::gait::{EventKind, Gait};
+use crate::robot::Robot;
+use crate::transcription::bezier::COEFFICIENTS;
+use crate::transcription::layout::{Layout, PointVars};
+
+/// A solution file.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolutionFile {
+    /// The problem file that was solved.
+    pub problem: PathBuf,
+    /// Gait name.
+    pub gait: String,
+    /// Average speed, m/s.
+    pub speed: f64,
+    /// Whether Ipopt reported an optimal (or acceptable) solution.
+    pub converged: bool,
+    /// Ipopt's status.
+    pub status: String,
+    /// Numbers a reader wants first.
+    pub summary: Summary,
+    /// Names of the problem coordinates.
+    pub coordinates: Vec<String>,
+    /// Names of the torque variables (the reduced joints).
+    pub joints: Vec<String>,
+    /// Names of the contact groups.
+    pub groups: Vec<String>,
+    /// The domains of the cycle.
+    pub domains: Vec<DomainSolution>,
+    /// The events, `events[d]` ending domain `d`.
+    pub events: Vec<EventSolution>,
+    /// The raw variable vector and multipliers, for an exact warm start of the same problem.
+    pub raw: RawSolution,
+}
+
+/// Headline numbers of a solve.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Summary {
+    /// Cost of transport.
+    pub cost_of_transport: f64,
+    /// Stride time, s.
+    pub stride_time: f64,
+    /// Duration of each domain, s.
+    pub domain_durations: Vec<f64>,
+    /// Duty factor of each contact group (stance time over stride).
+    pub duty_factor: Vec<f64>,
+    /// Mean duty factor over the groups.
+    pub mean_duty_factor: f64,
+    /// Ipopt iterations.
+    pub iterations: usize,
+    /// Seconds spent building the problem and the start point.
+    pub setup_seconds: f64,
+    /// Seconds spent inside Ipopt (its own linear algebra and logic).
+    pub ipopt_seconds: f64,
+    /// Seconds spent in our evaluations of values and derivatives.
+    pub evaluation_seconds: f64,
+    /// Largest violation of any constraint or bound.
+    pub max_violation: f64,
+    /// Largest violation per constraint family.
+    pub violations: Vec<(String, f64)>,
+    /// For each domain and joint, the largest `|r_j - B_j(s)|` over its points, rad.
+    pub bezier_tracking: Vec<Vec<f64>>,
+    /// Variables and constraints of the NLP.
+    pub size: (usize, usize),
+}
+
+/// One domain of a solution.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSolution {
+    /// Name.
+    pub name: String,
+    /// Groups in stance.
+    pub stance: Vec<String>,
+    /// Duration, s.
+    pub duration: f64,
+    /// Bezier coefficients, one row of 6 per joint.
+    pub bezier: Vec<Vec<f64>>,
+    /// Joints whose polynomial is imposed (the others' rows are fits).
+    pub bezier_imposed: Vec<String>,
+    /// The points, knots and midpoints alternating.
+    pub points: Vec<PointSolution>,
+}
+
+/// One collocation point.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSolution {
+    /// Time since the start of the stride, s.
+    pub t: f64,
+    /// Phase in the domain, 0 to 1.
+    pub s: f64,
+    /// Coordinates.
+    pub r: Vec<f64>,
+    /// Velocities.
+    pub rd: Vec<f64>,
+    /// Accelerations.
+    pub rdd: Vec<f64>,
+    /// Torques, one per joint (each drives every motor of its joint).
+    pub tau: Vec<f64>,
+    /// Force of each stance group (the domain's stance order), N.
+    pub forces: Vec<Vec<f64>>,
+}
+
+/// One event of a solution.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EventSolution {
+    /// `touch_down` or `lift_off`.
+    pub kind: String,
+    /// Groups that land or lift.
+    pub groups: Vec<String>,
+    /// Impulse of each post-impact stance group, N s (touch-downs only).
+    pub impulses: Vec<Vec<f64>>,
+}
+
+/// The NLP's own vectors.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSolution {
+    /// Variables.
+    pub x: Vec<f64>,
+    /// Multipliers of the lower bounds.
+    pub z_lower: Vec<f64>,
+    /// Multipliers of the upper bounds.
+    pub z_upper: Vec<f64>,
+    /// Constraint multipliers.
+    pub lambda: Vec<f64>,
+}
+
+/// A solution file that could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SolutionError {
+    /// Reading or parsing failed.
+    #[error("{file}: {reason}")]
+    Read {
+        /// The file.
+        file: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The solution does not fit the problem.
+    #[error("{file}: cannot warm-start from it: {reason}")]
+    Mismatch {
+        /// The file.
+        file: PathBuf,
+        /// What does not fit.
+        reason: String,
+    },
+}
+
+fn slice(x: &[f64], start: usize, n: usize) -> Vec<f64> {
+    x[start..start + n].to_vec()
+}
+
+impl SolutionFile {
+    /// Reads a solution file.
+    pub fn load(path: &Path) -> Result<SolutionFile, SolutionError> {
+        let read = |reason: String| SolutionError::Read { file: path.to_path_buf(), reason };
+        let text = std::fs::read_to_string(path).map_err(|e| read(format!("cannot read: {e}")))?;
+        let de = &mut serde_json::Deserializer::from_str(&text);
+        serde_path_to_error::deserialize(de).map_err(|e| read(format!("field `{}`: {}", e.path(), e.inner())))
+    }
+
+    /// Writes it as pretty JSON.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        std::fs::write(path, text)
+    }
+
+    /// Builds the structured solution from the NLP's vectors; `summary` is filled by the caller.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_vectors(
+        problem: &Path,
+        speed: f64,
+        robot: &Robot,
+        gait: &Gait,
+        layout: &Layout,
+        bezier_joints: &[Vec<usize>],
+        raw: RawSolution,
+        status: String,
+        converged: bool,
+    ) -> SolutionFile {
+        let x = &raw.x;
+        let (n, m, fd) = (layout.dim, layout.joints, layout.force_dim);
+        let joint_names: Vec<String> = robot.map.joints().iter().map(|j| robot.map.names()[j.coord].clone()).collect();
+        let group_names: Vec<String> = gait.groups.iter().map(|g| g.name.clone()).collect();
+        let mut t0 = 0.0;
+        let mut domains = Vec::new();
+        for (d, domain) in gait.domains.iter().enumerate() {
+            let vars = &layout.domains[d];
+            let duration = x[vars.duration];
+            let last = vars.points.len() - 1;
+            let points = vars
+                .points
+                .iter()
+                .enumerate()
+                .map(|(k, p)| {
+                    let s = k as f64 / last as f64;
+                    PointSolution {
+                        t: t0 + s * duration,
+                        s,
+                        r: slice(x, p.r, n),
+                        rd: slice(x, p.rd, n),
+                        rdd: slice(x, p.rdd, n),
+                        tau: slice(x, p.tau, m),
+                        forces: p.forces.iter().map(|&f| slice(x, f, fd)).collect(),
+                    }
+                })
+                .collect();
+            domains.push(DomainSolution {
+                name: domain.name.clone(),
+                stance: domain.stance.iter().map(|&g| group_names[g].clone()).collect(),
+                duration,
+                bezier: (0..m).map(|j| slice(x, layout.alpha(d, j), COEFFICIENTS)).collect(),
+                bezier_imposed: bezier_joints[d].iter().map(|&j| joint_names[j].clone()).collect(),
+                points,
+            });
+            t0 += duration;
+        }
+        let events = gait
+            .events
+            .iter()
+            .zip(&layout.events)
+            .map(|(e, vars)| EventSolution {
+                kind: match e.kind {
+                    EventKind::TouchDown => "touch_down".into(),
+                    EventKind::LiftOff => "lift_off".into(),
+                },
+                groups: e.groups.iter().map(|&g| group_names[g].clone()).collect(),
+                impulses: vars.impulses.iter().map(|&i| slice(x, i, fd)).collect(),
+            })
+            .collect();
+        SolutionFile {
+            problem: problem.to_path_buf(),
+            gait: gait.name.clone(),
+            speed,
+            converged,
+            status,
+            summary: Summary::default(),
+            coordinates: robot.map.names().to_vec(),
+            joints: joint_names,
+            groups: group_names,
+            domains,
+            events,
+            raw,
+        }
+    }
+
+    /// A start point for a problem of the same gait, resampled by phase where the node counts
+    /// differ; multipliers come along only when the variable vectors line up exactly.
+    pub fn warm_start(&self, file: &Path, gait: &Gait, layout: &Layout) -> Result<(Vec<f64>, Option<RawSolution>), SolutionError> {
+        let mismatch = |reason: String| SolutionError::Mismatch { file: file.to_path_buf(), reason };
+        if self.domains.len() != gait.domains.len() {
+            return Err(mismatch(format!(
+                "it has {} domains, the problem {}",
+                self.domains.len(),
+                gait.domains.len()
+            )));
+        }
+        for (d, (old, new)) in self.domains.iter().zip(&gait.domains).enumerate() {
+            let stance: Vec<String> = new.stance.iter().map(|&g| gait.groups[g].name.clone()).collect();
+            if old.stance != stance {
+                return Err(mismatch(format!("domain {d} has stance {:?}, the problem {:?}", old.stance, stance)));
+            }
+            let ok = old.points.iter().all(|p| {
+                p.r.len() == layout.dim && p.rd.len() == layout.dim && p.rdd.len() == layout.dim && p.tau.len() == layout.joints
+            });
+            if !ok || old.points.len() < 2 || old.bezier.len() != layout.joints {
+                return Err(mismatch(format!("domain {d} has points or coefficients of the wrong size")));
+            }
+        }
+        if self.raw.x.len() == layout.len && self.same_nodes(gait) {
+            return Ok((self.raw.x.clone(), Some(self.raw.clone())));
+        }
+        let mut x = vec![0.0; layout.len];
+        for (d, old) in self.domains.iter().enumerate() {
+            let vars = &layout.domains[d];
+            x[vars.duration] = old.duration;
+            for (j, row) in old.bezier.iter().enumerate() {
+                x[layout.alpha(d, j)..layout.alpha(d, j) + COEFFICIENTS].copy_from_slice(row);
+            }
+            let last = vars.points.len() - 1;
+            for (k, p) in vars.points.iter().enumerate() {
+                resample_point(old, k as f64 / last as f64, p, &mut x);
+            }
+        }
+        for (e, old) in self.events.iter().enumerate() {
+            for (imp, value) in layout.events[e].impulses.iter().zip(&old.impulses) {
+                x[*imp..*imp + value.len()].copy_from_slice(value);
+            }
+        }
+        Ok((x, None))
+    }
+
+    fn same_nodes(&self, gait: &Gait) -> bool {
+        self.domains.iter().zip(&gait.domains).all(|(o, n)| o.points.len() == 2 * n.intervals + 1)
+    }
+}
+
+/// Linear interpolation of an old domain's points at phase `s` into the new point's variables
+/// (the power slacks are left for the caller to rebuild).
+fn resample_point(old: &DomainSolution, s: f64, p: &PointVars, x: &mut [f64]) {
+    let last = old.points.len() - 1;
+    let u = s * last as f64;
+    let i = (u.floor() as usize).min(last - 1);
+    let w = u - i as f64;
+    let (a, b) = (&old.points[i], &old.points[i + 1]);
+    let mix = |va: &[f64], vb: &[f64], start: usize, x: &mut [f64]| {
+        for (c, (ya, yb)) in va.iter().zip(vb).enumerate() {
+            x[start + c] = ya * (1.0 - w) + yb * w;
+        }
+    };
+    mix(&a.r, &b.r, p.r, x);
+    mix(&a.rd, &b.rd, p.rd, x);
+    mix(&a.rdd, &b.rdd, p.rdd, x);
+    mix(&a.tau, &b.tau, p.tau, x);
+    for (k, &f) in p.forces.iter().enumerate() {
+        mix(&a.forces[k], &b.forces[k], f, x);
+    }
+}

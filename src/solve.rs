@@ -1,0 +1,197 @@
+//! One solve, end to end: problem file -> robot -> transcription -> start point -> Ipopt ->
+//! solution file with its summary. This is the library's entry point for planners and scripts.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use crate::guess::{self, HeuristicGuess};
+use crate::ipopt::{IpoptError, IterationInfo, Nlp, Solver};
+use crate::problem::{InitialGuessSpec, Problem};
+use crate::robot::Robot;
+use crate::solution::{RawSolution, SolutionError, SolutionFile, Summary};
+use crate::transcription::bezier;
+use crate::transcription::Transcription;
+
+/// Why a solve could not run (a solve that ran but did not converge is not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    /// The robot could not be built from the problem's model.
+    #[error("{file}: field `model`: {reason}")]
+    Robot {
+        /// The problem file.
+        file: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The warm-start solution could not be used.
+    #[error(transparent)]
+    WarmStart(#[from] SolutionError),
+    /// Ipopt refused the problem or an option, or a callback failed.
+    #[error("{file}: {source}")]
+    Ipopt {
+        /// The problem file.
+        file: PathBuf,
+        /// Ipopt's complaint.
+        source: IpoptError,
+    },
+}
+
+/// Choices of one solve beyond the problem file.
+#[derive(Clone, Debug, Default)]
+pub struct SolveOptions {
+    /// Start from this solution file instead of the problem's initial guess.
+    pub warm_start: Option<PathBuf>,
+    /// Extra Ipopt options, applied after the problem file's.
+    pub ipopt_overrides: Vec<(String, serde_json::Value)>,
+}
+
+/// The transcription and start point of a problem, ready for Ipopt.
+pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcription, SolveError> {
+    let file = &problem.file;
+    let robot = Robot::sagittal(&file.model, &problem.gait.groups)
+        .map_err(|reason| SolveError::Robot { file: problem.path.clone(), reason })?;
+    let mut transcription = Transcription::new(file, &problem.gait, Arc::new(robot));
+    let warm = options.warm_start.clone().or(match &file.initial_guess {
+        InitialGuessSpec::WarmStart { solution } => Some(solution.clone()),
+        InitialGuessSpec::Heuristic { .. } => None,
+    });
+    match (warm, &file.initial_guess) {
+        (Some(path), _) => {
+            let old = SolutionFile::load(&path)?;
+            let (mut x, raw) = old.warm_start(&path, &problem.gait, &transcription.layout)?;
+            if raw.is_none() {
+                guess::fill_power_slacks(&transcription.robot, &transcription.layout, &mut x);
+            }
+            transcription.start = x;
+            transcription.start_multipliers = raw
+                .filter(|r| r.lambda.len() == transcription.num_constraints())
+                .map(|r| (r.z_lower, r.z_upper, r.lambda));
+        }
+        (None, InitialGuessSpec::Heuristic { mean_height, swing_height }) => {
+            let params = HeuristicGuess {
+                speed: file.speed,
+                mean_height: *mean_height,
+                swing_height: *swing_height,
+                friction: file.friction,
+            };
+            transcription.start = guess::heuristic(&transcription.robot, &problem.gait, &transcription.layout, &params);
+        }
+        (None, InitialGuessSpec::WarmStart { .. }) => unreachable!("a warm-start guess always names a solution"),
+    }
+    Ok(transcription)
+}
+
+/// Applies one option from JSON: strings as string options, integers as integer options (the
+/// wrapper converts them where Ipopt wants a number), other numbers as number options.
+fn apply_option<'a>(solver: Solver<'a>, name: &str, value: &serde_json::Value) -> Solver<'a> {
+    match value {
+        serde_json::Value::String(s) => solver.option_str(name, s),
+        serde_json::Value::Number(n) if n.is_i64() => solver.option_int(name, n.as_i64().expect("checked")),
+        serde_json::Value::Number(n) => solver.option_num(name, n.as_f64().expect("JSON numbers are finite")),
+        other => unreachable!("problem validation admits strings and numbers only, got {other}"),
+    }
+}
+
+/// Solves a problem; `progress` sees every Ipopt iteration.
+pub fn solve(
+    problem: &Problem,
+    options: &SolveOptions,
+    progress: impl FnMut(&IterationInfo) -> bool,
+) -> Result<SolutionFile, SolveError> {
+    let setup_start = Instant::now();
+    let mut transcription = prepare(problem, options)?;
+    let warm = transcription.start_multipliers.is_some() || options.warm_start.is_some();
+    let mut solver = Solver::new();
+    for (name, value) in &problem.file.ipopt {
+        solver = apply_option(solver, name, value);
+    }
+    if warm {
+        for (name, value) in &problem.file.warm_start_ipopt {
+            solver = apply_option(solver, name, value);
+        }
+    }
+    for (name, value) in &options.ipopt_overrides {
+        solver = apply_option(solver, name, value);
+    }
+    let setup_seconds = setup_start.elapsed().as_secs_f64();
+    let result = solver
+        .on_iteration(progress)
+        .solve(&mut transcription)
+        .map_err(|source| SolveError::Ipopt { file: problem.path.clone(), source })?;
+    let raw = RawSolution { x: result.x, z_lower: result.z_lower, z_upper: result.z_upper, lambda: result.lambda };
+    let mut solution = SolutionFile::from_vectors(
+        &problem.path,
+        problem.file.speed,
+        &transcription.robot,
+        &problem.gait,
+        &transcription.layout,
+        &transcription.bezier_joints,
+        raw,
+        result.status.to_string(),
+        result.status.is_success(),
+    );
+    solution.summary = summarize(&transcription, &solution, result.objective);
+    solution.summary.iterations = result.iterations;
+    solution.summary.setup_seconds = setup_seconds;
+    solution.summary.evaluation_seconds = result.callback_seconds;
+    solution.summary.ipopt_seconds = result.total_seconds - result.callback_seconds;
+    Ok(solution)
+}
+
+/// The summary numbers of a solution of this transcription.
+pub fn summarize(transcription: &Transcription, solution: &SolutionFile, objective: f64) -> Summary {
+    let x = &solution.raw.x;
+    let gait = &transcription.gait;
+    let durations: Vec<f64> = solution.domains.iter().map(|d| d.duration).collect();
+    let stride: f64 = durations.iter().sum();
+    let duty: Vec<f64> = (0..gait.groups.len())
+        .map(|g| {
+            gait.domains.iter().zip(&durations).filter(|(d, _)| d.in_stance(g)).map(|(_, t)| t).sum::<f64>() / stride
+        })
+        .collect();
+    let mut g = vec![0.0; transcription.assembler.num_constraints()];
+    transcription.assembler.constraints(x, &mut g);
+    let mut violations = transcription.assembler.violations(&g);
+    let bound_violation = x
+        .iter()
+        .zip(transcription.x_lower.iter().zip(&transcription.x_upper))
+        .map(|(v, (l, u))| (l - v).max(v - u).max(0.0))
+        .fold(0.0, f64::max);
+    violations.push(("variable bounds".into(), bound_violation));
+    let max_violation = violations.iter().map(|v| v.1).fold(0.0, f64::max);
+    let bezier_tracking = solution
+        .domains
+        .iter()
+        .map(|d| {
+            (0..transcription.layout.joints)
+                .map(|j| {
+                    let coord = transcription.robot.map.joints()[j].coord;
+                    d.points
+                        .iter()
+                        .map(|p| (p.r[coord] - bezier::evaluate(&d.bezier[j], p.s)[0]).abs())
+                        .fold(0.0, f64::max)
+                })
+                .collect()
+        })
+        .collect();
+    Summary {
+        cost_of_transport: objective,
+        stride_time: stride,
+        domain_durations: durations,
+        mean_duty_factor: duty.iter().sum::<f64>() / duty.len() as f64,
+        duty_factor: duty,
+        max_violation,
+        violations,
+        bezier_tracking,
+        size: (transcription.num_variables(), transcription.num_constraints()),
+        ..Summary::default()
+    }
+}
+
+/// Where `gaitopt solve` writes a problem's solution by default: `<stem>.solution.json` in the
+/// current folder.
+pub fn default_output(problem: &Path) -> PathBuf {
+    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    PathBuf::from(format!("{stem}.solution.json"))
+}

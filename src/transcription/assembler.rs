@@ -1,0 +1,370 @@
+//! The sparse NLP assembler: stacks small constraint blocks into one problem with exact sparse
+//! derivatives.
+//!
+//! A block is a [`BlockFunction`], written once over any [`Scalar`], recorded once on a [`Tape`]
+//! and then evaluated at many places ([`Instance`]s) of the variable vector, each with its own
+//! parameters and its own rows. The assembler owns the row layout, the merged Jacobian pattern
+//! and the merged lower-triangular Hessian pattern, and evaluates values and derivatives. It knows
+//! nothing of gaits: the transcription decides which blocks go where.
+
+use std::cell::RefCell;
+use std::collections::HashMap;
+
+use rayon::prelude::*;
+
+use crate::ad::tape::{AVar, Tape, Workspace};
+use crate::ad::Scalar;
+
+/// A vector function `f(x; p)` of a few local variables `x` and parameters `p`, written once for
+/// any scalar type.
+pub trait BlockFunction {
+    /// A key that identifies the function and every constant baked into it; blocks with equal
+    /// keys share one tape.
+    fn key(&self) -> String;
+    /// Number of variables `x`.
+    fn num_inputs(&self) -> usize;
+    /// Number of parameters `p`.
+    fn num_params(&self) -> usize {
+        0
+    }
+    /// Evaluates `f(x; p)`, appending its outputs to `out`.
+    fn eval<T: Scalar>(&self, x: &[T], p: &[T], out: &mut Vec<T>);
+}
+
+/// One use of a tape: which variables feed it, its parameters and its first row.
+#[derive(Clone, Debug)]
+struct Instance {
+    tape: usize,
+    inputs: Vec<usize>,
+    params: Vec<f64>,
+    row: usize,
+    jacobian_offset: usize,
+    hessian_offset: usize,
+}
+
+/// A recorded function and what every instance of it shares.
+struct Recorded {
+    tape: Tape,
+    family: usize,
+}
+
+/// Builds the stacked problem: register blocks, then [`Assembler::finish`].
+pub struct AssemblerBuilder {
+    num_variables: usize,
+    tapes: Vec<Recorded>,
+    tape_index: HashMap<String, usize>,
+    families: Vec<String>,
+    instances: Vec<Instance>,
+    objective: Option<Instance>,
+    row_lower: Vec<f64>,
+    row_upper: Vec<f64>,
+    row_family: Vec<usize>,
+}
+
+impl AssemblerBuilder {
+    /// A builder for a problem of `num_variables` variables.
+    pub fn new(num_variables: usize) -> Self {
+        AssemblerBuilder {
+            num_variables,
+            tapes: Vec::new(),
+            tape_index: HashMap::new(),
+            families: Vec::new(),
+            instances: Vec::new(),
+            objective: None,
+            row_lower: Vec::new(),
+            row_upper: Vec::new(),
+            row_family: Vec::new(),
+        }
+    }
+
+    fn tape_for<F: BlockFunction>(&mut self, family: &str, f: &F) -> usize {
+        let key = f.key();
+        if let Some(&i) = self.tape_index.get(&key) {
+            return i;
+        }
+        // Record at a generic, non-degenerate point; the functions have no value-dependent branches.
+        let x0: Vec<f64> = (0..f.num_inputs()).map(|i| 0.3 + 0.01 * i as f64).collect();
+        let p0: Vec<f64> = (0..f.num_params()).map(|i| 0.5 + 0.01 * i as f64).collect();
+        let tape = Tape::record(&x0, &p0, |x: &[AVar], p: &[AVar]| {
+            let mut out = Vec::new();
+            f.eval(x, p, &mut out);
+            out
+        });
+        let family = match self.families.iter().position(|n| n == family) {
+            Some(i) => i,
+            None => {
+                self.families.push(family.to_string());
+                self.families.len() - 1
+            }
+        };
+        self.tapes.push(Recorded { tape, family });
+        self.tape_index.insert(key, self.tapes.len() - 1);
+        self.tapes.len() - 1
+    }
+
+    fn instance<F: BlockFunction>(&mut self, family: &str, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> Instance {
+        assert_eq!(inputs.len(), f.num_inputs(), "block `{}`: wrong number of inputs", f.key());
+        assert_eq!(params.len(), f.num_params(), "block `{}`: wrong number of parameters", f.key());
+        debug_assert!(inputs.iter().all(|&i| i < self.num_variables));
+        let tape = self.tape_for(family, f);
+        Instance { tape, inputs, params, row: 0, jacobian_offset: 0, hessian_offset: 0 }
+    }
+
+    /// Adds the rows `lower <= f(x[inputs]; params) <= upper` of constraint family `family`
+    /// (a name for reports); returns the index of the first row.
+    pub fn constrain<F: BlockFunction>(
+        &mut self,
+        family: &str,
+        f: &F,
+        inputs: Vec<usize>,
+        params: Vec<f64>,
+        lower: &[f64],
+        upper: &[f64],
+    ) -> usize {
+        let mut inst = self.instance(family, f, inputs, params);
+        let rec = &self.tapes[inst.tape];
+        let m = rec.tape.num_outputs();
+        assert!(lower.len() == m && upper.len() == m, "block `{}`: {m} rows but {} bounds", f.key(), lower.len());
+        inst.row = self.row_lower.len();
+        self.row_lower.extend_from_slice(lower);
+        self.row_upper.extend_from_slice(upper);
+        self.row_family.extend(std::iter::repeat_n(rec.family, m));
+        let row = inst.row;
+        self.instances.push(inst);
+        row
+    }
+
+    /// Adds the rows `f(x[inputs]; params) = 0`.
+    pub fn equal<F: BlockFunction>(&mut self, family: &str, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> usize {
+        let m = self.tapes.get(self.tape_for(family, f)).map(|r| r.tape.num_outputs()).unwrap_or(0);
+        let zeros = vec![0.0; m];
+        self.constrain(family, f, inputs, params, &zeros, &zeros)
+    }
+
+    /// Sets the objective, a block with one output.
+    pub fn minimize<F: BlockFunction>(&mut self, f: &F, inputs: Vec<usize>, params: Vec<f64>) {
+        let inst = self.instance("objective", f, inputs, params);
+        assert_eq!(self.tapes[inst.tape].tape.num_outputs(), 1, "the objective has one output");
+        self.objective = Some(inst);
+    }
+
+    /// Lays out the merged sparsity patterns.
+    pub fn finish(self) -> Assembler {
+        let mut instances = self.instances;
+        let mut objective = self.objective.expect("the problem has an objective");
+        let mut jacobian = Vec::new();
+        let mut hessian_index: HashMap<(usize, usize), usize> = HashMap::new();
+        let mut hessian = Vec::new();
+        let mut hessian_slots = Vec::new();
+        let mut slot_of = |(i, j): (usize, usize)| {
+            let key = if i >= j { (i, j) } else { (j, i) };
+            *hessian_index.entry(key).or_insert_with(|| {
+                hessian.push(key);
+                hessian.len() - 1
+            })
+        };
+        let mut hessian_scratch_len = 0;
+        for inst in instances.iter_mut().chain(std::iter::once(&mut objective)) {
+            let tape = &self.tapes[inst.tape].tape;
+            inst.jacobian_offset = jacobian.len();
+            for &(o, i) in tape.jacobian_pattern() {
+                jacobian.push((inst.row + o, inst.inputs[i]));
+            }
+            inst.hessian_offset = hessian_scratch_len;
+            hessian_scratch_len += tape.hessian_pattern().len();
+            for &(i, j) in tape.hessian_pattern() {
+                hessian_slots.push(slot_of((inst.inputs[i], inst.inputs[j])));
+            }
+        }
+        // The objective's Jacobian entries are the gradient, not constraint rows.
+        let gradient_len = self.tapes[objective.tape].tape.jacobian_pattern().len();
+        jacobian.truncate(jacobian.len() - gradient_len);
+        Assembler {
+            num_variables: self.num_variables,
+            tapes: self.tapes,
+            families: self.families,
+            instances,
+            objective,
+            row_lower: self.row_lower,
+            row_upper: self.row_upper,
+            row_family: self.row_family,
+            jacobian,
+            hessian,
+            hessian_slots,
+            hessian_scratch: vec![0.0; hessian_scratch_len],
+        }
+    }
+}
+
+thread_local! {
+    static WORKSPACE: RefCell<(Workspace, Vec<f64>)> = RefCell::new((Workspace::default(), Vec::new()));
+}
+
+/// The stacked problem: row bounds, merged patterns, and evaluation of values and derivatives.
+pub struct Assembler {
+    num_variables: usize,
+    tapes: Vec<Recorded>,
+    families: Vec<String>,
+    instances: Vec<Instance>,
+    objective: Instance,
+    row_lower: Vec<f64>,
+    row_upper: Vec<f64>,
+    row_family: Vec<usize>,
+    jacobian: Vec<(usize, usize)>,
+    hessian: Vec<(usize, usize)>,
+    hessian_slots: Vec<usize>,
+    hessian_scratch: Vec<f64>,
+}
+
+/// Splits `values` into consecutive pieces of the given lengths.
+fn split_lengths<'a>(mut values: &'a mut [f64], lengths: impl Iterator<Item = usize>) -> Vec<&'a mut [f64]> {
+    let mut pieces = Vec::new();
+    for n in lengths {
+        let (a, b) = values.split_at_mut(n);
+        pieces.push(a);
+        values = b;
+    }
+    pieces
+}
+
+impl Assembler {
+    /// Number of variables.
+    pub fn num_variables(&self) -> usize {
+        self.num_variables
+    }
+
+    /// Number of constraint rows.
+    pub fn num_constraints(&self) -> usize {
+        self.row_lower.len()
+    }
+
+    /// Lower and upper bounds of every row.
+    pub fn row_bounds(&self) -> (&[f64], &[f64]) {
+        (&self.row_lower, &self.row_upper)
+    }
+
+    /// Names of the constraint families, indexed by [`Assembler::row_family`].
+    pub fn families(&self) -> &[String] {
+        &self.families
+    }
+
+    /// Family index of each row.
+    pub fn row_family(&self) -> &[usize] {
+        &self.row_family
+    }
+
+    /// (row, variable) of each Jacobian non-zero.
+    pub fn jacobian_structure(&self) -> &[(usize, usize)] {
+        &self.jacobian
+    }
+
+    /// (row, column) with row >= column of each Hessian non-zero.
+    pub fn hessian_structure(&self) -> &[(usize, usize)] {
+        &self.hessian
+    }
+
+    /// Number of distinct recorded functions and their total operation count.
+    pub fn tape_statistics(&self) -> (usize, usize) {
+        (self.tapes.len(), self.tapes.iter().map(|r| r.tape.num_operations()).sum())
+    }
+
+    fn tape(&self, inst: &Instance) -> &Tape {
+        &self.tapes[inst.tape].tape
+    }
+
+    fn rows(&self, inst: &Instance) -> usize {
+        self.tape(inst).num_outputs()
+    }
+
+    /// Evaluates one instance with the thread's workspace.
+    fn with_local<R>(inst: &Instance, x: &[f64], f: impl FnOnce(&mut Workspace, &[f64], &[f64]) -> R) -> R {
+        WORKSPACE.with(|cell| {
+            let (ws, local) = &mut *cell.borrow_mut();
+            local.clear();
+            local.extend(inst.inputs.iter().map(|&i| x[i]));
+            f(ws, local, &inst.params)
+        })
+    }
+
+    /// The objective.
+    pub fn objective(&self, x: &[f64]) -> f64 {
+        let inst = &self.objective;
+        let mut y = [0.0];
+        Self::with_local(inst, x, |ws, local, p| self.tape(inst).eval(ws, local, p, &mut y));
+        y[0]
+    }
+
+    /// The objective's gradient.
+    pub fn objective_gradient(&self, x: &[f64], grad: &mut [f64]) {
+        let inst = &self.objective;
+        let tape = self.tape(inst);
+        let mut y = [0.0];
+        let mut values = vec![0.0; tape.jacobian_pattern().len()];
+        Self::with_local(inst, x, |ws, local, p| tape.jacobian(ws, local, p, &mut y, &mut values));
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        for (&(_, i), v) in tape.jacobian_pattern().iter().zip(&values) {
+            grad[inst.inputs[i]] += v;
+        }
+    }
+
+    /// All constraint rows.
+    pub fn constraints(&self, x: &[f64], g: &mut [f64]) {
+        let pieces = split_lengths(g, self.instances.iter().map(|i| self.rows(i)));
+        self.instances.par_iter().zip(pieces).for_each(|(inst, out)| {
+            Self::with_local(inst, x, |ws, local, p| self.tape(inst).eval(ws, local, p, out));
+        });
+    }
+
+    /// Jacobian values in the order of [`Assembler::jacobian_structure`].
+    pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
+        let pieces = split_lengths(values, self.instances.iter().map(|i| self.tape(i).jacobian_pattern().len()));
+        self.instances.par_iter().zip(pieces).for_each(|(inst, out)| {
+            let tape = self.tape(inst);
+            let mut y = vec![0.0; tape.num_outputs()];
+            Self::with_local(inst, x, |ws, local, p| tape.jacobian(ws, local, p, &mut y, out));
+        });
+    }
+
+    /// Values of the lower triangle of `objective_factor * Hessian(f) + sum lambda_i Hessian(g_i)`,
+    /// in the order of [`Assembler::hessian_structure`].
+    pub fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) {
+        let mut scratch = std::mem::take(&mut self.hessian_scratch);
+        {
+            let all: Vec<&Instance> = self.instances.iter().chain(std::iter::once(&self.objective)).collect();
+            let pieces = split_lengths(&mut scratch, all.iter().map(|i| self.tape(i).hessian_pattern().len()));
+            let objective_weight = [objective_factor];
+            all.par_iter().zip(pieces).for_each(|(inst, out)| {
+                if out.is_empty() {
+                    return;
+                }
+                let tape = self.tape(inst);
+                let weights: &[f64] = if std::ptr::eq(*inst, &self.objective) {
+                    &objective_weight
+                } else {
+                    &lambda[inst.row..inst.row + tape.num_outputs()]
+                };
+                if weights.iter().all(|&w| w == 0.0) {
+                    out.iter_mut().for_each(|v| *v = 0.0);
+                    return;
+                }
+                Self::with_local(inst, x, |ws, local, p| tape.hessian(ws, local, p, weights, out));
+            });
+        }
+        values.iter_mut().for_each(|v| *v = 0.0);
+        for (&slot, &v) in self.hessian_slots.iter().zip(&scratch) {
+            values[slot] += v;
+        }
+        self.hessian_scratch = scratch;
+    }
+
+    /// The largest violation of each constraint family's bounds at `g`, by family name.
+    pub fn violations(&self, g: &[f64]) -> Vec<(String, f64)> {
+        let mut worst = vec![0.0_f64; self.families.len()];
+        for (r, &v) in g.iter().enumerate() {
+            let excess = (self.row_lower[r] - v).max(v - self.row_upper[r]).max(0.0);
+            let f = self.row_family[r];
+            worst[f] = worst[f].max(excess);
+        }
+        self.families.iter().cloned().zip(worst).collect()
+    }
+}

@@ -1,0 +1,75 @@
+//! Where the feet are and how they may push: heights (touch-down guard, ground, clearance), the
+//! landing velocity window, and friction.
+
+use std::sync::Arc;
+
+use super::assembler::BlockFunction;
+use crate::ad::Scalar;
+use crate::robot::Robot;
+
+/// Height of a group's feet above the ground. Inputs `[r]`.
+pub struct ContactHeight {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The contact group.
+    pub group: usize,
+}
+
+impl BlockFunction for ContactHeight {
+    fn key(&self) -> String {
+        format!("contact_height(group={})", self.group)
+    }
+    fn num_inputs(&self) -> usize {
+        self.robot.dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        out.push(self.robot.group_position(x, self.group)[2]);
+    }
+}
+
+/// Velocity of a group's feet along the force axes. Inputs `[r, rdot]`.
+pub struct ContactVelocity {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The contact group.
+    pub group: usize,
+}
+
+impl BlockFunction for ContactVelocity {
+    fn key(&self) -> String {
+        format!("contact_velocity(group={})", self.group)
+    }
+    fn num_inputs(&self) -> usize {
+        2 * self.robot.dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let n = self.robot.dim();
+        let vel = self.robot.group_velocity(&x[..n], &x[n..], self.group);
+        out.extend(self.robot.force_axes.iter().map(|&a| vel[a]));
+    }
+}
+
+/// The linearised friction cone `±f_t - mu f_n <= 0` for each tangential component; the normal
+/// component is the last. Inputs `[f]` (a force or an impulse).
+pub struct Friction {
+    /// Number of force components.
+    pub dim: usize,
+    /// Friction coefficient.
+    pub mu: f64,
+}
+
+impl BlockFunction for Friction {
+    fn key(&self) -> String {
+        format!("friction(dim={}, mu={})", self.dim, self.mu)
+    }
+    fn num_inputs(&self) -> usize {
+        self.dim
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let normal = x[self.dim - 1] * self.mu;
+        for &t in &x[..self.dim - 1] {
+            out.push(t - normal);
+            out.push(-t - normal);
+        }
+    }
+}

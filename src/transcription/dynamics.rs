@@ -1,0 +1,56 @@
+//! The equations of motion and the stance feet's acceleration constraint, at every point.
+
+use std::sync::Arc;
+
+use super::assembler::BlockFunction;
+use crate::ad::Scalar;
+use crate::robot::Robot;
+
+/// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g = 0`.
+/// Inputs `[r, rdot, rddot, tau, f_g for g in stance]`.
+pub struct Dynamics {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// Contact groups in stance, ascending.
+    pub stance: Vec<usize>,
+}
+
+impl BlockFunction for Dynamics {
+    fn key(&self) -> String {
+        format!("dynamics(stance={:?})", self.stance)
+    }
+    fn num_inputs(&self) -> usize {
+        3 * self.robot.dim() + self.robot.num_joints() + self.stance.len() * self.robot.force_dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let n = self.robot.dim();
+        let m = self.robot.num_joints();
+        let (r, rd, rdd) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
+        let tau = &x[3 * n..3 * n + m];
+        let forces = &x[3 * n + m..];
+        out.extend(self.robot.dynamics_residual(r, rd, rdd, tau, &self.stance, forces));
+    }
+}
+
+/// A stance group's feet do not accelerate: `J a + Jdot v = 0` along the force axes.
+/// Inputs `[r, rdot, rddot]`.
+pub struct ContactAcceleration {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The contact group.
+    pub group: usize,
+}
+
+impl BlockFunction for ContactAcceleration {
+    fn key(&self) -> String {
+        format!("contact_acceleration(group={})", self.group)
+    }
+    fn num_inputs(&self) -> usize {
+        3 * self.robot.dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let n = self.robot.dim();
+        let acc = self.robot.group_acceleration(&x[..n], &x[n..2 * n], &x[2 * n..3 * n], self.group);
+        out.extend(self.robot.force_axes.iter().map(|&a| acc[a]));
+    }
+}

@@ -1,0 +1,45 @@
+//! The plastic impact at a touch-down: `G^T M G (rdot+ - rdot-) = sum_g (J_g G)^T Lambda_g` and
+//! `J_g G rdot+ = 0` for every group in stance after the impact.
+
+use std::sync::Arc;
+
+use super::assembler::BlockFunction;
+use crate::ad::Scalar;
+use crate::robot::Robot;
+
+/// Inputs `[r, rdot-, rdot+, Lambda_g for g in post-impact stance]`.
+pub struct Impact {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// Contact groups in stance after the impact, ascending.
+    pub stance: Vec<usize>,
+}
+
+impl BlockFunction for Impact {
+    fn key(&self) -> String {
+        format!("impact(stance={:?})", self.stance)
+    }
+    fn num_inputs(&self) -> usize {
+        3 * self.robot.dim() + self.stance.len() * self.robot.force_dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let robot = &self.robot;
+        let n = robot.dim();
+        let d = robot.force_dim();
+        let (r, before, after) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
+        let jump: Vec<T> = after.iter().zip(before).map(|(&a, &b)| a - b).collect();
+        let q = robot.map.position(r);
+        let mut momentum = robot.mass_times(&q, &jump);
+        for (k, &g) in self.stance.iter().enumerate() {
+            let impulse = &x[3 * n + k * d..3 * n + (k + 1) * d];
+            for (o, f) in momentum.iter_mut().zip(robot.group_generalized_force(&q, g, impulse)) {
+                *o -= f;
+            }
+        }
+        out.extend(momentum);
+        for &g in &self.stance {
+            let vel = robot.group_velocity(r, after, g);
+            out.extend(robot.force_axes.iter().map(|&a| vel[a]));
+        }
+    }
+}

@@ -1,0 +1,121 @@
+//! Where every variable of the NLP lives in the variable vector.
+//!
+//! Each collocation point of each domain owns one contiguous run
+//! `[r, rdot, rddot, tau, f_g for g in stance, p, n]`; each domain then owns its duration and its
+//! Bezier coefficients; each touch-down owns the impulses of the groups in stance after it.
+
+use crate::gait::{EventKind, Gait};
+use crate::transcription::bezier::COEFFICIENTS;
+
+/// Variable indices of one collocation point.
+#[derive(Clone, Debug)]
+pub struct PointVars {
+    /// First index of the coordinates `r`.
+    pub r: usize,
+    /// First index of the velocities.
+    pub rd: usize,
+    /// First index of the accelerations.
+    pub rdd: usize,
+    /// First index of the torques.
+    pub tau: usize,
+    /// First index of each stance group's force, in the domain's stance order.
+    pub forces: Vec<usize>,
+    /// First index of the positive parts of the joint powers.
+    pub power_pos: usize,
+    /// First index of the negative parts of the joint powers.
+    pub power_neg: usize,
+}
+
+/// Variable indices of one domain.
+#[derive(Clone, Debug)]
+pub struct DomainVars {
+    /// The points, knots and midpoints alternating (2N + 1).
+    pub points: Vec<PointVars>,
+    /// The duration.
+    pub duration: usize,
+    /// First index of the Bezier coefficients, `COEFFICIENTS` per joint, joint after joint.
+    pub alpha: usize,
+}
+
+/// Variable indices of one event.
+#[derive(Clone, Debug)]
+pub struct EventVars {
+    /// For a touch-down, the first index of each post-impact stance group's impulse (in the
+    /// stance order of the next domain); empty for a lift-off.
+    pub impulses: Vec<usize>,
+}
+
+/// The whole variable vector.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// Per domain.
+    pub domains: Vec<DomainVars>,
+    /// Per event (`events[d]` ends domain `d`).
+    pub events: Vec<EventVars>,
+    /// Total number of variables.
+    pub len: usize,
+    /// Problem coordinates per point.
+    pub dim: usize,
+    /// Torque variables per point.
+    pub joints: usize,
+    /// Force components per group.
+    pub force_dim: usize,
+}
+
+impl Layout {
+    /// Lays out the variables of a gait.
+    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize) -> Layout {
+        let mut next = 0;
+        let mut take = |n: usize| {
+            let i = next;
+            next += n;
+            i
+        };
+        let mut domains = Vec::new();
+        for d in &gait.domains {
+            let points = (0..=2 * d.intervals)
+                .map(|_| PointVars {
+                    r: take(dim),
+                    rd: take(dim),
+                    rdd: take(dim),
+                    tau: take(joints),
+                    forces: d.stance.iter().map(|_| take(force_dim)).collect(),
+                    power_pos: take(joints),
+                    power_neg: take(joints),
+                })
+                .collect();
+            domains.push(DomainVars { points, duration: take(1), alpha: take(joints * COEFFICIENTS) });
+        }
+        let events = gait
+            .events
+            .iter()
+            .map(|e| EventVars {
+                impulses: match e.kind {
+                    EventKind::TouchDown => gait.domains[e.to].stance.iter().map(|_| take(force_dim)).collect(),
+                    EventKind::LiftOff => Vec::new(),
+                },
+            })
+            .collect();
+        Layout { domains, events, len: next, dim, joints, force_dim }
+    }
+
+    /// Indices `start..start + n` as a list.
+    pub fn run(start: usize, n: usize) -> Vec<usize> {
+        (start..start + n).collect()
+    }
+
+    /// The first point of domain `d`.
+    pub fn first(&self, d: usize) -> &PointVars {
+        &self.domains[d].points[0]
+    }
+
+    /// The last point of domain `d`.
+    pub fn last(&self, d: usize) -> &PointVars {
+        self.domains[d].points.last().expect("a domain has points")
+    }
+
+    /// Index of the Bezier coefficients of joint `j` in domain `d`.
+    pub fn alpha(&self, d: usize, j: usize) -> usize {
+        self.domains[d].alpha + j * COEFFICIENTS
+    }
+}

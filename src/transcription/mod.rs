@@ -1,0 +1,364 @@
+//! Multi-domain Hermite-Simpson collocation of a hybrid gait into one sparse NLP.
+//!
+//! [`Transcription::new`] lays out the variables ([`layout`]), sets their bounds, and places the
+//! constraint blocks (one file per family: [`collocation`], [`dynamics`], [`contact`],
+//! [`impact`], [`linking`], [`bezier`], [`objective`]) into the [`assembler`], which owns the
+//! sparsity and the exact derivatives. It implements [`crate::ipopt::Nlp`]; it does not choose the
+//! starting point (see `guess`) nor interpret the result (see `solution`).
+
+pub mod assembler;
+pub mod bezier;
+pub mod collocation;
+pub mod contact;
+pub mod dynamics;
+pub mod impact;
+pub mod layout;
+pub mod linking;
+pub mod objective;
+
+use std::sync::Arc;
+
+use crate::coords::JointKind;
+use crate::gait::{EventKind, Gait};
+use crate::ipopt::{EvalError, Nlp};
+use crate::problem::ProblemFile;
+use crate::robot::Robot;
+
+use assembler::{Assembler, AssemblerBuilder};
+use bezier::{BezierAcceleration, BezierStart, COEFFICIENTS};
+use collocation::Collocation;
+use contact::{ContactHeight, ContactVelocity, Friction};
+use dynamics::{ContactAcceleration, Dynamics};
+use impact::Impact;
+use layout::Layout;
+use linking::{AverageSpeed, Difference};
+use objective::{CostOfTransport, MechanicalPower};
+
+/// The transcribed problem: layout, bounds, blocks, and the start the solver gets.
+pub struct Transcription {
+    /// The robot the blocks evaluate.
+    pub robot: Arc<Robot>,
+    /// The gait.
+    pub gait: Gait,
+    /// Where each variable lives.
+    pub layout: Layout,
+    /// The stacked constraints and objective.
+    pub assembler: Assembler,
+    /// Lower bounds of the variables.
+    pub x_lower: Vec<f64>,
+    /// Upper bounds of the variables.
+    pub x_upper: Vec<f64>,
+    /// For each domain, the joints (torque-variable indices) that follow a Bezier polynomial.
+    pub bezier_joints: Vec<Vec<usize>>,
+    /// The starting point.
+    pub start: Vec<f64>,
+    /// Starting multipliers `(z_lower, z_upper, lambda)` for a warm start, if any.
+    pub start_multipliers: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+}
+
+const INF: f64 = f64::INFINITY;
+
+/// The joints of domain `d` that get virtual constraints: all of them, unless the stance
+/// constraints leave fewer degrees of freedom than joints (a closed loop); then the calves, and
+/// if need be the thighs, of the groups that lift next are left free.
+pub fn bezier_joints(robot: &Robot, gait: &Gait, d: usize) -> Vec<usize> {
+    let domain = &gait.domains[d];
+    let joints = robot.map.joints();
+    let free = robot.dim().saturating_sub(robot.force_dim() * domain.stance.len());
+    let mut excess = joints.len().saturating_sub(free);
+    let lifting = &gait.next_lift_off(d).groups;
+    let mut keep: Vec<bool> = vec![true; joints.len()];
+    for kind in [JointKind::Calf, JointKind::Thigh, JointKind::Hip, JointKind::Other] {
+        for (j, joint) in joints.iter().enumerate() {
+            if excess > 0 && keep[j] && joint.kind == kind && lifting.contains(&joint.group) {
+                keep[j] = false;
+                excess -= 1;
+            }
+        }
+    }
+    (0..joints.len()).filter(|&j| keep[j]).collect()
+}
+
+impl Transcription {
+    /// Transcribes a problem; the start point is zero until the caller sets it.
+    pub fn new(file: &ProblemFile, gait: &Gait, robot: Arc<Robot>) -> Transcription {
+        let n = robot.dim();
+        let m = robot.num_joints();
+        let fd = robot.force_dim();
+        let layout = Layout::new(gait, n, m, fd);
+        let (x_lower, x_upper) = variable_bounds(file, gait, &robot, &layout);
+        let bezier_joints: Vec<Vec<usize>> = (0..gait.domains.len()).map(|d| bezier_joints(&robot, gait, d)).collect();
+        let mut b = AssemblerBuilder::new(layout.len);
+        let run = Layout::run;
+        let x_index = robot.map.index_of("x").expect("problem coordinates start with x");
+        let friction = Friction { dim: fd, mu: file.friction };
+        let power = MechanicalPower { joints: m };
+        let joints = robot.map.joints().to_vec();
+        let num_domains = gait.domains.len();
+
+        for (d, domain) in gait.domains.iter().enumerate() {
+            let vars = &layout.domains[d];
+            let last = vars.points.len() - 1;
+            let event = &gait.events[d];
+            let previous = &gait.events[(d + num_domains - 1) % num_domains];
+            let dynamics = Dynamics { robot: robot.clone(), stance: domain.stance.clone() };
+            for (k, p) in vars.points.iter().enumerate() {
+                b.equal("dynamics", &dynamics, run(p.r, 3 * n + m + fd * domain.stance.len()), vec![]);
+                for (i, &g) in domain.stance.iter().enumerate() {
+                    let acc = ContactAcceleration { robot: robot.clone(), group: g };
+                    b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
+                    let lifts_here = k == last && event.kind == EventKind::LiftOff && event.groups.contains(&g);
+                    if !lifts_here {
+                        let rows = 2 * (fd - 1);
+                        b.constrain("friction", &friction, run(p.forces[i], fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
+                    }
+                }
+                let mut inputs: Vec<usize> = joints.iter().map(|j| p.rd + j.coord).collect();
+                inputs.extend(run(p.tau, m));
+                inputs.extend(run(p.power_pos, 2 * m));
+                b.equal("mechanical power", &power, inputs, vec![]);
+                let middle_of_flight = domain.is_flight() && k == domain.intervals;
+                for g in (0..gait.groups.len()).filter(|g| !domain.in_stance(*g)) {
+                    let height = ContactHeight { robot: robot.clone(), group: g };
+                    let just_lifted = k == 0 && previous.kind == EventKind::LiftOff && previous.groups.contains(&g);
+                    let lands_here = k == last && event.kind == EventKind::TouchDown && event.groups.contains(&g);
+                    if middle_of_flight {
+                        b.constrain("flight clearance", &height, run(p.r, n), vec![], &[file.flight_clearance], &[INF]);
+                    } else if !just_lifted && !lands_here {
+                        b.constrain("swing foot above ground", &height, run(p.r, n), vec![], &[0.0], &[INF]);
+                    }
+                }
+                let s = k as f64 / last as f64;
+                for &j in &bezier_joints[d] {
+                    let mut inputs = vec![p.rdd + joints[j].coord, vars.duration];
+                    inputs.extend(run(layout.alpha(d, j), COEFFICIENTS));
+                    b.equal("virtual constraint acceleration", &BezierAcceleration, inputs, vec![s]);
+                }
+            }
+            for &j in &bezier_joints[d] {
+                let p = &vars.points[0];
+                let mut inputs = vec![p.r + joints[j].coord, p.rd + joints[j].coord, vars.duration];
+                inputs.extend(run(layout.alpha(d, j), COEFFICIENTS));
+                b.equal("virtual constraint start", &BezierStart, inputs, vec![]);
+            }
+            let collocation = Collocation { dim: n, intervals: domain.intervals };
+            for i in 0..domain.intervals {
+                let (a, mid, c) = (&vars.points[2 * i], &vars.points[2 * i + 1], &vars.points[2 * i + 2]);
+                for level in [0, n] {
+                    let mut inputs = Vec::with_capacity(6 * n + 1);
+                    for p in [a, mid, c] {
+                        inputs.extend(run(p.r + level, 2 * n));
+                    }
+                    inputs.push(vars.duration);
+                    b.equal("collocation", &collocation, inputs, vec![]);
+                }
+            }
+
+            // The event at the end of the domain, into the next one.
+            let before = layout.last(d);
+            let after = layout.first(event.to);
+            let wraps = event.to == 0;
+            let coords: Vec<usize> = (0..n).filter(|&c| !(wraps && c == x_index)).collect();
+            let mut inputs: Vec<usize> = coords.iter().map(|c| after.r + c).collect();
+            inputs.extend(coords.iter().map(|c| before.r + c));
+            let family = if wraps { "periodicity" } else { "continuity" };
+            b.equal(family, &Difference { len: coords.len() }, inputs, vec![]);
+            match event.kind {
+                EventKind::LiftOff => {
+                    let mut inputs = run(after.rd, n);
+                    inputs.extend(run(before.rd, n));
+                    b.equal(family, &Difference { len: n }, inputs, vec![]);
+                }
+                EventKind::TouchDown => {
+                    for &g in &event.groups {
+                        let height = ContactHeight { robot: robot.clone(), group: g };
+                        b.equal("touch-down guard", &height, run(before.r, n), vec![]);
+                        let velocity = ContactVelocity { robot: robot.clone(), group: g };
+                        let tv = &file.touchdown_velocity;
+                        b.constrain(
+                            "touch-down velocity",
+                            &velocity,
+                            run(before.r, 2 * n),
+                            vec![],
+                            &[tv.horizontal[0], tv.vertical[0]],
+                            &[tv.horizontal[1], tv.vertical[1]],
+                        );
+                    }
+                    let stance = gait.domains[event.to].stance.clone();
+                    let impulses = &layout.events[d].impulses;
+                    let mut inputs = run(before.r, 2 * n);
+                    inputs.extend(run(after.rd, n));
+                    for &imp in impulses {
+                        inputs.extend(run(imp, fd));
+                    }
+                    b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
+                    for &imp in impulses {
+                        let rows = 2 * (fd - 1);
+                        b.constrain("impulse friction", &friction, run(imp, fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
+                    }
+                }
+            }
+        }
+
+        let durations: Vec<usize> = layout.domains.iter().map(|d| d.duration).collect();
+        let x_end = layout.last(num_domains - 1).r + x_index;
+        let x_start = layout.first(0).r + x_index;
+        let mut inputs = vec![x_end, x_start];
+        inputs.extend(&durations);
+        b.equal("average speed", &AverageSpeed { domains: num_domains }, inputs.clone(), vec![file.speed]);
+        for vars in &layout.domains {
+            for p in &vars.points {
+                inputs.extend(run(p.power_pos, 2 * m));
+            }
+        }
+        let cot = CostOfTransport {
+            intervals: gait.domains.iter().map(|d| d.intervals).collect(),
+            motors: joints.iter().map(|j| j.motors.len() as f64).collect(),
+            weight: robot.model.total_mass() * crate::model::GRAVITY,
+        };
+        b.minimize(&cot, inputs, vec![]);
+        let assembler = b.finish();
+        let start = vec![0.0; layout.len];
+        Transcription {
+            robot,
+            gait: gait.clone(),
+            layout,
+            assembler,
+            x_lower,
+            x_upper,
+            bezier_joints,
+            start,
+            start_multipliers: None,
+        }
+    }
+}
+
+fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layout) -> (Vec<f64>, Vec<f64>) {
+    let mut lo = vec![-INF; layout.len];
+    let mut hi = vec![INF; layout.len];
+    let mut set = |i: usize, l: f64, h: f64| {
+        lo[i] = l;
+        hi[i] = h;
+    };
+    let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
+    let b = &file.bounds;
+    let map = &robot.map;
+    let limits = robot.model.joint_limits();
+    let fd = layout.force_dim;
+    let (z, pitch) = (map.index_of("z"), map.index_of("pitch"));
+    for (d, domain) in gait.domains.iter().enumerate() {
+        let vars = &layout.domains[d];
+        let last = vars.points.len() - 1;
+        let event = &gait.events[d];
+        for (k, p) in vars.points.iter().enumerate() {
+            if let Some(z) = z {
+                set(p.r + z, b.height[0], b.height[1]);
+            }
+            if let Some(pitch) = pitch {
+                let [l, h] = deg(b.pitch_deg);
+                set(p.r + pitch, l, h);
+            }
+            for (j, joint) in map.joints().iter().enumerate() {
+                // The tightest of the motors' own limits and the problem's range for the joint kind.
+                let mut range = joint.motors.iter().fold([-INF, INF], |acc, &mo| {
+                    [acc[0].max(limits[mo].lower), acc[1].min(limits[mo].upper)]
+                });
+                let kind_range = match joint.kind {
+                    JointKind::Thigh => Some(deg(b.thigh_deg)),
+                    JointKind::Calf if domain.in_stance(joint.group) => Some(deg(b.stance_calf_deg)),
+                    JointKind::Calf => Some(deg(b.calf_deg)),
+                    _ => None,
+                };
+                if let Some([l, h]) = kind_range {
+                    range = [range[0].max(l), range[1].min(h)];
+                }
+                set(p.r + joint.coord, range[0], range[1]);
+                if b.model_velocity_limits {
+                    let v = joint.motors.iter().map(|&mo| limits[mo].velocity).fold(INF, f64::min);
+                    set(p.rd + joint.coord, -v, v);
+                }
+                if b.model_torque_limits {
+                    let t = joint.motors.iter().map(|&mo| limits[mo].effort).fold(INF, f64::min);
+                    set(p.tau + j, -t, t);
+                }
+                set(p.power_pos + j, 0.0, INF);
+                set(p.power_neg + j, 0.0, INF);
+            }
+            for (i, &g) in domain.stance.iter().enumerate() {
+                let lifts_here = k == last && event.kind == EventKind::LiftOff && event.groups.contains(&g);
+                for c in 0..fd {
+                    if lifts_here {
+                        set(p.forces[i] + c, 0.0, 0.0);
+                    } else if c == fd - 1 {
+                        set(p.forces[i] + c, 0.0, INF);
+                    }
+                }
+            }
+        }
+        set(vars.duration, domain.duration_bounds.0, domain.duration_bounds.1);
+    }
+    for ev in &layout.events {
+        for &imp in &ev.impulses {
+            set(imp + fd - 1, 0.0, INF);
+        }
+    }
+    if let Some(x) = map.index_of("x") {
+        set(layout.first(0).r + x, 0.0, 0.0);
+    }
+    (lo, hi)
+}
+
+impl Nlp for Transcription {
+    fn num_variables(&self) -> usize {
+        self.layout.len
+    }
+    fn num_constraints(&self) -> usize {
+        self.assembler.num_constraints()
+    }
+    fn bounds(&self, x_lower: &mut [f64], x_upper: &mut [f64], g_lower: &mut [f64], g_upper: &mut [f64]) {
+        x_lower.copy_from_slice(&self.x_lower);
+        x_upper.copy_from_slice(&self.x_upper);
+        let (lo, hi) = self.assembler.row_bounds();
+        g_lower.copy_from_slice(lo);
+        g_upper.copy_from_slice(hi);
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.start);
+    }
+    fn initial_multipliers(&self, z_lower: &mut [f64], z_upper: &mut [f64], lambda: &mut [f64]) -> bool {
+        match &self.start_multipliers {
+            Some((zl, zu, l)) => {
+                z_lower.copy_from_slice(zl);
+                z_upper.copy_from_slice(zu);
+                lambda.copy_from_slice(l);
+                true
+            }
+            None => false,
+        }
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        Ok(self.assembler.objective(x))
+    }
+    fn objective_gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        self.assembler.objective_gradient(x, grad);
+        Ok(())
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.assembler.constraints(x, g);
+        Ok(())
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.assembler.jacobian_structure().to_vec()
+    }
+    fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.assembler.jacobian_values(x, values);
+        Ok(())
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.assembler.hessian_structure().to_vec()
+    }
+    fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.assembler.hessian_values(x, objective_factor, lambda, values);
+        Ok(())
+    }
+}
