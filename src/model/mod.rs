@@ -11,6 +11,7 @@
 //! and three revolute massless joints, so a single recursive algorithm covers the whole robot.
 //! This module does not own derivatives (see `derivatives`) or anything about gaits.
 
+pub mod derivatives;
 mod dynamics;
 mod kinematics;
 mod momentum;

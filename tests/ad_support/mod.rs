@@ -153,9 +153,33 @@ pub fn rng(seed: u64) -> StdRng {
     StdRng::seed_from_u64(seed)
 }
 
-/// Records `f` at (x0, p0) and checks, at `states` random points (x, p) drawn around the recording
-/// point, values (exact), Jacobian and Hessian (against num-dual to 1e-12 and central differences
-/// to 1e-6) and that the patterns contain every non-zero.
+/// At the point (x, p): the tape's values equal the f64 function exactly; its Jacobian and the
+/// Hessian of w^T f match num-dual (matrix-relative error under 1e-12) and central differences
+/// (under 1e-6); the patterns contain every non-zero of the num-dual results.
+pub fn check_state(f: &impl TestFn, tape: &Tape, ws: &mut Workspace, x: &[f64], p: &[f64], w: &[f64]) {
+    let mut y = vec![0.0; tape.num_outputs()];
+    tape.eval(ws, x, p, &mut y);
+    assert_eq!(y, eval_f64(f, x, p), "tape eval differs from the f64 function");
+
+    let jac = dense_jacobian_tape(tape, ws, x, p);
+    let jac_dual = dense_jacobian_dual(f, x, p);
+    assert_pattern_covers("jacobian", tape.jacobian_pattern(), &jac_dual, false);
+    let e = relative_error(&jac, &jac_dual, 1e-12);
+    assert!(e < 1e-12, "jacobian vs Dual64: relative error {e:e}");
+    let e = relative_error(&jac, &dense_jacobian_fd(f, x, p), 1e-12);
+    assert!(e < 1e-6, "jacobian vs central differences: relative error {e:e}");
+
+    let hess = dense_hessian_tape(tape, ws, x, p, w);
+    let hess_dual = dense_hessian_hyperdual(f, x, p, w);
+    assert_pattern_covers("hessian", tape.hessian_pattern(), &hess_dual, true);
+    let e = relative_error(&hess, &hess_dual, 1e-12);
+    assert!(e < 1e-12, "hessian vs HyperDual64: relative error {e:e}");
+    let e = relative_error(&hess, &dense_hessian_fd(tape, ws, x, p, w), 1e-12);
+    assert!(e < 1e-6, "hessian vs central differences: relative error {e:e}");
+}
+
+/// Records `f` at (x0, p0) and runs [`check_state`] at `states` random points drawn around the
+/// recording point, with random weights.
 pub fn check_function(f: &impl TestFn, x0: &[f64], p0: &[f64], states: usize, seed: u64) -> Tape {
     let tape = Tape::record(x0, p0, |x, p| f.call(x, p));
     let mut ws = Workspace::default();
@@ -163,26 +187,8 @@ pub fn check_function(f: &impl TestFn, x0: &[f64], p0: &[f64], states: usize, se
     for _ in 0..states {
         let x: Vec<f64> = x0.iter().map(|&v| v + rng.random_range(-0.5..0.5)).collect();
         let p: Vec<f64> = p0.iter().map(|&v| v * rng.random_range(0.5..1.5)).collect();
-        let mut y = vec![0.0; tape.num_outputs()];
-        tape.eval(&mut ws, &x, &p, &mut y);
-        assert_eq!(y, eval_f64(f, &x, &p), "tape eval differs from the f64 function");
-
-        let jac = dense_jacobian_tape(&tape, &mut ws, &x, &p);
-        let jac_dual = dense_jacobian_dual(f, &x, &p);
-        assert_pattern_covers("jacobian", tape.jacobian_pattern(), &jac_dual, false);
-        let e = relative_error(&jac, &jac_dual, 1e-12);
-        assert!(e < 1e-12, "jacobian vs Dual64: relative error {e:e}");
-        let e = relative_error(&jac, &dense_jacobian_fd(f, &x, &p), 1e-12);
-        assert!(e < 1e-6, "jacobian vs central differences: relative error {e:e}");
-
         let w = random_vector(&mut rng, tape.num_outputs(), -1.0, 1.0);
-        let hess = dense_hessian_tape(&tape, &mut ws, &x, &p, &w);
-        let hess_dual = dense_hessian_hyperdual(f, &x, &p, &w);
-        assert_pattern_covers("hessian", tape.hessian_pattern(), &hess_dual, true);
-        let e = relative_error(&hess, &hess_dual, 1e-12);
-        assert!(e < 1e-12, "hessian vs HyperDual64: relative error {e:e}");
-        let e = relative_error(&hess, &dense_hessian_fd(&tape, &mut ws, &x, &p, &w), 1e-12);
-        assert!(e < 1e-6, "hessian vs central differences: relative error {e:e}");
+        check_state(f, &tape, &mut ws, &x, &p, &w);
     }
     tape
 }
