@@ -1,1 +1,64 @@
-fn main(){}
+//! Build script: finds Debian's Ipopt 3.11 through pkg-config, compiles the small C++ shim under
+//! `ffi/` with `cc`, and runs bindgen over `ffi/ipopt_shim.h` (Ipopt's C interface plus the shim)
+//! into `$OUT_DIR/ipopt_bindings.rs`, which only `src/ipopt/sys.rs` includes.
+//!
+//! Only `-lipopt` is linked: Debian's shared libipopt brings MUMPS, LAPACK, BLAS and gfortran
+//! with it, whereas the full `pkg-config --libs ipopt` line needs BLAS/LAPACK development links
+//! that a machine with only the runtime packages lacks.
+
+use std::env;
+use std::path::PathBuf;
+
+fn main() {
+    println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=ffi/ipopt_shim.h");
+    println!("cargo:rerun-if-changed=ffi/ipopt_shim.cpp");
+
+    let ipopt = pkg_config::Config::new()
+        .range_version("3.11".."3.12")
+        .cargo_metadata(false)
+        .probe("ipopt")
+        .unwrap_or_else(|e| {
+            panic!(
+                "gaitopt needs Ipopt 3.11 found through pkg-config (Debian: coinor-libipopt-dev, \
+                 installed by scripts/setup): {e}"
+            )
+        });
+
+    let mut shim = cc::Build::new();
+    shim.cpp(true)
+        .file("ffi/ipopt_shim.cpp")
+        .include("ffi")
+        .warnings(true)
+        // Ipopt's headers need this definition, which pkg-config's Cflags carry.
+        .define("HAVE_CSTDDEF", None);
+    for dir in &ipopt.include_paths {
+        // As system headers: Ipopt's own headers are not warning-clean.
+        shim.flag("-isystem").flag(dir.to_string_lossy().as_ref());
+    }
+    shim.compile("gaitopt_ipopt_shim");
+
+    for dir in &ipopt.link_paths {
+        println!("cargo:rustc-link-search=native={}", dir.display());
+    }
+    println!("cargo:rustc-link-lib=dylib=ipopt");
+
+    let mut bindings = bindgen::Builder::default()
+        .header("ffi/ipopt_shim.h")
+        .clang_arg("-DHAVE_CSTDDEF")
+        .allowlist_function("CreateIpoptProblem|FreeIpoptProblem|IpoptSolve")
+        .allowlist_function("AddIpopt(Str|Num|Int)Option|SetIntermediateCallback")
+        .allowlist_function("gaitopt_.*")
+        .allowlist_type("ApplicationReturnStatus|gaitopt_option_kind")
+        .layout_tests(false)
+        .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()));
+    for dir in &ipopt.include_paths {
+        bindings = bindings.clang_arg(format!("-I{}", dir.display()));
+    }
+    let out = PathBuf::from(env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    bindings
+        .generate()
+        .expect("bindgen could not read ffi/ipopt_shim.h (is libclang-dev installed?)")
+        .write_to_file(out.join("ipopt_bindings.rs"))
+        .expect("could not write the Ipopt bindings into OUT_DIR");
+}

@@ -1,1 +1,26 @@
-//! Safe wrapper around Ipopt (filled in by the ipopt work).
+//! Safe wrapper around Ipopt 3.11 (Debian's `coinor-libipopt-dev`).
+//!
+//! This module owns everything that touches Ipopt: the raw bindings (private to [`sys`]), the
+//! [`Nlp`] trait a problem implements, the checked [`Solver`] builder for Ipopt's options, the
+//! [`Solution`] and its [`Status`], and the [`IpoptError`] for everything that is our error
+//! rather than Ipopt's verdict. It must not know what the problem means: transcription builds the
+//! NLP, this module only solves it.
+//!
+//! Guarantees: no misuse of this API is undefined behaviour. Sizes, indices and bounds are
+//! checked before Ipopt sees them; options are checked against Ipopt's own registry; a panic or
+//! an [`EvalError`] inside a callback stops the solve and comes back as an [`IpoptError`]; solves
+//! are serialised by a process-wide lock because Ipopt with MUMPS is not safe for concurrent
+//! solves in one process (parallel solves must use processes).
+
+mod error;
+mod nlp;
+mod options;
+mod solver;
+mod status;
+mod sys;
+mod validate;
+
+pub use error::IpoptError;
+pub use nlp::{EvalError, Nlp};
+pub use solver::{IterationInfo, Solution, Solver};
+pub use status::Status;
