@@ -5,10 +5,7 @@
 //! how many motors share it. It knows the model's coordinate names, nothing of gaits or the NLP.
 
 use crate::ad::Scalar;
-use crate::model::Model;
-
-/// Number of floating-base coordinates in front of the actuated joints (x, y, z, yaw, pitch, roll).
-pub const BASE_DOF: usize = 6;
+use crate::model::{Model, BASE_DOF};
 
 /// A linear map from reduced coordinates into the full model's 18 (or `nq`) coordinates.
 #[derive(Clone, Debug)]

@@ -196,7 +196,7 @@ pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &Heuristic
         let vars = &layout.domains[d];
         let last = vars.points.len() - 1;
         x[vars.duration] = domain.duration_guess;
-        let mut fit_rows = Vec::new();
+        let mut phases = Vec::new();
         for (k, p) in vars.points.iter().enumerate() {
             let s = k as f64 / last as f64;
             let t = starts[d] + s * domain.duration_guess;
@@ -208,16 +208,14 @@ pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &Heuristic
                 x[p.rd + c] = (rp[c] - rm[c]) / (2.0 * eps);
                 x[p.rdd + c] = (rp[c] - 2.0 * rc[c] + rm[c]) / (eps * eps);
             }
-            fit_rows.push(s);
+            phases.push(s);
             fit_torques_and_forces(robot, domain, p, &mut x, params.friction, k == last && lifts(gait, d));
         }
-        let basis = DMatrix::from_fn(fit_rows.len(), COEFFICIENTS, |i, c| bezier::basis(fit_rows[i])[c]);
-        let svd = basis.clone().svd(true, true);
         for (j, joint) in robot.map.joints().iter().enumerate() {
-            let values = DVector::from_iterator(vars.points.len(), vars.points.iter().map(|p| x[p.r + joint.coord]));
-            let alpha = svd.solve(&values, 1e-12).expect("SVD solve");
-            for c in 0..COEFFICIENTS {
-                x[layout.alpha(d, j) + c] = alpha[c];
+            if let Some(start) = layout.alpha(d, j) {
+                let values: Vec<f64> = vars.points.iter().map(|p| x[p.r + joint.coord]).collect();
+                let (alpha, _) = bezier::fit(&phases, &values);
+                x[start..start + COEFFICIENTS].copy_from_slice(&alpha);
             }
         }
     }

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::gait::{EventKind, Gait};
 use crate::robot::Robot;
-use crate::transcription::bezier::COEFFICIENTS;
+use crate::transcription::bezier::{self, COEFFICIENTS};
 use crate::transcription::layout::{Layout, PointVars};
 
 /// A solution file.
@@ -221,7 +221,17 @@ impl SolutionFile {
                 name: domain.name.clone(),
                 stance: domain.stance.iter().map(|&g| group_names[g].clone()).collect(),
                 duration,
-                bezier: (0..m).map(|j| slice(x, layout.alpha(d, j), COEFFICIENTS)).collect(),
+                bezier: (0..m)
+                    .map(|j| match layout.alpha(d, j) {
+                        Some(start) => slice(x, start, COEFFICIENTS),
+                        None => {
+                            let coord = robot.map.joints()[j].coord;
+                            let phases: Vec<f64> = (0..=last).map(|k| k as f64 / last as f64).collect();
+                            let values: Vec<f64> = vars.points.iter().map(|p| x[p.r + coord]).collect();
+                            bezier::fit(&phases, &values).0.to_vec()
+                        }
+                    })
+                    .collect(),
                 bezier_imposed: bezier_joints[d].iter().map(|&j| joint_names[j].clone()).collect(),
                 points,
             });
@@ -287,7 +297,9 @@ impl SolutionFile {
             let vars = &layout.domains[d];
             x[vars.duration] = old.duration;
             for (j, row) in old.bezier.iter().enumerate() {
-                x[layout.alpha(d, j)..layout.alpha(d, j) + COEFFICIENTS].copy_from_slice(row);
+                if let Some(start) = layout.alpha(d, j) {
+                    x[start..start + COEFFICIENTS].copy_from_slice(row);
+                }
             }
             let last = vars.points.len() - 1;
             for (k, p) in vars.points.iter().enumerate() {

@@ -24,6 +24,9 @@ pub struct SolveArgs {
     /// Ipopt's print level (overrides the problem file's).
     #[arg(long)]
     pub print_level: Option<i64>,
+    /// Any Ipopt option, as NAME=VALUE (repeatable; overrides the problem file's).
+    #[arg(long = "ipopt", value_name = "NAME=VALUE")]
+    pub ipopt: Vec<String>,
 }
 
 /// Runs the subcommand; returns whether the solve converged.
@@ -32,6 +35,17 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<bool> {
     let mut options = SolveOptions { warm_start: args.warm_start.clone(), ..SolveOptions::default() };
     if let Some(level) = args.print_level {
         options.ipopt_overrides.push(("print_level".into(), level.into()));
+    }
+    for option in &args.ipopt {
+        let (name, value) = option
+            .split_once('=')
+            .with_context(|| format!("--ipopt {option}: expected NAME=VALUE"))?;
+        // A value that reads as JSON (a number) is passed as such, anything else as a string.
+        let value = serde_json::from_str::<serde_json::Value>(value)
+            .ok()
+            .filter(|v| v.is_number())
+            .unwrap_or_else(|| serde_json::Value::String(value.to_string()));
+        options.ipopt_overrides.push((name.to_string(), value));
     }
     eprintln!("gaitopt: solving {} ({})", args.problem.display(), problem.gait.describe());
     let solution = solve::solve(&problem, &options, |_| true)?;

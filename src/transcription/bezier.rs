@@ -60,6 +60,18 @@ pub fn basis(s: f64) -> [f64; COEFFICIENTS] {
     out
 }
 
+/// The least-squares Bezier coefficients of samples `values` at phases `phases`, and the largest
+/// deviation of the fit from the samples.
+pub fn fit(phases: &[f64], values: &[f64]) -> ([f64; COEFFICIENTS], f64) {
+    let basis = nalgebra::DMatrix::from_fn(phases.len(), COEFFICIENTS, |i, c| self::basis(phases[i])[c]);
+    let rhs = nalgebra::DVector::from_column_slice(values);
+    let solution = basis.clone().svd(true, true).solve(&rhs, 1e-12).expect("SVD with both factors");
+    let error = (&basis * &solution - rhs).amax();
+    let mut alpha = [0.0; COEFFICIENTS];
+    alpha.copy_from_slice(solution.as_slice());
+    (alpha, error)
+}
+
 /// At the first point of a domain: `y = r_j - B(0)` and `dy/dt = rdot_j - B'(0) / T`.
 /// Inputs `[r_j, rdot_j, T, alpha (6)]`.
 pub struct BezierStart;

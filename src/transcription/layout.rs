@@ -33,8 +33,9 @@ pub struct DomainVars {
     pub points: Vec<PointVars>,
     /// The duration.
     pub duration: usize,
-    /// First index of the Bezier coefficients, `COEFFICIENTS` per joint, joint after joint.
-    pub alpha: usize,
+    /// For each joint, the first of its `COEFFICIENTS` Bezier coefficients, where the domain
+    /// imposes its virtual constraint (`None` for a joint left free).
+    pub alpha: Vec<Option<usize>>,
 }
 
 /// Variable indices of one event.
@@ -63,8 +64,9 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Lays out the variables of a gait.
-    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize) -> Layout {
+    /// Lays out the variables of a gait; `bezier_joints[d]` lists the joints whose virtual
+    /// constraint domain `d` imposes.
+    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize, bezier_joints: &[Vec<usize>]) -> Layout {
         let mut next = 0;
         let mut take = |n: usize| {
             let i = next;
@@ -72,7 +74,7 @@ impl Layout {
             i
         };
         let mut domains = Vec::new();
-        for d in &gait.domains {
+        for (index, d) in gait.domains.iter().enumerate() {
             let points = (0..=2 * d.intervals)
                 .map(|_| PointVars {
                     r: take(dim),
@@ -84,7 +86,11 @@ impl Layout {
                     power_neg: take(joints),
                 })
                 .collect();
-            domains.push(DomainVars { points, duration: take(1), alpha: take(joints * COEFFICIENTS) });
+            let duration = take(1);
+            let alpha = (0..joints)
+                .map(|j| bezier_joints[index].contains(&j).then(|| take(COEFFICIENTS)))
+                .collect();
+            domains.push(DomainVars { points, duration, alpha });
         }
         let events = gait
             .events
@@ -114,8 +120,8 @@ impl Layout {
         self.domains[d].points.last().expect("a domain has points")
     }
 
-    /// Index of the Bezier coefficients of joint `j` in domain `d`.
-    pub fn alpha(&self, d: usize, j: usize) -> usize {
-        self.domains[d].alpha + j * COEFFICIENTS
+    /// First index of the Bezier coefficients of joint `j` in domain `d`, if imposed there.
+    pub fn alpha(&self, d: usize, j: usize) -> Option<usize> {
+        self.domains[d].alpha[j]
     }
 }

@@ -85,9 +85,9 @@ impl Transcription {
         let n = robot.dim();
         let m = robot.num_joints();
         let fd = robot.force_dim();
-        let layout = Layout::new(gait, n, m, fd);
-        let (x_lower, x_upper) = variable_bounds(file, gait, &robot, &layout);
         let bezier_joints: Vec<Vec<usize>> = (0..gait.domains.len()).map(|d| bezier_joints(&robot, gait, d)).collect();
+        let layout = Layout::new(gait, n, m, fd, &bezier_joints);
+        let (x_lower, x_upper) = variable_bounds(file, gait, &robot, &layout);
         let mut b = AssemblerBuilder::new(layout.len);
         let run = Layout::run;
         let x_index = robot.map.index_of("x").expect("problem coordinates start with x");
@@ -131,14 +131,14 @@ impl Transcription {
                 let s = k as f64 / last as f64;
                 for &j in &bezier_joints[d] {
                     let mut inputs = vec![p.rdd + joints[j].coord, vars.duration];
-                    inputs.extend(run(layout.alpha(d, j), COEFFICIENTS));
+                    inputs.extend(run(layout.alpha(d, j).expect("imposed joint"), COEFFICIENTS));
                     b.equal("virtual constraint acceleration", &BezierAcceleration, inputs, vec![s]);
                 }
             }
             for &j in &bezier_joints[d] {
                 let p = &vars.points[0];
                 let mut inputs = vec![p.r + joints[j].coord, p.rd + joints[j].coord, vars.duration];
-                inputs.extend(run(layout.alpha(d, j), COEFFICIENTS));
+                inputs.extend(run(layout.alpha(d, j).expect("imposed joint"), COEFFICIENTS));
                 b.equal("virtual constraint start", &BezierStart, inputs, vec![]);
             }
             let collocation = Collocation { dim: n, intervals: domain.intervals };
