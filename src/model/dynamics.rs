@@ -19,7 +19,14 @@ pub fn inverse_dynamics<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], out
 
 /// Inverse dynamics with gravity `gravity` (m/s^2, along -z; 0 allowed): writes
 /// `M(q) a + h(q, v)` to `out`.
-pub fn inverse_dynamics_with_gravity<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], gravity: f64, out: &mut [T]) {
+pub fn inverse_dynamics_with_gravity<T: Scalar>(
+    model: &Model,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    gravity: f64,
+    out: &mut [T],
+) {
     for (what, x) in [("q", q), ("v", v), ("a", a)] {
         model.check_len(what, x);
     }
@@ -30,10 +37,15 @@ pub fn inverse_dynamics_with_gravity<T: Scalar>(model: &Model, q: &[T], v: &[T],
     let mut acc: Vec<Spatial<T>> = Vec::with_capacity(n);
     let mut force: Vec<Spatial<T>> = Vec::with_capacity(n);
     // Gravity enters as an upward acceleration of the world.
-    let world_acc = Spatial { ang: [T::zero(); 3], lin: [T::zero(), T::zero(), T::constant(gravity)] };
+    let world_acc = Spatial {
+        ang: [T::zero(); 3],
+        lin: [T::zero(), T::zero(), T::constant(gravity)],
+    };
     for (j, joint) in model.joints.iter().enumerate() {
         let tf = joint.transform(q[j]);
-        let (parent_vel, parent_acc) = joint.parent.map_or_else(|| (Spatial::zero(), world_acc), |p| (vel[p], acc[p]));
+        let (parent_vel, parent_acc) = joint
+            .parent
+            .map_or_else(|| (Spatial::zero(), world_acc), |p| (vel[p], acc[p]));
         let vj = joint.velocity(&tf, &parent_vel, v[j]);
         let aj = joint.acceleration(&tf, &parent_acc, &vj, v[j], a[j]);
         force.push(model.inertias[j].net_force(&vj, &aj));
@@ -63,7 +75,9 @@ fn motion_transform(joint: &Joint, q: f64) -> Matrix6<f64> {
             e[(r, k)] = column[r];
         }
     }
-    let p = Matrix3::new(0.0, -tf.p[2], tf.p[1], tf.p[2], 0.0, -tf.p[0], -tf.p[1], tf.p[0], 0.0);
+    let p = Matrix3::new(
+        0.0, -tf.p[2], tf.p[1], tf.p[2], 0.0, -tf.p[0], -tf.p[1], tf.p[0], 0.0,
+    );
     let mut x = Matrix6::zeros();
     x.fixed_view_mut::<3, 3>(0, 0).copy_from(&e);
     x.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
@@ -78,10 +92,13 @@ fn inertia_matrix(body: &BodyInertia) -> Matrix6<f64> {
     let cx = Matrix3::new(0.0, -c[2], c[1], c[2], 0.0, -c[0], -c[1], c[0], 0.0);
     let ic = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
     let mut i = Matrix6::zeros();
-    i.fixed_view_mut::<3, 3>(0, 0).copy_from(&(ic + cx * cx.transpose() * body.mass));
+    i.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(ic + cx * cx.transpose() * body.mass));
     i.fixed_view_mut::<3, 3>(0, 3).copy_from(&(cx * body.mass));
-    i.fixed_view_mut::<3, 3>(3, 0).copy_from(&(cx.transpose() * body.mass));
-    i.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * body.mass));
+    i.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&(cx.transpose() * body.mass));
+    i.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(Matrix3::identity() * body.mass));
     i
 }
 
@@ -99,7 +116,12 @@ fn subspace(joint: &Joint) -> Vector6<f64> {
 pub fn mass_matrix(model: &Model, q: &[f64]) -> DMatrix<f64> {
     model.check_len("q", q);
     let n = model.nq();
-    let transforms: Vec<Matrix6<f64>> = model.joints.iter().zip(q).map(|(j, &qj)| motion_transform(j, qj)).collect();
+    let transforms: Vec<Matrix6<f64>> = model
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &qj)| motion_transform(j, qj))
+        .collect();
     let subspaces: Vec<Vector6<f64>> = model.joints.iter().map(subspace).collect();
     let mut composite: Vec<Matrix6<f64>> = model.inertias.iter().map(inertia_matrix).collect();
     for (j, joint) in model.joints.iter().enumerate().rev() {

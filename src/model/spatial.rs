@@ -18,7 +18,10 @@ pub(crate) struct Spatial<T> {
 
 impl<T: Scalar> Spatial<T> {
     pub fn zero() -> Self {
-        Spatial { ang: zero3(), lin: zero3() }
+        Spatial {
+            ang: zero3(),
+            lin: zero3(),
+        }
     }
 }
 
@@ -60,17 +63,29 @@ pub(crate) fn dot3<T: Scalar>(a: V3<T>, b: V3<T>) -> T {
 
 /// `a x b`.
 pub(crate) fn cross<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 /// `a x c` with a constant `c`.
 pub(crate) fn cross_const<T: Scalar>(a: V3<T>, c: &[f64; 3]) -> V3<T> {
-    [a[1] * c[2] - a[2] * c[1], a[2] * c[0] - a[0] * c[2], a[0] * c[1] - a[1] * c[0]]
+    [
+        a[1] * c[2] - a[2] * c[1],
+        a[2] * c[0] - a[0] * c[2],
+        a[0] * c[1] - a[1] * c[0],
+    ]
 }
 
 /// `c x a` with a constant `c`.
 pub(crate) fn const_cross<T: Scalar>(c: &[f64; 3], a: V3<T>) -> V3<T> {
-    [a[2] * c[1] - a[1] * c[2], a[0] * c[2] - a[2] * c[0], a[1] * c[0] - a[0] * c[1]]
+    [
+        a[2] * c[1] - a[1] * c[2],
+        a[0] * c[2] - a[2] * c[0],
+        a[1] * c[0] - a[0] * c[1],
+    ]
 }
 
 /// A constant 3x3 matrix, row-major.
