@@ -8,8 +8,8 @@ use crate::ad::Scalar;
 
 use super::kinematics::poses_and_velocities;
 use super::momentum::center_of_mass;
-use super::spatial::{dot3, Spatial};
-use super::{BodyInertia, Joint, JointKind, Model, GRAVITY};
+use super::spatial::{add3, dot3, zero3, Spatial};
+use super::{BodyInertia, Joint, JointKind, JointTransform, Model, BASE_TRANSLATIONS, GRAVITY};
 
 /// Inverse dynamics with gravity [`GRAVITY`] along -z: writes `M(q) a + h(q, v)` to `out`
 /// (all slices of length `nq`).
@@ -31,36 +31,57 @@ pub fn inverse_dynamics_with_gravity<T: Scalar>(
         model.check_len(what, x);
     }
     model.check_len("out", out);
-    let n = model.nq();
-    let mut transforms = Vec::with_capacity(n);
-    let mut vel: Vec<Spatial<T>> = Vec::with_capacity(n);
-    let mut acc: Vec<Spatial<T>> = Vec::with_capacity(n);
-    let mut force: Vec<Spatial<T>> = Vec::with_capacity(n);
-    // Gravity enters as an upward acceleration of the world.
-    let world_acc = Spatial {
-        ang: [T::zero(); 3],
-        lin: [T::zero(), T::zero(), T::constant(gravity)],
+    // The floating base's three translations keep the world's orientation: the frame they carry
+    // sits at (x, y, z) with velocity (vx, vy, vz) and, gravity entering as an upward
+    // acceleration of the world, acceleration (ax, ay, az + g). The pass starts there.
+    let start_vel = Spatial {
+        ang: zero3(),
+        lin: [v[0], v[1], v[2]],
     };
-    for (j, joint) in model.joints.iter().enumerate() {
+    let start_acc = Spatial {
+        ang: zero3(),
+        lin: [a[0], a[1], a[2] + gravity],
+    };
+    let first = BASE_TRANSLATIONS;
+    let mut bodies: Vec<PassState<T>> = Vec::with_capacity(model.nq() - first);
+    for (j, joint) in model.joints.iter().enumerate().skip(first) {
         let tf = joint.transform(q[j]);
-        let (parent_vel, parent_acc) = joint
-            .parent
-            .map_or_else(|| (Spatial::zero(), world_acc), |p| (vel[p], acc[p]));
-        let vj = joint.velocity(&tf, &parent_vel, v[j]);
-        let aj = joint.acceleration(&tf, &parent_acc, &vj, v[j], a[j]);
-        force.push(model.inertias[j].net_force(&vj, &aj));
-        transforms.push(tf);
-        vel.push(vj);
-        acc.push(aj);
+        let (parent_vel, parent_acc) = match joint.parent {
+            Some(p) if p >= first => (bodies[p - first].vel, bodies[p - first].acc),
+            _ => (start_vel, start_acc),
+        };
+        let vel = joint.velocity(&tf, &parent_vel, v[j]);
+        let acc = joint.acceleration(&tf, &parent_acc, &vel, v[j], a[j]);
+        let force = model.inertias[j].net_force(&vel, &acc);
+        bodies.push(PassState {
+            tf,
+            vel,
+            acc,
+            force,
+        });
     }
-    for (j, joint) in model.joints.iter().enumerate().rev() {
-        out[j] = joint.project(&force[j]);
-        if let Some(p) = joint.parent {
-            let f = joint.force_to_parent(&transforms[j], &force[j]);
-            force[p].ang = super::spatial::add3(force[p].ang, f.ang);
-            force[p].lin = super::spatial::add3(force[p].lin, f.lin);
+    for (j, joint) in model.joints.iter().enumerate().skip(first).rev() {
+        let body = &bodies[j - first];
+        out[j] = joint.project(&body.force);
+        let f = joint.force_to_parent(&body.tf, &body.force);
+        match joint.parent {
+            Some(p) if p >= first => {
+                let parent = &mut bodies[p - first].force;
+                parent.ang = add3(parent.ang, f.ang);
+                parent.lin = add3(parent.lin, f.lin);
+            }
+            // The translations transmit the force unchanged; each takes its component.
+            _ => out[..first].copy_from_slice(&f.lin),
         }
     }
+}
+
+/// What the Newton-Euler pass keeps per body.
+struct PassState<T> {
+    tf: JointTransform<T>,
+    vel: Spatial<T>,
+    acc: Spatial<T>,
+    force: Spatial<T>,
 }
 
 /// The 6x6 motion transform (angular first) from a joint's parent frame to its child frame.

@@ -40,6 +40,9 @@ pub const GRAVITY: f64 = 9.81;
 /// Number of floating-base coordinates (x, y, z, yaw, pitch, roll).
 pub const BASE_DOF: usize = 6;
 
+/// The first joints of every model: prismatic along the world's x, y, z, at the origin, massless.
+pub(crate) const BASE_TRANSLATIONS: usize = 3;
+
 /// Limits of one actuated joint, as written in the URDF. A continuous joint has infinite
 /// position limits; a missing velocity or effort limit (continuous joints only) is infinite.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,6 +89,7 @@ pub(crate) struct JointTransform<T> {
 
 impl Joint {
     /// The transform at joint coordinate `q`.
+    #[inline]
     pub fn transform<T: Scalar>(&self, q: T) -> JointTransform<T> {
         match self.kind {
             JointKind::Revolute => {
@@ -105,6 +109,7 @@ impl Joint {
     }
 
     /// A child-frame vector in parent coordinates.
+    #[inline]
     pub fn to_parent<T: Scalar>(&self, tf: &JointTransform<T>, v: V3<T>) -> V3<T> {
         let u = match self.kind {
             JointKind::Revolute => self.axis.rotate(tf.c, tf.s, v),
@@ -114,6 +119,7 @@ impl Joint {
     }
 
     /// A parent-frame vector in child coordinates.
+    #[inline]
     pub fn to_child<T: Scalar>(&self, tf: &JointTransform<T>, v: V3<T>) -> V3<T> {
         let u = self.origin_rot.apply_inv(v);
         match self.kind {
@@ -123,6 +129,7 @@ impl Joint {
     }
 
     /// A parent-frame spatial motion expressed at the child frame.
+    #[inline]
     pub fn motion_to_child<T: Scalar>(&self, tf: &JointTransform<T>, m: &Spatial<T>) -> Spatial<T> {
         let lin_at_child = spatial::add3(m.lin, spatial::cross(m.ang, tf.p));
         Spatial {
@@ -132,6 +139,7 @@ impl Joint {
     }
 
     /// A child-frame spatial force expressed at the parent frame.
+    #[inline]
     pub fn force_to_parent<T: Scalar>(&self, tf: &JointTransform<T>, f: &Spatial<T>) -> Spatial<T> {
         let lin = self.to_parent(tf, f.lin);
         let ang = spatial::add3(self.to_parent(tf, f.ang), spatial::cross(tf.p, lin));
@@ -139,6 +147,7 @@ impl Joint {
     }
 
     /// Child velocity from the parent's (child coordinates): `X v_parent + S qd`.
+    #[inline]
     pub fn velocity<T: Scalar>(
         &self,
         tf: &JointTransform<T>,
@@ -151,6 +160,7 @@ impl Joint {
     }
 
     /// Child spatial acceleration: `X a_parent + S qdd + v x (S qd)`, `v` the child velocity.
+    #[inline]
     pub fn acceleration<T: Scalar>(
         &self,
         tf: &JointTransform<T>,
@@ -174,6 +184,7 @@ impl Joint {
     }
 
     /// `m += S s`.
+    #[inline]
     fn add_subspace<T: Scalar>(&self, m: &mut Spatial<T>, s: T) {
         match self.kind {
             JointKind::Revolute => m.ang = self.axis.add_scaled(m.ang, s),
@@ -182,6 +193,7 @@ impl Joint {
     }
 
     /// `S^T f`: the generalized force of a spatial force on the child.
+    #[inline]
     pub fn project<T: Scalar>(&self, f: &Spatial<T>) -> T {
         match self.kind {
             JointKind::Revolute => self.axis.dot(f.ang),
@@ -217,6 +229,7 @@ impl BodyInertia {
     }
 
     /// Spatial momentum `I v` (moment about the body origin, linear momentum).
+    #[inline]
     pub fn momentum<T: Scalar>(&self, v: &Spatial<T>) -> Spatial<T> {
         let lin = spatial::add3(
             spatial::scale_const3(v.lin, self.mass),
@@ -236,6 +249,7 @@ impl BodyInertia {
     }
 
     /// Net spatial force `I a + v x* (I v)` that gives the body acceleration `a` at velocity `v`.
+    #[inline]
     pub fn net_force<T: Scalar>(&self, v: &Spatial<T>, a: &Spatial<T>) -> Spatial<T> {
         if self.massless {
             return Spatial::zero();

@@ -26,42 +26,51 @@ impl<T: Scalar> Spatial<T> {
 }
 
 /// The zero vector.
+#[inline]
 pub(crate) fn zero3<T: Scalar>() -> V3<T> {
     [T::zero(), T::zero(), T::zero()]
 }
 
 /// A constant vector.
+#[inline]
 pub(crate) fn const3<T: Scalar>(c: &[f64; 3]) -> V3<T> {
     [T::constant(c[0]), T::constant(c[1]), T::constant(c[2])]
 }
 
+#[inline]
 pub(crate) fn add3<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
 /// `a + c` with a constant `c`.
+#[inline]
 pub(crate) fn add_const3<T: Scalar>(a: V3<T>, c: &[f64; 3]) -> V3<T> {
     [a[0] + c[0], a[1] + c[1], a[2] + c[2]]
 }
 
+#[inline]
 pub(crate) fn sub3<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+#[inline]
 pub(crate) fn scale3<T: Scalar>(a: V3<T>, s: T) -> V3<T> {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
 /// `a c` with a constant `c`.
+#[inline]
 pub(crate) fn scale_const3<T: Scalar>(a: V3<T>, c: f64) -> V3<T> {
     [a[0] * c, a[1] * c, a[2] * c]
 }
 
+#[inline]
 pub(crate) fn dot3<T: Scalar>(a: V3<T>, b: V3<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// `a x b`.
+#[inline]
 pub(crate) fn cross<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
     [
         a[1] * b[2] - a[2] * b[1],
@@ -71,6 +80,7 @@ pub(crate) fn cross<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
 }
 
 /// `a x c` with a constant `c`.
+#[inline]
 pub(crate) fn cross_const<T: Scalar>(a: V3<T>, c: &[f64; 3]) -> V3<T> {
     [
         a[1] * c[2] - a[2] * c[1],
@@ -80,6 +90,7 @@ pub(crate) fn cross_const<T: Scalar>(a: V3<T>, c: &[f64; 3]) -> V3<T> {
 }
 
 /// `c x a` with a constant `c`.
+#[inline]
 pub(crate) fn const_cross<T: Scalar>(c: &[f64; 3], a: V3<T>) -> V3<T> {
     [
         a[2] * c[1] - a[1] * c[2],
@@ -95,6 +106,7 @@ pub(crate) type Mat3 = [[f64; 3]; 3];
 pub(crate) const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// `m v` for a constant `m`.
+#[inline]
 pub(crate) fn mat_vec<T: Scalar>(m: &Mat3, v: V3<T>) -> V3<T> {
     [
         v[0] * m[0][0] + v[1] * m[0][1] + v[2] * m[0][2],
@@ -104,6 +116,7 @@ pub(crate) fn mat_vec<T: Scalar>(m: &Mat3, v: V3<T>) -> V3<T> {
 }
 
 /// `m^T v` for a constant `m`.
+#[inline]
 pub(crate) fn mat_t_vec<T: Scalar>(m: &Mat3, v: V3<T>) -> V3<T> {
     [
         v[0] * m[0][0] + v[1] * m[1][0] + v[2] * m[2][0],
@@ -169,6 +182,7 @@ impl ConstRotation {
     }
 
     /// `R v`.
+    #[inline]
     pub fn apply<T: Scalar>(&self, v: V3<T>) -> V3<T> {
         match self {
             ConstRotation::Identity => v,
@@ -177,6 +191,7 @@ impl ConstRotation {
     }
 
     /// `R^T v`.
+    #[inline]
     pub fn apply_inv<T: Scalar>(&self, v: V3<T>) -> V3<T> {
         match self {
             ConstRotation::Identity => v,
@@ -220,6 +235,7 @@ impl Axis {
     }
 
     /// `s a`.
+    #[inline]
     pub fn scaled<T: Scalar>(&self, s: T) -> V3<T> {
         let z = T::zero();
         match self {
@@ -231,6 +247,7 @@ impl Axis {
     }
 
     /// `v + s a`.
+    #[inline]
     pub fn add_scaled<T: Scalar>(&self, v: V3<T>, s: T) -> V3<T> {
         let [x, y, z] = v;
         match self {
@@ -242,6 +259,7 @@ impl Axis {
     }
 
     /// `a . v`.
+    #[inline]
     pub fn dot<T: Scalar>(&self, v: V3<T>) -> T {
         match self {
             Axis::X => v[0],
@@ -252,6 +270,7 @@ impl Axis {
     }
 
     /// `v x (s a)`.
+    #[inline]
     pub fn cross_from_left<T: Scalar>(&self, v: V3<T>, s: T) -> V3<T> {
         let [x, y, z] = v;
         match self {
@@ -263,6 +282,7 @@ impl Axis {
     }
 
     /// `Rot(a, angle) v`, given `c = cos(angle)`, `s = sin(angle)`.
+    #[inline]
     pub fn rotate<T: Scalar>(&self, c: T, s: T, v: V3<T>) -> V3<T> {
         let [x, y, z] = v;
         match self {
@@ -274,6 +294,7 @@ impl Axis {
     }
 
     /// `Rot(a, angle)^T v`.
+    #[inline]
     pub fn rotate_inv<T: Scalar>(&self, c: T, s: T, v: V3<T>) -> V3<T> {
         let [x, y, z] = v;
         match self {
@@ -286,6 +307,7 @@ impl Axis {
 }
 
 /// Rodrigues' formula `v c + (a x v) s + a (a . v)(1 - c)`.
+#[inline]
 fn rodrigues<T: Scalar>(a: &[f64; 3], c: T, s: T, v: V3<T>) -> V3<T> {
     let axv = const_cross(a, v);
     let k = (v[0] * a[0] + v[1] * a[1] + v[2] * a[2]) * (-c + 1.0);
