@@ -258,6 +258,26 @@ fn unsupported_joint_types_are_errors() {
             "{message}"
         );
     }
+    let xml = robot(
+        &[("a", true), ("b", true), ("c", true)],
+        &[
+            ("j", "revolute", "a", "b", LIMIT),
+            ("k", "revolute", "b", "c", LIMIT),
+        ],
+    )
+    .replace(
+        "<child link=\"c\"/>",
+        "<child link=\"c\"/><mimic joint=\"j\"/>",
+    );
+    let (err, message) = load_error(&xml, &[]);
+    assert!(
+        matches!(err, ModelError::UnsupportedJoint { .. }),
+        "{err:?}"
+    );
+    assert!(
+        message.contains("`k`") && message.contains("mimic"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -351,4 +371,38 @@ fn duplicate_names_zero_axes_and_negative_masses_are_errors() {
         matches!(err, ModelError::BadInertia { .. }) && message.contains("`a`"),
         "{message}"
     );
+}
+
+/// The reference descriptions, beside the repository in `shared/reference/`.
+fn reference_path(name: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference")
+        .join(name)
+}
+
+#[test]
+fn our_a1_files_carry_the_reference_figures() {
+    for (ours, reference) in [
+        ("a1.urdf", "a1_unitree_12kg.urdf"),
+        ("a1_13kg.urdf", "a1_unitree_13kg.urdf"),
+    ] {
+        let ours = Model::from_urdf_file(&model_path(ours), &FEET).unwrap();
+        let reference = Model::from_urdf_file(&reference_path(reference), &FEET)
+            .expect("shared/reference/ beside the repository holds the reference URDFs");
+        assert_eq!(ours.joint_limits(), reference.joint_limits());
+        let mut rng = rng(32);
+        let q = model_common::random_q(&ours, &mut rng);
+        let v = random_vec(18, 2.0, &mut rng);
+        let a = random_vec(18, 2.0, &mut rng);
+        let (mut tau, mut tau_ref) = (vec![0.0; 18], vec![0.0; 18]);
+        model::inverse_dynamics(&ours, &q, &v, &a, &mut tau);
+        model::inverse_dynamics(&reference, &q, &v, &a, &mut tau_ref);
+        assert_eq!(tau, tau_ref);
+        for c in 0..4 {
+            assert_eq!(
+                model::contact_position(&ours, &q, c),
+                model::contact_position(&reference, &q, c)
+            );
+        }
+    }
 }

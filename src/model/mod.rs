@@ -9,6 +9,7 @@
 //! base pose being the root link's frame with orientation `Rz(yaw) Ry(pitch) Rx(roll)`, and
 //! `v = dq/dt` (Euler-angle rates). Internally the floating base is a chain of three prismatic
 //! and three revolute massless joints, so a single recursive algorithm covers the whole robot.
+//! As with any Euler angles, `M(q)` is singular at pitch = +-pi/2.
 //! This module does not own derivatives (see `derivatives`) or anything about gaits.
 
 mod dynamics;

@@ -17,6 +17,8 @@ pub(crate) struct Spatial<T> {
 }
 
 impl<T: Scalar> Spatial<T> {
+    /// The zero vector.
+    #[inline]
     pub fn zero() -> Self {
         Spatial {
             ang: zero3(),
@@ -37,6 +39,7 @@ pub(crate) fn const3<T: Scalar>(c: &[f64; 3]) -> V3<T> {
     [T::constant(c[0]), T::constant(c[1]), T::constant(c[2])]
 }
 
+/// `a + b`.
 #[inline]
 pub(crate) fn add3<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
@@ -48,11 +51,13 @@ pub(crate) fn add_const3<T: Scalar>(a: V3<T>, c: &[f64; 3]) -> V3<T> {
     [a[0] + c[0], a[1] + c[1], a[2] + c[2]]
 }
 
+/// `a - b`.
 #[inline]
 pub(crate) fn sub3<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
+/// `a s`.
 #[inline]
 pub(crate) fn scale3<T: Scalar>(a: V3<T>, s: T) -> V3<T> {
     [a[0] * s, a[1] * s, a[2] * s]
@@ -64,6 +69,7 @@ pub(crate) fn scale_const3<T: Scalar>(a: V3<T>, c: f64) -> V3<T> {
     [a[0] * c, a[1] * c, a[2] * c]
 }
 
+/// `a . b`.
 #[inline]
 pub(crate) fn dot3<T: Scalar>(a: V3<T>, b: V3<T>) -> T {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

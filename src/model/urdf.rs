@@ -86,7 +86,7 @@ pub enum ModelError {
         roots: String,
     },
     /// A joint type the model does not handle.
-    #[error("{file}: joint `{joint}` has type `{kind}`; supported are fixed, revolute, continuous and prismatic")]
+    #[error("{file}: joint `{joint}` has type `{kind}`; supported are fixed, revolute, continuous and prismatic (without <mimic>)")]
     UnsupportedJoint {
         /// The file.
         file: String,
@@ -406,7 +406,7 @@ fn link_inertia(
         link: link.name.clone(),
         reason: reason.to_string(),
     };
-    let m = i.inertia.clone();
+    let m = &i.inertia;
     let values = [i.mass.value, m.ixx, m.iyy, m.izz, m.ixy, m.ixz, m.iyz];
     if values.iter().any(|v| !v.is_finite()) {
         return Err(bad("a value is not finite"));
@@ -553,6 +553,13 @@ fn build(
                 file: err_file(),
                 joint: joint.name.clone(),
                 kind: type_name(&joint.joint_type).to_string(),
+            });
+        }
+        if joint.mimic.is_some() {
+            return Err(ModelError::UnsupportedJoint {
+                file: err_file(),
+                joint: joint.name.clone(),
+                kind: format!("{} with <mimic>", type_name(&joint.joint_type)),
             });
         }
         parent_joint[child] = Some(j);
