@@ -143,7 +143,7 @@ pub fn contact_velocity<T: Scalar>(model: &Model, q: &[T], v: &[T], contact: usi
     pose.rotate(add3(vel.lin, cross(vel.ang, r)))
 }
 
-/// World acceleration `J a + Jdot v` of contact point `contact`.
+/// World acceleration `J a + Jdot v` of contact point `contact` (with `a = 0`: `Jdot v`).
 pub fn contact_acceleration<T: Scalar>(
     model: &Model,
     q: &[T],
