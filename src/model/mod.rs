@@ -9,6 +9,7 @@
 //! base pose being the root link's frame with orientation `Rz(yaw) Ry(pitch) Rx(roll)`, and
 //! `v = dq/dt` (Euler-angle rates). Internally the floating base is a chain of three prismatic
 //! and three revolute massless joints, so a single recursive algorithm covers the whole robot.
+//! As with any Euler angles, `M(q)` is singular at pitch = +-pi/2.
 //! This module does not own derivatives (see `derivatives`) or anything about gaits.
 
 pub mod derivatives;
@@ -33,13 +34,16 @@ pub use urdf::ModelError;
 use std::collections::HashMap;
 
 use crate::ad::Scalar;
-use spatial::{add_const3, const3, ConstRotation, Spatial, V3, Axis};
+use spatial::{add_const3, const3, Axis, ConstRotation, Spatial, V3};
 
 /// Gravitational acceleration (m/s^2), along -z.
 pub const GRAVITY: f64 = 9.81;
 
 /// Number of floating-base coordinates (x, y, z, yaw, pitch, roll).
 pub const BASE_DOF: usize = 6;
+
+/// The first joints of every model: prismatic along the world's x, y, z, at the origin, massless.
+pub(crate) const BASE_TRANSLATIONS: usize = 3;
 
 /// Limits of one actuated joint, as written in the URDF. A continuous joint has infinite
 /// position limits; a missing velocity or effort limit (continuous joints only) is infinite.
@@ -87,11 +91,16 @@ pub(crate) struct JointTransform<T> {
 
 impl Joint {
     /// The transform at joint coordinate `q`.
+    #[inline]
     pub fn transform<T: Scalar>(&self, q: T) -> JointTransform<T> {
         match self.kind {
             JointKind::Revolute => {
                 let (s, c) = q.sin_cos();
-                JointTransform { c, s, p: const3(&self.origin_pos) }
+                JointTransform {
+                    c,
+                    s,
+                    p: const3(&self.origin_pos),
+                }
             }
             JointKind::Prismatic => JointTransform {
                 c: T::one(),
@@ -102,6 +111,7 @@ impl Joint {
     }
 
     /// A child-frame vector in parent coordinates.
+    #[inline]
     pub fn to_parent<T: Scalar>(&self, tf: &JointTransform<T>, v: V3<T>) -> V3<T> {
         let u = match self.kind {
             JointKind::Revolute => self.axis.rotate(tf.c, tf.s, v),
@@ -111,6 +121,7 @@ impl Joint {
     }
 
     /// A parent-frame vector in child coordinates.
+    #[inline]
     pub fn to_child<T: Scalar>(&self, tf: &JointTransform<T>, v: V3<T>) -> V3<T> {
         let u = self.origin_rot.apply_inv(v);
         match self.kind {
@@ -120,12 +131,17 @@ impl Joint {
     }
 
     /// A parent-frame spatial motion expressed at the child frame.
+    #[inline]
     pub fn motion_to_child<T: Scalar>(&self, tf: &JointTransform<T>, m: &Spatial<T>) -> Spatial<T> {
         let lin_at_child = spatial::add3(m.lin, spatial::cross(m.ang, tf.p));
-        Spatial { ang: self.to_child(tf, m.ang), lin: self.to_child(tf, lin_at_child) }
+        Spatial {
+            ang: self.to_child(tf, m.ang),
+            lin: self.to_child(tf, lin_at_child),
+        }
     }
 
     /// A child-frame spatial force expressed at the parent frame.
+    #[inline]
     pub fn force_to_parent<T: Scalar>(&self, tf: &JointTransform<T>, f: &Spatial<T>) -> Spatial<T> {
         let lin = self.to_parent(tf, f.lin);
         let ang = spatial::add3(self.to_parent(tf, f.ang), spatial::cross(tf.p, lin));
@@ -133,13 +149,20 @@ impl Joint {
     }
 
     /// Child velocity from the parent's (child coordinates): `X v_parent + S qd`.
-    pub fn velocity<T: Scalar>(&self, tf: &JointTransform<T>, parent: &Spatial<T>, qd: T) -> Spatial<T> {
+    #[inline]
+    pub fn velocity<T: Scalar>(
+        &self,
+        tf: &JointTransform<T>,
+        parent: &Spatial<T>,
+        qd: T,
+    ) -> Spatial<T> {
         let mut m = self.motion_to_child(tf, parent);
         self.add_subspace(&mut m, qd);
         m
     }
 
     /// Child spatial acceleration: `X a_parent + S qdd + v x (S qd)`, `v` the child velocity.
+    #[inline]
     pub fn acceleration<T: Scalar>(
         &self,
         tf: &JointTransform<T>,
@@ -163,6 +186,7 @@ impl Joint {
     }
 
     /// `m += S s`.
+    #[inline]
     fn add_subspace<T: Scalar>(&self, m: &mut Spatial<T>, s: T) {
         match self.kind {
             JointKind::Revolute => m.ang = self.axis.add_scaled(m.ang, s),
@@ -171,6 +195,7 @@ impl Joint {
     }
 
     /// `S^T f`: the generalized force of a spatial force on the child.
+    #[inline]
     pub fn project<T: Scalar>(&self, f: &Spatial<T>) -> T {
         match self.kind {
             JointKind::Revolute => self.axis.dot(f.ang),
@@ -196,12 +221,22 @@ pub(crate) struct BodyInertia {
 impl BodyInertia {
     /// The inertia of a massless body.
     pub fn massless() -> Self {
-        BodyInertia { mass: 0.0, com: [0.0; 3], mass_com: [0.0; 3], inertia_com: [0.0; 6], massless: true }
+        BodyInertia {
+            mass: 0.0,
+            com: [0.0; 3],
+            mass_com: [0.0; 3],
+            inertia_com: [0.0; 6],
+            massless: true,
+        }
     }
 
     /// Spatial momentum `I v` (moment about the body origin, linear momentum).
+    #[inline]
     pub fn momentum<T: Scalar>(&self, v: &Spatial<T>) -> Spatial<T> {
-        let lin = spatial::add3(spatial::scale_const3(v.lin, self.mass), spatial::cross_const(v.ang, &self.mass_com));
+        let lin = spatial::add3(
+            spatial::scale_const3(v.lin, self.mass),
+            spatial::cross_const(v.ang, &self.mass_com),
+        );
         let [xx, yy, zz, xy, xz, yz] = self.inertia_com;
         let w = v.ang;
         let iw = [
@@ -209,10 +244,14 @@ impl BodyInertia {
             w[0] * xy + w[1] * yy + w[2] * yz,
             w[0] * xz + w[1] * yz + w[2] * zz,
         ];
-        Spatial { ang: spatial::add3(iw, spatial::const_cross(&self.com, lin)), lin }
+        Spatial {
+            ang: spatial::add3(iw, spatial::const_cross(&self.com, lin)),
+            lin,
+        }
     }
 
     /// Net spatial force `I a + v x* (I v)` that gives the body acceleration `a` at velocity `v`.
+    #[inline]
     pub fn net_force<T: Scalar>(&self, v: &Spatial<T>, a: &Spatial<T>) -> Spatial<T> {
         if self.massless {
             return Spatial::zero();
@@ -307,9 +346,18 @@ impl Model {
         &self.body_names
     }
 
+    /// Mass of each body of [`Model::body_names`] (its merged links together), kg.
+    pub fn body_masses(&self) -> Vec<f64> {
+        self.inertias[BASE_DOF - 1..]
+            .iter()
+            .map(|i| i.mass)
+            .collect()
+    }
+
     /// The body that carries a link (also a link merged into a body by a fixed joint).
     pub fn body_index(&self, link_name: &str) -> Option<usize> {
-        self.frame_index(link_name).map(|f| self.frames[f].body + 1 - BASE_DOF)
+        self.frame_index(link_name)
+            .map(|f| self.frames[f].body + 1 - BASE_DOF)
     }
 
     /// Index of a named frame (every URDF link is a frame), for [`frame_position`].
@@ -329,6 +377,12 @@ impl Model {
 
     /// Checks the lengths of coordinate slices (a programming error, not bad input).
     pub(crate) fn check_len<T>(&self, what: &str, x: &[T]) {
-        assert_eq!(x.len(), self.nq(), "{what} has length {}, the model has {} coordinates", x.len(), self.nq());
+        assert_eq!(
+            x.len(),
+            self.nq(),
+            "{what} has length {}, the model has {} coordinates",
+            x.len(),
+            self.nq()
+        );
     }
 }
