@@ -209,14 +209,24 @@ pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &Heuristic
                 x[p.rdd + c] = (rp[c] - 2.0 * rc[c] + rm[c]) / (eps * eps);
             }
             phases.push(s);
-            fit_torques_and_forces(robot, domain, p, &mut x, params.friction, k == last && lifts(gait, d));
         }
+        // Joints with a virtual constraint follow their fitted polynomial exactly.
+        let duration = domain.duration_guess;
         for (j, joint) in robot.map.joints().iter().enumerate() {
             if let Some(start) = layout.alpha(d, j) {
                 let values: Vec<f64> = vars.points.iter().map(|p| x[p.r + joint.coord]).collect();
                 let (alpha, _) = bezier::fit(&phases, &values);
                 x[start..start + COEFFICIENTS].copy_from_slice(&alpha);
+                for (p, &s) in vars.points.iter().zip(&phases) {
+                    let [b, db, ddb] = bezier::evaluate(&alpha, s);
+                    x[p.r + joint.coord] = b;
+                    x[p.rd + joint.coord] = db / duration;
+                    x[p.rdd + joint.coord] = ddb / (duration * duration);
+                }
             }
+        }
+        for (k, p) in vars.points.iter().enumerate() {
+            fit_torques_and_forces(robot, domain, p, &mut x, params.friction, k == last && lifts(gait, d));
         }
     }
     for (e, event) in gait.events.iter().enumerate() {
