@@ -72,8 +72,12 @@ pub fn fit(phases: &[f64], values: &[f64]) -> ([f64; COEFFICIENTS], f64) {
     (alpha, error)
 }
 
-/// At the first point of a domain: `y = r_j - B(0)` and `dy/dt = rdot_j - B'(0) / T`.
+/// At the first point of a domain: `y = r_j - B(0) = 0` and `T dy/dt = T rdot_j - B'(0) = 0`.
 /// Inputs `[r_j, rdot_j, T, alpha (6)]`.
+///
+/// The velocity row is multiplied by `T` (and the acceleration rows of [`BezierAcceleration`]
+/// by `T^2`): the same constraints for `T > 0`, but polynomial, so their gradients do not grow
+/// like `1/T^3` and Ipopt's row scaling does not drown their other entries.
 pub struct BezierStart;
 
 impl BlockFunction for BezierStart {
@@ -86,11 +90,11 @@ impl BlockFunction for BezierStart {
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let [b, db, _] = evaluate(&x[3..], T::zero());
         out.push(x[0] - b);
-        out.push(x[1] - db / x[2]);
+        out.push(x[1] * x[2] - db);
     }
 }
 
-/// At every point: `d2y/dt2 = rddot_j - B''(s) / T^2`. Inputs `[rddot_j, T, alpha (6)]`,
+/// At every point: `T^2 d2y/dt2 = T^2 rddot_j - B''(s) = 0`. Inputs `[rddot_j, T, alpha (6)]`,
 /// parameter `[s]`.
 pub struct BezierAcceleration;
 
@@ -106,7 +110,7 @@ impl BlockFunction for BezierAcceleration {
     }
     fn eval<T: Scalar>(&self, x: &[T], p: &[T], out: &mut Vec<T>) {
         let [_, _, ddb] = evaluate(&x[2..], p[0]);
-        out.push(x[0] - ddb / (x[1] * x[1]));
+        out.push(x[0] * x[1] * x[1] - ddb);
     }
 }
 

@@ -1,0 +1,68 @@
+//! Whole solves: Ipopt's own derivative checker on a small instance, and the pronking problem
+//! from a cold start to an optimum that satisfies its own constraints. The other gaits' solves are
+//! slower and live in `tests/solve_bounding.rs` (ignored by default; `cargo test --release --
+//! --ignored` runs them).
+
+use std::path::Path;
+
+use gaitopt::problem::Problem;
+use gaitopt::solve::{solve, SolveOptions};
+
+fn problem_with(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Problem {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(name);
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut json);
+    Problem::from_json(&json.to_string(), &path).unwrap()
+}
+
+#[test]
+fn ipopt_derivative_checker_finds_no_error_on_a_small_bounding_problem() {
+    let problem = problem_with("bg_2ms.json", |j| {
+        for d in j["gait"]["domains"].as_array_mut().unwrap() {
+            d["intervals"] = 1.into();
+        }
+    });
+    let report = std::env::temp_dir().join(format!("gaitopt-derivative-check-{}.txt", std::process::id()));
+    let options = SolveOptions {
+        warm_start: None,
+        ipopt_overrides: vec![
+            ("derivative_test".into(), "second-order".into()),
+            ("derivative_test_tol".into(), 1e-4.into()),
+            ("max_iter".into(), 0.into()),
+            ("print_level".into(), 0.into()),
+            ("output_file".into(), report.display().to_string().into()),
+            ("file_print_level".into(), 4.into()),
+        ],
+    };
+    let solution = solve(&problem, &options, |_| true).unwrap();
+    assert!(!solution.converged, "zero iterations cannot converge");
+    let text = std::fs::read_to_string(&report).unwrap();
+    std::fs::remove_file(&report).ok();
+    assert!(text.contains("Starting derivative checker"), "the checker ran");
+    assert!(
+        text.contains("No errors detected by derivative checker."),
+        "Ipopt's derivative checker reported errors:\n{}",
+        text.lines().filter(|l| l.contains('*')).take(20).collect::<Vec<_>>().join("\n")
+    );
+}
+
+#[test]
+fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
+    let problem = problem_with("pf_2ms.json", |j| j["ipopt"]["print_level"] = 0.into());
+    let solution = solve(&problem, &SolveOptions::default(), |_| true).unwrap();
+    let s = &solution.summary;
+    assert!(solution.converged, "status: {}", solution.status);
+    assert!(s.max_violation < 1e-6, "largest violation {:e}: {:?}", s.max_violation, s.violations);
+    // A gait, not a degenerate jump: a stride of a few tenths of a second at a plausible cost.
+    assert!((0.1..0.6).contains(&s.stride_time), "stride time {}", s.stride_time);
+    assert!((0.2..0.8).contains(&s.cost_of_transport), "cost of transport {}", s.cost_of_transport);
+    let speed = solution.domains.last().unwrap().points.last().unwrap().r[0] / s.stride_time;
+    assert!((speed - 2.0).abs() < 1e-6, "average speed {speed}");
+    // Every imposed virtual constraint is tracked (the rows hold at the acceleration level, the
+    // polynomial and the collocated joint agree to the collocation's accuracy).
+    for (d, tracking) in s.bezier_tracking.iter().enumerate() {
+        for &j in &solution.domains[d].bezier_imposed.iter().map(|n| solution.joints.iter().position(|m| m == n).unwrap()).collect::<Vec<_>>() {
+            assert!(tracking[j] < 1e-3, "domain {d} joint {j} tracks its polynomial to {}", tracking[j]);
+        }
+    }
+}
