@@ -4,7 +4,9 @@
 mod ipopt_problems;
 
 use gaitopt::ipopt::{Solver, Status};
-use ipopt_problems::{stationarity_residual, Hs071, HS071_F, HS071_X};
+use ipopt_problems::{
+    stationarity_residual, Altered, DerivativeCheck, DerivativeTest, Hs071, Ring, HS071_F, HS071_X,
+};
 
 #[test]
 fn hs071_reaches_its_published_optimum() {
@@ -35,4 +37,138 @@ fn hs071_reaches_its_published_optimum() {
     assert!(stationarity_residual(&mut problem, &solution) < 1e-6);
     assert!(solution.iterations > 0);
     assert!(solution.callback_seconds <= solution.total_seconds);
+}
+
+#[test]
+fn ring_of_12000_variables_reaches_its_closed_form_optimum() {
+    let mut ring = Ring::default();
+    let solution = Solver::new()
+        .option_int("print_level", 0)
+        .solve(&mut ring)
+        .unwrap();
+    println!(
+        "ring: {} iterations, {:.3} s total, {:.3} s in callbacks",
+        solution.iterations, solution.total_seconds, solution.callback_seconds
+    );
+    assert_eq!(solution.status, Status::SolveSucceeded);
+    let optimum = ring.optimum();
+    let error = solution
+        .x
+        .iter()
+        .zip(&optimum)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(error < 1e-6, "max |x - x*| = {error}");
+    let f_star = ring.optimal_objective();
+    assert!(
+        (solution.objective - f_star).abs() < 1e-8 * f_star,
+        "f = {}, f* = {f_star}",
+        solution.objective
+    );
+    let lambda_star = ring.optimal_multiplier();
+    let lambda_error = solution
+        .lambda
+        .iter()
+        .fold(0.0f64, |m, l| m.max((l - lambda_star).abs()));
+    assert!(
+        lambda_error < 1e-6,
+        "max |lambda - lambda*| = {lambda_error}"
+    );
+}
+
+#[test]
+fn derivative_checker_finds_no_error_in_hs071() {
+    let report =
+        DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut Hs071::default(), "hs071");
+    assert_eq!(report.errors, 0, "{:?}", report.flagged);
+    assert!(report.flagged.is_empty());
+}
+
+/// Ipopt 3.11's checker is quadratic and worse in the problem size (see `DerivativeCheck`):
+/// the full 12,000-variable ring gets the first-order check on its last 12 variables (their
+/// rows and the wrap-around coupling to point 0), with a step of 1e-6 because the objective
+/// (about 6,000) makes 1e-8 steps lose 1e-4 to rounding; a 24-point ring, the same code, gets
+/// the full second-order check.
+#[test]
+fn derivative_checker_finds_no_error_in_the_ring() {
+    let mut ring = Ring::default();
+    let tail = DerivativeCheck {
+        test: DerivativeTest::FirstOrder,
+        first_index: Some(2 * ring.points - 12),
+        perturbation: 1e-6,
+    };
+    let report = tail.run(&mut ring, "ring_tail");
+    assert_eq!(report.errors, 0, "{:?}", report.flagged);
+    assert!(report.flagged.is_empty());
+
+    let mut small = Ring {
+        points: 24,
+        ..Ring::default()
+    };
+    let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut small, "ring_small");
+    assert_eq!(report.errors, 0, "{:?}", report.flagged);
+    assert!(report.flagged.is_empty());
+}
+
+/// The negative control for the two tests above: the report is read, not assumed clean.
+#[test]
+fn derivative_checker_flags_a_wrong_gradient_and_a_wrong_hessian() {
+    let mut wrong = Altered::new(Hs071::default());
+    wrong.gradient_offset = Some((1, 0.1));
+    wrong.hessian_offset = Some((3, 0.5)); // entry (2, 0)
+    let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut wrong, "hs071_wrong");
+    assert!(report.errors >= 2, "{report:?}");
+    assert_eq!(report.flagged.len(), report.errors, "{report:?}");
+    assert!(
+        report
+            .flagged
+            .iter()
+            .any(|l| l.contains("grad_f[") && l.contains(" 1]")),
+        "{report:?}"
+    );
+    assert!(
+        report
+            .flagged
+            .iter()
+            .any(|l| l.contains("obj_hess[") && l.contains("2,") && l.contains(" 0]")),
+        "{report:?}"
+    );
+}
+
+#[test]
+fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
+    let mut cold_problem = Hs071::default();
+    let cold = Solver::new()
+        .option_int("print_level", 0)
+        .solve(&mut cold_problem)
+        .unwrap();
+    assert_eq!(cold.status, Status::SolveSucceeded);
+
+    let mut warm_problem = Hs071 {
+        start: cold.x.clone().try_into().unwrap(),
+        multipliers: Some((
+            cold.z_lower.clone().try_into().unwrap(),
+            cold.z_upper.clone().try_into().unwrap(),
+            cold.lambda.clone().try_into().unwrap(),
+        )),
+    };
+    let warm = Solver::new()
+        .option_int("print_level", 0)
+        .option_num("mu_init", 1e-9)
+        .option_num("warm_start_bound_push", 1e-9)
+        .option_num("warm_start_mult_bound_push", 1e-9)
+        .solve(&mut warm_problem)
+        .unwrap();
+    assert_eq!(warm.status, Status::SolveSucceeded);
+    assert!(
+        warm.iterations < cold.iterations,
+        "warm {} vs cold {}",
+        warm.iterations,
+        cold.iterations
+    );
+    for (w, c) in warm.x.iter().zip(&cold.x) {
+        assert!((w - c).abs() < 1e-7);
+    }
+    for (w, c) in warm.lambda.iter().zip(&cold.lambda) {
+        assert!((w - c).abs() < 1e-6);
+    }
 }

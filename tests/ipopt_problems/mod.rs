@@ -316,23 +316,265 @@ pub fn stationarity_residual<P: Nlp>(nlp: &mut P, solution: &Solution) -> f64 {
     residual.iter().fold(0.0, |m, r| m.max(r.abs()))
 }
 
-/// Runs Ipopt's second-order derivative checker on `nlp` at its start point (no iterations),
-/// with the report written to a file, and returns the report.
-pub fn derivative_checker_report<P: Nlp>(nlp: &mut P, name: &str) -> String {
-    let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!(
-        "ipopt_derivative_test_{name}_{}.txt",
-        std::process::id()
-    ));
-    let path_text = path.to_str().expect("the target directory path is UTF-8");
-    Solver::new()
-        .option_str("derivative_test", "second-order")
-        .option_int("max_iter", 0)
-        .option_int("print_level", 0)
-        .option_str("output_file", path_text)
-        .option_int("file_print_level", 5)
-        .solve(nlp)
-        .expect("the derivative test runs");
-    let report = std::fs::read_to_string(&path).expect("Ipopt wrote the output file");
-    std::fs::remove_file(&path).ok();
-    report
+/// Which callback of an [`Altered`] problem misbehaves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Callback {
+    Bounds,
+    Objective,
+    Constraints,
+    Hessian,
+}
+
+/// How it misbehaves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fault {
+    /// Returns an [`EvalError`].
+    Error,
+    /// Panics.
+    Panic,
+}
+
+/// A problem with some of its answers replaced, to provoke the wrapper's checks: every field
+/// left `None` passes the inner problem's answer through.
+#[derive(Debug, Clone, Default)]
+pub struct Altered<P> {
+    pub inner: P,
+    pub num_variables: Option<usize>,
+    pub jacobian_structure: Option<Vec<(usize, usize)>>,
+    pub hessian_structure: Option<Vec<(usize, usize)>>,
+    /// Applied to the bounds after the inner problem filled them.
+    pub edit_bounds: Option<fn(&mut [f64], &mut [f64], &mut [f64], &mut [f64])>,
+    pub start: Option<Vec<f64>>,
+    /// Added to one gradient entry: (index, offset).
+    pub gradient_offset: Option<(usize, f64)>,
+    /// Added to one Hessian value: (entry, offset).
+    pub hessian_offset: Option<(usize, f64)>,
+    /// A callback that fails from its `after`-th call on (0: the first call).
+    pub fault: Option<(Callback, Fault, usize)>,
+    /// Calls so far of the faulty callback.
+    pub calls: usize,
+}
+
+impl<P> Altered<P> {
+    pub fn new(inner: P) -> Self {
+        Altered {
+            inner,
+            num_variables: None,
+            jacobian_structure: None,
+            hessian_structure: None,
+            edit_bounds: None,
+            start: None,
+            gradient_offset: None,
+            hessian_offset: None,
+            fault: None,
+            calls: 0,
+        }
+    }
+
+    /// Fails if `callback` is the faulty one and its time has come.
+    fn maybe_fail(&mut self, callback: Callback) -> Result<(), EvalError> {
+        let Some((faulty, fault, after)) = self.fault else {
+            return Ok(());
+        };
+        if faulty != callback {
+            return Ok(());
+        }
+        self.calls += 1;
+        if self.calls <= after {
+            return Ok(());
+        }
+        match fault {
+            Fault::Error => Err(EvalError::from(format!(
+                "{callback:?} failed on call {}",
+                self.calls
+            ))),
+            Fault::Panic => panic!("{callback:?} panicked on call {}", self.calls),
+        }
+    }
+}
+
+impl<P: Nlp> Nlp for Altered<P> {
+    fn num_variables(&self) -> usize {
+        self.num_variables
+            .unwrap_or_else(|| self.inner.num_variables())
+    }
+    fn num_constraints(&self) -> usize {
+        self.inner.num_constraints()
+    }
+    fn bounds(
+        &self,
+        x_lower: &mut [f64],
+        x_upper: &mut [f64],
+        g_lower: &mut [f64],
+        g_upper: &mut [f64],
+    ) {
+        if matches!(self.fault, Some((Callback::Bounds, Fault::Panic, _))) {
+            panic!("bounds panicked");
+        }
+        self.inner.bounds(x_lower, x_upper, g_lower, g_upper);
+        if let Some(edit) = self.edit_bounds {
+            edit(x_lower, x_upper, g_lower, g_upper);
+        }
+    }
+    fn initial_point(&self, x: &mut [f64]) {
+        match &self.start {
+            Some(start) => x.copy_from_slice(start),
+            None => self.inner.initial_point(x),
+        }
+    }
+    fn initial_multipliers(
+        &self,
+        z_lower: &mut [f64],
+        z_upper: &mut [f64],
+        lambda: &mut [f64],
+    ) -> bool {
+        self.inner.initial_multipliers(z_lower, z_upper, lambda)
+    }
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        self.maybe_fail(Callback::Objective)?;
+        self.inner.objective(x)
+    }
+    fn objective_gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.objective_gradient(x, grad)?;
+        if let Some((index, offset)) = self.gradient_offset {
+            grad[index] += offset;
+        }
+        Ok(())
+    }
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.maybe_fail(Callback::Constraints)?;
+        self.inner.constraints(x, g)
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        self.jacobian_structure
+            .clone()
+            .unwrap_or_else(|| self.inner.jacobian_structure())
+    }
+    fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.inner.jacobian_values(x, values)
+    }
+    fn hessian_structure(&self) -> Vec<(usize, usize)> {
+        self.hessian_structure
+            .clone()
+            .unwrap_or_else(|| self.inner.hessian_structure())
+    }
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.maybe_fail(Callback::Hessian)?;
+        self.inner.hessian_values(x, sigma, lambda, values)?;
+        if let Some((entry, offset)) = self.hessian_offset {
+            values[entry] += offset;
+        }
+        Ok(())
+    }
+}
+
+/// What Ipopt's derivative checker reported.
+#[derive(Debug)]
+pub struct DerivativeReport {
+    /// The error count of its summary line (0 for "No errors detected").
+    pub errors: usize,
+    /// The lines that flag an entry (they start with `*`).
+    pub flagged: Vec<String>,
+}
+
+/// Which derivatives Ipopt's checker compares with finite differences.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DerivativeTest {
+    /// Gradient and Jacobian.
+    FirstOrder,
+    /// Gradient, Jacobian and Hessian.
+    SecondOrder,
+}
+
+/// A run of Ipopt's derivative checker.
+///
+/// Ipopt 3.11's checker costs O(n m nnz(J)) for first order and O(m n^2 nnz(H)) for second
+/// order (it searches the whole structure for every entry), so a large problem is checked from
+/// a late `first_index` or at a smaller size.
+#[derive(Debug, Clone, Copy)]
+pub struct DerivativeCheck {
+    pub test: DerivativeTest,
+    /// First variable (first order) or constraint (second order) checked; `None` for all,
+    /// objective included.
+    pub first_index: Option<usize>,
+    /// Finite-difference step relative to max(1, |x_i|) (Ipopt's default is 1e-8).
+    pub perturbation: f64,
+}
+
+impl DerivativeCheck {
+    /// Every derivative, Ipopt's default step.
+    pub fn full(test: DerivativeTest) -> Self {
+        DerivativeCheck {
+            test,
+            first_index: None,
+            perturbation: 1e-8,
+        }
+    }
+
+    /// Runs the checker on `nlp` at its start point (no iterations), with its output captured
+    /// through the `output_file` option, and reads the report. Panics if the report lacks the
+    /// checker's start lines or its summary.
+    pub fn run<P: Nlp>(&self, nlp: &mut P, name: &str) -> DerivativeReport {
+        let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!(
+            "ipopt_derivative_test_{name}_{}.txt",
+            std::process::id()
+        ));
+        let path_text = path.to_str().expect("the target directory path is UTF-8");
+        let (option, phases): (&str, &[&str]) = match self.test {
+            DerivativeTest::FirstOrder => ("first-order", &["first"]),
+            DerivativeTest::SecondOrder => ("second-order", &["first", "second"]),
+        };
+        let mut solver = Solver::new()
+            .option_str("derivative_test", option)
+            .option_num("derivative_test_perturbation", self.perturbation)
+            .option_int("max_iter", 0)
+            .option_int("print_level", 0)
+            .option_str("output_file", path_text)
+            .option_int("file_print_level", 5);
+        if let Some(first) = self.first_index {
+            solver = solver.option_int("derivative_test_first_index", first as i64);
+        }
+        solver.solve(nlp).expect("the derivative test runs");
+        let report = std::fs::read_to_string(&path).expect("Ipopt wrote the output file");
+        std::fs::remove_file(&path).ok();
+        DerivativeReport::parse(&report, phases)
+    }
+}
+
+impl DerivativeReport {
+    /// Reads a report that must contain the start line of each of `phases`.
+    fn parse(report: &str, phases: &[&str]) -> DerivativeReport {
+        for phase in phases {
+            let start = format!("Starting derivative checker for {phase} derivatives.");
+            assert!(
+                report.contains(&start),
+                "no {phase}-order check in the report:\n{report}"
+            );
+        }
+        let errors = if report.contains("No errors detected by derivative checker.") {
+            0
+        } else {
+            let summary = report
+                .lines()
+                .find_map(|line| line.trim().strip_prefix("Derivative checker detected "))
+                .unwrap_or_else(|| panic!("no summary line in the report:\n{report}"));
+            summary
+                .split_whitespace()
+                .next()
+                .and_then(|n| n.parse().ok())
+                .expect("an error count")
+        };
+        let flagged = report
+            .lines()
+            .filter(|l| l.starts_with('*'))
+            .map(str::to_owned)
+            .collect();
+        DerivativeReport { errors, flagged }
+    }
 }
