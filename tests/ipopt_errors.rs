@@ -421,7 +421,11 @@ fn the_iteration_callback_reports_progress_and_can_stop_the_solve() {
     assert_eq!(iterations, [0, 1, 2, 3]);
     // Iteration 0 is the standard start point: f(1, 5, 5, 1) = 16, |x|^2 = 52 violates 40 by 12.
     assert!((seen[0].objective - 16.0).abs() < 1e-9, "{:?}", seen[0]);
-    assert!((seen[0].primal_infeasibility - 12.0).abs() < 1e-9, "{:?}", seen[0]);
+    assert!(
+        (seen[0].primal_infeasibility - 12.0).abs() < 1e-9,
+        "{:?}",
+        seen[0]
+    );
     assert!(seen.iter().all(|i| i.mu > 0.0 && i.elapsed_seconds >= 0.0));
     assert!(seen
         .windows(2)

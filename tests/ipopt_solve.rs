@@ -46,9 +46,14 @@ fn ring_of_12000_variables_reaches_its_closed_form_optimum() {
         .option_int("print_level", 0)
         .solve(&mut ring)
         .unwrap();
+    // Printed for BENCHMARKS.md (run with --nocapture); not a test target.
     println!(
-        "ring: {} iterations, {:.3} s total, {:.3} s in callbacks",
-        solution.iterations, solution.total_seconds, solution.callback_seconds
+        "ring of {} variables: {} iterations, {:.3} s total, {:.3} s in Ipopt, {:.4} s in callbacks",
+        solution.x.len(),
+        solution.iterations,
+        solution.total_seconds,
+        solution.ipopt_seconds(),
+        solution.callback_seconds
     );
     assert_eq!(solution.status, Status::SolveSucceeded);
     let optimum = ring.optimum();
@@ -73,6 +78,14 @@ fn ring_of_12000_variables_reaches_its_closed_form_optimum() {
         lambda_error < 1e-6,
         "max |lambda - lambda*| = {lambda_error}"
     );
+    // The bounds +-1.5 are inactive: their multipliers vanish (to the barrier's mu).
+    let z_max = solution
+        .z_lower
+        .iter()
+        .chain(&solution.z_upper)
+        .fold(0.0f64, |m, z| m.max(*z));
+    assert!(z_max < 1e-6, "max z = {z_max}");
+    assert!(stationarity_residual(&mut ring, &solution) < 1e-6);
 }
 
 #[test]
@@ -158,6 +171,10 @@ fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
         .option_num("warm_start_mult_bound_push", 1e-9)
         .solve(&mut warm_problem)
         .unwrap();
+    println!(
+        "HS071: cold start {} iterations, warm start {}",
+        cold.iterations, warm.iterations
+    );
     assert_eq!(warm.status, Status::SolveSucceeded);
     assert!(
         warm.iterations < cold.iterations,

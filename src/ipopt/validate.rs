@@ -62,8 +62,8 @@ impl ProblemData {
         guarded("bounds", || {
             nlp.bounds(&mut x_lower, &mut x_upper, &mut g_lower, &mut g_upper)
         })?;
-        check_bounds("variable", &x_lower, &x_upper)?;
-        check_bounds("constraint", &g_lower, &g_upper)?;
+        check_bounds(&VARIABLE_BOUNDS, &x_lower, &x_upper)?;
+        check_bounds(&CONSTRAINT_BOUNDS, &g_lower, &g_upper)?;
 
         let mut x = vec![0.0; n];
         guarded("initial_point", || nlp.initial_point(&mut x))?;
@@ -94,13 +94,13 @@ impl ProblemData {
                 reason: "a constrained problem needs at least one Jacobian entry",
             });
         }
-        let jacobian = Triplets::checked("Jacobian", &jacobian, m, n)?;
+        let jacobian = Triplets::checked(&JACOBIAN, &jacobian, m, n)?;
         let hessian = guarded("hessian_structure", || nlp.hessian_structure())?;
         if let Some((entry, &(row, column))) = hessian.iter().enumerate().find(|(_, (r, c))| r < c)
         {
             return Err(IpoptError::HessianUpperTriangle { entry, row, column });
         }
-        let hessian = Triplets::checked("Hessian", &hessian, n, n)?;
+        let hessian = Triplets::checked(&HESSIAN, &hessian, n, n)?;
 
         Ok(ProblemData {
             n,
@@ -120,22 +120,30 @@ impl ProblemData {
     }
 }
 
+/// How error messages name a sparse matrix and its size.
+struct MatrixNames {
+    matrix: &'static str,
+    count: &'static str,
+}
+
+const JACOBIAN: MatrixNames = MatrixNames {
+    matrix: "Jacobian",
+    count: "number of Jacobian non-zeros",
+};
+const HESSIAN: MatrixNames = MatrixNames {
+    matrix: "Hessian",
+    count: "number of Hessian non-zeros",
+};
+
 impl Triplets {
     /// Checks that every entry lies in a `rows` x `columns` matrix and converts to Ipopt's ints.
     fn checked(
-        matrix: &'static str,
+        names: &MatrixNames,
         entries: &[(usize, usize)],
         rows: usize,
         columns: usize,
     ) -> Result<Triplets, IpoptError> {
-        check_index_range(
-            if matrix == "Jacobian" {
-                "number of Jacobian non-zeros"
-            } else {
-                "number of Hessian non-zeros"
-            },
-            entries.len(),
-        )?;
+        check_index_range(names.count, entries.len())?;
         let mut triplets = Triplets {
             rows: Vec::with_capacity(entries.len()),
             columns: Vec::with_capacity(entries.len()),
@@ -143,7 +151,7 @@ impl Triplets {
         for (entry, &(row, column)) in entries.iter().enumerate() {
             if row >= rows || column >= columns {
                 return Err(IpoptError::IndexOutOfRange {
-                    matrix,
+                    matrix: names.matrix,
                     entry,
                     row,
                     column,
@@ -182,31 +190,45 @@ fn check_finite(what: &'static str, values: &[f64]) -> Result<(), IpoptError> {
     }
 }
 
+/// How error messages name a family of bounds.
+struct BoundNames {
+    what: &'static str,
+    lower: &'static str,
+    upper: &'static str,
+}
+
+const VARIABLE_BOUNDS: BoundNames = BoundNames {
+    what: "variable",
+    lower: "variable lower bound",
+    upper: "variable upper bound",
+};
+const CONSTRAINT_BOUNDS: BoundNames = BoundNames {
+    what: "constraint",
+    lower: "constraint lower bound",
+    upper: "constraint upper bound",
+};
+
 /// Bounds are numbers (infinite where absent), no lower bound is +inf, no upper bound -inf, and
 /// lower <= upper.
-fn check_bounds(what: &'static str, lower: &[f64], upper: &[f64]) -> Result<(), IpoptError> {
-    let (lower_name, upper_name) = match what {
-        "variable" => ("variable lower bound", "variable upper bound"),
-        _ => ("constraint lower bound", "constraint upper bound"),
-    };
+fn check_bounds(names: &BoundNames, lower: &[f64], upper: &[f64]) -> Result<(), IpoptError> {
     for (index, (&l, &u)) in lower.iter().zip(upper).enumerate() {
         if l.is_nan() || l == f64::INFINITY {
             return Err(IpoptError::NotFinite {
-                what: lower_name,
+                what: names.lower,
                 index,
                 value: l,
             });
         }
         if u.is_nan() || u == f64::NEG_INFINITY {
             return Err(IpoptError::NotFinite {
-                what: upper_name,
+                what: names.upper,
                 index,
                 value: u,
             });
         }
         if l > u {
             return Err(IpoptError::InvertedBounds {
-                what,
+                what: names.what,
                 index,
                 lower: l,
                 upper: u,

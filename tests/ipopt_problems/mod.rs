@@ -334,6 +334,9 @@ pub enum Fault {
     Panic,
 }
 
+/// An edit of a problem's bounds: (x_lower, x_upper, g_lower, g_upper).
+pub type BoundsEdit = fn(&mut [f64], &mut [f64], &mut [f64], &mut [f64]);
+
 /// A problem with some of its answers replaced, to provoke the wrapper's checks: every field
 /// left `None` passes the inner problem's answer through.
 #[derive(Debug, Clone, Default)]
@@ -343,7 +346,7 @@ pub struct Altered<P> {
     pub jacobian_structure: Option<Vec<(usize, usize)>>,
     pub hessian_structure: Option<Vec<(usize, usize)>>,
     /// Applied to the bounds after the inner problem filled them.
-    pub edit_bounds: Option<fn(&mut [f64], &mut [f64], &mut [f64], &mut [f64])>,
+    pub edit_bounds: Option<BoundsEdit>,
     pub start: Option<Vec<f64>>,
     /// Added to one gradient entry: (index, offset).
     pub gradient_offset: Option<(usize, f64)>,
