@@ -433,19 +433,28 @@ fn the_iteration_callback_reports_progress_and_can_stop_the_solve() {
 }
 
 #[test]
-fn a_solve_inside_a_callback_is_refused() {
-    let mut inner: Option<IpoptError> = None;
+fn using_ipopt_inside_a_callback_is_refused() {
+    let mut inner_solve: Option<IpoptError> = None;
+    let mut inner_check: Option<IpoptError> = None;
     let solution = quiet()
         .on_iteration(|_| {
-            if inner.is_none() {
-                inner = quiet().solve(&mut Hs071::default()).err();
+            if inner_solve.is_none() {
+                inner_solve = quiet().solve(&mut Hs071::default()).err();
+                inner_check = quiet().check_options().err();
             }
             true
         })
         .solve(&mut Hs071::default())
         .unwrap();
     assert_eq!(solution.status, Status::SolveSucceeded);
-    assert!(matches!(inner, Some(IpoptError::NestedSolve)), "{inner:?}");
+    assert!(
+        matches!(inner_solve, Some(IpoptError::NestedSolve)),
+        "{inner_solve:?}"
+    );
+    assert!(
+        matches!(inner_check, Some(IpoptError::NestedSolve)),
+        "{inner_check:?}"
+    );
 }
 
 /// Solves from several threads at once are serialised by the wrapper (Ipopt with MUMPS crashes

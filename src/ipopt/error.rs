@@ -112,8 +112,9 @@ pub enum IpoptError {
         message: String,
     },
 
-    /// `solve` was called from inside a callback of another solve on the same thread.
-    #[error("Solver::solve was called from inside an Ipopt callback; Ipopt solves cannot nest")]
+    /// `solve` or `check_options` was called from inside a callback of a solve on the same
+    /// thread.
+    #[error("Solver::solve or Solver::check_options was called from inside an Ipopt callback; Ipopt solves cannot nest")]
     NestedSolve,
 
     /// Ipopt's `CreateIpoptProblem` refused the problem.

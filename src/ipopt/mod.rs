@@ -1,6 +1,6 @@
 //! Safe wrapper around Ipopt 3.11 (Debian's `coinor-libipopt-dev`).
 //!
-//! This module owns everything that touches Ipopt: the raw bindings (private to [`sys`]), the
+//! This module owns everything that touches Ipopt: the raw bindings (in the private `sys`), the
 //! [`Nlp`] trait a problem implements, the checked [`Solver`] builder for Ipopt's options, the
 //! [`Solution`] and its [`Status`], and the [`IpoptError`] for everything that is our error
 //! rather than Ipopt's verdict. It must not know what the problem means: transcription builds the

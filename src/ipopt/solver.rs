@@ -23,7 +23,8 @@ use super::{EvalError, IpoptError, Nlp, Status};
 static IPOPT_LOCK: Mutex<()> = Mutex::new(());
 
 thread_local! {
-    /// Whether this thread is inside a solve (a callback calling `solve` would deadlock).
+    /// Whether this thread is inside a solve (a callback calling `solve` or `check_options`
+    /// would deadlock on the Ipopt lock).
     static IN_SOLVE: Cell<bool> = const { Cell::new(false) };
 }
 
@@ -149,6 +150,7 @@ impl<'a> Solver<'a> {
 
     /// Checks every option against Ipopt's registry without solving.
     pub fn check_options(&self) -> Result<(), IpoptError> {
+        let _nesting = NestingGuard::enter()?;
         let lock = lock_ipopt();
         self.checked_options(false, &lock).map(|_| ())
     }
@@ -275,7 +277,7 @@ fn lock_ipopt() -> LockToken<'static> {
     IPOPT_LOCK.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
-/// Marks this thread as inside a solve for as long as it lives.
+/// Marks this thread as using Ipopt for as long as it lives.
 struct NestingGuard;
 
 impl NestingGuard {
