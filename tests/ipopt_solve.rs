@@ -1,9 +1,9 @@
 //! Solves through the safe Ipopt wrapper: problems with known optima, Ipopt's derivative checker
-//! on them, and warm starts.
+//! and the wrapper's own `check_derivatives` on them, and warm starts.
 
 mod ipopt_problems;
 
-use gaitopt::ipopt::{Solver, Status};
+use gaitopt::ipopt::{check_derivatives, Derivative, DerivativeCheckOptions, Nlp, Solver, Status};
 use ipopt_problems::{
     stationarity_residual, Altered, DerivativeCheck, DerivativeTest, Hs071, Ring, HS071_F, HS071_X,
 };
@@ -113,10 +113,7 @@ fn derivative_checker_finds_no_error_in_the_ring() {
     assert_eq!(report.errors, 0, "{:?}", report.flagged);
     assert!(report.flagged.is_empty());
 
-    let mut small = Ring {
-        points: 24,
-        ..Ring::default()
-    };
+    let mut small = Ring::new(24, 2.0, 1.0);
     let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut small, "ring_small");
     assert_eq!(report.errors, 0, "{:?}", report.flagged);
     assert!(report.flagged.is_empty());
@@ -188,4 +185,62 @@ fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
     for (w, c) in warm.lambda.iter().zip(&cold.lambda) {
         assert!((w - c).abs() < 1e-6);
     }
+}
+
+#[test]
+fn check_derivatives_finds_hs071_and_the_full_ring_clean() {
+    let options = DerivativeCheckOptions::default();
+    let report = check_derivatives(&mut Hs071::default(), &options).unwrap();
+    assert!(report.is_clean(), "{report:?}");
+    // Gradient (4), dense Jacobian (2 x 4) and Hessian lower triangle (10).
+    assert_eq!(report.entries_checked, 4 + 8 + 10);
+
+    let mut ring = Ring::default();
+    let started = std::time::Instant::now();
+    let report = check_derivatives(&mut ring, &options).unwrap();
+    // Printed for BENCHMARKS.md (run with --nocapture); not a test target.
+    println!(
+        "check_derivatives on the {}-variable ring: {:.2} s, {} entries",
+        2 * ring.points,
+        started.elapsed().as_secs_f64(),
+        report.entries_checked
+    );
+    assert!(report.is_clean(), "{report:?}");
+    let n = 2 * ring.points;
+    assert_eq!(
+        report.entries_checked,
+        n + ring.points * n + n * (n + 1) / 2
+    );
+}
+
+/// The negative control: each kind of derivative error is found where it is.
+#[test]
+fn check_derivatives_finds_a_wrong_gradient_a_wrong_hessian_and_a_missing_jacobian_entry() {
+    let mut wrong = Altered::new(Hs071::default());
+    wrong.gradient_offset = Some((1, 0.1));
+    wrong.hessian_offset = Some((3, 0.5)); // entry (2, 0)
+                                           // Drop the last Jacobian entry, (1, 3): its value 2 x_4 is then outside the structure.
+    wrong.jacobian_structure = Some(Hs071::default().jacobian_structure()[..7].to_vec());
+    let report = check_derivatives(&mut wrong, &DerivativeCheckOptions::default()).unwrap();
+    let found: Vec<(Derivative, usize, usize, bool)> = report
+        .mismatches
+        .iter()
+        .map(|e| (e.derivative, e.row, e.column, e.in_structure))
+        .collect();
+    // The last mismatch follows from the missing Jacobian entry: the differenced Lagrangian
+    // gradient lacks lambda_2 * 2 x_4, so the Hessian entry (3, 3) looks wrong too.
+    assert_eq!(
+        found,
+        [
+            (Derivative::Gradient, 0, 1, true),
+            (Derivative::Jacobian, 1, 3, false),
+            (Derivative::Hessian, 2, 0, true),
+            (Derivative::Hessian, 3, 3, true),
+        ],
+        "{report:?}"
+    );
+    assert_eq!(report.mismatch_count, 4);
+    let missing = &report.mismatches[1];
+    assert_eq!(missing.exact, 0.0);
+    assert!((missing.finite_difference - 2.0 * Hs071::default().start[3]).abs() < 1e-6);
 }

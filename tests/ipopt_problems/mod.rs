@@ -155,30 +155,38 @@ pub struct Ring {
     pub points: usize,
     pub anchor_radius: f64,
     pub stiffness: f64,
+    /// The unit vectors u_i.
+    directions: Vec<[f64; 2]>,
 }
 
 impl Default for Ring {
+    /// 6,000 points (12,000 variables), anchors at radius 2, unit stiffness.
     fn default() -> Self {
-        Ring {
-            points: 6000,
-            anchor_radius: 2.0,
-            stiffness: 1.0,
-        }
+        Ring::new(6000, 2.0, 1.0)
     }
 }
 
 impl Ring {
-    fn angle(&self, i: usize) -> f64 {
-        std::f64::consts::TAU * i as f64 / self.points as f64
+    pub fn new(points: usize, anchor_radius: f64, stiffness: f64) -> Self {
+        let directions = (0..points)
+            .map(|i| {
+                let angle = std::f64::consts::TAU * i as f64 / points as f64;
+                [angle.cos(), angle.sin()]
+            })
+            .collect();
+        Ring {
+            points,
+            anchor_radius,
+            stiffness,
+            directions,
+        }
     }
     fn spacing_term(&self) -> f64 {
-        2.0 - 2.0 * self.angle(1).cos()
+        2.0 - 2.0 * (std::f64::consts::TAU / self.points as f64).cos()
     }
     /// The optimum `u_i`, interleaved (x_0, y_0, x_1, y_1, ...).
     pub fn optimum(&self) -> Vec<f64> {
-        (0..self.points)
-            .flat_map(|i| [self.angle(i).cos(), self.angle(i).sin()])
-            .collect()
+        self.directions.iter().flatten().copied().collect()
     }
     /// The optimal objective.
     pub fn optimal_objective(&self) -> f64 {
@@ -191,6 +199,9 @@ impl Ring {
     }
     fn next(&self, i: usize) -> usize {
         (i + 1) % self.points
+    }
+    fn anchor(&self, i: usize) -> [f64; 2] {
+        self.directions[i].map(|u| self.anchor_radius * u)
     }
 }
 
@@ -215,7 +226,8 @@ impl Nlp for Ring {
     }
     fn initial_point(&self, x: &mut [f64]) {
         for i in 0..self.points {
-            let angle = self.angle(i) + 0.05 * (7.3 * i as f64).sin();
+            let angle = std::f64::consts::TAU * i as f64 / self.points as f64
+                + 0.05 * (7.3 * i as f64).sin();
             let radius = 1.0 + 0.2 * (3.1 * i as f64).cos();
             x[2 * i] = radius * angle.cos();
             x[2 * i + 1] = radius * angle.sin();
@@ -225,10 +237,7 @@ impl Nlp for Ring {
         let mut f = 0.0;
         for i in 0..self.points {
             let j = self.next(i);
-            let (ax, ay) = (
-                self.anchor_radius * self.angle(i).cos(),
-                self.anchor_radius * self.angle(i).sin(),
-            );
+            let [ax, ay] = self.anchor(i);
             f += (x[2 * i] - ax).powi(2) + (x[2 * i + 1] - ay).powi(2);
             f += self.stiffness
                 * ((x[2 * j] - x[2 * i]).powi(2) + (x[2 * j + 1] - x[2 * i + 1]).powi(2));
@@ -239,10 +248,7 @@ impl Nlp for Ring {
         for i in 0..self.points {
             let j = self.next(i);
             let prev = (i + self.points - 1) % self.points;
-            let anchor = [
-                self.anchor_radius * self.angle(i).cos(),
-                self.anchor_radius * self.angle(i).sin(),
-            ];
+            let anchor = self.anchor(i);
             for d in 0..2 {
                 grad[2 * i + d] = 2.0 * (x[2 * i + d] - anchor[d])
                     + 2.0 * self.stiffness * (2.0 * x[2 * i + d] - x[2 * prev + d] - x[2 * j + d]);
