@@ -1,10 +1,12 @@
 //! Solves through the safe Ipopt wrapper: problems with known optima, Ipopt's derivative checker
-//! on them, and warm starts.
+//! and the wrapper's own `check_derivatives` on them, and warm starts.
 
 mod ipopt_problems;
 
-use gaitopt::ipopt::{Solver, Status};
-use ipopt_problems::{stationarity_residual, Hs071, HS071_F, HS071_X};
+use gaitopt::ipopt::{check_derivatives, Derivative, DerivativeCheckOptions, Nlp, Solver, Status};
+use ipopt_problems::{
+    stationarity_residual, Altered, DerivativeCheck, DerivativeTest, Hs071, Ring, HS071_F, HS071_X,
+};
 
 #[test]
 fn hs071_reaches_its_published_optimum() {
@@ -35,4 +37,210 @@ fn hs071_reaches_its_published_optimum() {
     assert!(stationarity_residual(&mut problem, &solution) < 1e-6);
     assert!(solution.iterations > 0);
     assert!(solution.callback_seconds <= solution.total_seconds);
+}
+
+#[test]
+fn ring_of_12000_variables_reaches_its_closed_form_optimum() {
+    let mut ring = Ring::default();
+    let solution = Solver::new()
+        .option_int("print_level", 0)
+        .solve(&mut ring)
+        .unwrap();
+    // Printed for BENCHMARKS.md (run with --nocapture); not a test target.
+    println!(
+        "ring of {} variables: {} iterations, {:.3} s total, {:.3} s in Ipopt, {:.4} s in callbacks",
+        solution.x.len(),
+        solution.iterations,
+        solution.total_seconds,
+        solution.ipopt_seconds(),
+        solution.callback_seconds
+    );
+    assert_eq!(solution.status, Status::SolveSucceeded);
+    let optimum = ring.optimum();
+    let error = solution
+        .x
+        .iter()
+        .zip(&optimum)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(error < 1e-6, "max |x - x*| = {error}");
+    let f_star = ring.optimal_objective();
+    assert!(
+        (solution.objective - f_star).abs() < 1e-8 * f_star,
+        "f = {}, f* = {f_star}",
+        solution.objective
+    );
+    let lambda_star = ring.optimal_multiplier();
+    let lambda_error = solution
+        .lambda
+        .iter()
+        .fold(0.0f64, |m, l| m.max((l - lambda_star).abs()));
+    assert!(
+        lambda_error < 1e-6,
+        "max |lambda - lambda*| = {lambda_error}"
+    );
+    // The bounds +-1.5 are inactive: their multipliers vanish (to the barrier's mu).
+    let z_max = solution
+        .z_lower
+        .iter()
+        .chain(&solution.z_upper)
+        .fold(0.0f64, |m, z| m.max(*z));
+    assert!(z_max < 1e-6, "max z = {z_max}");
+    assert!(stationarity_residual(&mut ring, &solution) < 1e-6);
+}
+
+#[test]
+fn derivative_checker_finds_no_error_in_hs071() {
+    let report =
+        DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut Hs071::default(), "hs071");
+    assert_eq!(report.errors, 0, "{:?}", report.flagged);
+    assert!(report.flagged.is_empty());
+}
+
+/// Ipopt 3.11's checker is quadratic and worse in the problem size (see `DerivativeCheck`):
+/// the full 12,000-variable ring gets the first-order check on its last 12 variables (their
+/// rows and the wrap-around coupling to point 0), with a step of 1e-6 because the objective
+/// (about 6,000) makes 1e-8 steps lose 1e-4 to rounding; a 24-point ring, the same code, gets
+/// the full second-order check.
+#[test]
+fn derivative_checker_finds_no_error_in_the_ring() {
+    let mut ring = Ring::default();
+    let tail = DerivativeCheck {
+        test: DerivativeTest::FirstOrder,
+        first_index: Some(2 * ring.points - 12),
+        perturbation: 1e-6,
+    };
+    let report = tail.run(&mut ring, "ring_tail");
+    assert_eq!(report.errors, 0, "{:?}", report.flagged);
+    assert!(report.flagged.is_empty());
+
+    let mut small = Ring::new(24, 2.0, 1.0);
+    let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut small, "ring_small");
+    assert_eq!(report.errors, 0, "{:?}", report.flagged);
+    assert!(report.flagged.is_empty());
+}
+
+/// The negative control for the two tests above: the report is read, not assumed clean.
+#[test]
+fn derivative_checker_flags_a_wrong_gradient_and_a_wrong_hessian() {
+    let mut wrong = Altered::new(Hs071::default());
+    wrong.gradient_offset = Some((1, 0.1));
+    wrong.hessian_offset = Some((3, 0.5)); // entry (2, 0)
+    let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut wrong, "hs071_wrong");
+    assert!(report.errors >= 2, "{report:?}");
+    assert_eq!(report.flagged.len(), report.errors, "{report:?}");
+    assert!(
+        report
+            .flagged
+            .iter()
+            .any(|l| l.contains("grad_f[") && l.contains(" 1]")),
+        "{report:?}"
+    );
+    assert!(
+        report
+            .flagged
+            .iter()
+            .any(|l| l.contains("obj_hess[") && l.contains("2,") && l.contains(" 0]")),
+        "{report:?}"
+    );
+}
+
+#[test]
+fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
+    let mut cold_problem = Hs071::default();
+    let cold = Solver::new()
+        .option_int("print_level", 0)
+        .solve(&mut cold_problem)
+        .unwrap();
+    assert_eq!(cold.status, Status::SolveSucceeded);
+
+    let mut warm_problem = Hs071 {
+        start: cold.x.clone().try_into().unwrap(),
+        multipliers: Some((
+            cold.z_lower.clone().try_into().unwrap(),
+            cold.z_upper.clone().try_into().unwrap(),
+            cold.lambda.clone().try_into().unwrap(),
+        )),
+    };
+    let warm = Solver::new()
+        .option_int("print_level", 0)
+        .option_num("mu_init", 1e-9)
+        .option_num("warm_start_bound_push", 1e-9)
+        .option_num("warm_start_mult_bound_push", 1e-9)
+        .solve(&mut warm_problem)
+        .unwrap();
+    println!(
+        "HS071: cold start {} iterations, warm start {}",
+        cold.iterations, warm.iterations
+    );
+    assert_eq!(warm.status, Status::SolveSucceeded);
+    assert!(
+        warm.iterations < cold.iterations,
+        "warm {} vs cold {}",
+        warm.iterations,
+        cold.iterations
+    );
+    for (w, c) in warm.x.iter().zip(&cold.x) {
+        assert!((w - c).abs() < 1e-7);
+    }
+    for (w, c) in warm.lambda.iter().zip(&cold.lambda) {
+        assert!((w - c).abs() < 1e-6);
+    }
+}
+
+#[test]
+fn check_derivatives_finds_hs071_and_the_full_ring_clean() {
+    let options = DerivativeCheckOptions::default();
+    let report = check_derivatives(&mut Hs071::default(), &options).unwrap();
+    assert!(report.is_clean(), "{report:?}");
+    // Gradient (4), dense Jacobian (2 x 4) and Hessian lower triangle (10).
+    assert_eq!(report.entries_checked, 4 + 8 + 10);
+
+    let mut ring = Ring::default();
+    let started = std::time::Instant::now();
+    let report = check_derivatives(&mut ring, &options).unwrap();
+    // Printed for BENCHMARKS.md (run with --nocapture); not a test target.
+    println!(
+        "check_derivatives on the {}-variable ring: {:.2} s, {} entries",
+        2 * ring.points,
+        started.elapsed().as_secs_f64(),
+        report.entries_checked
+    );
+    assert!(report.is_clean(), "{report:?}");
+    let n = 2 * ring.points;
+    assert_eq!(
+        report.entries_checked,
+        n + ring.points * n + n * (n + 1) / 2
+    );
+}
+
+/// The negative control: each kind of derivative error is found where it is.
+#[test]
+fn check_derivatives_finds_a_wrong_gradient_a_wrong_hessian_and_a_missing_jacobian_entry() {
+    let mut wrong = Altered::new(Hs071::default());
+    wrong.gradient_offset = Some((1, 0.1));
+    wrong.hessian_offset = Some((3, 0.5)); // entry (2, 0)
+                                           // Drop the last Jacobian entry, (1, 3): its value 2 x_4 is then outside the structure.
+    wrong.jacobian_structure = Some(Hs071::default().jacobian_structure()[..7].to_vec());
+    let report = check_derivatives(&mut wrong, &DerivativeCheckOptions::default()).unwrap();
+    let found: Vec<(Derivative, usize, usize, bool)> = report
+        .mismatches
+        .iter()
+        .map(|e| (e.derivative, e.row, e.column, e.in_structure))
+        .collect();
+    // The last mismatch follows from the missing Jacobian entry: the differenced Lagrangian
+    // gradient lacks lambda_2 * 2 x_4, so the Hessian entry (3, 3) looks wrong too.
+    assert_eq!(
+        found,
+        [
+            (Derivative::Gradient, 0, 1, true),
+            (Derivative::Jacobian, 1, 3, false),
+            (Derivative::Hessian, 2, 0, true),
+            (Derivative::Hessian, 3, 3, true),
+        ],
+        "{report:?}"
+    );
+    assert_eq!(report.mismatch_count, 4);
+    let missing = &report.mismatches[1];
+    assert_eq!(missing.exact, 0.0);
+    assert!((missing.finite_difference - 2.0 * Hs071::default().start[3]).abs() < 1e-6);
 }
