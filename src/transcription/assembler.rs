@@ -42,10 +42,9 @@ struct Instance {
     hessian_offset: usize,
 }
 
-/// A recorded function and what every instance of it shares.
+/// A recorded function.
 struct Recorded {
     tape: Tape,
-    family: usize,
 }
 
 /// Builds the stacked problem: register blocks, then [`Assembler::finish`].
@@ -77,7 +76,17 @@ impl AssemblerBuilder {
         }
     }
 
-    fn tape_for<F: BlockFunction>(&mut self, family: &str, f: &F) -> usize {
+    fn family_index(&mut self, family: &str) -> usize {
+        match self.families.iter().position(|n| n == family) {
+            Some(i) => i,
+            None => {
+                self.families.push(family.to_string());
+                self.families.len() - 1
+            }
+        }
+    }
+
+    fn tape_for<F: BlockFunction>(&mut self, f: &F) -> usize {
         let key = f.key();
         if let Some(&i) = self.tape_index.get(&key) {
             return i;
@@ -90,23 +99,16 @@ impl AssemblerBuilder {
             f.eval(x, p, &mut out);
             out
         });
-        let family = match self.families.iter().position(|n| n == family) {
-            Some(i) => i,
-            None => {
-                self.families.push(family.to_string());
-                self.families.len() - 1
-            }
-        };
-        self.tapes.push(Recorded { tape, family });
+        self.tapes.push(Recorded { tape });
         self.tape_index.insert(key, self.tapes.len() - 1);
         self.tapes.len() - 1
     }
 
-    fn instance<F: BlockFunction>(&mut self, family: &str, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> Instance {
+    fn instance<F: BlockFunction>(&mut self, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> Instance {
         assert_eq!(inputs.len(), f.num_inputs(), "block `{}`: wrong number of inputs", f.key());
         assert_eq!(params.len(), f.num_params(), "block `{}`: wrong number of parameters", f.key());
         debug_assert!(inputs.iter().all(|&i| i < self.num_variables));
-        let tape = self.tape_for(family, f);
+        let tape = self.tape_for(f);
         Instance { tape, inputs, params, row: 0, jacobian_offset: 0, hessian_offset: 0 }
     }
 
@@ -121,14 +123,14 @@ impl AssemblerBuilder {
         lower: &[f64],
         upper: &[f64],
     ) -> usize {
-        let mut inst = self.instance(family, f, inputs, params);
-        let rec = &self.tapes[inst.tape];
-        let m = rec.tape.num_outputs();
+        let mut inst = self.instance(f, inputs, params);
+        let family = self.family_index(family);
+        let m = self.tapes[inst.tape].tape.num_outputs();
         assert!(lower.len() == m && upper.len() == m, "block `{}`: {m} rows but {} bounds", f.key(), lower.len());
         inst.row = self.row_lower.len();
         self.row_lower.extend_from_slice(lower);
         self.row_upper.extend_from_slice(upper);
-        self.row_family.extend(std::iter::repeat_n(rec.family, m));
+        self.row_family.extend(std::iter::repeat_n(family, m));
         let row = inst.row;
         self.instances.push(inst);
         row
@@ -136,7 +138,7 @@ impl AssemblerBuilder {
 
     /// Adds the rows `f(x[inputs]; params) = 0`.
     pub fn equal<F: BlockFunction>(&mut self, family: &str, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> usize {
-        let tape = self.tape_for(family, f);
+        let tape = self.tape_for(f);
         let m = self.tapes[tape].tape.num_outputs();
         let zeros = vec![0.0; m];
         self.constrain(family, f, inputs, params, &zeros, &zeros)
@@ -144,7 +146,7 @@ impl AssemblerBuilder {
 
     /// Sets the objective, a block with one output.
     pub fn minimize<F: BlockFunction>(&mut self, f: &F, inputs: Vec<usize>, params: Vec<f64>) {
-        let inst = self.instance("objective", f, inputs, params);
+        let inst = self.instance(f, inputs, params);
         assert_eq!(self.tapes[inst.tape].tape.num_outputs(), 1, "the objective has one output");
         self.objective = Some(inst);
     }
