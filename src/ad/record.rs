@@ -19,7 +19,7 @@ pub(crate) const CONST_BIT: u32 = 1 << 31;
 const CONSTANT_NODE: u32 = u32::MAX;
 
 /// The elementary operations a tape is made of.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub(crate) enum OpKind {
     Add,
     Sub,
@@ -35,6 +35,11 @@ impl OpKind {
     /// Whether the second operand is unused.
     pub(crate) fn is_unary(self) -> bool {
         matches!(self, OpKind::Neg | OpKind::Sin | OpKind::Cos | OpKind::Sqrt)
+    }
+
+    /// Whether the operation is linear in its operands (no second derivatives).
+    pub(crate) fn is_linear(self) -> bool {
+        matches!(self, OpKind::Add | OpKind::Sub | OpKind::Neg)
     }
 }
 

@@ -1,25 +1,40 @@
 //! The compiled tape: a flat list of scalar operations recorded once, then evaluated many times
 //! with its exact sparse Jacobian and the exact Hessian of any weighted sum of its outputs.
 //!
-//! Compilation (in [`Tape::record`]) removes operations no output depends on, lays values out in
-//! one array (inputs, parameters, constants, operation results), separates the operations that
-//! depend on the inputs ("active") from those that only depend on parameters and constants, and
-//! derives the sparsity patterns and the Hessian seed directions. The sweeps:
+//! Compilation (in [`Tape::record`]) removes operations no output depends on, orders the rest by
+//! dependency level and kind (so consecutive operations mostly share a kind and dispatch is well
+//! predicted), lays values out in one array (inputs, parameters, constants, operation results),
+//! separates the operations that depend on the inputs ("active") from those that only depend on
+//! parameters and constants, and derives the sparsity patterns and sweep schedules. The sweeps:
 //! - [`Tape::eval`]: one forward pass over the values;
-//! - [`Tape::jacobian`]: a forward pass that also stores each operation's local partials, then one
-//!   reverse pass per output restricted to the operations that output depends on;
-//! - [`Tape::hessian`]: forward-over-reverse, all seed directions at once (struct of arrays, one
-//!   block of lanes per value).
+//! - [`Tape::jacobian`]: a forward pass that stores each active operation's local partials, then
+//!   reverse passes for groups of [`LANES`] outputs at once, each restricted to the operations
+//!   its outputs depend on (outputs are grouped by shared dependencies);
+//! - [`Tape::hessian`]: forward-over-reverse with all seed directions at once, stored as blocks
+//!   of [`LANES`] directions per value; every operation only touches the blocks in which its
+//!   tangent or second-order adjoint can be non-zero (known from the pattern at compilation).
 
 use std::sync::Arc;
 
 use super::record::{AVar, OpKind, Recording, RecordingGuard, CONST_BIT};
 use super::sparsity::{hessian_seeds, ones, BitRows, UNSEEDED};
 
-/// Marks "no active index" (a value that does not depend on the inputs).
+/// Outputs per reverse Jacobian pass.
+const LANES: usize = 4;
+/// A block of lanes.
+type Block = [f64; LANES];
+const ZERO: Block = [0.0; LANES];
+/// Directions per Hessian block: wide enough that the independent lanes of one operation hide
+/// the latency of the chain of dependent operations.
+const HESSIAN_LANES: usize = 12;
+/// A block of Hessian directions.
+type Directions = [f64; HESSIAN_LANES];
+const NO_DIRECTIONS: Directions = [0.0; HESSIAN_LANES];
+
+/// Marks "no active index" (a value that does not depend on the inputs) and unused lanes.
 const PASSIVE: u32 = u32::MAX;
 /// Active index 0 is a sink: it stands for passive operands in derivative sweeps, its tangent is
-/// always zero and whatever adjoint it collects is discarded.
+/// never read and whatever adjoint it collects is discarded.
 const SINK: usize = 0;
 
 /// A recorded function `y = f(x; p)` with exact first and second derivatives with respect to `x`.
@@ -33,7 +48,7 @@ struct TapeData {
     num_inputs: usize,
     num_params: usize,
     consts: Vec<f64>,
-    /// Value slot of the first operation result.
+    /// Value slot of the first operation result; operation `k` writes slot `first_op_slot + k`.
     first_op_slot: usize,
     kinds: Vec<OpKind>,
     lhs: Vec<u32>,
@@ -47,21 +62,80 @@ struct TapeData {
     jacobian_pattern: Vec<(usize, usize)>,
     /// Start of each output's row in `jacobian_pattern` (one extra entry at the end).
     jacobian_row_start: Vec<usize>,
-    /// Active operations each output depends on, descending, output after output.
-    cones: Vec<u32>,
-    cone_start: Vec<usize>,
+    /// Reverse Jacobian passes: up to [`LANES`] outputs each, with the steps they need.
+    jacobian_groups: Vec<OutputGroup>,
+    jacobian_steps: Vec<ReverseStep>,
     hessian_pattern: Vec<(usize, usize)>,
     /// (input, direction) of every seeded input.
     seeds: Vec<(u32, u32)>,
-    num_directions: usize,
-    /// For each Hessian entry, its position in the second-order adjoints.
-    hessian_read: Vec<u32>,
+    /// The Hessian sweeps, one block of [`LANES`] directions at a time.
+    hessian_blocks: Vec<HessianBlock>,
+    /// Operations of all blocks' forward and reverse passes, and Hessian entries read per block.
+    hessian_forward: Vec<u32>,
+    hessian_reverse: Vec<u32>,
+    hessian_reads: Vec<HessianRead>,
 }
 
-/// The active operations as flat arrays: result of operation `j` has active index
-/// `1 + num_inputs + j`; `da`/`db` are active indices of the operands (or the sink).
+/// How an active operation depends on its active operands; decides the work of the sweeps.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Class {
+    /// Linear in its one active operand (`x + c`, `c * x`, `-x`, `x / c`, `x + x`).
+    Linear1,
+    /// Linear in two distinct active operands (`x + y`, `x - y`).
+    Linear2,
+    /// Non-linear in its one active operand (`sin x`, `c / x`, `x * x`, ...).
+    Nonlinear1,
+    /// `x * y` of two distinct active operands.
+    Product,
+    /// `x / y` of two distinct active operands.
+    Quotient,
+}
+
+impl Class {
+    fn is_linear(self) -> bool {
+        matches!(self, Class::Linear1 | Class::Linear2)
+    }
+
+    fn has_one_operand(self) -> bool {
+        matches!(self, Class::Linear1 | Class::Nonlinear1)
+    }
+}
+
+/// Which operand(s) of the recorded operation the one active operand of a `Linear1` or
+/// `Nonlinear1` operation is (for the others: `First`, unused).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum ActiveOperand {
+    First,
+    Second,
+    Both,
+}
+
+fn classify(kind: OpKind, a_active: bool, b_active: bool, same: bool) -> (Class, ActiveOperand) {
+    let linear = kind.is_linear();
+    let one = |operand| (if linear || (kind == OpKind::Div && operand == ActiveOperand::First) || (kind == OpKind::Mul && operand != ActiveOperand::Both) { Class::Linear1 } else { Class::Nonlinear1 }, operand);
+    if kind.is_unary() || !b_active {
+        one(ActiveOperand::First)
+    } else if !a_active {
+        one(ActiveOperand::Second)
+    } else if same {
+        one(ActiveOperand::Both)
+    } else {
+        let class = match kind {
+            OpKind::Add | OpKind::Sub => Class::Linear2,
+            OpKind::Mul => Class::Product,
+            _ => Class::Quotient,
+        };
+        (class, ActiveOperand::First)
+    }
+}
+
+/// The active operations as flat arrays: the result of operation `j` has active index
+/// `1 + num_inputs + j`; `da`/`db` are active indices of the operands (or the sink). For the
+/// one-operand classes `da` is the active operand and `db` the sink.
 struct ActiveOps {
     kinds: Vec<OpKind>,
+    class: Vec<Class>,
+    operand: Vec<ActiveOperand>,
     /// Value slots of the operands and the result.
     va: Vec<u32>,
     vb: Vec<u32>,
@@ -70,22 +144,59 @@ struct ActiveOps {
     db: Vec<u32>,
 }
 
+/// One reverse Jacobian pass: output `outputs[l]` (or [`PASSIVE`]) in lane `l`; its steps end at
+/// `steps_end` in `jacobian_steps` (and start where the previous group's end).
+struct OutputGroup {
+    outputs: [u32; LANES],
+    steps_end: usize,
+}
+
+/// The schedule of one block of directions: its passes end at these positions of
+/// `hessian_forward`, `hessian_reverse` and `hessian_reads` (and start where the previous end).
+struct HessianBlock {
+    forward_end: usize,
+    reverse_end: usize,
+    reads_end: usize,
+}
+
+/// A Hessian entry read after a block's sweep: `entry` of the pattern is lane `lane` of the
+/// second-order adjoint of active index `row`.
+#[derive(Clone, Copy)]
+struct HessianRead {
+    entry: u32,
+    row: u32,
+    lane: u32,
+}
+
+/// One operation of a reverse pass: its index and the active indices of its operands.
+#[derive(Clone, Copy)]
+struct ReverseStep {
+    op: u32,
+    a: u32,
+    b: u32,
+}
+
 /// Reusable buffers for the sweeps of any tape. They grow to the largest tape used and are not
-/// reallocated afterwards. The adjoint buffers are kept zero between calls.
+/// reallocated afterwards. The adjoint and tangent buffers are all zero between calls: a sweep
+/// only writes the blocks its masks name and restores them, so reads outside a mask see zeros.
 #[derive(Default)]
 pub struct Workspace {
     values: Vec<f64>,
     pa: Vec<f64>,
     pb: Vec<f64>,
     adjoint: Vec<f64>,
-    tangent: Vec<f64>,
-    adjoint2: Vec<f64>,
-    lanes: Vec<f64>,
+    adjoint_lanes: Vec<Block>,
+    /// Second partials of every active operation, scaled by its adjoint.
+    haa: Vec<f64>,
+    hab: Vec<f64>,
+    hbb: Vec<f64>,
+    tangent: Vec<Directions>,
+    adjoint2: Vec<Directions>,
 }
 
-fn grow(v: &mut Vec<f64>, n: usize) {
+fn grow<T: Clone + Default>(v: &mut Vec<T>, n: usize) {
     if v.len() < n {
-        v.resize(n, 0.0);
+        v.resize(n, T::default());
     }
 }
 
@@ -130,14 +241,21 @@ fn apply(kind: OpKind, a: f64, b: f64) -> f64 {
     }
 }
 
-/// Two distinct blocks of `len` values, starting at `a * len` and `b * len`.
-fn two_blocks(buf: &mut [f64], a: usize, b: usize, len: usize) -> (&mut [f64], &mut [f64]) {
-    if a < b {
-        let (lo, hi) = buf.split_at_mut(b * len);
-        (&mut lo[a * len..(a + 1) * len], &mut hi[..len])
-    } else {
-        let (lo, hi) = buf.split_at_mut(a * len);
-        (&mut hi[..len], &mut lo[b * len..(b + 1) * len])
+/// The first, second or combined value, as `operand` says.
+#[inline(always)]
+fn pick(operand: ActiveOperand, first: f64, second: f64, both: f64) -> f64 {
+    match operand {
+        ActiveOperand::First => first,
+        ActiveOperand::Second => second,
+        ActiveOperand::Both => both,
+    }
+}
+
+/// `acc += s * x`, lane by lane.
+#[inline(always)]
+fn add_scaled(acc: &mut Block, s: f64, x: &Block) {
+    for (a, &x) in acc.iter_mut().zip(x) {
+        *a += s * x;
     }
 }
 
@@ -188,7 +306,7 @@ impl Tape {
 
     /// Number of tangent directions a Hessian sweep carries (after seed compression).
     pub fn num_hessian_directions(&self) -> usize {
-        self.data.num_directions
+        self.data.seeds.iter().map(|&(_, d)| d as usize + 1).max().unwrap_or(0)
     }
 
     /// Evaluates the outputs at (x, p) into `y`.
@@ -205,29 +323,33 @@ impl Tape {
         d.forward_values(&mut ws.values, x, p);
         d.copy_outputs(&ws.values, y);
         d.store_partials(ws);
-        let n_active = 1 + d.num_inputs + d.active.kinds.len();
-        grow(&mut ws.adjoint, n_active);
-        let (pa, pb, adj) = (&ws.pa, &ws.pb, &mut ws.adjoint);
+        grow(&mut ws.adjoint_lanes, d.num_active());
+        let (pa, pb, adj) = (&ws.pa, &ws.pb, &mut ws.adjoint_lanes);
         let base = 1 + d.num_inputs;
-        for (k, &out) in d.output_active.iter().enumerate() {
-            if out == PASSIVE {
-                continue;
+        let mut start = 0;
+        for group in &d.jacobian_groups {
+            for (lane, &k) in group.outputs.iter().enumerate() {
+                if k != PASSIVE {
+                    adj[d.output_active[k as usize] as usize][lane] += 1.0;
+                }
             }
-            adj[out as usize] = 1.0;
-            for &j in &d.cones[d.cone_start[k]..d.cone_start[k + 1]] {
-                let j = j as usize;
+            for step in &d.jacobian_steps[start..group.steps_end] {
+                let j = step.op as usize;
                 let r = base + j;
-                let g = adj[r];
-                adj[r] = 0.0;
-                adj[d.active.da[j] as usize] += pa[j] * g;
-                adj[d.active.db[j] as usize] += pb[j] * g;
+                let g = std::mem::replace(&mut adj[r], ZERO);
+                add_scaled(&mut adj[step.a as usize], pa[j], &g);
+                add_scaled(&mut adj[step.b as usize], pb[j], &g);
             }
-            let row = d.jacobian_row_start[k]..d.jacobian_row_start[k + 1];
-            for (entry, &(_, input)) in jac[row.clone()].iter_mut().zip(&d.jacobian_pattern[row]) {
-                *entry = adj[1 + input];
-                adj[1 + input] = 0.0;
+            start = group.steps_end;
+            for (lane, &k) in group.outputs.iter().enumerate() {
+                if k != PASSIVE {
+                    let row = d.jacobian_row_start[k as usize]..d.jacobian_row_start[k as usize + 1];
+                    for (entry, &(_, input)) in jac[row.clone()].iter_mut().zip(&d.jacobian_pattern[row]) {
+                        *entry = adj[1 + input][lane];
+                    }
+                }
             }
-            adj[SINK] = 0.0;
+            adj[..base].fill(ZERO);
         }
     }
 
@@ -236,120 +358,197 @@ impl Tape {
         let d = &*self.data;
         assert_eq!(w.len(), d.outputs.len(), "gaitopt::ad: one weight per output");
         assert_eq!(hess.len(), d.hessian_pattern.len(), "gaitopt::ad: hessian buffer length");
-        let lanes = d.num_directions;
-        if lanes == 0 {
+        if d.hessian_blocks.is_empty() {
             return;
         }
         d.forward_values(&mut ws.values, x, p);
         d.store_partials(ws);
-        let n_active = 1 + d.num_inputs + d.active.kinds.len();
-        grow(&mut ws.adjoint, n_active);
-        grow(&mut ws.tangent, n_active * lanes);
-        grow(&mut ws.adjoint2, n_active * lanes);
-        grow(&mut ws.lanes, lanes);
-        let base = 1 + d.num_inputs;
-        let act = &d.active;
+        second_order_dispatch(d, ws, w, hess);
+    }
+}
 
-        // Forward tangents, all directions at once.
-        let tan = &mut ws.tangent;
-        tan[..base * lanes].fill(0.0);
-        for &(input, dir) in &d.seeds {
-            tan[(1 + input as usize) * lanes + dir as usize] = 1.0;
-        }
-        for j in 0..act.kinds.len() {
-            let r = base + j;
-            let (lo, hi) = tan.split_at_mut(r * lanes);
-            let tr = &mut hi[..lanes];
-            let (a, b) = (act.da[j] as usize, act.db[j] as usize);
-            let (pa, pb) = (ws.pa[j], ws.pb[j]);
-            let ta = &lo[a * lanes..(a + 1) * lanes];
-            if act.kinds[j].is_unary() {
-                for (t, &x) in tr.iter_mut().zip(ta) {
-                    *t = pa * x;
-                }
-            } else {
-                let tb = &lo[b * lanes..(b + 1) * lanes];
-                for ((t, &x), &y) in tr.iter_mut().zip(ta).zip(tb) {
-                    *t = pa * x + pb * y;
-                }
-            }
-        }
+/// Runs [`second_order_sweeps`] with AVX2 and FMA code generation when the processor has them.
+fn second_order_dispatch(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: the processor supports AVX2 and FMA (checked just above).
+        return unsafe { second_order_sweeps_avx2(d, ws, w, hess) };
+    }
+    second_order_sweeps::<false>(d, ws, w, hess);
+}
 
-        // Reverse: first-order adjoints (scalar) and second-order adjoints (per direction).
-        let (u, w2, wr) = (&mut ws.adjoint, &mut ws.adjoint2, &mut ws.lanes[..lanes]);
-        for (&out, &weight) in d.output_active.iter().zip(w) {
-            if out != PASSIVE {
-                u[out as usize] += weight;
-            }
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn second_order_sweeps_avx2(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+    second_order_sweeps::<true>(d, ws, w, hess);
+}
+
+/// `c * x`, lane by lane.
+#[inline(always)]
+fn scaled(c: f64, x: &Directions) -> Directions {
+    std::array::from_fn(|l| c * x[l])
+}
+
+/// `acc += c * x`, lane by lane, fused when `FMA` (only inside code compiled with FMA).
+#[inline(always)]
+fn add_scaled_to<const FMA: bool>(acc: &mut Directions, c: f64, x: &Directions) {
+    for (a, &x) in acc.iter_mut().zip(x) {
+        *a = if FMA { c.mul_add(x, *a) } else { *a + c * x };
+    }
+}
+
+/// `acc += x`, lane by lane.
+#[inline(always)]
+fn add_to(acc: &mut Directions, x: &Directions) {
+    for (a, &x) in acc.iter_mut().zip(x) {
+        *a += x;
+    }
+}
+
+/// The sweeps of a Hessian call after values and partials: a scalar reverse pass for the
+/// first-order adjoints (and the scaled second partials), then, block by block, forward tangents
+/// and reverse second-order adjoints over the operations that block needs. Every operation is
+/// handled by the same branch-free formula (unused coefficients are zero, an unused operand is
+/// the sink), which keeps the inner loops free of unpredictable branches.
+#[inline(always)]
+fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+    let n_active = d.num_active();
+    let n_ops = d.active.kinds.len();
+    let base = 1 + d.num_inputs;
+    let act = &d.active;
+    grow(&mut ws.adjoint, n_active);
+    grow(&mut ws.tangent, n_active);
+    grow(&mut ws.adjoint2, n_active);
+    for h in [&mut ws.haa, &mut ws.hab, &mut ws.hbb] {
+        grow(h, n_ops);
+    }
+    let (pa, pb, vals) = (&ws.pa, &ws.pb, &ws.values);
+
+    let u = &mut ws.adjoint;
+    for (&out, &weight) in d.output_active.iter().zip(w) {
+        if out != PASSIVE {
+            u[out as usize] += weight;
         }
-        let vals = &ws.values;
-        for j in (0..act.kinds.len()).rev() {
-            let r = base + j;
-            let ur = u[r];
-            u[r] = 0.0;
-            let (lo, hi) = w2.split_at_mut(r * lanes);
-            wr.copy_from_slice(&hi[..lanes]);
-            hi[..lanes].fill(0.0);
-            let kind = act.kinds[j];
-            let (a, b) = (act.da[j] as usize, act.db[j] as usize);
-            let (pa, pb) = (ws.pa[j], ws.pb[j]);
-            u[a] += pa * ur;
-            u[b] += pb * ur;
-            let (va, vb, vr) =
-                (vals[act.va[j] as usize], vals[act.vb[j] as usize], vals[act.vr[j] as usize]);
-            let (haa, hab, hbb) = second_partials(kind, va, vb, vr, pa);
-            let (haa, hab, hbb) = (ur * haa, ur * hab, ur * hbb);
-            let ta = &tan[a * lanes..(a + 1) * lanes];
-            let tb = &tan[b * lanes..(b + 1) * lanes];
-            if kind.is_unary() {
-                let wa = &mut lo[a * lanes..(a + 1) * lanes];
-                for ((w, &s), &t) in wa.iter_mut().zip(wr.iter()).zip(ta) {
-                    *w += pa * s + haa * t;
-                }
-            } else if a == b {
-                let wa = &mut lo[a * lanes..(a + 1) * lanes];
-                let (p, h) = (pa + pb, haa + 2.0 * hab + hbb);
-                for ((w, &s), &t) in wa.iter_mut().zip(wr.iter()).zip(ta) {
-                    *w += p * s + h * t;
-                }
+    }
+    for j in (0..n_ops).rev() {
+        let ur = std::mem::replace(&mut u[base + j], 0.0);
+        u[act.da[j] as usize] += pa[j] * ur;
+        u[act.db[j] as usize] += pb[j] * ur;
+        let class = act.class[j];
+        let (haa, hab, hbb) = if class.is_linear() {
+            (0.0, 0.0, 0.0)
+        } else {
+            let (va, vb, vr) = (vals[act.va[j] as usize], vals[act.vb[j] as usize], vals[act.vr[j] as usize]);
+            let (haa, hab, hbb) = second_partials(act.kinds[j], va, vb, vr, pa[j]);
+            if class.has_one_operand() {
+                (pick(act.operand[j], haa, hbb, haa + 2.0 * hab + hbb), 0.0, 0.0)
             } else {
-                let (wa, wb) = two_blocks(lo, a, b, lanes);
-                for ((((x, y), &s), &t), &q) in
-                    wa.iter_mut().zip(wb.iter_mut()).zip(wr.iter()).zip(ta).zip(tb)
-                {
-                    *x += pa * s + haa * t + hab * q;
-                    *y += pb * s + hab * t + hbb * q;
+                (haa, hab, hbb)
+            }
+        };
+        (ws.haa[j], ws.hab[j], ws.hbb[j]) = (ur * haa, ur * hab, ur * hbb);
+    }
+    u[..base].fill(0.0);
+
+    let (tan, w2) = (&mut ws.tangent, &mut ws.adjoint2);
+    let (haa, hab, hbb) = (&ws.haa, &ws.hab, &ws.hbb);
+    let (mut forward_start, mut reverse_start, mut reads_start) = (0, 0, 0);
+    let mut seeds = d.seeds.iter().peekable();
+    for (block, schedule) in d.hessian_blocks.iter().enumerate() {
+        while let Some(&&(input, dir)) = seeds.peek() {
+            if dir as usize / HESSIAN_LANES != block {
+                break;
+            }
+            tan[1 + input as usize][dir as usize % HESSIAN_LANES] = 1.0;
+            seeds.next();
+        }
+        let forward = &d.hessian_forward[forward_start..schedule.forward_end];
+        for &j in forward {
+            let j = j as usize;
+            let ta = tan[act.da[j] as usize];
+            let mut t = scaled(pa[j], &ta);
+            if !act.class[j].has_one_operand() {
+                let tb = tan[act.db[j] as usize];
+                add_scaled_to::<FMA>(&mut t, pb[j], &tb);
+            }
+            tan[base + j] = t;
+        }
+        for &j in &d.hessian_reverse[reverse_start..schedule.reverse_end] {
+            let j = j as usize;
+            let (a, b) = (act.da[j] as usize, act.db[j] as usize);
+            let (p, q) = (pa[j], pb[j]);
+            let s = std::mem::replace(&mut w2[base + j], NO_DIRECTIONS);
+            match act.class[j] {
+                Class::Linear1 => add_scaled_to::<FMA>(&mut w2[a], p, &s),
+                Class::Linear2 => {
+                    add_scaled_to::<FMA>(&mut w2[a], p, &s);
+                    add_scaled_to::<FMA>(&mut w2[b], q, &s);
+                }
+                Class::Nonlinear1 => {
+                    let mut da = scaled(p, &s);
+                    add_scaled_to::<FMA>(&mut da, haa[j], &tan[a]);
+                    add_to(&mut w2[a], &da);
+                }
+                Class::Product => {
+                    let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
+                    add_scaled_to::<FMA>(&mut da, hab[j], &tan[b]);
+                    add_scaled_to::<FMA>(&mut db, hab[j], &tan[a]);
+                    add_to(&mut w2[a], &da);
+                    add_to(&mut w2[b], &db);
+                }
+                Class::Quotient => {
+                    let (ta, tb) = (tan[a], tan[b]);
+                    let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
+                    add_scaled_to::<FMA>(&mut da, haa[j], &ta);
+                    add_scaled_to::<FMA>(&mut da, hab[j], &tb);
+                    add_scaled_to::<FMA>(&mut db, hab[j], &ta);
+                    add_scaled_to::<FMA>(&mut db, hbb[j], &tb);
+                    add_to(&mut w2[a], &da);
+                    add_to(&mut w2[b], &db);
                 }
             }
         }
-        for (h, &at) in hess.iter_mut().zip(&d.hessian_read) {
-            *h = w2[at as usize];
+        for read in &d.hessian_reads[reads_start..schedule.reads_end] {
+            hess[read.entry as usize] = w2[read.row as usize][read.lane as usize];
         }
-        u[..base].fill(0.0);
-        w2[..base * lanes].fill(0.0);
+        // Restore the all-zero state for the next block.
+        for &j in forward {
+            tan[base + j as usize] = NO_DIRECTIONS;
+        }
+        tan[..base].fill(NO_DIRECTIONS);
+        w2[..base].fill(NO_DIRECTIONS);
+        (forward_start, reverse_start, reads_start) = (schedule.forward_end, schedule.reverse_end, schedule.reads_end);
     }
 }
 
 impl TapeData {
+    fn num_active(&self) -> usize {
+        1 + self.num_inputs + self.active.kinds.len()
+    }
+
     fn compile(rec: Recording, output_codes: &[u32]) -> TapeData {
         let (nx, np) = (rec.num_inputs, rec.num_params);
         let n_nodes = nx + np;
+        let op_of = |code: u32| -> Option<usize> {
+            (code & CONST_BIT == 0 && code as usize >= n_nodes).then(|| code as usize - n_nodes)
+        };
         // Dead-code elimination.
         let mut needed = vec![false; rec.ops.len()];
-        let mark = |code: u32, needed: &mut [bool]| {
-            if code & CONST_BIT == 0 && code as usize >= n_nodes {
-                needed[code as usize - n_nodes] = true;
-            }
-        };
         for &code in output_codes {
-            mark(code, &mut needed);
+            if let Some(k) = op_of(code) {
+                needed[k] = true;
+            }
         }
         for k in (0..rec.ops.len()).rev() {
             if needed[k] {
-                mark(rec.ops[k].a, &mut needed);
-                mark(rec.ops[k].b, &mut needed);
+                for code in [rec.ops[k].a, rec.ops[k].b] {
+                    if let Some(o) = op_of(code) {
+                        needed[o] = true;
+                    }
+                }
             }
         }
+        let order: Vec<usize> = (0..rec.ops.len()).filter(|&k| needed[k]).collect();
         // Constants that are still used, compacted.
         let mut const_slot = vec![u32::MAX; rec.consts.len()];
         let mut consts = Vec::new();
@@ -362,39 +561,26 @@ impl TapeData {
                 }
             }
         };
-        for (k, op) in rec.ops.iter().enumerate() {
-            if needed[k] {
-                use_const(op.a);
-                use_const(op.b);
-            }
+        for &k in &order {
+            use_const(rec.ops[k].a);
+            use_const(rec.ops[k].b);
         }
         output_codes.iter().for_each(|&c| use_const(c));
         let first_op_slot = n_nodes + consts.len();
         let mut op_slot = vec![u32::MAX; rec.ops.len()];
-        let mut next = first_op_slot as u32;
-        for (k, slot) in op_slot.iter_mut().enumerate() {
-            if needed[k] {
-                *slot = next;
-                next += 1;
-            }
+        for (position, &k) in order.iter().enumerate() {
+            op_slot[k] = (first_op_slot + position) as u32;
         }
         let slot_of = |code: u32| -> u32 {
             if code & CONST_BIT != 0 {
                 (n_nodes as u32) + const_slot[(code & !CONST_BIT) as usize]
-            } else if (code as usize) < n_nodes {
-                code
             } else {
-                op_slot[code as usize - n_nodes]
+                op_of(code).map_or(code, |k| op_slot[k])
             }
         };
-        let (mut kinds, mut lhs, mut rhs) = (Vec::new(), Vec::new(), Vec::new());
-        for (k, op) in rec.ops.iter().enumerate() {
-            if needed[k] {
-                kinds.push(op.kind);
-                lhs.push(slot_of(op.a));
-                rhs.push(slot_of(op.b));
-            }
-        }
+        let kinds: Vec<OpKind> = order.iter().map(|&k| rec.ops[k].kind).collect();
+        let lhs: Vec<u32> = order.iter().map(|&k| slot_of(rec.ops[k].a)).collect();
+        let rhs: Vec<u32> = order.iter().map(|&k| slot_of(rec.ops[k].b)).collect();
         let outputs: Vec<u32> = output_codes.iter().map(|&c| slot_of(c)).collect();
 
         // Activity: active index of every value slot.
@@ -405,6 +591,8 @@ impl TapeData {
         }
         let mut active = ActiveOps {
             kinds: Vec::new(),
+            class: Vec::new(),
+            operand: Vec::new(),
             va: Vec::new(),
             vb: Vec::new(),
             vr: Vec::new(),
@@ -416,18 +604,25 @@ impl TapeData {
             if a == PASSIVE && b == PASSIVE {
                 continue;
             }
-            let to_sink = |i: u32| if i == PASSIVE { SINK as u32 } else { i };
-            let unary = kinds[k].is_unary();
+            let (class, operand) = classify(kinds[k], a != PASSIVE, b != PASSIVE, a == b);
+            let (da, db) = match (class.has_one_operand(), operand) {
+                (true, ActiveOperand::Second) => (b, SINK as u32),
+                (true, _) => (a, SINK as u32),
+                (false, _) => (a, b),
+            };
             active.kinds.push(kinds[k]);
+            active.class.push(class);
+            active.operand.push(operand);
             active.va.push(lhs[k]);
             active.vb.push(rhs[k]);
             active.vr.push((first_op_slot + k) as u32);
-            active.da.push(to_sink(a));
-            active.db.push(if unary { SINK as u32 } else { to_sink(b) });
+            active.da.push(da);
+            active.db.push(db);
             active_index[first_op_slot + k] = (nx + active.kinds.len()) as u32;
         }
         let output_active: Vec<u32> = outputs.iter().map(|&s| active_index[s as usize]).collect();
-        let n_active = 1 + nx + active.kinds.len();
+        let n_ops = active.kinds.len();
+        let n_active = 1 + nx + n_ops;
 
         // Input dependencies of every active value, and the Hessian interaction pattern.
         let mut deps = BitRows::new(n_active, nx);
@@ -435,16 +630,16 @@ impl TapeData {
         for i in 0..nx {
             deps.set(1 + i, i);
         }
-        for j in 0..active.kinds.len() {
+        for j in 0..n_ops {
             let r = 1 + nx + j;
             let (a, b) = (active.da[j] as usize, active.db[j] as usize);
             deps.or_own_row(r, a);
             deps.or_own_row(r, b);
-            let pairs: &[(usize, usize)] = match active.kinds[j] {
-                OpKind::Add | OpKind::Sub | OpKind::Neg => &[],
-                OpKind::Mul => &[(a, b)],
-                OpKind::Div => &[(a, b), (b, b)],
-                OpKind::Sin | OpKind::Cos | OpKind::Sqrt => &[(a, a)],
+            let pairs: &[(usize, usize)] = match active.class[j] {
+                Class::Linear1 | Class::Linear2 => &[],
+                Class::Nonlinear1 => &[(a, a)],
+                Class::Product => &[(a, b)],
+                Class::Quotient => &[(a, b), (b, b)],
             };
             for &(s, t) in pairs {
                 for i in ones(deps.row(s)).collect::<Vec<_>>() {
@@ -463,41 +658,39 @@ impl TapeData {
             }
             jacobian_row_start.push(jacobian_pattern.len());
         }
-
-        // Operations each output depends on.
-        let mut cones = Vec::new();
-        let mut cone_start = vec![0];
-        let mut in_cone = vec![false; n_active];
-        for &out in &output_active {
-            if out != PASSIVE {
-                in_cone[out as usize] = true;
-                for j in (0..active.kinds.len()).rev() {
-                    if in_cone[1 + nx + j] {
-                        in_cone[1 + nx + j] = false;
-                        cones.push(j as u32);
-                        in_cone[active.da[j] as usize] = true;
-                        in_cone[active.db[j] as usize] = true;
-                    }
-                }
-                in_cone.fill(false);
-            }
-            cone_start.push(cones.len());
-        }
+        let (jacobian_groups, jacobian_steps) = jacobian_schedule(&active, &output_active, nx);
 
         // Hessian pattern (lower triangle), seeds and where each entry is read from.
         let hessian_pattern: Vec<(usize, usize)> = (0..nx)
             .flat_map(|i| ones(interact.row(i)).take_while(move |&j| j <= i).map(move |j| (i, j)))
             .collect();
         let (direction, num_directions) = hessian_seeds(&interact, nx);
-        let seeds = (0..nx)
+        let mut seeds: Vec<(u32, u32)> = (0..nx)
             .filter(|&i| direction[i] != UNSEEDED)
             .map(|i| (i as u32, direction[i]))
             .collect();
-        let hessian_read = hessian_pattern
+        seeds.sort_by_key(|&(_, dir)| dir);
+        let mut hessian_reads: Vec<HessianRead> = hessian_pattern
             .iter()
-            .map(|&(i, j)| {
+            .enumerate()
+            .map(|(entry, &(i, j))| {
                 let (row, column) = if direction[j] != UNSEEDED { (i, j) } else { (j, i) };
-                ((1 + row) * num_directions + direction[column] as usize) as u32
+                HessianRead { entry: entry as u32, row: 1 + row as u32, lane: direction[column] }
+            })
+            .collect();
+        hessian_reads.sort_by_key(|r| r.lane);
+        let (hessian_blocks, hessian_forward, hessian_reverse) =
+            hessian_schedule(&active, &seeds, nx, num_directions.div_ceil(HESSIAN_LANES));
+        let mut reads_end = 0;
+        let hessian_blocks: Vec<HessianBlock> = hessian_blocks
+            .into_iter()
+            .enumerate()
+            .map(|(block, (forward_end, reverse_end))| {
+                while reads_end < hessian_reads.len() && hessian_reads[reads_end].lane as usize / HESSIAN_LANES == block {
+                    hessian_reads[reads_end].lane %= HESSIAN_LANES as u32;
+                    reads_end += 1;
+                }
+                HessianBlock { forward_end, reverse_end, reads_end }
             })
             .collect();
 
@@ -514,30 +707,28 @@ impl TapeData {
             output_active,
             jacobian_pattern,
             jacobian_row_start,
-            cones,
-            cone_start,
+            jacobian_groups,
+            jacobian_steps,
             hessian_pattern,
             seeds,
-            num_directions,
-            hessian_read,
+            hessian_blocks,
+            hessian_forward,
+            hessian_reverse,
+            hessian_reads,
         }
     }
 
     fn forward_values(&self, values: &mut Vec<f64>, x: &[f64], p: &[f64]) {
         assert_eq!(x.len(), self.num_inputs, "gaitopt::ad: number of inputs");
         assert_eq!(p.len(), self.num_params, "gaitopt::ad: number of parameters");
-        let n = self.first_op_slot + self.kinds.len();
-        grow(values, n);
+        let first = self.first_op_slot;
+        grow(values, first + self.kinds.len());
         let (nx, np) = (self.num_inputs, self.num_params);
         values[..nx].copy_from_slice(x);
         values[nx..nx + np].copy_from_slice(p);
-        values[nx + np..self.first_op_slot].copy_from_slice(&self.consts);
-        let (known, results) = values.split_at_mut(self.first_op_slot);
-        for k in 0..self.kinds.len() {
-            let (a, b) = (self.lhs[k] as usize, self.rhs[k] as usize);
-            let va = if a < self.first_op_slot { known[a] } else { results[a - self.first_op_slot] };
-            let vb = if b < self.first_op_slot { known[b] } else { results[b - self.first_op_slot] };
-            results[k] = apply(self.kinds[k], va, vb);
+        values[nx + np..first].copy_from_slice(&self.consts);
+        for (k, ((&kind, &a), &b)) in self.kinds.iter().zip(&self.lhs).zip(&self.rhs).enumerate() {
+            values[first + k] = apply(kind, values[a as usize], values[b as usize]);
         }
     }
 
@@ -554,15 +745,108 @@ impl TapeData {
         grow(&mut ws.pa, n);
         grow(&mut ws.pb, n);
         let act = &self.active;
+        let v = &ws.values;
         for j in 0..n {
-            let (a, b, r) = (
-                ws.values[act.va[j] as usize],
-                ws.values[act.vb[j] as usize],
-                ws.values[act.vr[j] as usize],
-            );
+            let (a, b, r) = (v[act.va[j] as usize], v[act.vb[j] as usize], v[act.vr[j] as usize]);
             let (pa, pb) = partials(act.kinds[j], a, b, r);
-            ws.pa[j] = pa;
-            ws.pb[j] = pb;
+            (ws.pa[j], ws.pb[j]) = if act.class[j].has_one_operand() {
+                (pick(act.operand[j], pa, pb, pa + pb), 0.0)
+            } else {
+                (pa, pb)
+            };
         }
     }
+}
+
+/// Groups the outputs into reverse passes of up to [`LANES`] outputs that share most of their
+/// operations, and lists each pass's operations (the union of its outputs' dependencies, in
+/// reverse order).
+fn jacobian_schedule(active: &ActiveOps, output_active: &[u32], nx: usize) -> (Vec<OutputGroup>, Vec<ReverseStep>) {
+    let n_ops = active.kinds.len();
+    let base = 1 + nx;
+    // The operations each output depends on.
+    let mut cones = BitRows::new(output_active.len(), n_ops);
+    let mut reached = vec![false; base + n_ops];
+    for (k, &out) in output_active.iter().enumerate() {
+        if out == PASSIVE {
+            continue;
+        }
+        reached[out as usize] = true;
+        for j in (0..n_ops).rev() {
+            if reached[base + j] {
+                cones.set(k, j);
+                reached[active.da[j] as usize] = true;
+                reached[active.db[j] as usize] = true;
+            }
+        }
+        reached.fill(false);
+    }
+    let size = |row: &[u64]| row.iter().map(|w| w.count_ones()).sum::<u32>();
+    let mut remaining: Vec<usize> = (0..output_active.len()).filter(|&k| output_active[k] != PASSIVE).collect();
+    remaining.sort_by_key(|&k| std::cmp::Reverse(size(cones.row(k))));
+    let (mut groups, mut steps) = (Vec::new(), Vec::new());
+    while !remaining.is_empty() {
+        let first = remaining.remove(0);
+        let mut union = cones.row(first).to_vec();
+        let mut outputs = [PASSIVE; LANES];
+        outputs[0] = first as u32;
+        for lane in outputs.iter_mut().skip(1) {
+            let added = |k: usize| -> u32 {
+                cones.row(k).iter().zip(&union).map(|(c, u)| (c & !u).count_ones()).sum()
+            };
+            let Some(pos) = (0..remaining.len()).min_by_key(|&p| added(remaining[p])) else { break };
+            let k = remaining.remove(pos);
+            for (u, c) in union.iter_mut().zip(cones.row(k)) {
+                *u |= c;
+            }
+            *lane = k as u32;
+        }
+        let ops: Vec<usize> = ones(&union).collect();
+        steps.extend(ops.iter().rev().map(|&j| ReverseStep { op: j as u32, a: active.da[j], b: active.db[j] }));
+        groups.push(OutputGroup { outputs, steps_end: steps.len() });
+    }
+    (groups, steps)
+}
+
+/// Which operations each block of directions needs: forward, those whose tangent can be
+/// non-zero in the block; reverse, those whose step can write a non-zero there (the blocks of
+/// its result's second-order adjoint, plus, for a non-linear operation, those of its operands'
+/// tangents). Returns the end of each block's lists, and the lists (reverse ones descending).
+fn hessian_schedule(
+    active: &ActiveOps,
+    seeds: &[(u32, u32)],
+    nx: usize,
+    num_blocks: usize,
+) -> (Vec<(usize, usize)>, Vec<u32>, Vec<u32>) {
+    let n_ops = active.kinds.len();
+    let base = 1 + nx;
+    let mut tangent = BitRows::new(base + n_ops, num_blocks);
+    for &(input, dir) in seeds {
+        tangent.set(1 + input as usize, dir as usize / HESSIAN_LANES);
+    }
+    for j in 0..n_ops {
+        tangent.or_own_row(base + j, active.da[j] as usize);
+        tangent.or_own_row(base + j, active.db[j] as usize);
+    }
+    let mut adjoint = BitRows::new(base + n_ops, num_blocks);
+    let mut touched = BitRows::new(n_ops, num_blocks);
+    for j in (0..n_ops).rev() {
+        let (a, b) = (active.da[j] as usize, active.db[j] as usize);
+        let mut row = adjoint.row(base + j).to_vec();
+        if !active.class[j].is_linear() {
+            for (t, (x, y)) in row.iter_mut().zip(tangent.row(a).iter().zip(tangent.row(b))) {
+                *t |= x | y;
+            }
+        }
+        touched.or_row(j, &row);
+        adjoint.or_row(a, &row);
+        adjoint.or_row(b, &row);
+    }
+    let (mut ends, mut forward, mut reverse) = (Vec::new(), Vec::new(), Vec::new());
+    for block in 0..num_blocks {
+        forward.extend((0..n_ops).filter(|&j| tangent.get(base + j, block)).map(|j| j as u32));
+        reverse.extend((0..n_ops).rev().filter(|&j| touched.get(j, block)).map(|j| j as u32));
+        ends.push((forward.len(), reverse.len()));
+    }
+    (ends, forward, reverse)
 }
