@@ -71,8 +71,8 @@ struct TapeData {
     /// The Hessian sweeps, one block of [`LANES`] directions at a time.
     hessian_blocks: Vec<HessianBlock>,
     /// Operations of all blocks' forward and reverse passes, and Hessian entries read per block.
-    hessian_forward: Vec<u32>,
-    hessian_reverse: Vec<u32>,
+    hessian_forward: Vec<TangentStep>,
+    hessian_reverse: Vec<SecondOrderStep>,
     hessian_reads: Vec<HessianRead>,
 }
 
@@ -157,6 +157,27 @@ struct HessianBlock {
     forward_end: usize,
     reverse_end: usize,
     reads_end: usize,
+}
+
+/// One operation of a block's forward tangent pass: the active indices its operands' tangents
+/// are read from (the sink when an operand's tangent is zero in the block).
+#[derive(Clone, Copy)]
+struct TangentStep {
+    op: u32,
+    ta: u32,
+    tb: u32,
+}
+
+/// One operation of a block's reverse pass: the active indices of its operands (where the
+/// second-order adjoint goes) and those its operands' tangents are read from (as above).
+#[derive(Clone, Copy)]
+struct SecondOrderStep {
+    op: u32,
+    a: u32,
+    b: u32,
+    ta: u32,
+    tb: u32,
+    class: Class,
 }
 
 /// A Hessian entry read after a block's sweep: `entry` of the pattern is lane `lane` of the
@@ -453,32 +474,31 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
     let (tan, w2) = (&mut ws.tangent, &mut ws.adjoint2);
     let (haa, hab, hbb) = (&ws.haa, &ws.hab, &ws.hbb);
     let (mut forward_start, mut reverse_start, mut reads_start) = (0, 0, 0);
+    tan[SINK] = NO_DIRECTIONS;
     let mut seeds = d.seeds.iter().peekable();
     for (block, schedule) in d.hessian_blocks.iter().enumerate() {
         while let Some(&&(input, dir)) = seeds.peek() {
             if dir as usize / HESSIAN_LANES != block {
                 break;
             }
-            tan[1 + input as usize][dir as usize % HESSIAN_LANES] = 1.0;
+            let row = &mut tan[1 + input as usize];
+            *row = NO_DIRECTIONS;
+            row[dir as usize % HESSIAN_LANES] = 1.0;
             seeds.next();
         }
-        let forward = &d.hessian_forward[forward_start..schedule.forward_end];
-        for &j in forward {
-            let j = j as usize;
-            let ta = tan[act.da[j] as usize];
+        for step in &d.hessian_forward[forward_start..schedule.forward_end] {
+            let j = step.op as usize;
+            let (ta, tb) = (tan[step.ta as usize], tan[step.tb as usize]);
             let mut t = scaled(pa[j], &ta);
-            if !act.class[j].has_one_operand() {
-                let tb = tan[act.db[j] as usize];
-                add_scaled_to::<FMA>(&mut t, pb[j], &tb);
-            }
+            add_scaled_to::<FMA>(&mut t, pb[j], &tb);
             tan[base + j] = t;
         }
-        for &j in &d.hessian_reverse[reverse_start..schedule.reverse_end] {
-            let j = j as usize;
-            let (a, b) = (act.da[j] as usize, act.db[j] as usize);
+        for step in &d.hessian_reverse[reverse_start..schedule.reverse_end] {
+            let j = step.op as usize;
+            let (a, b) = (step.a as usize, step.b as usize);
             let (p, q) = (pa[j], pb[j]);
             let s = std::mem::replace(&mut w2[base + j], NO_DIRECTIONS);
-            match act.class[j] {
+            match step.class {
                 Class::Linear1 => add_scaled_to::<FMA>(&mut w2[a], p, &s),
                 Class::Linear2 => {
                     add_scaled_to::<FMA>(&mut w2[a], p, &s);
@@ -486,18 +506,18 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
                 }
                 Class::Nonlinear1 => {
                     let mut da = scaled(p, &s);
-                    add_scaled_to::<FMA>(&mut da, haa[j], &tan[a]);
+                    add_scaled_to::<FMA>(&mut da, haa[j], &tan[step.ta as usize]);
                     add_to(&mut w2[a], &da);
                 }
                 Class::Product => {
                     let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
-                    add_scaled_to::<FMA>(&mut da, hab[j], &tan[b]);
-                    add_scaled_to::<FMA>(&mut db, hab[j], &tan[a]);
+                    add_scaled_to::<FMA>(&mut da, hab[j], &tan[step.tb as usize]);
+                    add_scaled_to::<FMA>(&mut db, hab[j], &tan[step.ta as usize]);
                     add_to(&mut w2[a], &da);
                     add_to(&mut w2[b], &db);
                 }
                 Class::Quotient => {
-                    let (ta, tb) = (tan[a], tan[b]);
+                    let (ta, tb) = (tan[step.ta as usize], tan[step.tb as usize]);
                     let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
                     add_scaled_to::<FMA>(&mut da, haa[j], &ta);
                     add_scaled_to::<FMA>(&mut da, hab[j], &tb);
@@ -511,11 +531,7 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
         for read in &d.hessian_reads[reads_start..schedule.reads_end] {
             hess[read.entry as usize] = w2[read.row as usize][read.lane as usize];
         }
-        // Restore the all-zero state for the next block.
-        for &j in forward {
-            tan[base + j as usize] = NO_DIRECTIONS;
-        }
-        tan[..base].fill(NO_DIRECTIONS);
+        // Restore the all-zero second-order adjoints for the next block.
         w2[..base].fill(NO_DIRECTIONS);
         (forward_start, reverse_start, reads_start) = (schedule.forward_end, schedule.reverse_end, schedule.reads_end);
     }
@@ -817,7 +833,7 @@ fn hessian_schedule(
     seeds: &[(u32, u32)],
     nx: usize,
     num_blocks: usize,
-) -> (Vec<(usize, usize)>, Vec<u32>, Vec<u32>) {
+) -> (Vec<(usize, usize)>, Vec<TangentStep>, Vec<SecondOrderStep>) {
     let n_ops = active.kinds.len();
     let base = 1 + nx;
     let mut tangent = BitRows::new(base + n_ops, num_blocks);
@@ -844,8 +860,20 @@ fn hessian_schedule(
     }
     let (mut ends, mut forward, mut reverse) = (Vec::new(), Vec::new(), Vec::new());
     for block in 0..num_blocks {
-        forward.extend((0..n_ops).filter(|&j| tangent.get(base + j, block)).map(|j| j as u32));
-        reverse.extend((0..n_ops).rev().filter(|&j| touched.get(j, block)).map(|j| j as u32));
+        let source = |i: u32| if tangent.get(i as usize, block) { i } else { SINK as u32 };
+        forward.extend((0..n_ops).filter(|&j| tangent.get(base + j, block)).map(|j| TangentStep {
+            op: j as u32,
+            ta: source(active.da[j]),
+            tb: source(active.db[j]),
+        }));
+        reverse.extend((0..n_ops).rev().filter(|&j| touched.get(j, block)).map(|j| SecondOrderStep {
+            op: j as u32,
+            a: active.da[j],
+            b: active.db[j],
+            ta: source(active.da[j]),
+            tb: source(active.db[j]),
+            class: active.class[j],
+        }));
         ends.push((forward.len(), reverse.len()));
     }
     (ends, forward, reverse)
