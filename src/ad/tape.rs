@@ -57,6 +57,7 @@ struct TapeData {
     outputs: Vec<u32>,
     /// The operations that depend on the inputs, in order.
     active: ActiveOps,
+    partial_rules: PartialRules,
     /// Active index of each output, or [`PASSIVE`].
     output_active: Vec<u32>,
     jacobian_pattern: Vec<(usize, usize)>,
@@ -272,11 +273,11 @@ fn pick(operand: ActiveOperand, first: f64, second: f64, both: f64) -> f64 {
     }
 }
 
-/// `acc += s * x`, lane by lane.
+/// `acc += s * x`, lane by lane, fused when `FMA` (only inside code compiled with FMA).
 #[inline(always)]
-fn add_scaled(acc: &mut Block, s: f64, x: &Block) {
+fn add_scaled<const FMA: bool>(acc: &mut Block, s: f64, x: &Block) {
     for (a, &x) in acc.iter_mut().zip(x) {
-        *a += s * x;
+        *a = if FMA { s.mul_add(x, *a) } else { *a + s * x };
     }
 }
 
@@ -344,34 +345,7 @@ impl Tape {
         d.forward_values(&mut ws.values, x, p);
         d.copy_outputs(&ws.values, y);
         d.store_partials(ws);
-        grow(&mut ws.adjoint_lanes, d.num_active());
-        let (pa, pb, adj) = (&ws.pa, &ws.pb, &mut ws.adjoint_lanes);
-        let base = 1 + d.num_inputs;
-        let mut start = 0;
-        for group in &d.jacobian_groups {
-            for (lane, &k) in group.outputs.iter().enumerate() {
-                if k != PASSIVE {
-                    adj[d.output_active[k as usize] as usize][lane] += 1.0;
-                }
-            }
-            for step in &d.jacobian_steps[start..group.steps_end] {
-                let j = step.op as usize;
-                let r = base + j;
-                let g = std::mem::replace(&mut adj[r], ZERO);
-                add_scaled(&mut adj[step.a as usize], pa[j], &g);
-                add_scaled(&mut adj[step.b as usize], pb[j], &g);
-            }
-            start = group.steps_end;
-            for (lane, &k) in group.outputs.iter().enumerate() {
-                if k != PASSIVE {
-                    let row = d.jacobian_row_start[k as usize]..d.jacobian_row_start[k as usize + 1];
-                    for (entry, &(_, input)) in jac[row.clone()].iter_mut().zip(&d.jacobian_pattern[row]) {
-                        *entry = adj[1 + input][lane];
-                    }
-                }
-            }
-            adj[..base].fill(ZERO);
-        }
+        jacobian_dispatch(d, ws, jac);
     }
 
     /// sum_k w_k d^2 f_k / dx dx at (x, p), values in `hessian_pattern` order into `hess`.
@@ -388,10 +362,71 @@ impl Tape {
     }
 }
 
-/// Runs [`second_order_sweeps`] with AVX2 and FMA code generation when the processor has them.
+/// Whether the processor has AVX2 and FMA (then the sweeps run in code compiled for them).
+fn has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Runs [`jacobian_sweeps`], in AVX2 and FMA code when the processor has them.
+fn jacobian_dispatch(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx2_fma() {
+        // SAFETY: the processor supports AVX2 and FMA (checked just above).
+        return unsafe { jacobian_sweeps_avx2(d, ws, jac) };
+    }
+    jacobian_sweeps::<false>(d, ws, jac);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn jacobian_sweeps_avx2(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
+    jacobian_sweeps::<true>(d, ws, jac);
+}
+
+/// The reverse passes of a Jacobian call (values and partials must be current).
+#[inline(always)]
+fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
+    grow(&mut ws.adjoint_lanes, d.num_active());
+    let (pa, pb, adj) = (&ws.pa, &ws.pb, &mut ws.adjoint_lanes);
+    let base = 1 + d.num_inputs;
+    let mut start = 0;
+    for group in &d.jacobian_groups {
+        for (lane, &k) in group.outputs.iter().enumerate() {
+            if k != PASSIVE {
+                adj[d.output_active[k as usize] as usize][lane] += 1.0;
+            }
+        }
+        for step in &d.jacobian_steps[start..group.steps_end] {
+            let j = step.op as usize;
+            let r = base + j;
+            let g = std::mem::replace(&mut adj[r], ZERO);
+            add_scaled::<FMA>(&mut adj[step.a as usize], pa[j], &g);
+            add_scaled::<FMA>(&mut adj[step.b as usize], pb[j], &g);
+        }
+        start = group.steps_end;
+        for (lane, &k) in group.outputs.iter().enumerate() {
+            if k != PASSIVE {
+                let row = d.jacobian_row_start[k as usize]..d.jacobian_row_start[k as usize + 1];
+                for (entry, &(_, input)) in jac[row.clone()].iter_mut().zip(&d.jacobian_pattern[row]) {
+                    *entry = adj[1 + input][lane];
+                }
+            }
+        }
+        adj[..base].fill(ZERO);
+    }
+}
+
+/// Runs [`second_order_sweeps`], in AVX2 and FMA code when the processor has them.
 fn second_order_dispatch(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+    if has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA (checked just above).
         return unsafe { second_order_sweeps_avx2(d, ws, w, hess) };
     }
@@ -713,6 +748,7 @@ impl TapeData {
         TapeData {
             num_inputs: nx,
             num_params: np,
+            partial_rules: PartialRules::new(&active),
             consts,
             first_op_slot,
             kinds,
@@ -760,17 +796,71 @@ impl TapeData {
         let n = self.active.kinds.len();
         grow(&mut ws.pa, n);
         grow(&mut ws.pb, n);
+        let rules = &self.partial_rules;
+        let (pa, pb, v) = (&mut ws.pa, &mut ws.pb, &ws.values);
+        pa[..n].copy_from_slice(&rules.constant_pa);
+        pb[..n].copy_from_slice(&rules.constant_pb);
+        for &(j, slot) in &rules.by_value {
+            pa[j as usize] = v[slot as usize];
+        }
+        for &(j, sa, sb) in &rules.products {
+            pa[j as usize] = v[sb as usize];
+            pb[j as usize] = v[sa as usize];
+        }
         let act = &self.active;
-        let v = &ws.values;
-        for j in 0..n {
+        for &j in &rules.general {
+            let j = j as usize;
             let (a, b, r) = (v[act.va[j] as usize], v[act.vb[j] as usize], v[act.vr[j] as usize]);
-            let (pa, pb) = partials(act.kinds[j], a, b, r);
-            (ws.pa[j], ws.pb[j]) = if act.class[j].has_one_operand() {
-                (pick(act.operand[j], pa, pb, pa + pb), 0.0)
+            let (p, q) = partials(act.kinds[j], a, b, r);
+            (pa[j], pb[j]) = if act.class[j].has_one_operand() {
+                (pick(act.operand[j], p, q, p + q), 0.0)
             } else {
-                (pa, pb)
+                (p, q)
             };
         }
+    }
+}
+
+/// How the local partials of the active operations are found at each call, sorted by the kind
+/// of work (so each loop is branch-free).
+struct PartialRules {
+    /// Partials of the operations linear with constant coefficients (zero for the others).
+    constant_pa: Vec<f64>,
+    constant_pb: Vec<f64>,
+    /// `(j, slot)`: `pa[j]` is the value in `slot` (a product with one passive factor).
+    by_value: Vec<(u32, u32)>,
+    /// `(j, slot a, slot b)`: `pa[j]` is the value of b, `pb[j]` that of a (a product).
+    products: Vec<(u32, u32, u32)>,
+    /// Operations that need the general formula.
+    general: Vec<u32>,
+}
+
+impl PartialRules {
+    fn new(active: &ActiveOps) -> PartialRules {
+        let n = active.kinds.len();
+        let mut rules = PartialRules {
+            constant_pa: vec![0.0; n],
+            constant_pb: vec![0.0; n],
+            by_value: Vec::new(),
+            products: Vec::new(),
+            general: Vec::new(),
+        };
+        for j in 0..n {
+            let (kind, class, operand) = (active.kinds[j], active.class[j], active.operand[j]);
+            let ju = j as u32;
+            match (kind, class, operand) {
+                (OpKind::Add | OpKind::Sub | OpKind::Neg, _, _) => {
+                    let (p, q) = partials(kind, 0.0, 0.0, 0.0);
+                    (rules.constant_pa[j], rules.constant_pb[j]) =
+                        if class.has_one_operand() { (pick(operand, p, q, p + q), 0.0) } else { (p, q) };
+                }
+                (OpKind::Mul, Class::Linear1, ActiveOperand::First) => rules.by_value.push((ju, active.vb[j])),
+                (OpKind::Mul, Class::Linear1, _) => rules.by_value.push((ju, active.va[j])),
+                (OpKind::Mul, Class::Product, _) => rules.products.push((ju, active.va[j], active.vb[j])),
+                _ => rules.general.push(ju),
+            }
+        }
+        rules
     }
 }
 
