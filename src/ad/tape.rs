@@ -1,18 +1,23 @@
 //! The compiled tape: a flat list of scalar operations recorded once, then evaluated many times
 //! with its exact sparse Jacobian and the exact Hessian of any weighted sum of its outputs.
 //!
-//! Compilation (in [`Tape::record`]) removes operations no output depends on, orders the rest by
-//! dependency level and kind (so consecutive operations mostly share a kind and dispatch is well
-//! predicted), lays values out in one array (inputs, parameters, constants, operation results),
-//! separates the operations that depend on the inputs ("active") from those that only depend on
-//! parameters and constants, and derives the sparsity patterns and sweep schedules. The sweeps:
+//! Compilation (in [`Tape::record`]) removes operations no output depends on, lays values out in
+//! one array (inputs, parameters, constants, operation results), separates the operations that
+//! depend on the inputs ("active") from those that only depend on parameters and constants,
+//! classifies each active operation by how it depends on its active operands ([`Class`]), and
+//! derives the sparsity patterns and the sweep schedules. The sweeps:
 //! - [`Tape::eval`]: one forward pass over the values;
-//! - [`Tape::jacobian`]: a forward pass that stores each active operation's local partials, then
-//!   reverse passes for groups of [`LANES`] outputs at once, each restricted to the operations
-//!   its outputs depend on (outputs are grouped by shared dependencies);
-//! - [`Tape::hessian`]: forward-over-reverse with all seed directions at once, stored as blocks
-//!   of [`LANES`] directions per value; every operation only touches the blocks in which its
-//!   tangent or second-order adjoint can be non-zero (known from the pattern at compilation).
+//! - [`Tape::jacobian`]: the local partials (constant ones stored at compilation, the rest from
+//!   branch-free rule lists), then reverse passes for groups of [`LANES`] outputs at once, each
+//!   restricted to the operations its outputs depend on (outputs grouped by shared dependencies);
+//! - [`Tape::hessian`]: forward-over-reverse. A scalar reverse pass gives the first-order adjoints;
+//!   then, for each block of [`HESSIAN_LANES`] seed directions, a forward tangent pass and a
+//!   reverse second-order pass visit only the operations that can be non-zero in that block.
+//!
+//! The seed directions come from [`super::sparsity::hessian_seeds`] (only a vertex cover of the
+//! Hessian graph is seeded, so inputs the function is linear in cost nothing; seeds that share
+//! no row share a direction). The vectorised passes run in code compiled for AVX2 and FMA when
+//! the processor has them, with a portable fallback.
 
 use std::sync::Arc;
 
@@ -69,7 +74,7 @@ struct TapeData {
     hessian_pattern: Vec<(usize, usize)>,
     /// (input, direction) of every seeded input.
     seeds: Vec<(u32, u32)>,
-    /// The Hessian sweeps, one block of [`LANES`] directions at a time.
+    /// The Hessian sweeps, one block of [`HESSIAN_LANES`] directions at a time.
     hessian_blocks: Vec<HessianBlock>,
     /// Operations of all blocks' forward and reverse passes, and Hessian entries read per block.
     hessian_forward: Vec<TangentStep>,
@@ -93,10 +98,12 @@ enum Class {
 }
 
 impl Class {
+    /// No second derivatives.
     fn is_linear(self) -> bool {
         matches!(self, Class::Linear1 | Class::Linear2)
     }
 
+    /// One active operand (in `da`; `db` is the sink).
     fn has_one_operand(self) -> bool {
         matches!(self, Class::Linear1 | Class::Nonlinear1)
     }
@@ -111,15 +118,21 @@ enum ActiveOperand {
     Both,
 }
 
+/// The class of an operation `kind(a, b)` and, for the one-operand classes, which operand is
+/// the active one; `same` says both operands are the same value.
 fn classify(kind: OpKind, a_active: bool, b_active: bool, same: bool) -> (Class, ActiveOperand) {
-    let linear = kind.is_linear();
-    let one = |operand| (if linear || (kind == OpKind::Div && operand == ActiveOperand::First) || (kind == OpKind::Mul && operand != ActiveOperand::Both) { Class::Linear1 } else { Class::Nonlinear1 }, operand);
+    let one_operand = |operand| {
+        let linear = kind.is_linear()
+            || (kind == OpKind::Mul && operand != ActiveOperand::Both)
+            || (kind == OpKind::Div && operand == ActiveOperand::First);
+        (if linear { Class::Linear1 } else { Class::Nonlinear1 }, operand)
+    };
     if kind.is_unary() || !b_active {
-        one(ActiveOperand::First)
+        one_operand(ActiveOperand::First)
     } else if !a_active {
-        one(ActiveOperand::Second)
+        one_operand(ActiveOperand::Second)
     } else if same {
-        one(ActiveOperand::Both)
+        one_operand(ActiveOperand::Both)
     } else {
         let class = match kind {
             OpKind::Add | OpKind::Sub => Class::Linear2,
@@ -967,4 +980,41 @@ fn hessian_schedule(
         ends.push((forward.len(), reverse.len()));
     }
     (ends, forward, reverse)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ad::Scalar;
+
+    /// A function with every class of operation.
+    fn mixed<T: Scalar>(x: &[T]) -> Vec<T> {
+        let (a, b, c) = (x[0], x[1], x[2]);
+        vec![a * b + (c * c).sin() - a / (b * b + 2.0), (a * 3.0 + b).cos() * c.sqrt() + T::constant(2.0) / c, a * b * c]
+    }
+
+    #[test]
+    fn portable_and_simd_hessian_sweeps_agree() {
+        let tape = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let (x, w) = ([0.7, 0.2, 1.9], [0.5, -1.5, 2.0]);
+        let mut ws = Workspace::default();
+        let n = tape.hessian_pattern().len();
+        let (mut dispatched, mut portable) = (vec![0.0; n], vec![0.0; n]);
+        tape.hessian(&mut ws, &x, &[], &w, &mut dispatched);
+        tape.data.forward_values(&mut ws.values, &x, &[]);
+        tape.data.store_partials(&mut ws);
+        second_order_sweeps::<false>(&tape.data, &mut ws, &w, &mut portable);
+        for (a, b) in dispatched.iter().zip(&portable) {
+            assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+        let m = tape.jacobian_pattern().len();
+        let (mut jd, mut jp) = (vec![0.0; m], vec![0.0; m]);
+        let mut y = [0.0; 3];
+        tape.jacobian(&mut ws, &x, &[], &mut y, &mut jd);
+        jacobian_sweeps::<false>(&tape.data, &mut ws, &mut jp);
+        for (a, b) in jd.iter().zip(&jp) {
+            assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+        assert!(n > 0 && dispatched.iter().any(|&v| v != 0.0), "the comparison must not be vacuous");
+    }
 }

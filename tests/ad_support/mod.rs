@@ -37,22 +37,16 @@ pub fn dense_jacobian_dual(f: &impl TestFn, x: &[f64], p: &[f64]) -> Vec<Vec<f64
 pub fn dense_hessian_hyperdual(f: &impl TestFn, x: &[f64], p: &[f64], w: &[f64]) -> Vec<Vec<f64>> {
     let n = x.len();
     let ph: Vec<HyperDual64> = p.iter().map(|&v| HyperDual64::from(v)).collect();
-    let mut h = vec![vec![0.0; n]; n];
-    for i in 0..n {
-        for j in 0..=i {
-            let xh: Vec<HyperDual64> = x
-                .iter()
-                .enumerate()
-                .map(|(k, &v)| {
-                    HyperDual64::new(v, if k == i { 1.0 } else { 0.0 }, if k == j { 1.0 } else { 0.0 }, 0.0)
-                })
-                .collect();
-            let s: f64 = f.call(&xh, &ph).iter().zip(w).map(|(y, wk)| y.eps1eps2 * wk).sum();
-            h[i][j] = s;
-            h[j][i] = s;
-        }
-    }
-    h
+    let entry = |i: usize, j: usize| -> f64 {
+        let xh: Vec<HyperDual64> = x
+            .iter()
+            .enumerate()
+            .map(|(k, &v)| HyperDual64::new(v, if k == i { 1.0 } else { 0.0 }, if k == j { 1.0 } else { 0.0 }, 0.0))
+            .collect();
+        f.call(&xh, &ph).iter().zip(w).map(|(y, wk)| y.eps1eps2 * wk).sum()
+    };
+    let lower: Vec<Vec<f64>> = (0..n).map(|i| (0..=i).map(|j| entry(i, j)).collect()).collect();
+    (0..n).map(|i| (0..n).map(|j| if j <= i { lower[i][j] } else { lower[j][i] }).collect()).collect()
 }
 
 /// Dense Jacobian by central differences of the f64 function.
