@@ -14,15 +14,15 @@
 //!   then, for each block of [`HESSIAN_LANES`] seed directions, a forward tangent pass and a
 //!   reverse second-order pass visit only the operations that can be non-zero in that block.
 //!
-//! The seed directions come from [`super::sparsity::hessian_seeds`] (only a vertex cover of the
-//! Hessian graph is seeded, so inputs the function is linear in cost nothing; seeds that share
-//! no row share a direction). The vectorised passes run in code compiled for AVX2 and FMA when
+//! The seed directions come from [`HessianSeeds`] (only a vertex cover of the Hessian graph is
+//! seeded, so inputs the function is linear in cost nothing, and seeds share directions where
+//! every entry stays recoverable). The vectorised passes run in code compiled for AVX2 and FMA when
 //! the processor has them, with a portable fallback.
 
 use std::sync::Arc;
 
 use super::record::{AVar, OpKind, Recording, RecordingGuard, CONST_BIT};
-use super::sparsity::{hessian_seeds, ones, BitRows, UNSEEDED};
+use super::sparsity::{ones, BitRows, HessianSeeds, UNSEEDED};
 
 /// Outputs per reverse Jacobian pass.
 const LANES: usize = 4;
@@ -728,7 +728,8 @@ impl TapeData {
         let hessian_pattern: Vec<(usize, usize)> = (0..nx)
             .flat_map(|i| ones(interact.row(i)).take_while(move |&j| j <= i).map(move |j| (i, j)))
             .collect();
-        let (direction, num_directions) = hessian_seeds(&interact, nx);
+        let hessian_seeds = HessianSeeds::new(&interact, nx);
+        let (direction, num_directions) = (&hessian_seeds.direction, hessian_seeds.num_directions);
         let mut seeds: Vec<(u32, u32)> = (0..nx)
             .filter(|&i| direction[i] != UNSEEDED)
             .map(|i| (i as u32, direction[i]))
@@ -738,7 +739,8 @@ impl TapeData {
             .iter()
             .enumerate()
             .map(|(entry, &(i, j))| {
-                let (row, column) = if direction[j] != UNSEEDED { (i, j) } else { (j, i) };
+                let (row, column) =
+                    hessian_seeds.source(&interact, i, j).expect("every Hessian entry has a seeded column");
                 HessianRead { entry: entry as u32, row: 1 + row as u32, lane: direction[column] }
             })
             .collect();
