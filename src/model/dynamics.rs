@@ -8,8 +8,8 @@ use crate::ad::Scalar;
 
 use super::kinematics::poses_and_velocities;
 use super::momentum::center_of_mass;
-use super::spatial::{dot3, Spatial};
-use super::{BodyInertia, Joint, JointKind, Model, GRAVITY};
+use super::spatial::{add3, dot3, zero3, Spatial};
+use super::{BodyInertia, Joint, JointKind, JointTransform, Model, BASE_TRANSLATIONS, GRAVITY};
 
 /// Inverse dynamics with gravity [`GRAVITY`] along -z: writes `M(q) a + h(q, v)` to `out`
 /// (all slices of length `nq`).
@@ -19,36 +19,69 @@ pub fn inverse_dynamics<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], out
 
 /// Inverse dynamics with gravity `gravity` (m/s^2, along -z; 0 allowed): writes
 /// `M(q) a + h(q, v)` to `out`.
-pub fn inverse_dynamics_with_gravity<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], gravity: f64, out: &mut [T]) {
+pub fn inverse_dynamics_with_gravity<T: Scalar>(
+    model: &Model,
+    q: &[T],
+    v: &[T],
+    a: &[T],
+    gravity: f64,
+    out: &mut [T],
+) {
     for (what, x) in [("q", q), ("v", v), ("a", a)] {
         model.check_len(what, x);
     }
     model.check_len("out", out);
-    let n = model.nq();
-    let mut transforms = Vec::with_capacity(n);
-    let mut vel: Vec<Spatial<T>> = Vec::with_capacity(n);
-    let mut acc: Vec<Spatial<T>> = Vec::with_capacity(n);
-    let mut force: Vec<Spatial<T>> = Vec::with_capacity(n);
-    // Gravity enters as an upward acceleration of the world.
-    let world_acc = Spatial { ang: [T::zero(); 3], lin: [T::zero(), T::zero(), T::constant(gravity)] };
-    for (j, joint) in model.joints.iter().enumerate() {
+    // The floating base's three translations keep the world's orientation: the frame they carry
+    // sits at (x, y, z) with velocity (vx, vy, vz) and, gravity entering as an upward
+    // acceleration of the world, acceleration (ax, ay, az + g). The pass starts there.
+    let start_vel = Spatial {
+        ang: zero3(),
+        lin: [v[0], v[1], v[2]],
+    };
+    let start_acc = Spatial {
+        ang: zero3(),
+        lin: [a[0], a[1], a[2] + gravity],
+    };
+    let first = BASE_TRANSLATIONS;
+    let mut bodies: Vec<PassState<T>> = Vec::with_capacity(model.nq() - first);
+    for (j, joint) in model.joints.iter().enumerate().skip(first) {
         let tf = joint.transform(q[j]);
-        let (parent_vel, parent_acc) = joint.parent.map_or_else(|| (Spatial::zero(), world_acc), |p| (vel[p], acc[p]));
-        let vj = joint.velocity(&tf, &parent_vel, v[j]);
-        let aj = joint.acceleration(&tf, &parent_acc, &vj, v[j], a[j]);
-        force.push(model.inertias[j].net_force(&vj, &aj));
-        transforms.push(tf);
-        vel.push(vj);
-        acc.push(aj);
+        let (parent_vel, parent_acc) = match joint.parent {
+            Some(p) if p >= first => (bodies[p - first].vel, bodies[p - first].acc),
+            _ => (start_vel, start_acc),
+        };
+        let vel = joint.velocity(&tf, &parent_vel, v[j]);
+        let acc = joint.acceleration(&tf, &parent_acc, &vel, v[j], a[j]);
+        let force = model.inertias[j].net_force(&vel, &acc);
+        bodies.push(PassState {
+            tf,
+            vel,
+            acc,
+            force,
+        });
     }
-    for (j, joint) in model.joints.iter().enumerate().rev() {
-        out[j] = joint.project(&force[j]);
-        if let Some(p) = joint.parent {
-            let f = joint.force_to_parent(&transforms[j], &force[j]);
-            force[p].ang = super::spatial::add3(force[p].ang, f.ang);
-            force[p].lin = super::spatial::add3(force[p].lin, f.lin);
+    for (j, joint) in model.joints.iter().enumerate().skip(first).rev() {
+        let body = &bodies[j - first];
+        out[j] = joint.project(&body.force);
+        let f = joint.force_to_parent(&body.tf, &body.force);
+        match joint.parent {
+            Some(p) if p >= first => {
+                let parent = &mut bodies[p - first].force;
+                parent.ang = add3(parent.ang, f.ang);
+                parent.lin = add3(parent.lin, f.lin);
+            }
+            // The translations transmit the force unchanged; each takes its component.
+            _ => out[..first].copy_from_slice(&f.lin),
         }
     }
+}
+
+/// What the Newton-Euler pass keeps per body.
+struct PassState<T> {
+    tf: JointTransform<T>,
+    vel: Spatial<T>,
+    acc: Spatial<T>,
+    force: Spatial<T>,
 }
 
 /// The 6x6 motion transform (angular first) from a joint's parent frame to its child frame.
@@ -63,7 +96,9 @@ fn motion_transform(joint: &Joint, q: f64) -> Matrix6<f64> {
             e[(r, k)] = column[r];
         }
     }
-    let p = Matrix3::new(0.0, -tf.p[2], tf.p[1], tf.p[2], 0.0, -tf.p[0], -tf.p[1], tf.p[0], 0.0);
+    let p = Matrix3::new(
+        0.0, -tf.p[2], tf.p[1], tf.p[2], 0.0, -tf.p[0], -tf.p[1], tf.p[0], 0.0,
+    );
     let mut x = Matrix6::zeros();
     x.fixed_view_mut::<3, 3>(0, 0).copy_from(&e);
     x.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
@@ -78,10 +113,13 @@ fn inertia_matrix(body: &BodyInertia) -> Matrix6<f64> {
     let cx = Matrix3::new(0.0, -c[2], c[1], c[2], 0.0, -c[0], -c[1], c[0], 0.0);
     let ic = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
     let mut i = Matrix6::zeros();
-    i.fixed_view_mut::<3, 3>(0, 0).copy_from(&(ic + cx * cx.transpose() * body.mass));
+    i.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(ic + cx * cx.transpose() * body.mass));
     i.fixed_view_mut::<3, 3>(0, 3).copy_from(&(cx * body.mass));
-    i.fixed_view_mut::<3, 3>(3, 0).copy_from(&(cx.transpose() * body.mass));
-    i.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * body.mass));
+    i.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&(cx.transpose() * body.mass));
+    i.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(Matrix3::identity() * body.mass));
     i
 }
 
@@ -99,7 +137,12 @@ fn subspace(joint: &Joint) -> Vector6<f64> {
 pub fn mass_matrix(model: &Model, q: &[f64]) -> DMatrix<f64> {
     model.check_len("q", q);
     let n = model.nq();
-    let transforms: Vec<Matrix6<f64>> = model.joints.iter().zip(q).map(|(j, &qj)| motion_transform(j, qj)).collect();
+    let transforms: Vec<Matrix6<f64>> = model
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &qj)| motion_transform(j, qj))
+        .collect();
     let subspaces: Vec<Vector6<f64>> = model.joints.iter().map(subspace).collect();
     let mut composite: Vec<Matrix6<f64>> = model.inertias.iter().map(inertia_matrix).collect();
     for (j, joint) in model.joints.iter().enumerate().rev() {
