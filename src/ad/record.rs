@@ -83,11 +83,6 @@ impl Recording {
         }
     }
 
-    /// The operand code of a finished result (a constant or a node).
-    pub(crate) fn output_operand(&mut self, v: AVar) -> u32 {
-        self.operand(v)
-    }
-
     fn push(&mut self, kind: OpKind, a: AVar, b: AVar, value: f64) -> AVar {
         let (mut oa, mut ob) = (self.operand(a), self.operand(b));
         if matches!(kind, OpKind::Add | OpKind::Mul) && oa > ob {
@@ -150,7 +145,7 @@ impl RecordingGuard {
     pub(crate) fn finish(mut self, outputs: &[AVar]) -> (Recording, Vec<u32>) {
         self.finished = true;
         let mut rec = pop(self.id);
-        let codes = outputs.iter().map(|&v| rec.output_operand(v)).collect();
+        let codes = outputs.iter().map(|&v| rec.operand(v)).collect();
         (rec, codes)
     }
 }
