@@ -211,9 +211,10 @@ struct ReverseStep {
     b: u32,
 }
 
-/// Reusable buffers for the sweeps of any tape. They grow to the largest tape used and are not
-/// reallocated afterwards. The adjoint and tangent buffers are all zero between calls: a sweep
-/// only writes the blocks its masks name and restores them, so reads outside a mask see zeros.
+/// Reusable buffers for the sweeps of any tape (one per thread). They grow to the largest tape
+/// used and are not reallocated afterwards. The adjoint buffers are all zero between calls
+/// (every sweep restores what it touched); tangents are only read where the same block wrote
+/// them, so whatever they hold between calls is never seen.
 #[derive(Default)]
 pub struct Workspace {
     values: Vec<f64>,
