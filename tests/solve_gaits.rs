@@ -16,8 +16,10 @@ fn problem_with(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Proble
 }
 
 #[test]
-fn ipopt_derivative_checker_finds_no_error_on_a_small_bounding_problem() {
-    let problem = problem_with("bg_2ms.json", |j| {
+fn ipopt_derivative_checker_finds_no_error_on_a_small_pronking_problem() {
+    // Ipopt 3.11's checker searches the whole structure for every entry it compares, so it only
+    // scales to a small instance; `tests/transcription_derivatives.rs` checks every gait.
+    let problem = problem_with("pf_2ms.json", |j| {
         for d in j["gait"]["domains"].as_array_mut().unwrap() {
             d["intervals"] = 1.into();
         }
