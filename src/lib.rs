@@ -16,3 +16,4 @@ pub mod robot;
 pub mod solution;
 pub mod solve;
 pub mod transcription;
+pub mod verify;

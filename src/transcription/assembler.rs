@@ -12,7 +12,7 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::ad::tape::{AVar, Tape, Workspace};
+use crate::ad::{AVar, Tape, Workspace};
 use crate::ad::Scalar;
 
 /// A vector function `f(x; p)` of a few local variables `x` and parameters `p`, written once for
@@ -136,7 +136,8 @@ impl AssemblerBuilder {
 
     /// Adds the rows `f(x[inputs]; params) = 0`.
     pub fn equal<F: BlockFunction>(&mut self, family: &str, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> usize {
-        let m = self.tapes.get(self.tape_for(family, f)).map(|r| r.tape.num_outputs()).unwrap_or(0);
+        let tape = self.tape_for(family, f);
+        let m = self.tapes.get(tape).map(|r| r.tape.num_outputs()).unwrap_or(0);
         let zeros = vec![0.0; m];
         self.constrain(family, f, inputs, params, &zeros, &zeros)
     }

@@ -1,0 +1,36 @@
+//! `gaitopt verify SOLUTION [--json OUT]`: re-check a solution's physics independently of the
+//! NLP, print the table, optionally write the report as JSON; exits non-zero if it fails.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+use clap::Args;
+
+use gaitopt::problem::Problem;
+use gaitopt::solution::SolutionFile;
+use gaitopt::verify::{self, Tolerances};
+
+/// Arguments of `gaitopt verify`.
+#[derive(Args)]
+pub struct VerifyArgs {
+    /// The solution file (JSON) written by `gaitopt solve`.
+    pub solution: PathBuf,
+    /// Also write the full report here as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+/// Runs the subcommand; returns whether the solution passed.
+pub fn run(args: &VerifyArgs) -> anyhow::Result<bool> {
+    let solution = SolutionFile::load(&args.solution)?;
+    let problem = Problem::load(&verify::problem_path(&solution, &args.solution))?;
+    let report = verify::verify_against(&solution, &problem, &Tolerances::default())
+        .with_context(|| format!("cannot verify {}", args.solution.display()))?;
+    println!("{report}");
+    if let Some(out) = &args.json {
+        let text = serde_json::to_string_pretty(&report)?;
+        std::fs::write(out, text).with_context(|| format!("cannot write the report to {}", out.display()))?;
+        println!("report written to {}", out.display());
+    }
+    Ok(report.passed)
+}
