@@ -14,24 +14,27 @@
 //! reduction's lateral and hip needs, the recomputed impact map, the trapezoid cost, the forward
 //! simulation's drift), shown so that a reader can judge it.
 
-use std::collections::HashMap;
-use std::fmt;
+mod physics;
+mod report;
+
 use std::path::PathBuf;
 
-use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
-use crate::gait::{ContactGroup, EventKind};
+use crate::gait::EventKind;
 use crate::model::{self, Model, ModelError};
 use crate::problem::{Problem, ProblemError};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
-/// Names of the floating-base coordinates, in full-coordinate order.
-const BASE_NAMES: [&str; 6] = ["x", "y", "z", "yaw", "pitch", "roll"];
+pub use physics::{
+    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate, split_over_feet,
+    ReducedDynamics, SagittalLift, SimulatedState, BASE_NAMES, FORCE_AXES,
+};
+pub use report::{Check, CostOfTransport, DomainDrift, HeldJointTorque, Location, VerifyReport};
+use report::Checks;
+
 /// Full-coordinate indices of the base's sagittal coordinates x, z and pitch.
 const SAGITTAL_BASE: [usize; 3] = [0, 2, 4];
-/// World axes of a sagittal contact force (x and z).
-const FORCE_AXES: [usize; 2] = [0, 2];
 /// RK4 steps between two consecutive collocation points of the forward simulation.
 pub const STEPS_PER_POINT: usize = 10;
 
@@ -60,7 +63,7 @@ pub enum VerifyError {
     },
 }
 
-fn mismatch(field: impl Into<String>, reason: impl Into<String>) -> VerifyError {
+pub(crate) fn mismatch(field: impl Into<String>, reason: impl Into<String>) -> VerifyError {
     VerifyError::Mismatch { field: field.into(), reason: reason.into() }
 }
 
@@ -92,523 +95,6 @@ impl Default for Tolerances {
     fn default() -> Self {
         Tolerances { equation: 1e-6, bound: 1e-6, stance_position: 1e-4, stance_velocity: 1e-3, cost_of_transport: 1e-4 }
     }
-}
-
-/// Where a residual occurs.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Location {
-    /// Index of the domain (for an event, the domain it ends).
-    pub domain: usize,
-    /// Name of the domain.
-    pub domain_name: String,
-    /// Index of the point in the domain (knots and midpoints alternating), if any.
-    pub point: Option<usize>,
-    /// The foot, joint, coordinate or event concerned, if any.
-    pub item: Option<String>,
-}
-
-impl fmt::Display for Location {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.domain_name)?;
-        if let Some(p) = self.point {
-            write!(f, "[{p}]")?;
-        }
-        if let Some(item) = &self.item {
-            write!(f, " {item}")?;
-        }
-        Ok(())
-    }
-}
-
-/// The largest residual of one check over the solution.
-#[derive(Clone, Debug, Serialize)]
-pub struct Check {
-    /// What is checked.
-    pub name: String,
-    /// Unit of the value.
-    pub unit: String,
-    /// The largest residual or violation (0 when it holds exactly).
-    pub value: f64,
-    /// The value it must not exceed; `None` for a report-only number.
-    pub tolerance: Option<f64>,
-    /// Where the largest value occurs.
-    pub at: Option<Location>,
-    /// Whether it is within its tolerance (always true for report-only numbers, false for NaN).
-    pub passed: bool,
-}
-
-/// The torque a held joint (a hip) needs to stay at its fixed angle, against its motor's limit.
-#[derive(Clone, Debug, Serialize)]
-pub struct HeldJointTorque {
-    /// The full model's joint.
-    pub joint: String,
-    /// Largest `|torque|` over the points, N m.
-    pub max_abs: f64,
-    /// Where it occurs.
-    pub at: Option<Location>,
-    /// The motor's effort limit from the URDF, N m.
-    pub effort_limit: f64,
-}
-
-/// The cost of transport recomputed from the torques and joint speeds.
-#[derive(Clone, Debug, Serialize)]
-pub struct CostOfTransport {
-    /// The solution summary's value (the NLP's objective).
-    pub summary: f64,
-    /// `sum |tau v| dt / (m g d)` over all motors, Simpson's rule on each interval.
-    pub simpson: f64,
-    /// The same by the trapezoid rule over all points.
-    pub trapezoid: f64,
-}
-
-/// How far a forward simulation of a domain drifts from the solution.
-#[derive(Clone, Debug, Serialize)]
-pub struct DomainDrift {
-    /// Name of the domain.
-    pub domain: String,
-    /// `max |r_sim - r_sol|` at the end of the domain (m or rad).
-    pub end_position: f64,
-    /// The coordinate where `end_position` occurs.
-    pub end_position_coordinate: String,
-    /// `max |rdot_sim - rdot_sol|` at the end of the domain (m/s or rad/s).
-    pub end_velocity: f64,
-    /// `max |r_sim - r_sol|` over all points of the domain.
-    pub max_position: f64,
-}
-
-/// Everything `verify` found.
-#[derive(Clone, Debug, Serialize)]
-pub struct VerifyReport {
-    /// Gait name.
-    pub gait: String,
-    /// Target speed of the problem, m/s.
-    pub speed: f64,
-    /// Ipopt's status as recorded in the solution.
-    pub solver_status: String,
-    /// Whether every check with a tolerance passed.
-    pub passed: bool,
-    /// The tolerances used.
-    pub tolerances: Tolerances,
-    /// Every check, in the order first met.
-    pub checks: Vec<Check>,
-    /// Torques that hold each held joint at its angle.
-    pub held_joint_torques: Vec<HeldJointTorque>,
-    /// The recomputed cost of transport.
-    pub cost_of_transport: CostOfTransport,
-    /// Forward simulation of each domain from its first state with the solved torques.
-    pub simulation: Vec<DomainDrift>,
-}
-
-impl VerifyReport {
-    /// The checks that have a tolerance and exceed it.
-    pub fn failures(&self) -> Vec<&Check> {
-        self.checks.iter().filter(|c| !c.passed).collect()
-    }
-
-    /// The check with this name, if it was evaluated.
-    pub fn check(&self, name: &str) -> Option<&Check> {
-        self.checks.iter().find(|c| c.name == name)
-    }
-}
-
-impl fmt::Display for VerifyReport {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        writeln!(f, "verify: {} at {} m/s (solver: {})", self.gait, self.speed, self.solver_status)?;
-        writeln!(f, "{:<46} {:>11} {:>9}  {:<8} {:<6} where", "check", "value", "tolerance", "unit", "")?;
-        for c in &self.checks {
-            let tol = c.tolerance.map_or_else(|| "report".to_string(), |t| format!("{t:.0e}"));
-            let status = match (c.tolerance.is_some(), c.passed) {
-                (false, _) => "",
-                (true, true) => "ok",
-                (true, false) => "FAIL",
-            };
-            let at = c.at.as_ref().map(|a| a.to_string()).unwrap_or_default();
-            writeln!(f, "{:<46} {:>11.3e} {:>9}  {:<8} {:<6} {}", c.name, c.value, tol, c.unit, status, at)?;
-        }
-        writeln!(f, "held joints (torque to hold at 0, against the motor's effort limit):")?;
-        for h in &self.held_joint_torques {
-            let at = h.at.as_ref().map(|a| a.to_string()).unwrap_or_default();
-            writeln!(f, "  {:<16} {:>8.3} N m  limit {:>6.2} N m  at {}", h.joint, h.max_abs, h.effort_limit, at)?;
-        }
-        let c = &self.cost_of_transport;
-        writeln!(f, "cost of transport: summary {:.6}, Simpson {:.6}, trapezoid {:.6}", c.summary, c.simpson, c.trapezoid)?;
-        writeln!(f, "forward simulation (RK4, {STEPS_PER_POINT} steps per point, torques quadratic per interval):")?;
-        for d in &self.simulation {
-            writeln!(
-                f,
-                "  {:<6} end |dr| {:.3e} ({}), end |drdot| {:.3e}, max |dr| over points {:.3e}",
-                d.domain, d.end_position, d.end_position_coordinate, d.end_velocity, d.max_position
-            )?;
-        }
-        write!(f, "{}", if self.passed { "PASSED" } else { "FAILED" })?;
-        for c in self.failures() {
-            write!(f, "\n  failed: {} = {:.3e} > {:.0e}", c.name, c.value, c.tolerance.unwrap_or(f64::NAN))?;
-        }
-        Ok(())
-    }
-}
-
-/// The largest value of every check, collected while walking the solution.
-#[derive(Default)]
-struct Checks {
-    list: Vec<Check>,
-    index: HashMap<String, usize>,
-}
-
-impl Checks {
-    /// Records one value of a check, keeping the largest (a NaN sticks: it never passes).
-    fn record(&mut self, name: &str, unit: &str, tolerance: Option<f64>, value: f64, at: Option<Location>) {
-        let i = *self.index.entry(name.to_string()).or_insert_with(|| {
-            self.list.push(Check { name: name.into(), unit: unit.into(), value: f64::NEG_INFINITY, tolerance, at: None, passed: true });
-            self.list.len() - 1
-        });
-        let c = &mut self.list[i];
-        if c.value.is_nan() {
-            return;
-        }
-        if value.is_nan() || value > c.value {
-            c.value = value;
-            c.at = at;
-        }
-    }
-
-    fn finish(self) -> Vec<Check> {
-        self.list
-            .into_iter()
-            .map(|mut c| {
-                c.passed = match c.tolerance {
-                    Some(t) => c.value <= t,
-                    None => true,
-                };
-                c
-            })
-            .collect()
-    }
-}
-
-/// The map from a solution's named coordinates into the full model: `q = G r` (the held
-/// coordinates are 0), `v = G rdot`, `a = G rddot`, and the torque variables onto the motors.
-#[derive(Clone, Debug)]
-pub struct SagittalLift {
-    /// Names of the reduced coordinates.
-    names: Vec<String>,
-    /// For each full coordinate, the reduced coordinate it copies, or `None` if held at 0.
-    source: Vec<Option<usize>>,
-    /// For each torque variable, its reduced coordinate.
-    joint_coord: Vec<usize>,
-    /// For each torque variable, the full coordinates of the motors it drives.
-    motors: Vec<Vec<usize>>,
-    /// For each reduced coordinate of a leg, its group index and joint kind (`thigh`, `calf`).
-    leg: Vec<Option<(usize, String)>>,
-}
-
-impl SagittalLift {
-    /// Builds the lift from the coordinate names (`x`, `z`, `pitch` and `<group>_<kind>` with
-    /// the model joints `<leg>_<kind>_joint` of every leg of the group) and the torque names
-    /// (each one of the coordinates).
-    pub fn new(model: &Model, coordinates: &[String], joints: &[String], groups: &[ContactGroup]) -> Result<SagittalLift, VerifyError> {
-        let nq = model.nq();
-        let actuated = model.actuated_joint_names();
-        let mut source = vec![None; nq];
-        let mut leg = vec![None; coordinates.len()];
-        for (c, name) in coordinates.iter().enumerate() {
-            let field = format!("coordinates[{c}]");
-            let mut full = Vec::new();
-            if let Some(b) = BASE_NAMES.iter().position(|n| n == name) {
-                full.push(b);
-            } else {
-                let (g, group) = groups
-                    .iter()
-                    .enumerate()
-                    .find(|(_, g)| name.strip_prefix(g.name.as_str()).is_some_and(|rest| rest.starts_with('_')))
-                    .ok_or_else(|| mismatch(&field, format!("`{name}` is neither a base coordinate nor `<contact group>_<joint kind>`")))?;
-                let kind = &name[group.name.len() + 1..];
-                for l in &group.legs {
-                    let joint = format!("{l}_{kind}_joint");
-                    let j = actuated
-                        .iter()
-                        .position(|n| *n == joint)
-                        .ok_or_else(|| mismatch(&field, format!("`{name}` needs the model joint `{joint}`, which does not exist")))?;
-                    full.push(model::BASE_DOF + j);
-                }
-                leg[c] = Some((g, kind.to_string()));
-            }
-            for i in full {
-                if source[i].is_some() {
-                    return Err(mismatch(&field, format!("`{name}` drives a full coordinate that another coordinate drives too")));
-                }
-                source[i] = Some(c);
-            }
-        }
-        let mut joint_coord = Vec::new();
-        let mut motors = Vec::new();
-        for (j, name) in joints.iter().enumerate() {
-            let c = coordinates
-                .iter()
-                .position(|n| n == name)
-                .ok_or_else(|| mismatch(format!("joints[{j}]"), format!("`{name}` is not one of the coordinates")))?;
-            let driven: Vec<usize> = (model::BASE_DOF..nq).filter(|&i| source[i] == Some(c)).collect();
-            if driven.is_empty() {
-                return Err(mismatch(format!("joints[{j}]"), format!("`{name}` drives no motor of the model")));
-            }
-            joint_coord.push(c);
-            motors.push(driven);
-        }
-        Ok(SagittalLift { names: coordinates.to_vec(), source, joint_coord, motors, leg })
-    }
-
-    /// Number of reduced coordinates.
-    pub fn dim(&self) -> usize {
-        self.names.len()
-    }
-
-    /// Names of the reduced coordinates.
-    pub fn names(&self) -> &[String] {
-        &self.names
-    }
-
-    /// The full vector `G r` (coordinates, velocities or accelerations alike).
-    pub fn full(&self, r: &[f64]) -> Vec<f64> {
-        self.source.iter().map(|s| s.map_or(0.0, |i| r[i])).collect()
-    }
-
-    /// The reduced generalized force `G^T w` of a full one.
-    pub fn project(&self, w: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.dim()];
-        for (s, &wi) in self.source.iter().zip(w) {
-            if let Some(i) = s {
-                out[*i] += wi;
-            }
-        }
-        out
-    }
-
-    /// `G^T A G` of a full square matrix.
-    fn project_matrix(&self, a: &DMatrix<f64>) -> DMatrix<f64> {
-        let n = self.dim();
-        let mut out = DMatrix::zeros(n, n);
-        for (i, si) in self.source.iter().enumerate() {
-            for (j, sj) in self.source.iter().enumerate() {
-                if let (Some(a_), Some(b_)) = (si, sj) {
-                    out[(*a_, *b_)] += a[(i, j)];
-                }
-            }
-        }
-        out
-    }
-
-    /// The full joint torques `S tau` (length `nq`, zero on the base) of the torque variables.
-    pub fn full_torque(&self, tau: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.source.len()];
-        for (motors, &t) in self.motors.iter().zip(tau) {
-            for &i in motors {
-                out[i] = t;
-            }
-        }
-        out
-    }
-
-    /// Whether full coordinate `i` is held at 0 (not driven by any reduced coordinate).
-    pub fn is_held(&self, i: usize) -> bool {
-        self.source[i].is_none()
-    }
-
-    /// The reduced coordinate of each torque variable.
-    pub fn joint_coordinates(&self) -> &[usize] {
-        &self.joint_coord
-    }
-
-    /// Number of motors each torque variable drives.
-    pub fn motor_counts(&self) -> Vec<usize> {
-        self.motors.iter().map(Vec::len).collect()
-    }
-}
-
-/// `M(q) a + h(q, v) - tau - sum_c J_c(q)^T f_c`, the residual of the full equations of motion;
-/// `tau` is the full generalized force of the motors (zero on the base), `foot_forces` pairs a
-/// contact index with its world force.
-pub fn equations_of_motion_residual(model: &Model, q: &[f64], v: &[f64], a: &[f64], tau: &[f64], foot_forces: &[(usize, [f64; 3])]) -> Vec<f64> {
-    let mut out = vec![0.0; model.nq()];
-    model::inverse_dynamics(model, q, v, a, &mut out);
-    for (o, t) in out.iter_mut().zip(tau) {
-        *o -= t;
-    }
-    subtract_contact_terms(model, q, foot_forces, &mut out);
-    out
-}
-
-/// `M(q) (v+ - v-) - sum_c J_c(q)^T Lambda_c`, the residual of a plastic impact in the full model;
-/// `jump` is `v+ - v-`, `foot_impulses` pairs a contact index with its world impulse.
-pub fn impact_residual(model: &Model, q: &[f64], jump: &[f64], foot_impulses: &[(usize, [f64; 3])]) -> Vec<f64> {
-    let mut out = (model::mass_matrix(model, q) * DVector::from_column_slice(jump)).as_slice().to_vec();
-    subtract_contact_terms(model, q, foot_impulses, &mut out);
-    out
-}
-
-fn subtract_contact_terms(model: &Model, q: &[f64], foot_forces: &[(usize, [f64; 3])], out: &mut [f64]) {
-    let n = model.nq();
-    for &(c, f) in foot_forces {
-        let jac = model::contact_jacobian(model, q, c);
-        for (i, o) in out.iter_mut().enumerate() {
-            *o -= (0..3).map(|k| jac[k * n + i] * f[k]).sum::<f64>();
-        }
-    }
-}
-
-/// How far a force lies outside the friction cone `|f_t| <= mu f_n`, `f_n >= 0` (0 inside).
-pub fn friction_violation(tangential: f64, normal: f64, mu: f64) -> f64 {
-    (tangential.abs() - mu * normal).max(-normal).max(0.0)
-}
-
-/// A group force `(f_x, f_z)` shared equally by the group's feet, as world forces per foot
-/// (lateral component 0).
-pub fn split_over_feet(feet: &[usize], force: &[f64]) -> Vec<(usize, [f64; 3])> {
-    let w = 1.0 / feet.len() as f64;
-    feet.iter().map(|&c| (c, [force[0] * w, 0.0, force[1] * w])).collect()
-}
-
-/// The reduced constrained dynamics of one stance set: `G^T M G rddot - sum_g (J_g G)^T f_g =
-/// G^T (S tau - h)` with `J_g G rddot + Jdot_g v = 0` for each stance group, `J_g` the mean of the
-/// group's feet along x and z and `f_g` the group's force shared equally by its feet.
-pub struct ReducedDynamics<'a> {
-    /// The full model.
-    pub model: &'a Model,
-    /// The lift of the reduced coordinates.
-    pub lift: &'a SagittalLift,
-    /// Contact indices of the feet of each stance group.
-    pub stance: Vec<Vec<usize>>,
-}
-
-impl ReducedDynamics<'_> {
-    /// Rows `J_g G` (x and z per group) and the bias `Jdot_g v` of the stance groups.
-    fn constraint_rows(&self, q: &[f64], v: &[f64]) -> (DMatrix<f64>, Vec<f64>) {
-        let n = self.lift.dim();
-        let nq = self.model.nq();
-        let zero = vec![0.0; nq];
-        let mut jac = DMatrix::zeros(FORCE_AXES.len() * self.stance.len(), n);
-        let mut bias = vec![0.0; jac.nrows()];
-        for (g, feet) in self.stance.iter().enumerate() {
-            let w = 1.0 / feet.len() as f64;
-            for &c in feet {
-                let full = model::contact_jacobian(self.model, q, c);
-                let acc = model::contact_acceleration(self.model, q, v, &zero, c);
-                for (k, &axis) in FORCE_AXES.iter().enumerate() {
-                    let row = FORCE_AXES.len() * g + k;
-                    let projected = self.lift.project(&full[axis * nq..(axis + 1) * nq]);
-                    for (i, p) in projected.iter().enumerate() {
-                        jac[(row, i)] += w * p;
-                    }
-                    bias[row] += w * acc[axis];
-                }
-            }
-        }
-        (jac, bias)
-    }
-
-    /// Solves `[A, -J^T; J, 0] [x; f] = [b; c]` and splits the result.
-    fn solve_kkt(&self, a: DMatrix<f64>, jac: &DMatrix<f64>, b: Vec<f64>, c: Vec<f64>) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
-        let n = a.nrows();
-        let m = jac.nrows();
-        let mut k = DMatrix::zeros(n + m, n + m);
-        k.view_mut((0, 0), (n, n)).copy_from(&a);
-        k.view_mut((0, n), (n, m)).copy_from(&(-jac.transpose()));
-        k.view_mut((n, 0), (m, n)).copy_from(jac);
-        let rhs = DVector::from_iterator(n + m, b.into_iter().chain(c));
-        let sol = k.lu().solve(&rhs)?;
-        if !sol.iter().all(|x| x.is_finite()) {
-            return None;
-        }
-        let forces = (0..self.stance.len()).map(|g| [sol[n + 2 * g], sol[n + 2 * g + 1]]).collect();
-        Some((sol.as_slice()[..n].to_vec(), forces))
-    }
-
-    /// Accelerations `rddot` and group forces of the constrained dynamics at `(r, rdot)` under
-    /// the torque variables `tau`; `None` if the system is singular.
-    pub fn accelerations(&self, r: &[f64], rd: &[f64], tau: &[f64]) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
-        let (q, v) = (self.lift.full(r), self.lift.full(rd));
-        let zero = vec![0.0; self.model.nq()];
-        let mut h = vec![0.0; self.model.nq()];
-        model::inverse_dynamics(self.model, &q, &v, &zero, &mut h);
-        let s_tau = self.lift.full_torque(tau);
-        let generalized: Vec<f64> = s_tau.iter().zip(&h).map(|(t, h)| t - h).collect();
-        let mass = self.lift.project_matrix(&model::mass_matrix(self.model, &q));
-        let (jac, bias) = self.constraint_rows(&q, &v);
-        self.solve_kkt(mass, &jac, self.lift.project(&generalized), bias.iter().map(|b| -b).collect())
-    }
-
-    /// The plastic impact of the stance groups at `(r, rdot-)`: `rdot+` with `J_g G rdot+ = 0`
-    /// and the group impulses; `None` if the system is singular.
-    pub fn impact(&self, r: &[f64], rd_minus: &[f64]) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
-        let q = self.lift.full(r);
-        let mass = self.lift.project_matrix(&model::mass_matrix(self.model, &q));
-        let momentum = (&mass * DVector::from_column_slice(rd_minus)).as_slice().to_vec();
-        let (jac, _) = self.constraint_rows(&q, &vec![0.0; self.model.nq()]);
-        let zeros = vec![0.0; jac.nrows()];
-        self.solve_kkt(mass, &jac, momentum, zeros)
-    }
-}
-
-/// One state of a forward simulation.
-#[derive(Clone, Debug)]
-pub struct SimulatedState {
-    /// Time since the start of the simulation, s.
-    pub t: f64,
-    /// Coordinates.
-    pub r: Vec<f64>,
-    /// Velocities.
-    pub rd: Vec<f64>,
-}
-
-/// Integrates the constrained dynamics from `(r0, rd0)` over `duration` with `steps` classical
-/// Runge-Kutta steps under the torques `torque(t)`; returns the `steps + 1` states.
-pub fn simulate(
-    dynamics: &ReducedDynamics<'_>,
-    r0: &[f64],
-    rd0: &[f64],
-    duration: f64,
-    steps: usize,
-    torque: impl Fn(f64) -> Vec<f64>,
-) -> Result<Vec<SimulatedState>, VerifyError> {
-    let n = r0.len();
-    let dt = duration / steps as f64;
-    let derivative = |t: f64, r: &[f64], rd: &[f64]| -> Result<Vec<f64>, VerifyError> {
-        dynamics
-            .accelerations(r, rd, &torque(t))
-            .map(|(rdd, _)| rdd)
-            .ok_or_else(|| VerifyError::Singular { context: format!("forward simulation at t = {t:.4} s") })
-    };
-    let shifted = |x: &[f64], dx: &[f64], s: f64| -> Vec<f64> { x.iter().zip(dx).map(|(a, b)| a + s * b).collect() };
-    let mut states = vec![SimulatedState { t: 0.0, r: r0.to_vec(), rd: rd0.to_vec() }];
-    for step in 0..steps {
-        let t = step as f64 * dt;
-        let SimulatedState { r, rd, .. } = states.last().expect("starts with the initial state");
-        let (k1r, k1v) = (rd.clone(), derivative(t, r, rd)?);
-        let (r2, v2) = (shifted(r, &k1r, dt / 2.0), shifted(rd, &k1v, dt / 2.0));
-        let k2v = derivative(t + dt / 2.0, &r2, &v2)?;
-        let (r3, v3) = (shifted(r, &v2, dt / 2.0), shifted(rd, &k2v, dt / 2.0));
-        let k3v = derivative(t + dt / 2.0, &r3, &v3)?;
-        let (r4, v4) = (shifted(r, &v3, dt), shifted(rd, &k3v, dt));
-        let k4v = derivative(t + dt, &r4, &v4)?;
-        let combine = |x: &[f64], a: &[f64], b: &[f64], c: &[f64], d: &[f64]| -> Vec<f64> {
-            (0..n).map(|i| x[i] + dt / 6.0 * (a[i] + 2.0 * b[i] + 2.0 * c[i] + d[i])).collect()
-        };
-        let next_r = combine(r, &k1r, &v2, &v3, &v4);
-        let next_rd = combine(rd, &k1v, &k2v, &k3v, &k4v);
-        states.push(SimulatedState { t: t + dt, r: next_r, rd: next_rd });
-    }
-    Ok(states)
-}
-
-/// The quadratic interpolant through the points of a domain (knot, midpoint, knot on each
-/// interval, as Hermite-Simpson collocation implies for its controls) at phase `s` in [0, 1].
-pub fn interpolate_quadratic(points: &[Vec<f64>], s: f64) -> Vec<f64> {
-    let intervals = (points.len() - 1) / 2;
-    let u = s.clamp(0.0, 1.0) * intervals as f64;
-    let i = (u.floor() as usize).min(intervals - 1);
-    let w = u - i as f64;
-    let weights = [2.0 * (w - 0.5) * (w - 1.0), -4.0 * w * (w - 1.0), 2.0 * w * (w - 0.5)];
-    let (a, b, c) = (&points[2 * i], &points[2 * i + 1], &points[2 * i + 2]);
-    (0..a.len()).map(|k| weights[0] * a[k] + weights[1] * b[k] + weights[2] * c[k]).collect()
 }
 
 /// The full state of one point.
@@ -767,7 +253,7 @@ impl<'a> Verifier<'a> {
         let b = &file.bounds;
         let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
         let names = self.solution.coordinates.clone();
-        let limits = self.model.joint_limits().to_vec();
+        let joint_limits: Vec<model::JointLimits> = (0..self.solution.joints.len()).map(|j| self.lift.tightest_limits(&self.model, j)).collect();
         let (tol_eq, tol_b) = (Some(self.tol.equation), Some(self.tol.bound));
         let interval = |v: f64, [lo, hi]: [f64; 2]| (lo - v).max(v - hi).max(0.0);
         for d in 0..gait.domains.len() {
@@ -831,16 +317,14 @@ impl<'a> Verifier<'a> {
                     self.checks.record("height bounds", "m", tol_b, interval(p.r[i], b.height), self.at(d, Some(k), None));
                 }
                 // Bounds on the joints: the motors' URDF limits and the problem's ranges.
-                for (j, &c) in self.lift.joint_coordinates().to_vec().iter().enumerate() {
+                for (j, lim) in joint_limits.iter().enumerate() {
+                    let c = self.lift.joint_coordinates()[j];
                     let at = self.at(d, Some(k), Some(&names[c]));
-                    let motors = self.lift.motors[j].clone();
-                    let lim = |f: fn(&model::JointLimits) -> f64| motors.iter().map(|&i| f(&limits[i - model::BASE_DOF])).collect::<Vec<_>>();
-                    let urdf = [lim(|l| l.lower).into_iter().fold(f64::NEG_INFINITY, f64::max), lim(|l| l.upper).into_iter().fold(f64::INFINITY, f64::min)];
-                    self.checks.record("joint position limits (URDF)", "rad", tol_b, interval(p.r[c], urdf), at.clone());
-                    if let Some((g, kind)) = &self.lift.leg[c] {
-                        let range = match kind.as_str() {
+                    self.checks.record("joint position limits (URDF)", "rad", tol_b, interval(p.r[c], [lim.lower, lim.upper]), at.clone());
+                    if let Some((g, kind)) = self.lift.leg(c) {
+                        let range = match kind {
                             "thigh" => Some(deg(b.thigh_deg)),
-                            "calf" if domain.in_stance(*g) => Some(deg(b.stance_calf_deg)),
+                            "calf" if domain.in_stance(g) => Some(deg(b.stance_calf_deg)),
                             "calf" => Some(deg(b.calf_deg)),
                             _ => None,
                         };
@@ -848,11 +332,10 @@ impl<'a> Verifier<'a> {
                             self.checks.record("joint ranges of the problem", "rad", tol_b, interval(p.r[c], range), at.clone());
                         }
                     }
-                    let speed = lim(|l| l.velocity).into_iter().fold(f64::INFINITY, f64::min);
-                    let effort = lim(|l| l.effort).into_iter().fold(f64::INFINITY, f64::min);
-                    let (speed_tol, effort_tol) = (b.model_velocity_limits.then_some(self.tol.bound), b.model_torque_limits.then_some(self.tol.bound));
-                    self.checks.record("joint speed limits (URDF)", "rad/s", speed_tol, (p.rd[c].abs() - speed).max(0.0), at.clone());
-                    self.checks.record("joint torque limits (URDF)", "N m", effort_tol, (p.tau[j].abs() - effort).max(0.0), at);
+                    let speed_tol = b.model_velocity_limits.then_some(self.tol.bound);
+                    let effort_tol = b.model_torque_limits.then_some(self.tol.bound);
+                    self.checks.record("joint speed limits (URDF)", "rad/s", speed_tol, (p.rd[c].abs() - lim.velocity).max(0.0), at.clone());
+                    self.checks.record("joint torque limits (URDF)", "N m", effort_tol, (p.tau[j].abs() - lim.effort).max(0.0), at);
                 }
             }
             self.check_virtual_constraints(d);

@@ -1,6 +1,7 @@
 //! `gaitopt verify SOLUTION [--json OUT]`: re-check a solution's physics independently of the
 //! NLP, print the table, optionally write the report as JSON; exits non-zero if it fails.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
@@ -26,11 +27,12 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<bool> {
     let problem = Problem::load(&verify::problem_path(&solution, &args.solution))?;
     let report = verify::verify_against(&solution, &problem, &Tolerances::default())
         .with_context(|| format!("cannot verify {}", args.solution.display()))?;
-    println!("{report}");
+    let mut stdout = std::io::stdout().lock();
+    writeln!(stdout, "{report}")?;
     if let Some(out) = &args.json {
         let text = serde_json::to_string_pretty(&report)?;
         std::fs::write(out, text).with_context(|| format!("cannot write the report to {}", out.display()))?;
-        println!("report written to {}", out.display());
+        writeln!(stdout, "report written to {}", out.display())?;
     }
     Ok(report.passed)
 }
