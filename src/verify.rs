@@ -63,7 +63,7 @@ pub enum VerifyError {
     },
 }
 
-pub(crate) fn mismatch(field: impl Into<String>, reason: impl Into<String>) -> VerifyError {
+fn mismatch(field: impl Into<String>, reason: impl Into<String>) -> VerifyError {
     VerifyError::Mismatch { field: field.into(), reason: reason.into() }
 }
 
@@ -246,101 +246,123 @@ impl<'a> Verifier<'a> {
         equations_of_motion_residual(&self.model, &s.q, &s.v, &s.a, &self.lift.full_torque(&p.tau), &forces)
     }
 
-    /// Checks at every point: equations of motion, feet, forces and bounds.
+    /// Checks at every point: equations of motion, feet, forces and bounds; and each domain's
+    /// duration and virtual constraints.
     fn check_points(&mut self) {
-        let gait = &self.problem.gait;
-        let file = &self.problem.file;
-        let b = &file.bounds;
-        let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
-        let names = self.solution.coordinates.clone();
-        let joint_limits: Vec<model::JointLimits> = (0..self.solution.joints.len()).map(|j| self.lift.tightest_limits(&self.model, j)).collect();
-        let (tol_eq, tol_b) = (Some(self.tol.equation), Some(self.tol.bound));
-        let interval = |v: f64, [lo, hi]: [f64; 2]| (lo - v).max(v - hi).max(0.0);
-        for d in 0..gait.domains.len() {
-            let domain = &gait.domains[d];
+        let joint_limits: Vec<model::JointLimits> =
+            (0..self.solution.joints.len()).map(|j| self.lift.tightest_limits(&self.model, j)).collect();
+        for d in 0..self.problem.gait.domains.len() {
             let ds = self.domain(d);
-            let last = ds.points.len() - 1;
-            let event = &gait.events[d];
-            let previous = &gait.events[(d + gait.domains.len() - 1) % gait.domains.len()];
             for (k, p) in ds.points.iter().enumerate() {
                 let s = self.state(p);
-                let res = self.point_residual(d, p, &s);
-                for (i, &r) in res.iter().enumerate() {
-                    let coord = if i < model::BASE_DOF { BASE_NAMES[i].to_string() } else { self.model.actuated_joint_names()[i - model::BASE_DOF].clone() };
-                    let at = self.at(d, Some(k), Some(&coord));
-                    if SAGITTAL_BASE.contains(&i) {
-                        self.checks.record("equations of motion: x, z, pitch rows", "N, N m", tol_eq, r.abs(), at);
-                    } else if i < model::BASE_DOF {
-                        self.checks.record(&format!("unbalanced {} (reduction's lateral need)", lateral_name(i)), "N or N m", None, r.abs(), at);
-                    } else if !self.lift.is_held(i) {
-                        self.checks.record("equations of motion: leg joint rows", "N m", tol_eq, r.abs(), at);
-                    }
-                }
-                // Feet.
-                for (g, feet) in self.feet.iter().enumerate() {
-                    for &c in feet {
-                        let foot = self.foot_name(c).to_string();
-                        let at = self.at(d, Some(k), Some(&foot));
-                        if domain.in_stance(g) {
-                            let acc = model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
-                            self.checks.record("stance foot acceleration", "m/s^2", tol_eq, inf_norm(&acc), at);
-                        } else {
-                            let z = model::contact_position(&self.model, &s.q, c)[2];
-                            // Where the foot has just lifted (still a stance foot's height) or
-                            // lands (the touch-down guard) the stance and event checks apply.
-                            let just_lifted = k == 0 && previous.kind == EventKind::LiftOff && previous.groups.contains(&g);
-                            let lands = k == last && event.kind == EventKind::TouchDown && event.groups.contains(&g);
-                            if !just_lifted && !lands {
-                                self.checks.record("swing foot below ground", "m", tol_b, (-z).max(0.0), at.clone());
-                            }
-                            if domain.is_flight() && k == domain.intervals {
-                                self.checks.record("flight clearance at mid-flight", "m", tol_b, (file.flight_clearance - z).max(0.0), at);
-                            }
-                        }
-                    }
-                }
-                // Forces.
-                for (i, &g) in domain.stance.iter().enumerate() {
-                    let f = &p.forces[i];
-                    let at = self.at(d, Some(k), Some(&gait.groups[g].name));
-                    self.checks.record("friction cone and unilateral force", "N", tol_b, friction_violation(f[0], f[1], file.friction), at.clone());
-                    if k == last && event.kind == EventKind::LiftOff && event.groups.contains(&g) {
-                        self.checks.record("force of a lifting group at lift-off", "N", tol_b, inf_norm(f), at);
-                    }
-                }
-                // Bounds on the base.
-                let by_name = |n: &str| names.iter().position(|c| c == n);
-                if let Some(i) = by_name("pitch") {
-                    self.checks.record("pitch bounds", "rad", tol_b, interval(p.r[i], deg(b.pitch_deg)), self.at(d, Some(k), None));
-                }
-                if let Some(i) = by_name("z") {
-                    self.checks.record("height bounds", "m", tol_b, interval(p.r[i], b.height), self.at(d, Some(k), None));
-                }
-                // Bounds on the joints: the motors' URDF limits and the problem's ranges.
-                for (j, lim) in joint_limits.iter().enumerate() {
-                    let c = self.lift.joint_coordinates()[j];
-                    let at = self.at(d, Some(k), Some(&names[c]));
-                    self.checks.record("joint position limits (URDF)", "rad", tol_b, interval(p.r[c], [lim.lower, lim.upper]), at.clone());
-                    if let Some((g, kind)) = self.lift.leg(c) {
-                        let range = match kind {
-                            "thigh" => Some(deg(b.thigh_deg)),
-                            "calf" if domain.in_stance(g) => Some(deg(b.stance_calf_deg)),
-                            "calf" => Some(deg(b.calf_deg)),
-                            _ => None,
-                        };
-                        if let Some(range) = range {
-                            self.checks.record("joint ranges of the problem", "rad", tol_b, interval(p.r[c], range), at.clone());
-                        }
-                    }
-                    let speed_tol = b.model_velocity_limits.then_some(self.tol.bound);
-                    let effort_tol = b.model_torque_limits.then_some(self.tol.bound);
-                    self.checks.record("joint speed limits (URDF)", "rad/s", speed_tol, (p.rd[c].abs() - lim.velocity).max(0.0), at.clone());
-                    self.checks.record("joint torque limits (URDF)", "N m", effort_tol, (p.tau[j].abs() - lim.effort).max(0.0), at);
-                }
+                self.check_equations_of_motion(d, k, p, &s);
+                self.check_feet(d, k, &s);
+                self.check_forces(d, k, p);
+                self.check_bounds(d, k, p, &joint_limits);
             }
             self.check_virtual_constraints(d);
-            let bounds = domain.duration_bounds;
-            self.checks.record("duration bounds", "s", tol_b, interval(ds.duration, [bounds.0, bounds.1]), self.at(d, None, None));
+            let (lo, hi) = self.problem.gait.domains[d].duration_bounds;
+            self.checks.record("duration bounds", "s", Some(self.tol.bound), outside(ds.duration, [lo, hi]), self.at(d, None, None));
+        }
+    }
+
+    /// The full equations of motion: the driven rows must hold; the lateral rows are what the
+    /// reduction leaves unbalanced (report-only); the held rows are the hips' torques (see
+    /// [`Verifier::held_joint_torques`]).
+    fn check_equations_of_motion(&mut self, d: usize, k: usize, p: &PointSolution, s: &FullState) {
+        let tol = Some(self.tol.equation);
+        for (i, r) in self.point_residual(d, p, s).into_iter().enumerate() {
+            let coord = if i < model::BASE_DOF { BASE_NAMES[i].to_string() } else { self.model.actuated_joint_names()[i - model::BASE_DOF].clone() };
+            let at = self.at(d, Some(k), Some(&coord));
+            if SAGITTAL_BASE.contains(&i) {
+                self.checks.record("equations of motion: x, z, pitch rows", "N, N m", tol, r.abs(), at);
+            } else if i < model::BASE_DOF {
+                self.checks.record(&format!("unbalanced {} (reduction's lateral need)", lateral_name(i)), "N or N m", None, r.abs(), at);
+            } else if !self.lift.is_held(i) {
+                self.checks.record("equations of motion: leg joint rows", "N m", tol, r.abs(), at);
+            }
+        }
+    }
+
+    /// Stance feet do not accelerate; swing feet stay above the ground and clear it at the
+    /// middle of a flight.
+    fn check_feet(&mut self, d: usize, k: usize, s: &FullState) {
+        let gait = &self.problem.gait;
+        let domain = &gait.domains[d];
+        let last = 2 * domain.intervals;
+        let (event, previous) = (&gait.events[d], &gait.events[(d + gait.domains.len() - 1) % gait.domains.len()]);
+        for (g, feet) in self.feet.clone().iter().enumerate() {
+            for &c in feet {
+                let at = self.at(d, Some(k), Some(self.foot_name(c)));
+                if domain.in_stance(g) {
+                    let acc = model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
+                    self.checks.record("stance foot acceleration", "m/s^2", Some(self.tol.equation), inf_norm(&acc), at);
+                    continue;
+                }
+                let z = model::contact_position(&self.model, &s.q, c)[2];
+                // Where the foot has just lifted (still a stance foot's height) or lands (the
+                // touch-down guard) the stance and event checks apply instead.
+                let just_lifted = k == 0 && previous.kind == EventKind::LiftOff && previous.groups.contains(&g);
+                let lands = k == last && event.kind == EventKind::TouchDown && event.groups.contains(&g);
+                if !just_lifted && !lands {
+                    self.checks.record("swing foot below ground", "m", Some(self.tol.bound), (-z).max(0.0), at.clone());
+                }
+                if domain.is_flight() && k == domain.intervals {
+                    let short = (self.problem.file.flight_clearance - z).max(0.0);
+                    self.checks.record("flight clearance at mid-flight", "m", Some(self.tol.bound), short, at);
+                }
+            }
+        }
+    }
+
+    /// Friction cone and unilateral stance forces; zero force of a group as it lifts off.
+    fn check_forces(&mut self, d: usize, k: usize, p: &PointSolution) {
+        let gait = &self.problem.gait;
+        let (domain, event) = (&gait.domains[d], &gait.events[d]);
+        let tol = Some(self.tol.bound);
+        for (&g, f) in domain.stance.iter().zip(&p.forces) {
+            let at = self.at(d, Some(k), Some(&gait.groups[g].name));
+            let violation = friction_violation(f[0], f[1], self.problem.file.friction);
+            self.checks.record("friction cone and unilateral force", "N", tol, violation, at.clone());
+            if k == 2 * domain.intervals && event.kind == EventKind::LiftOff && event.groups.contains(&g) {
+                self.checks.record("force of a lifting group at lift-off", "N", tol, inf_norm(f), at);
+            }
+        }
+    }
+
+    /// Pitch and height bounds; joint positions against the motors' URDF limits and the
+    /// problem's ranges; joint speeds and torques against the URDF (checked where the problem
+    /// imposes them, reported otherwise).
+    fn check_bounds(&mut self, d: usize, k: usize, p: &PointSolution, joint_limits: &[model::JointLimits]) {
+        let b = &self.problem.file.bounds;
+        let domain = &self.problem.gait.domains[d];
+        let tol = Some(self.tol.bound);
+        let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
+        let names = &self.solution.coordinates;
+        let by_name = |n: &str| names.iter().position(|c| c == n);
+        if let Some(i) = by_name("pitch") {
+            self.checks.record("pitch bounds", "rad", tol, outside(p.r[i], deg(b.pitch_deg)), self.at(d, Some(k), None));
+        }
+        if let Some(i) = by_name("z") {
+            self.checks.record("height bounds", "m", tol, outside(p.r[i], b.height), self.at(d, Some(k), None));
+        }
+        let speed_tol = b.model_velocity_limits.then_some(self.tol.bound);
+        let effort_tol = b.model_torque_limits.then_some(self.tol.bound);
+        for (j, lim) in joint_limits.iter().enumerate() {
+            let c = self.lift.joint_coordinates()[j];
+            let at = self.at(d, Some(k), Some(&names[c]));
+            self.checks.record("joint position limits (URDF)", "rad", tol, outside(p.r[c], [lim.lower, lim.upper]), at.clone());
+            let range = match self.lift.leg(c) {
+                Some((_, "thigh")) => Some(deg(b.thigh_deg)),
+                Some((g, "calf")) if domain.in_stance(g) => Some(deg(b.stance_calf_deg)),
+                Some((_, "calf")) => Some(deg(b.calf_deg)),
+                _ => None,
+            };
+            if let Some(range) = range {
+                self.checks.record("joint ranges of the problem", "rad", tol, outside(p.r[c], range), at.clone());
+            }
+            self.checks.record("joint speed limits (URDF)", "rad/s", speed_tol, (p.rd[c].abs() - lim.velocity).max(0.0), at.clone());
+            self.checks.record("joint torque limits (URDF)", "N m", effort_tol, (p.tau[j].abs() - lim.effort).max(0.0), at);
         }
     }
 
@@ -450,7 +472,6 @@ impl<'a> Verifier<'a> {
                     self.checks.record("touch-down guard (landing foot height)", "m", tol_eq, z.abs(), at.clone());
                     let vel = model::contact_velocity(&self.model, &s.q, &s.v, c);
                     let w = &file.touchdown_velocity;
-                    let outside = |v: f64, [lo, hi]: [f64; 2]| (lo - v).max(v - hi).max(0.0);
                     let violation = outside(vel[0], w.horizontal).max(outside(vel[2], w.vertical));
                     self.checks.record("touch-down velocity window", "m/s", tol_b, violation, at);
                 }
@@ -613,6 +634,11 @@ fn lateral_name(i: usize) -> &'static str {
         3 => "yaw moment",
         _ => "roll moment",
     }
+}
+
+/// How far `v` lies outside `[lo, hi]` (0 inside).
+fn outside(v: f64, [lo, hi]: [f64; 2]) -> f64 {
+    (lo - v).max(v - hi).max(0.0)
 }
 
 fn inf_norm(v: &[f64]) -> f64 {
