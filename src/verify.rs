@@ -268,7 +268,7 @@ impl<'a> Verifier<'a> {
 
     /// The full equations of motion: the driven rows must hold; the lateral rows are what the
     /// reduction leaves unbalanced (report-only); the held rows are the hips' torques (see
-    /// [`Verifier::held_joint_torques`]).
+    /// `held_joint_torques`).
     fn check_equations_of_motion(&mut self, d: usize, k: usize, p: &PointSolution, s: &FullState) {
         let tol = Some(self.tol.equation);
         for (i, r) in self.point_residual(d, p, s).into_iter().enumerate() {
