@@ -1,0 +1,655 @@
+//! Independent re-check of a solved gait: the physics of a solution file, evaluated in the full
+//! 18-coordinate model without the NLP's blocks, and a forward simulation of every domain.
+//!
+//! This module owns its own lift from the solution's named coordinates into the full model
+//! ([`SagittalLift`]: `x, z, pitch` to the base, `<group>_<thigh|calf>` to every leg of the group,
+//! y, yaw, roll and the remaining joints (the hips) held at 0), the reduced constrained dynamics
+//! used to simulate ([`ReducedDynamics`]), and the report ([`VerifyReport`]). It reads the
+//! problem file (for bounds, groups and the cycle) and the model; it must not call the
+//! transcription, the coordinate map of `coords` or the robot of `robot`, so that a bug there
+//! shows up here instead of being repeated.
+//!
+//! Every residual is the largest over the points of the solution, with where it occurs. A check
+//! either has a tolerance ([`Tolerances`]) and can fail the report, or is report-only (the
+//! reduction's lateral and hip needs, the recomputed impact map, the trapezoid cost, the forward
+//! simulation's drift), shown so that a reader can judge it.
+
+mod physics;
+mod report;
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use crate::gait::EventKind;
+use crate::model::{self, Model, ModelError};
+use crate::problem::{Problem, ProblemError};
+use crate::solution::{DomainSolution, PointSolution, SolutionFile};
+
+pub use physics::{
+    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate, split_over_feet,
+    ReducedDynamics, SagittalLift, SimulatedState, BASE_NAMES, FORCE_AXES,
+};
+pub use report::{Check, CostOfTransport, DomainDrift, HeldJointTorque, Location, VerifyReport};
+use report::Checks;
+
+/// Full-coordinate indices of the base's sagittal coordinates x, z and pitch.
+const SAGITTAL_BASE: [usize; 3] = [0, 2, 4];
+/// RK4 steps between two consecutive collocation points of the forward simulation.
+pub const STEPS_PER_POINT: usize = 10;
+
+/// Why a solution could not be verified.
+#[derive(Debug, thiserror::Error)]
+pub enum VerifyError {
+    /// The solution's problem file could not be loaded.
+    #[error(transparent)]
+    Problem(#[from] ProblemError),
+    /// The problem's model could not be loaded.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The solution does not fit its problem or model.
+    #[error("solution field `{field}`: {reason}")]
+    Mismatch {
+        /// The offending field of the solution file, e.g. `domains[1].points[3].r`.
+        field: String,
+        /// What does not fit.
+        reason: String,
+    },
+    /// The constrained equations of motion could not be solved (dependent contact rows).
+    #[error("{context}: the constrained equations of motion are singular")]
+    Singular {
+        /// Where it happened.
+        context: String,
+    },
+}
+
+fn mismatch(field: impl Into<String>, reason: impl Into<String>) -> VerifyError {
+    VerifyError::Mismatch { field: field.into(), reason: reason.into() }
+}
+
+/// The tolerances a solution must meet to pass. Units are those of each check.
+#[derive(Clone, Debug, Serialize)]
+pub struct Tolerances {
+    /// Residual of an equation the NLP imposes at a point or event (equations of motion in N or
+    /// N m, impact in N s, foot acceleration in m/s^2, continuity and periodicity in m, rad,
+    /// m/s, rad/s, the touch-down guard in m, the average speed in m/s). Default 1e-6.
+    pub equation: f64,
+    /// Violation of a bound or inequality the NLP imposes (friction, unilateral force, joint,
+    /// pitch, height and duration bounds, swing height, flight clearance, touch-down velocity
+    /// window). Default 1e-6.
+    pub bound: f64,
+    /// Height and slip of a stance foot away from where the NLP imposes them (they follow from
+    /// the acceleration rows through the collocation, so they carry its discretization error;
+    /// measured 3e-6 on PF at 2 m/s), m. Default 1e-4.
+    pub stance_position: f64,
+    /// Velocity of a stance foot away from the impact that sets it to zero (the same
+    /// discretization error one derivative lower; measured 2e-4 on PF at 2 m/s), m/s.
+    /// Default 1e-3.
+    pub stance_velocity: f64,
+    /// Relative difference between the cost of transport recomputed by Simpson's rule from the
+    /// torques and joint speeds and the solution's summary. Default 1e-4.
+    pub cost_of_transport: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances { equation: 1e-6, bound: 1e-6, stance_position: 1e-4, stance_velocity: 1e-3, cost_of_transport: 1e-4 }
+    }
+}
+
+/// The full state of one point.
+struct FullState {
+    q: Vec<f64>,
+    v: Vec<f64>,
+    a: Vec<f64>,
+}
+
+/// Everything `verify` needs about a solution and its problem.
+struct Verifier<'a> {
+    solution: &'a SolutionFile,
+    problem: &'a Problem,
+    model: Model,
+    lift: SagittalLift,
+    /// Contact indices of each group's feet.
+    feet: Vec<Vec<usize>>,
+    tol: Tolerances,
+    checks: Checks,
+}
+
+/// Verifies a solution against the problem file it names (`solution.problem`) with the default
+/// tolerances.
+pub fn verify(solution: &SolutionFile) -> Result<VerifyReport, VerifyError> {
+    let problem = Problem::load(&solution.problem)?;
+    verify_against(solution, &problem, &Tolerances::default())
+}
+
+/// Verifies a solution against an already loaded problem with the given tolerances.
+pub fn verify_against(solution: &SolutionFile, problem: &Problem, tolerances: &Tolerances) -> Result<VerifyReport, VerifyError> {
+    let mut v = Verifier::new(solution, problem, tolerances.clone())?;
+    v.check_points();
+    v.check_stance_feet();
+    v.check_events()?;
+    v.check_cycle();
+    let (held_joint_torques, cost_of_transport) = (v.held_joint_torques(), v.cost_of_transport());
+    let simulation = v.simulate_domains()?;
+    let checks = v.checks.finish();
+    Ok(VerifyReport {
+        gait: solution.gait.clone(),
+        speed: problem.file.speed,
+        solver_status: solution.status.clone(),
+        passed: checks.iter().all(|c| c.passed),
+        tolerances: tolerances.clone(),
+        checks,
+        held_joint_torques,
+        cost_of_transport,
+        simulation,
+    })
+}
+
+impl<'a> Verifier<'a> {
+    fn new(solution: &'a SolutionFile, problem: &'a Problem, tol: Tolerances) -> Result<Self, VerifyError> {
+        let groups = &problem.gait.groups;
+        let frames: Vec<&str> = groups.iter().flat_map(|g| g.frames.iter().map(String::as_str)).collect();
+        let model = Model::from_urdf_file(&problem.file.model, &frames)?;
+        let lift = SagittalLift::new(&model, &solution.coordinates, &solution.joints, groups)?;
+        let feet = groups
+            .iter()
+            .map(|g| g.frames.iter().map(|f| model.contact_names().iter().position(|c| c == f).expect("loaded as a contact")).collect())
+            .collect();
+        let v = Verifier { solution, problem, model, lift, feet, tol, checks: Checks::default() };
+        v.check_shape()?;
+        Ok(v)
+    }
+
+    /// The solution has the problem's cycle and every vector its length.
+    fn check_shape(&self) -> Result<(), VerifyError> {
+        let (sol, gait) = (self.solution, &self.problem.gait);
+        let names: Vec<&str> = gait.groups.iter().map(|g| g.name.as_str()).collect();
+        if sol.groups != names {
+            return Err(mismatch("groups", format!("{:?}, but the problem's contact groups are {names:?}", sol.groups)));
+        }
+        if sol.domains.len() != gait.domains.len() || sol.events.len() != gait.events.len() {
+            return Err(mismatch(
+                "domains",
+                format!("{} domains and {} events, the problem has {} of each", sol.domains.len(), sol.events.len(), gait.domains.len()),
+            ));
+        }
+        let (n, m) = (self.lift.dim(), sol.joints.len());
+        for (d, (ds, dp)) in sol.domains.iter().zip(&gait.domains).enumerate() {
+            let stance: Vec<&str> = dp.stance.iter().map(|&g| names[g]).collect();
+            if ds.stance != stance {
+                return Err(mismatch(format!("domains[{d}].stance"), format!("{:?}, the problem has {stance:?}", ds.stance)));
+            }
+            if ds.points.len() != 2 * dp.intervals + 1 {
+                return Err(mismatch(
+                    format!("domains[{d}].points"),
+                    format!("{} points, the problem's {} intervals need {}", ds.points.len(), dp.intervals, 2 * dp.intervals + 1),
+                ));
+            }
+            if !(ds.duration.is_finite() && ds.duration > 0.0) {
+                return Err(mismatch(format!("domains[{d}].duration"), format!("must be positive, got {}", ds.duration)));
+            }
+            for (k, p) in ds.points.iter().enumerate() {
+                let field = |f: &str| format!("domains[{d}].points[{k}].{f}");
+                for (what, len, want) in [("r", p.r.len(), n), ("rd", p.rd.len(), n), ("rdd", p.rdd.len(), n), ("tau", p.tau.len(), m)] {
+                    if len != want {
+                        return Err(mismatch(field(what), format!("has {len} entries, expected {want}")));
+                    }
+                }
+                if p.forces.len() != stance.len() || p.forces.iter().any(|f| f.len() != FORCE_AXES.len()) {
+                    return Err(mismatch(field("forces"), format!("expected {} forces of 2 components", stance.len())));
+                }
+            }
+        }
+        for (e, (es, ep)) in sol.events.iter().zip(&gait.events).enumerate() {
+            let want = if ep.kind == EventKind::TouchDown { gait.domains[ep.to].stance.len() } else { 0 };
+            if es.impulses.len() != want || es.impulses.iter().any(|i| i.len() != FORCE_AXES.len()) {
+                return Err(mismatch(format!("events[{e}].impulses"), format!("expected {want} impulses of 2 components")));
+            }
+        }
+        if !sol.coordinates.iter().any(|c| c == "x") {
+            return Err(mismatch("coordinates", "has no `x`: the average speed and cost of transport need it"));
+        }
+        Ok(())
+    }
+
+    fn domain(&self, d: usize) -> &'a DomainSolution {
+        &self.solution.domains[d]
+    }
+
+    fn at(&self, d: usize, point: Option<usize>, item: Option<&str>) -> Option<Location> {
+        Some(Location {
+            domain: d,
+            domain_name: self.domain(d).name.clone(),
+            point,
+            item: item.map(str::to_string),
+        })
+    }
+
+    fn state(&self, p: &PointSolution) -> FullState {
+        FullState { q: self.lift.full(&p.r), v: self.lift.full(&p.rd), a: self.lift.full(&p.rdd) }
+    }
+
+    fn foot_name(&self, c: usize) -> &str {
+        &self.model.contact_names()[c]
+    }
+
+    fn x_index(&self) -> usize {
+        self.solution.coordinates.iter().position(|c| c == "x").expect("checked in check_shape")
+    }
+
+    /// The full-model residual at a point, its forces shared over the stance feet.
+    fn point_residual(&self, d: usize, p: &PointSolution, s: &FullState) -> Vec<f64> {
+        let stance = &self.problem.gait.domains[d].stance;
+        let forces: Vec<(usize, [f64; 3])> =
+            stance.iter().zip(&p.forces).flat_map(|(&g, f)| split_over_feet(&self.feet[g], f)).collect();
+        equations_of_motion_residual(&self.model, &s.q, &s.v, &s.a, &self.lift.full_torque(&p.tau), &forces)
+    }
+
+    /// Checks at every point: equations of motion, feet, forces and bounds; and each domain's
+    /// duration and virtual constraints.
+    fn check_points(&mut self) {
+        let joint_limits: Vec<model::JointLimits> =
+            (0..self.solution.joints.len()).map(|j| self.lift.tightest_limits(&self.model, j)).collect();
+        for d in 0..self.problem.gait.domains.len() {
+            let ds = self.domain(d);
+            for (k, p) in ds.points.iter().enumerate() {
+                let s = self.state(p);
+                self.check_equations_of_motion(d, k, p, &s);
+                self.check_feet(d, k, &s);
+                self.check_forces(d, k, p);
+                self.check_bounds(d, k, p, &joint_limits);
+            }
+            self.check_virtual_constraints(d);
+            let (lo, hi) = self.problem.gait.domains[d].duration_bounds;
+            self.checks.record("duration bounds", "s", Some(self.tol.bound), outside(ds.duration, [lo, hi]), self.at(d, None, None));
+        }
+    }
+
+    /// The full equations of motion: the driven rows must hold; the lateral rows are what the
+    /// reduction leaves unbalanced (report-only); the held rows are the hips' torques (see
+    /// `held_joint_torques`).
+    fn check_equations_of_motion(&mut self, d: usize, k: usize, p: &PointSolution, s: &FullState) {
+        let tol = Some(self.tol.equation);
+        for (i, r) in self.point_residual(d, p, s).into_iter().enumerate() {
+            let coord = if i < model::BASE_DOF { BASE_NAMES[i].to_string() } else { self.model.actuated_joint_names()[i - model::BASE_DOF].clone() };
+            let at = self.at(d, Some(k), Some(&coord));
+            if SAGITTAL_BASE.contains(&i) {
+                self.checks.record("equations of motion: x, z, pitch rows", "N, N m", tol, r.abs(), at);
+            } else if i < model::BASE_DOF {
+                self.checks.record(&format!("unbalanced {} (reduction's lateral need)", lateral_name(i)), "N or N m", None, r.abs(), at);
+            } else if !self.lift.is_held(i) {
+                self.checks.record("equations of motion: leg joint rows", "N m", tol, r.abs(), at);
+            }
+        }
+    }
+
+    /// Stance feet do not accelerate; swing feet stay above the ground and clear it at the
+    /// middle of a flight.
+    fn check_feet(&mut self, d: usize, k: usize, s: &FullState) {
+        let gait = &self.problem.gait;
+        let domain = &gait.domains[d];
+        let last = 2 * domain.intervals;
+        let (event, previous) = (&gait.events[d], &gait.events[(d + gait.domains.len() - 1) % gait.domains.len()]);
+        for (g, feet) in self.feet.clone().iter().enumerate() {
+            for &c in feet {
+                let at = self.at(d, Some(k), Some(self.foot_name(c)));
+                if domain.in_stance(g) {
+                    let acc = model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
+                    self.checks.record("stance foot acceleration", "m/s^2", Some(self.tol.equation), inf_norm(&acc), at);
+                    continue;
+                }
+                let z = model::contact_position(&self.model, &s.q, c)[2];
+                // Where the foot has just lifted (still a stance foot's height) or lands (the
+                // touch-down guard) the stance and event checks apply instead.
+                let just_lifted = k == 0 && previous.kind == EventKind::LiftOff && previous.groups.contains(&g);
+                let lands = k == last && event.kind == EventKind::TouchDown && event.groups.contains(&g);
+                if !just_lifted && !lands {
+                    self.checks.record("swing foot below ground", "m", Some(self.tol.bound), (-z).max(0.0), at.clone());
+                }
+                if domain.is_flight() && k == domain.intervals {
+                    let short = (self.problem.file.flight_clearance - z).max(0.0);
+                    self.checks.record("flight clearance at mid-flight", "m", Some(self.tol.bound), short, at);
+                }
+            }
+        }
+    }
+
+    /// Friction cone and unilateral stance forces; zero force of a group as it lifts off.
+    fn check_forces(&mut self, d: usize, k: usize, p: &PointSolution) {
+        let gait = &self.problem.gait;
+        let (domain, event) = (&gait.domains[d], &gait.events[d]);
+        let tol = Some(self.tol.bound);
+        for (&g, f) in domain.stance.iter().zip(&p.forces) {
+            let at = self.at(d, Some(k), Some(&gait.groups[g].name));
+            let violation = friction_violation(f[0], f[1], self.problem.file.friction);
+            self.checks.record("friction cone and unilateral force", "N", tol, violation, at.clone());
+            if k == 2 * domain.intervals && event.kind == EventKind::LiftOff && event.groups.contains(&g) {
+                self.checks.record("force of a lifting group at lift-off", "N", tol, inf_norm(f), at);
+            }
+        }
+    }
+
+    /// Pitch and height bounds; joint positions against the motors' URDF limits and the
+    /// problem's ranges; joint speeds and torques against the URDF (checked where the problem
+    /// imposes them, reported otherwise).
+    fn check_bounds(&mut self, d: usize, k: usize, p: &PointSolution, joint_limits: &[model::JointLimits]) {
+        let b = &self.problem.file.bounds;
+        let domain = &self.problem.gait.domains[d];
+        let tol = Some(self.tol.bound);
+        let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
+        let names = &self.solution.coordinates;
+        let by_name = |n: &str| names.iter().position(|c| c == n);
+        if let Some(i) = by_name("pitch") {
+            self.checks.record("pitch bounds", "rad", tol, outside(p.r[i], deg(b.pitch_deg)), self.at(d, Some(k), None));
+        }
+        if let Some(i) = by_name("z") {
+            self.checks.record("height bounds", "m", tol, outside(p.r[i], b.height), self.at(d, Some(k), None));
+        }
+        let speed_tol = b.model_velocity_limits.then_some(self.tol.bound);
+        let effort_tol = b.model_torque_limits.then_some(self.tol.bound);
+        for (j, lim) in joint_limits.iter().enumerate() {
+            let c = self.lift.joint_coordinates()[j];
+            let at = self.at(d, Some(k), Some(&names[c]));
+            self.checks.record("joint position limits (URDF)", "rad", tol, outside(p.r[c], [lim.lower, lim.upper]), at.clone());
+            let range = match self.lift.leg(c) {
+                Some((_, "thigh")) => Some(deg(b.thigh_deg)),
+                Some((g, "calf")) if domain.in_stance(g) => Some(deg(b.stance_calf_deg)),
+                Some((_, "calf")) => Some(deg(b.calf_deg)),
+                _ => None,
+            };
+            if let Some(range) = range {
+                self.checks.record("joint ranges of the problem", "rad", tol, outside(p.r[c], range), at.clone());
+            }
+            self.checks.record("joint speed limits (URDF)", "rad/s", speed_tol, (p.rd[c].abs() - lim.velocity).max(0.0), at.clone());
+            self.checks.record("joint torque limits (URDF)", "N m", effort_tol, (p.tau[j].abs() - lim.effort).max(0.0), at);
+        }
+    }
+
+    /// How closely the joints whose polynomial is imposed follow it (report-only: the NLP imposes
+    /// position and velocity at the first point and the acceleration at every point).
+    fn check_virtual_constraints(&mut self, d: usize) {
+        let ds = self.domain(d);
+        for name in &ds.bezier_imposed {
+            let (Some(j), Some(c)) = (self.solution.joints.iter().position(|n| n == name), self.solution.coordinates.iter().position(|n| n == name)) else {
+                continue;
+            };
+            let Some(alpha) = ds.bezier.get(j) else { continue };
+            for (k, p) in ds.points.iter().enumerate() {
+                let (value, second) = bezier(alpha, p.s);
+                let at = self.at(d, Some(k), Some(name));
+                self.checks.record("virtual constraint: |r - B(s)|", "rad", None, (p.r[c] - value).abs(), at.clone());
+                let residual = (p.rdd[c] - second / (ds.duration * ds.duration)).abs();
+                self.checks.record("virtual constraint: |rddot - B''(s)/T^2|", "rad/s^2", None, residual, at);
+            }
+        }
+    }
+
+    /// Where the stance of group `g` that is under way in domain `d` began: the first point of
+    /// that domain, and whether it lies in the previous stride (its x then is one stride back).
+    fn stance_start(&self, d: usize, g: usize) -> (usize, bool) {
+        let domains = &self.problem.gait.domains;
+        let count = domains.len();
+        let (mut start, mut previous_stride) = (d, false);
+        for _ in 1..count {
+            let before = (start + count - 1) % count;
+            if !domains[before].in_stance(g) {
+                break;
+            }
+            previous_stride |= start == 0;
+            start = before;
+        }
+        (start, previous_stride)
+    }
+
+    /// Every stance foot stays where it touched down, on the ground, at rest.
+    fn check_stance_feet(&mut self) {
+        let gait = &self.problem.gait;
+        let x = self.x_index();
+        let stride_distance = self.x_end() - self.domain(0).points[0].r[x];
+        let (tol_p, tol_v) = (Some(self.tol.stance_position), Some(self.tol.stance_velocity));
+        for d in 0..gait.domains.len() {
+            for &g in &gait.domains[d].stance {
+                let (start, previous_stride) = self.stance_start(d, g);
+                let anchor = self.state(&self.domain(start).points[0]);
+                for &c in &self.feet[g].clone() {
+                    let mut reference = model::contact_position(&self.model, &anchor.q, c);
+                    if previous_stride {
+                        reference[0] -= stride_distance;
+                    }
+                    let foot = self.foot_name(c).to_string();
+                    for (k, p) in self.domain(d).points.iter().enumerate() {
+                        let s = self.state(p);
+                        let pos = model::contact_position(&self.model, &s.q, c);
+                        let vel = model::contact_velocity(&self.model, &s.q, &s.v, c);
+                        let at = self.at(d, Some(k), Some(&foot));
+                        self.checks.record("stance foot height", "m", tol_p, pos[2].abs(), at.clone());
+                        let slip = (pos[0] - reference[0]).abs().max((pos[1] - reference[1]).abs());
+                        self.checks.record("stance foot slip since touch-down (x, y)", "m", tol_p, slip, at.clone());
+                        self.checks.record("stance foot velocity", "m/s", tol_v, inf_norm(&vel), at);
+                    }
+                }
+            }
+        }
+    }
+
+    fn x_end(&self) -> f64 {
+        let last = self.solution.domains.last().expect("a gait has domains");
+        last.points.last().expect("a domain has points").r[self.x_index()]
+    }
+
+    /// Continuity, periodicity, touch-down guards and velocity windows, and impacts.
+    fn check_events(&mut self) -> Result<(), VerifyError> {
+        let gait = &self.problem.gait;
+        let file = &self.problem.file;
+        let x = self.x_index();
+        let names = self.solution.coordinates.clone();
+        let (tol_eq, tol_b) = (Some(self.tol.equation), Some(self.tol.bound));
+        for (e, event) in gait.events.iter().enumerate() {
+            let (d, to) = (event.from, event.to);
+            let before = self.domain(d).points.last().expect("a domain has points");
+            let after = &self.domain(to).points[0];
+            let last = self.domain(d).points.len() - 1;
+            let family = if to == 0 { "periodicity" } else { "continuity" };
+            let label = format!("{} -> {}", self.domain(d).name, self.domain(to).name);
+            for c in (0..names.len()).filter(|&c| !(to == 0 && c == x)) {
+                let item = format!("{label} {}", names[c]);
+                self.checks.record(&format!("{family} of the coordinates"), "m or rad", tol_eq, (after.r[c] - before.r[c]).abs(), self.at(d, Some(last), Some(&item)));
+                if event.kind == EventKind::LiftOff {
+                    let jump = (after.rd[c] - before.rd[c]).abs();
+                    self.checks.record(&format!("{family} of the velocities at lift-off"), "m/s or rad/s", tol_eq, jump, self.at(d, Some(last), Some(&item)));
+                }
+            }
+            if event.kind == EventKind::LiftOff {
+                continue;
+            }
+            let s = self.state(before);
+            for &g in &event.groups {
+                for &c in &self.feet[g].clone() {
+                    let foot = self.foot_name(c).to_string();
+                    let at = self.at(d, Some(last), Some(&foot));
+                    let z = model::contact_position(&self.model, &s.q, c)[2];
+                    self.checks.record("touch-down guard (landing foot height)", "m", tol_eq, z.abs(), at.clone());
+                    let vel = model::contact_velocity(&self.model, &s.q, &s.v, c);
+                    let w = &file.touchdown_velocity;
+                    let violation = outside(vel[0], w.horizontal).max(outside(vel[2], w.vertical));
+                    self.checks.record("touch-down velocity window", "m/s", tol_b, violation, at);
+                }
+            }
+            // The impact into the next domain's stance set.
+            let stance = &gait.domains[to].stance;
+            let impulses = &self.solution.events[e].impulses;
+            let split: Vec<(usize, [f64; 3])> = stance.iter().zip(impulses).flat_map(|(&g, i)| split_over_feet(&self.feet[g], i)).collect();
+            let v_plus = self.lift.full(&after.rd);
+            let jump: Vec<f64> = v_plus.iter().zip(&s.v).map(|(a, b)| a - b).collect();
+            let res = impact_residual(&self.model, &s.q, &jump, &split);
+            for (i, &r) in res.iter().enumerate() {
+                let at = self.at(d, Some(last), Some(&label));
+                if !self.lift.is_held(i) {
+                    self.checks.record("impact: momentum balance, driven rows", "N s or N m s", tol_eq, r.abs(), at);
+                } else if i < model::BASE_DOF {
+                    self.checks.record("impact: lateral impulse the reduction lacks", "N s or N m s", None, r.abs(), at);
+                } else {
+                    self.checks.record("impact: held-joint impulse", "N m s", None, r.abs(), at);
+                }
+            }
+            for &g in stance {
+                for &c in &self.feet[g].clone() {
+                    let vel = model::contact_velocity(&self.model, &s.q, &v_plus, c);
+                    let foot = self.foot_name(c).to_string();
+                    self.checks.record("post-impact stance foot velocity", "m/s", tol_eq, inf_norm(&vel), self.at(d, Some(last), Some(&foot)));
+                }
+            }
+            for (&g, imp) in stance.iter().zip(impulses) {
+                let at = self.at(d, Some(last), Some(&gait.groups[g].name));
+                self.checks.record("impulse friction cone", "N s", tol_b, friction_violation(imp[0], imp[1], file.friction), at);
+            }
+            let dynamics = ReducedDynamics { model: &self.model, lift: &self.lift, stance: stance.iter().map(|&g| self.feet[g].clone()).collect() };
+            let (rd_plus, _) = dynamics
+                .impact(&before.r, &before.rd)
+                .ok_or_else(|| VerifyError::Singular { context: format!("impact {label}") })?;
+            let diff = rd_plus.iter().zip(&after.rd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            self.checks.record("impact map: recomputed rdot+ vs solution", "m/s or rad/s", None, diff, self.at(d, Some(last), Some(&label)));
+        }
+        Ok(())
+    }
+
+    /// The average speed over the cycle.
+    fn check_cycle(&mut self) {
+        let stride: f64 = self.solution.domains.iter().map(|d| d.duration).sum();
+        let distance = self.x_end() - self.domain(0).points[0].r[self.x_index()];
+        let error = (distance / stride - self.problem.file.speed).abs();
+        self.checks.record("average speed (x_end - x_start) / stride", "m/s", Some(self.tol.equation), error, None);
+    }
+
+    /// The torque each held joint needs, from its row of the full equations of motion.
+    fn held_joint_torques(&self) -> Vec<HeldJointTorque> {
+        let held: Vec<usize> = (model::BASE_DOF..self.model.nq()).filter(|&i| self.lift.is_held(i)).collect();
+        let mut out: Vec<HeldJointTorque> = held
+            .iter()
+            .map(|&i| HeldJointTorque {
+                joint: self.model.actuated_joint_names()[i - model::BASE_DOF].clone(),
+                max_abs: 0.0,
+                at: None,
+                effort_limit: self.model.joint_limits()[i - model::BASE_DOF].effort,
+            })
+            .collect();
+        for (d, ds) in self.solution.domains.iter().enumerate() {
+            for (k, p) in ds.points.iter().enumerate() {
+                let res = self.point_residual(d, p, &self.state(p));
+                for (h, &i) in out.iter_mut().zip(&held) {
+                    if res[i].abs() > h.max_abs {
+                        h.max_abs = res[i].abs();
+                        h.at = self.at(d, Some(k), None);
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The cost of transport from the torques and joint speeds, every motor counted.
+    fn cost_of_transport(&mut self) -> CostOfTransport {
+        let coords = self.lift.joint_coordinates().to_vec();
+        let motors = self.lift.motor_counts();
+        let power = |p: &PointSolution| -> f64 { coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum() };
+        let (mut simpson, mut trapezoid) = (0.0, 0.0);
+        for ds in &self.solution.domains {
+            let e: Vec<f64> = ds.points.iter().map(power).collect();
+            let intervals = (e.len() - 1) / 2;
+            let h = ds.duration / intervals as f64;
+            for i in 0..intervals {
+                simpson += h / 6.0 * (e[2 * i] + 4.0 * e[2 * i + 1] + e[2 * i + 2]);
+            }
+            trapezoid += e.windows(2).map(|w| h / 4.0 * (w[0] + w[1])).sum::<f64>();
+        }
+        let distance = self.x_end() - self.domain(0).points[0].r[self.x_index()];
+        let weight = self.model.total_mass() * model::GRAVITY * distance;
+        let cot = CostOfTransport { summary: self.solution.summary.cost_of_transport, simpson: simpson / weight, trapezoid: trapezoid / weight };
+        let relative = (cot.simpson - cot.summary).abs() / cot.summary.abs().max(f64::MIN_POSITIVE);
+        self.checks.record("cost of transport: Simpson vs summary (relative)", "1", Some(self.tol.cost_of_transport), relative, None);
+        cot
+    }
+
+    /// Simulates every domain from its first state under its solved torques.
+    fn simulate_domains(&self) -> Result<Vec<DomainDrift>, VerifyError> {
+        let gait = &self.problem.gait;
+        let mut out = Vec::new();
+        for (d, ds) in self.solution.domains.iter().enumerate() {
+            let dynamics = ReducedDynamics {
+                model: &self.model,
+                lift: &self.lift,
+                stance: gait.domains[d].stance.iter().map(|&g| self.feet[g].clone()).collect(),
+            };
+            let torques: Vec<Vec<f64>> = ds.points.iter().map(|p| p.tau.clone()).collect();
+            let last = ds.points.len() - 1;
+            let first = &ds.points[0];
+            let states = simulate(&dynamics, &first.r, &first.rd, ds.duration, last * STEPS_PER_POINT, |t| {
+                interpolate_quadratic(&torques, t / ds.duration)
+            })
+            .map_err(|e| match e {
+                VerifyError::Singular { context } => VerifyError::Singular { context: format!("domain {}: {context}", ds.name) },
+                other => other,
+            })?;
+            let gap = |a: &[f64], b: &[f64]| -> (f64, usize) {
+                a.iter().zip(b).map(|(x, y)| (x - y).abs()).enumerate().fold((0.0, 0), |best, (i, v)| if v > best.0 { (v, i) } else { best })
+            };
+            let max_position = ds.points.iter().enumerate().map(|(k, p)| gap(&states[k * STEPS_PER_POINT].r, &p.r).0).fold(0.0, f64::max);
+            let end = states.last().expect("the simulation has states");
+            let (end_position, worst) = gap(&end.r, &ds.points[last].r);
+            out.push(DomainDrift {
+                domain: ds.name.clone(),
+                end_position,
+                end_position_coordinate: self.lift.names()[worst].clone(),
+                end_velocity: gap(&end.rd, &ds.points[last].rd).0,
+                max_position,
+            });
+        }
+        Ok(out)
+    }
+}
+
+/// A Bezier polynomial of any order in the Bernstein basis at `s`: its value and its second
+/// derivative in `s`.
+fn bezier(alpha: &[f64], s: f64) -> (f64, f64) {
+    fn basis(coefficients: &[f64], s: f64) -> f64 {
+        let n = coefficients.len() - 1;
+        let mut binomial = 1.0;
+        let mut sum = 0.0;
+        for (r, a) in coefficients.iter().enumerate() {
+            sum += a * binomial * s.powi(r as i32) * (1.0 - s).powi((n - r) as i32);
+            binomial = binomial * (n - r) as f64 / (r + 1) as f64;
+        }
+        sum
+    }
+    let n = alpha.len() - 1;
+    let differences: Vec<f64> = alpha.windows(3).map(|w| w[2] - 2.0 * w[1] + w[0]).collect();
+    let second = if n >= 2 { (n * (n - 1)) as f64 * basis(&differences, s) } else { 0.0 };
+    (basis(alpha, s), second)
+}
+
+fn lateral_name(i: usize) -> &'static str {
+    match i {
+        1 => "y force",
+        3 => "yaw moment",
+        _ => "roll moment",
+    }
+}
+
+/// How far `v` lies outside `[lo, hi]` (0 inside).
+fn outside(v: f64, [lo, hi]: [f64; 2]) -> f64 {
+    (lo - v).max(v - hi).max(0.0)
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x.abs()).fold(0.0, f64::max)
+}
+
+/// Where a solution's problem file is: as written if it exists (relative to the current
+/// folder), else relative to the solution file's folder.
+pub fn problem_path(solution: &SolutionFile, solution_path: &std::path::Path) -> PathBuf {
+    if solution.problem.is_absolute() || solution.problem.exists() {
+        return solution.problem.clone();
+    }
+    solution_path.parent().map(|dir| dir.join(&solution.problem)).filter(|p| p.exists()).unwrap_or_else(|| solution.problem.clone())
+}
