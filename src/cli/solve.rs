@@ -9,6 +9,7 @@ use clap::Args;
 use gaitopt::problem::Problem;
 use gaitopt::solution::SolutionFile;
 use gaitopt::solve::{self, SolveOptions};
+use gaitopt::verify::{self, Tolerances};
 
 /// Arguments of `gaitopt solve`.
 #[derive(Args)]
@@ -53,7 +54,10 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<bool> {
     solution.save(&output).with_context(|| format!("cannot write the solution to {}", output.display()))?;
     print_summary(&solution);
     println!("solution written to {}", output.display());
-    Ok(solution.converged)
+    let report = verify::verify_against(&solution, &problem, &Tolerances::default())
+        .with_context(|| format!("cannot verify the solution in {}", output.display()))?;
+    println!("\n{report}");
+    Ok(solution.converged && report.passed)
 }
 
 /// Prints the summary block of a solution.
