@@ -67,4 +67,24 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
             assert!(tracking[j] < 1e-3, "domain {d} joint {j} tracks its polynomial to {}", tracking[j]);
         }
     }
+
+    // Its solution warm-starts the same gait at another speed and node count: fewer iterations.
+    let file = std::env::temp_dir().join(format!("gaitopt-pf-{}.solution.json", std::process::id()));
+    solution.save(&file).unwrap();
+    let faster = problem_with("pf_2ms.json", |j| {
+        j["ipopt"]["print_level"] = 0.into();
+        j["speed"] = 2.2.into();
+        j["gait"]["domains"][0]["intervals"] = 8.into();
+    });
+    let options = SolveOptions { warm_start: Some(file.clone()), ..SolveOptions::default() };
+    let warm = solve(&faster, &options, |_| true).unwrap();
+    std::fs::remove_file(&file).ok();
+    assert!(warm.converged, "warm start: {}", warm.status);
+    assert!(warm.summary.max_violation < 1e-6, "warm start: largest violation {:e}", warm.summary.max_violation);
+    assert!(
+        warm.summary.iterations < s.iterations,
+        "warm start took {} iterations, the cold start {}",
+        warm.summary.iterations,
+        s.iterations
+    );
 }

@@ -2,6 +2,9 @@
 //! differences of its own constraints and gradient, for every gait's problem file (with few
 //! intervals, so that a dense check stays fast).
 
+// Dense matrices are indexed by row and column on purpose: the checks read like the maths.
+#![allow(clippy::needless_range_loop)]
+
 use std::path::Path;
 
 use gaitopt::ipopt::Nlp;

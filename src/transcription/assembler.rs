@@ -220,7 +220,7 @@ pub struct Assembler {
 }
 
 /// Splits `values` into consecutive pieces of the given lengths.
-fn split_lengths<'a>(mut values: &'a mut [f64], lengths: impl Iterator<Item = usize>) -> Vec<&'a mut [f64]> {
+fn split_lengths(mut values: &mut [f64], lengths: impl Iterator<Item = usize>) -> Vec<&mut [f64]> {
     let mut pieces = Vec::new();
     for n in lengths {
         let (a, b) = values.split_at_mut(n);
