@@ -10,6 +10,7 @@ use crate::gait::{EventKind, Gait};
 use crate::robot::Robot;
 use crate::transcription::bezier::{self, COEFFICIENTS};
 use crate::transcription::layout::Layout;
+use crate::transcription::objective::simpson_weight;
 
 /// Parameters of the heuristic guess.
 #[derive(Clone, Copy, Debug)]
@@ -238,16 +239,21 @@ pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &Heuristic
     x
 }
 
-/// Sets the power slacks of every point to the positive and negative parts of `tau rdot`.
+/// Sets the power slacks of every point to the positive and negative parts of `tau rdot`, and
+/// each domain's energy sum to match them.
 pub fn fill_power_slacks(robot: &Robot, layout: &Layout, x: &mut [f64]) {
     for vars in &layout.domains {
-        for p in &vars.points {
+        let intervals = (vars.points.len() - 1) / 2;
+        let mut energy = 0.0;
+        for (k, p) in vars.points.iter().enumerate() {
             for (j, joint) in robot.map.joints().iter().enumerate() {
                 let power = x[p.tau + j] * x[p.rd + joint.coord];
                 x[p.power_pos + j] = power.max(0.0);
                 x[p.power_neg + j] = (-power).max(0.0);
+                energy += power.abs() * joint.motors.len() as f64 * simpson_weight(k, intervals);
             }
         }
+        x[vars.energy] = energy;
     }
 }
 

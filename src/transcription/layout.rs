@@ -33,6 +33,9 @@ pub struct DomainVars {
     pub points: Vec<PointVars>,
     /// The duration.
     pub duration: usize,
+    /// The domain's energy sum `sum_k w_k sum_j motors_j (p_j + n_j)` (Simpson weights `w_k`);
+    /// its mechanical work is `T / (6 N)` times it.
+    pub energy: usize,
     /// For each joint, the first of its `COEFFICIENTS` Bezier coefficients, where the domain
     /// imposes its virtual constraint (`None` for a joint left free).
     pub alpha: Vec<Option<usize>>,
@@ -87,10 +90,11 @@ impl Layout {
                 })
                 .collect();
             let duration = take(1);
+            let energy = take(1);
             let alpha = (0..joints)
                 .map(|j| bezier_joints[index].contains(&j).then(|| take(COEFFICIENTS)))
                 .collect();
-            domains.push(DomainVars { points, duration, alpha });
+            domains.push(DomainVars { points, duration, energy, alpha });
         }
         let events = gait
             .events

@@ -32,7 +32,7 @@ use dynamics::{ContactAcceleration, Dynamics};
 use impact::Impact;
 use layout::Layout;
 use linking::{AverageSpeed, Difference};
-use objective::{CostOfTransport, MechanicalPower};
+use objective::{CostOfTransport, DomainEnergy, MechanicalPower};
 
 /// The transcribed problem: layout, bounds, blocks, and the start the solver gets.
 pub struct Transcription {
@@ -206,14 +206,18 @@ impl Transcription {
         let mut inputs = vec![x_end, x_start];
         inputs.extend(&durations);
         b.equal("average speed", &AverageSpeed { domains: num_domains }, inputs.clone(), vec![file.speed]);
-        for vars in &layout.domains {
+        let motors: Vec<f64> = joints.iter().map(|j| j.motors.len() as f64).collect();
+        for (domain, vars) in gait.domains.iter().zip(&layout.domains) {
+            let mut energy_inputs = vec![vars.energy];
             for p in &vars.points {
-                inputs.extend(run(p.power_pos, 2 * m));
+                energy_inputs.extend(run(p.power_pos, 2 * m));
             }
+            let energy = DomainEnergy { intervals: domain.intervals, motors: motors.clone() };
+            b.equal("domain energy", &energy, energy_inputs, vec![]);
+            inputs.push(vars.energy);
         }
         let cot = CostOfTransport {
             intervals: gait.domains.iter().map(|d| d.intervals).collect(),
-            motors: joints.iter().map(|j| j.motors.len() as f64).collect(),
             weight: robot.model.total_mass() * crate::model::GRAVITY,
         };
         b.minimize(&cot, inputs, vec![]);

@@ -23,45 +23,70 @@ impl BlockFunction for MechanicalPower {
     }
 }
 
-/// `COT = sum_d h_d/6 sum_intervals (e_k + 4 e_mid + e_k1) / (m g (x_end - x_start))`, with
-/// `e = sum_j motors_j (p_j + n_j)` and `h_d = T_d / N_d`.
-/// Inputs `[x_end, x_start, T_0..T_{D-1}, then for every domain and point: p (m), n (m)]`.
+/// Simpson's weight of point `k` of a domain of `intervals` intervals: 1 at its ends, 2 at
+/// interior knots, 4 at midpoints.
+pub fn simpson_weight(k: usize, intervals: usize) -> f64 {
+    if k == 0 || k == 2 * intervals {
+        1.0
+    } else if k % 2 == 1 {
+        4.0
+    } else {
+        2.0
+    }
+}
+
+/// A domain's energy sum `E = sum_k w_k sum_j motors_j (p_j + n_j)` as a linear row
+/// `E - sum ... = 0`, so that the objective couples only `T`, `E` and `x` (a dense coupling of
+/// every slack with `T` would fill Ipopt's factorization). Inputs `[E, then for every point: p (m), n (m)]`.
+pub struct DomainEnergy {
+    /// Intervals of the domain.
+    pub intervals: usize,
+    /// Motors driven by each torque variable.
+    pub motors: Vec<f64>,
+}
+
+impl BlockFunction for DomainEnergy {
+    fn key(&self) -> String {
+        format!("domain_energy(N={}, motors={:?})", self.intervals, self.motors)
+    }
+    fn num_inputs(&self) -> usize {
+        1 + (2 * self.intervals + 1) * 2 * self.motors.len()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let m = self.motors.len();
+        let mut sum = T::zero();
+        for k in 0..=2 * self.intervals {
+            let base = 1 + 2 * m * k;
+            for j in 0..m {
+                sum += (x[base + j] + x[base + m + j]) * (self.motors[j] * simpson_weight(k, self.intervals));
+            }
+        }
+        out.push(x[0] - sum);
+    }
+}
+
+/// `COT = sum_d T_d E_d / (6 N_d) / (m g (x_end - x_start))`: every motor's `|tau v|` integrated by
+/// Simpson's rule on each interval, over the weight times the distance.
+/// Inputs `[x_end, x_start, T_0..T_{D-1}, E_0..E_{D-1}]`.
 pub struct CostOfTransport {
     /// Intervals of each domain.
     pub intervals: Vec<usize>,
-    /// Motors driven by each torque variable (each counts once per motor).
-    pub motors: Vec<f64>,
     /// Weight `m g` of the robot, N.
     pub weight: f64,
 }
 
 impl BlockFunction for CostOfTransport {
     fn key(&self) -> String {
-        format!("cost_of_transport(N={:?}, motors={:?}, weight={})", self.intervals, self.motors, self.weight)
+        format!("cost_of_transport(N={:?}, weight={})", self.intervals, self.weight)
     }
     fn num_inputs(&self) -> usize {
-        let points: usize = self.intervals.iter().map(|n| 2 * n + 1).sum();
-        2 + self.intervals.len() + points * 2 * self.motors.len()
+        2 + 2 * self.intervals.len()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
-        let m = self.motors.len();
         let domains = self.intervals.len();
-        let mut cursor = 2 + domains;
         let mut work = T::zero();
         for (d, &n) in self.intervals.iter().enumerate() {
-            let mut sum = T::zero();
-            for k in 0..=2 * n {
-                // Simpson's weights over the points of the domain: 1 at its ends, 2 at interior
-                // knots, 4 at midpoints.
-                let w = if k == 0 || k == 2 * n { 1.0 } else if k % 2 == 1 { 4.0 } else { 2.0 };
-                let mut e = T::zero();
-                for j in 0..m {
-                    e += (x[cursor + j] + x[cursor + m + j]) * self.motors[j];
-                }
-                sum += e * w;
-                cursor += 2 * m;
-            }
-            work += sum * x[2 + d] * (1.0 / (6.0 * n as f64));
+            work += x[2 + d] * x[2 + domains + d] * (1.0 / (6.0 * n as f64));
         }
         out.push(work / ((x[0] - x[1]) * self.weight));
     }
