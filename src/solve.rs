@@ -101,7 +101,9 @@ pub fn solve(
 ) -> Result<SolutionFile, SolveError> {
     let setup_start = Instant::now();
     let mut transcription = prepare(problem, options)?;
-    let warm = transcription.start_multipliers.is_some() || options.warm_start.is_some();
+    // The small barrier of a warm start only suits a start with multipliers (the same nodes);
+    // a resampled start has none and begins like a cold one, from a better point.
+    let warm = transcription.start_multipliers.is_some();
     let mut solver = Solver::new();
     for (name, value) in &problem.file.ipopt {
         solver = apply_option(solver, name, value);

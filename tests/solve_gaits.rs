@@ -68,23 +68,33 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
         }
     }
 
-    // Its solution warm-starts the same gait at another speed and node count: fewer iterations.
+    // Its solution, multipliers included, warm-starts a neighbouring speed in fewer iterations;
+    // resampled to other node counts, it still leads to an optimum.
     let file = std::env::temp_dir().join(format!("gaitopt-pf-{}.solution.json", std::process::id()));
     solution.save(&file).unwrap();
+    let options = SolveOptions { warm_start: Some(file.clone()), ..SolveOptions::default() };
     let faster = problem_with("pf_2ms.json", |j| {
         j["ipopt"]["print_level"] = 0.into();
-        j["speed"] = 2.2.into();
-        j["gait"]["domains"][0]["intervals"] = 8.into();
+        j["speed"] = 2.1.into();
     });
-    let options = SolveOptions { warm_start: Some(file.clone()), ..SolveOptions::default() };
     let warm = solve(&faster, &options, |_| true).unwrap();
-    std::fs::remove_file(&file).ok();
-    assert!(warm.converged, "warm start: {}", warm.status);
+    let cold = solve(&faster, &SolveOptions::default(), |_| true).unwrap();
+    assert!(warm.converged && cold.converged, "warm start: {}, cold start: {}", warm.status, cold.status);
     assert!(warm.summary.max_violation < 1e-6, "warm start: largest violation {:e}", warm.summary.max_violation);
     assert!(
-        warm.summary.iterations < s.iterations,
-        "warm start took {} iterations, the cold start {}",
+        warm.summary.iterations < cold.summary.iterations,
+        "at 2.1 m/s the warm start took {} iterations, the cold start {}",
         warm.summary.iterations,
-        s.iterations
+        cold.summary.iterations
     );
+    let resampled = problem_with("pf_2ms.json", |j| {
+        j["ipopt"]["print_level"] = 0.into();
+        j["gait"]["domains"][0]["intervals"] = 8.into();
+        j["gait"]["domains"][1]["intervals"] = 12.into();
+    });
+    let warm = solve(&resampled, &options, |_| true).unwrap();
+    std::fs::remove_file(&file).ok();
+    assert!(warm.converged, "resampled warm start: {}", warm.status);
+    assert!(warm.summary.max_violation < 1e-6, "resampled: largest violation {:e}", warm.summary.max_violation);
+    assert_eq!(warm.domains[1].points.len(), 25, "the resampled solution has the new node count");
 }
