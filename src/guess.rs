@@ -226,8 +226,11 @@ pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &Heuristic
                 }
             }
         }
+        let event = &gait.events[d];
+        let no_lift: &[usize] = &[];
         for (k, p) in vars.points.iter().enumerate() {
-            fit_torques_and_forces(robot, domain, p, &mut x, params.friction, k == last && lifts(gait, d));
+            let lifting = if k == last && event.kind == EventKind::LiftOff { &event.groups[..] } else { no_lift };
+            fit_torques_and_forces(robot, domain, p, &mut x, params.friction, lifting);
         }
     }
     for (e, event) in gait.events.iter().enumerate() {
@@ -257,44 +260,45 @@ pub fn fill_power_slacks(robot: &Robot, layout: &Layout, x: &mut [f64]) {
     }
 }
 
-fn lifts(gait: &Gait, d: usize) -> bool {
-    gait.events[d].kind == EventKind::LiftOff
-}
-
 /// Least-squares torques and stance forces on the equations of motion at one point, forces
-/// clipped into the friction cone (zero for a group that lifts off at this point).
+/// clipped into the friction cone. The groups in `lifting` lift off at this point: their forces
+/// are zero (as their bounds fix them) and are no unknowns of the fit.
 fn fit_torques_and_forces(
     robot: &Robot,
     domain: &crate::gait::Domain,
     p: &crate::transcription::layout::PointVars,
     x: &mut [f64],
     mu: f64,
-    lifting_point: bool,
+    lifting: &[usize],
 ) {
     let n = robot.dim();
     let m = robot.num_joints();
     let fd = robot.force_dim();
     let unknowns = m + fd * domain.stance.len();
+    let pushing: Vec<bool> = domain.stance.iter().map(|g| !lifting.contains(g)).collect();
+    let columns: Vec<usize> = (0..unknowns).filter(|&i| i < m || pushing[(i - m) / fd]).collect();
     let (r, rd, rdd) = (x[p.r..p.r + n].to_vec(), x[p.rd..p.rd + n].to_vec(), x[p.rdd..p.rdd + n].to_vec());
     let residual = |u: &[f64]| robot.dynamics_residual(&r, &rd, &rdd, &u[..m], &domain.stance, &u[m..]);
     let zero = vec![0.0; unknowns];
     let b = residual(&zero);
-    let mut a = DMatrix::zeros(n, unknowns);
-    for i in 0..unknowns {
+    let mut a = DMatrix::zeros(n, columns.len());
+    for (col, &i) in columns.iter().enumerate() {
         let mut e = zero.clone();
         e[i] = 1.0;
         let ri = residual(&e);
         for row in 0..n {
-            a[(row, i)] = b[row] - ri[row];
+            a[(row, col)] = b[row] - ri[row];
         }
     }
-    let solution = a.svd(true, true).solve(&DVector::from_vec(b), 1e-9).expect("SVD solve");
-    for j in 0..m {
-        x[p.tau + j] = solution[j];
+    let reduced = a.svd(true, true).solve(&DVector::from_vec(b), 1e-9).expect("SVD solve");
+    let mut solution = vec![0.0; unknowns];
+    for (col, &i) in columns.iter().enumerate() {
+        solution[i] = reduced[col];
     }
+    x[p.tau..p.tau + m].copy_from_slice(&solution[..m]);
     for (k, &start) in p.forces.iter().enumerate() {
-        let f = &solution.as_slice()[m + k * fd..m + (k + 1) * fd];
-        let normal = if lifting_point { 0.0 } else { f[fd - 1].max(0.0) };
+        let f = &solution[m + k * fd..m + (k + 1) * fd];
+        let normal = f[fd - 1].max(0.0);
         for c in 0..fd - 1 {
             x[start + c] = f[c].clamp(-mu * normal, mu * normal);
         }
