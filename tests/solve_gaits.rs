@@ -1,7 +1,6 @@
 //! Whole solves: Ipopt's own derivative checker on a small instance, and the pronking problem
-//! from a cold start to an optimum that satisfies its own constraints. The other gaits' solves are
-//! slower and live in `tests/solve_bounding.rs` (ignored by default; `cargo test --release --
-//! --ignored` runs them).
+//! from a cold start to an optimum that satisfies its own constraints, then warm starts from it.
+//! The bounding gaits' solves are in `tests/solve_bounding.rs`.
 
 use std::path::Path;
 
