@@ -24,6 +24,14 @@ pub enum SolveError {
         /// What went wrong.
         reason: String,
     },
+    /// An Ipopt option has a value of the wrong type.
+    #[error("{file}: {reason}")]
+    Option {
+        /// The problem file.
+        file: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
     /// The warm-start solution could not be used.
     #[error(transparent)]
     WarmStart(#[from] SolutionError),
@@ -84,12 +92,15 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
 
 /// Applies one option from JSON: strings as string options, integers as integer options (the
 /// wrapper converts them where Ipopt wants a number), other numbers as number options.
-fn apply_option<'a>(solver: Solver<'a>, name: &str, value: &serde_json::Value) -> Solver<'a> {
+fn apply_option<'a>(solver: Solver<'a>, name: &str, value: &serde_json::Value) -> Result<Solver<'a>, String> {
     match value {
-        serde_json::Value::String(s) => solver.option_str(name, s),
-        serde_json::Value::Number(n) if n.is_i64() => solver.option_int(name, n.as_i64().expect("checked")),
-        serde_json::Value::Number(n) => solver.option_num(name, n.as_f64().expect("JSON numbers are finite")),
-        other => unreachable!("problem validation admits strings and numbers only, got {other}"),
+        serde_json::Value::String(s) => Ok(solver.option_str(name, s)),
+        serde_json::Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => Ok(solver.option_int(name, i)),
+            (None, Some(x)) => Ok(solver.option_num(name, x)),
+            (None, None) => Err(format!("Ipopt option `{name}`: {n} is not a representable number")),
+        },
+        other => Err(format!("Ipopt option `{name}` must be a string or a number, got {other}")),
     }
 }
 
@@ -105,16 +116,11 @@ pub fn solve(
     // a resampled start has none and begins like a cold one, from a better point.
     let warm = transcription.start_multipliers.is_some();
     let mut solver = Solver::new();
-    for (name, value) in &problem.file.ipopt {
-        solver = apply_option(solver, name, value);
-    }
-    if warm {
-        for (name, value) in &problem.file.warm_start_ipopt {
-            solver = apply_option(solver, name, value);
-        }
-    }
-    for (name, value) in &options.ipopt_overrides {
-        solver = apply_option(solver, name, value);
+    let warm_options = if warm { problem.file.warm_start_ipopt.iter().collect() } else { Vec::new() };
+    let overrides = options.ipopt_overrides.iter().map(|(n, v)| (n, v));
+    for (name, value) in problem.file.ipopt.iter().chain(warm_options).chain(overrides) {
+        solver = apply_option(solver, name, value)
+            .map_err(|reason| SolveError::Option { file: problem.path.clone(), reason })?;
     }
     let setup_seconds = setup_start.elapsed().as_secs_f64();
     let result = solver
