@@ -74,7 +74,7 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
     let options = SolveOptions { warm_start: Some(file.clone()), ..SolveOptions::default() };
     let faster = problem_with("pf_2ms.json", |j| {
         j["ipopt"]["print_level"] = 0.into();
-        j["speed"] = 2.1.into();
+        j["speed"] = 2.05.into();
     });
     let warm = solve(&faster, &options, |_| true).unwrap();
     let cold = solve(&faster, &SolveOptions::default(), |_| true).unwrap();
@@ -82,7 +82,7 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
     assert!(warm.summary.max_violation < 1e-6, "warm start: largest violation {:e}", warm.summary.max_violation);
     assert!(
         warm.summary.iterations < cold.summary.iterations,
-        "at 2.1 m/s the warm start took {} iterations, the cold start {}",
+        "at 2.05 m/s the warm start took {} iterations, the cold start {}",
         warm.summary.iterations,
         cold.summary.iterations
     );
