@@ -100,6 +100,37 @@ impl DerivativeReport {
         mismatch
     }
 
+    /// Compares the `rows` of the exact column `j` (scattered into `column`, its structure
+    /// marked in `present`) with their finite differences `fd(row)`, keeping the mismatches.
+    #[allow(clippy::too_many_arguments)]
+    fn compare_column(
+        &mut self,
+        options: &DerivativeCheckOptions,
+        derivative: Derivative,
+        j: usize,
+        rows: std::ops::Range<usize>,
+        column: &[f64],
+        present: &[bool],
+        fd: impl Fn(usize) -> f64,
+    ) {
+        for i in rows {
+            let finite_difference = fd(i);
+            if self.mismatches(options, column[i], finite_difference) {
+                self.keep(
+                    options,
+                    DerivativeMismatch {
+                        derivative,
+                        row: i,
+                        column: j,
+                        exact: column[i],
+                        finite_difference,
+                        in_structure: present[i],
+                    },
+                );
+            }
+        }
+    }
+
     /// Keeps a mismatch if there is room in the report.
     fn keep(&mut self, options: &DerivativeCheckOptions, entry: DerivativeMismatch) {
         if self.mismatches.len() < options.max_reported {
@@ -134,6 +165,14 @@ impl ColumnIndex {
         }
         starts.push(entries.len());
         ColumnIndex { starts, entries }
+    }
+
+    /// Zeroes the rows a [`ColumnIndex::scatter`] touched.
+    fn clear(touched: &[(usize, usize)], dense: &mut [f64], present: &mut [bool]) {
+        for &(row, _) in touched {
+            dense[row] = 0.0;
+            present[row] = false;
+        }
     }
 
     /// Scatters column `j` of the matrix with `values` into `dense` (summing duplicates) and
@@ -215,26 +254,9 @@ pub fn check_derivatives<P: Nlp + ?Sized>(
             );
         }
         let touched = jacobian_columns.scatter(j, &jacobian, &mut column, &mut present);
-        for i in 0..m {
-            let fd = (g_plus[i] - g_minus[i]) / (2.0 * h);
-            if report.mismatches(options, column[i], fd) {
-                report.keep(
-                    options,
-                    DerivativeMismatch {
-                        derivative: Derivative::Jacobian,
-                        row: i,
-                        column: j,
-                        exact: column[i],
-                        finite_difference: fd,
-                        in_structure: present[i],
-                    },
-                );
-            }
-        }
-        for &(row, _) in touched {
-            column[row] = 0.0;
-            present[row] = false;
-        }
+        let fd = |i: usize| (g_plus[i] - g_minus[i]) / (2.0 * h);
+        report.compare_column(options, Derivative::Jacobian, j, 0..m, &column, &present, fd);
+        ColumnIndex::clear(touched, &mut column, &mut present);
     }
     if !options.second_order {
         return Ok(report);
@@ -279,26 +301,9 @@ pub fn check_derivatives<P: Nlp + ?Sized>(
         lagrangian_gradient(nlp, &x, &mut l_minus)?;
         x[j] = x0[j];
         let touched = hessian_columns.scatter(j, &hessian, &mut column, &mut present);
-        for i in j..n {
-            let fd = (l_plus[i] - l_minus[i]) / (2.0 * h);
-            if report.mismatches(options, column[i], fd) {
-                report.keep(
-                    options,
-                    DerivativeMismatch {
-                        derivative: Derivative::Hessian,
-                        row: i,
-                        column: j,
-                        exact: column[i],
-                        finite_difference: fd,
-                        in_structure: present[i],
-                    },
-                );
-            }
-        }
-        for &(row, _) in touched {
-            column[row] = 0.0;
-            present[row] = false;
-        }
+        let fd = |i: usize| (l_plus[i] - l_minus[i]) / (2.0 * h);
+        report.compare_column(options, Derivative::Hessian, j, j..n, &column, &present, fd);
+        ColumnIndex::clear(touched, &mut column, &mut present);
     }
     Ok(report)
 }
