@@ -139,11 +139,6 @@ impl CoordinateMap {
         self.names.len()
     }
 
-    /// Number of full coordinates.
-    pub fn full_dim(&self) -> usize {
-        self.source.len()
-    }
-
     /// Names of the reduced coordinates.
     pub fn names(&self) -> &[String] {
         &self.names
@@ -211,5 +206,57 @@ impl CoordinateMap {
             }
         }
         r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn a1() -> Model {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/a1.urdf");
+        Model::from_urdf_file(&path, &[]).unwrap()
+    }
+
+    #[test]
+    fn the_sagittal_map_copies_right_legs_to_left_and_holds_the_rest() {
+        let model = a1();
+        let (front, rear) = (vec!["FR".to_string(), "FL".to_string()], vec!["RR".to_string(), "RL".to_string()]);
+        let map = CoordinateMap::sagittal(&model, &[("front", &front), ("rear", &rear)]).unwrap();
+        assert_eq!(map.dim(), 7);
+        let r = [0.3, 0.28, 0.05, 0.8, -1.6, 0.9, -1.5];
+        let q = map.position(&r);
+        let joint = |name: &str| BASE_DOF + model.actuated_joint_names().iter().position(|n| n == name).unwrap();
+        assert_eq!([q[0], q[1], q[2], q[3], q[4], q[5]], [0.3, 0.0, 0.28, 0.0, 0.05, 0.0]);
+        for leg in ["FR", "FL"] {
+            assert_eq!(q[joint(&format!("{leg}_hip_joint"))], 0.0);
+            assert_eq!(q[joint(&format!("{leg}_thigh_joint"))], 0.8);
+            assert_eq!(q[joint(&format!("{leg}_calf_joint"))], -1.6);
+        }
+        assert_eq!(q[joint("RL_calf_joint")], -1.5);
+        assert_eq!(map.reduce(&q), r.to_vec());
+        // G^T G counts how many full coordinates each reduced one drives.
+        let ones = vec![1.0; 7];
+        assert_eq!(map.project(&map.velocity(&ones)), vec![1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 2.0]);
+        // Each torque drives both motors of its pair.
+        assert_eq!(map.actuation(&[1.0, 2.0, 3.0, 4.0]), vec![0.0, 0.0, 0.0, 2.0, 4.0, 6.0, 8.0]);
+        assert!(CoordinateMap::sagittal(&model, &[("front", &front), ("again", &front)]).is_err());
+        let missing = vec!["XX".to_string()];
+        assert!(CoordinateMap::sagittal(&model, &[("front", &missing)]).unwrap_err().contains("XX_hip_joint"));
+    }
+
+    #[test]
+    fn the_identity_map_is_the_full_model() {
+        let model = a1();
+        let map = CoordinateMap::identity(&model);
+        assert_eq!(map.dim(), model.nq());
+        let r: Vec<f64> = (0..model.nq()).map(|i| i as f64 * 0.1).collect();
+        assert_eq!(map.position(&r), r);
+        assert_eq!(map.project(&r), r);
+        let tau = vec![1.0; map.joints().len()];
+        let mut expected = vec![0.0; BASE_DOF];
+        expected.extend(vec![1.0; model.nq() - BASE_DOF]);
+        assert_eq!(map.actuation(&tau), expected);
+        assert_eq!(map.joints()[2].kind, JointKind::Calf);
     }
 }

@@ -165,11 +165,6 @@ impl Gait {
         Ok(Gait { name: name.to_string(), groups, domains, events })
     }
 
-    /// Index of the contact group with this name.
-    pub fn group_index(&self, name: &str) -> Option<usize> {
-        self.groups.iter().position(|g| g.name == name)
-    }
-
     /// The event that next lifts a group off, looking forward from the end of domain `d`.
     pub fn next_lift_off(&self, d: usize) -> &Event {
         (0..self.domains.len())

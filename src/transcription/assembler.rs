@@ -266,11 +266,6 @@ impl Assembler {
         &self.hessian
     }
 
-    /// Number of distinct recorded functions and their total operation count.
-    pub fn tape_statistics(&self) -> (usize, usize) {
-        (self.tapes.len(), self.tapes.iter().map(|r| r.tape.num_operations()).sum())
-    }
-
     fn tape(&self, inst: &Instance) -> &Tape {
         &self.tapes[inst.tape].tape
     }
