@@ -34,8 +34,22 @@ fn main() {
         // The command ran but did not reach its goal (e.g. Ipopt did not converge); it said why.
         Ok(false) => std::process::exit(2),
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", message_of(&err));
             std::process::exit(1);
         }
     }
+}
+
+/// The error and its causes in one line, skipping a cause whose text the message already holds
+/// (the library's errors quote their cause).
+fn message_of(err: &anyhow::Error) -> String {
+    let mut message = err.to_string();
+    for cause in err.chain().skip(1) {
+        let text = cause.to_string();
+        if !message.contains(&text) {
+            message.push_str(": ");
+            message.push_str(&text);
+        }
+    }
+    message
 }
