@@ -6,6 +6,7 @@
 //! checked by `verify` and summarised by `analysis`.
 
 pub mod ad;
+pub mod analysis;
 pub mod coords;
 pub mod gait;
 pub mod guess;

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::Analysis;
 use crate::gait::{EventKind, Gait};
 use crate::robot::Robot;
 use crate::transcription::bezier::{self, COEFFICIENTS};
@@ -27,6 +28,9 @@ pub struct SolutionFile {
     pub status: String,
     /// Numbers a reader wants first.
     pub summary: Summary,
+    /// Joint work, impact losses and angular momentum (absent in files of older versions).
+    #[serde(default)]
+    pub analysis: Analysis,
     /// Names of the problem coordinates.
     pub coordinates: Vec<String>,
     /// Names of the torque variables (the reduced joints).
@@ -257,6 +261,7 @@ impl SolutionFile {
             converged,
             status,
             summary: Summary::default(),
+            analysis: Analysis::default(),
             coordinates: robot.map.names().to_vec(),
             joints: joint_names,
             groups: group_names,

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::analysis;
 use crate::guess::{self, HeuristicGuess};
 use crate::ipopt::{IpoptError, IterationInfo, Nlp, Solver};
 use crate::problem::{InitialGuessSpec, Problem};
@@ -140,6 +141,7 @@ pub fn solve(
         result.status.is_success(),
     );
     solution.summary = summarize(&transcription, &solution, result.objective);
+    solution.analysis = analysis::analyze(&transcription.robot, &problem.gait, &solution);
     solution.summary.iterations = result.iterations;
     solution.summary.setup_seconds = setup_seconds;
     solution.summary.evaluation_seconds = result.callback_seconds;

@@ -67,6 +67,21 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
         }
     }
 
+    // Work and energy: over a periodic stride the motors' net work is what the impacts take
+    // (stance feet do not slip, so the ground does no work); Simpson's rule on the collocated
+    // points keeps the balance to a fraction of a percent.
+    let a = &solution.analysis;
+    let losses: f64 = a.impact_losses.iter().sum();
+    assert!(losses > 0.0, "plastic impacts lose kinetic energy: {losses}");
+    assert!((a.net_work - losses).abs() < 0.02 * losses, "net motor work {} J, impact losses {losses} J", a.net_work);
+    // The angular momentum's parts add up to the whole at every point.
+    for m in &a.angular_momentum {
+        for k in 0..m.total.len() {
+            let parts = m.torso[k] + m.groups.iter().map(|g| g[k]).sum::<f64>();
+            assert!((parts - m.total[k]).abs() < 1e-9, "{}[{k}]: parts {parts}, whole {}", m.domain, m.total[k]);
+        }
+    }
+
     // Its solution, multipliers included, warm-starts a neighbouring speed in fewer iterations;
     // resampled to other node counts, it still leads to an optimum.
     let file = std::env::temp_dir().join(format!("gaitopt-pf-{}.solution.json", std::process::id()));

@@ -86,4 +86,14 @@ pub fn print_summary(solution: &SolutionFile) {
     let duty: Vec<String> = solution.groups.iter().zip(&s.duty_factor).map(|(g, d)| format!("{g} {d:.3}")).collect();
     println!("duty factor         {} (mean {:.3})", duty.join(", "), s.mean_duty_factor);
     println!("max violation       {:.2e}", s.max_violation);
+    let a = &solution.analysis;
+    println!("joint work (J)      stance +/-        swing +/-");
+    for w in &a.joint_work {
+        println!(
+            "  {:<16} {:>7.2} {:>7.2}   {:>7.2} {:>7.2}",
+            w.joint, w.stance_positive, w.stance_negative, w.swing_positive, w.swing_negative
+        );
+    }
+    let losses: f64 = a.impact_losses.iter().sum();
+    println!("net motor work      {:.3} J, kinetic energy lost in impacts {:.3} J", a.net_work, losses);
 }
