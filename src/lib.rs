@@ -16,5 +16,6 @@ pub mod problem;
 pub mod robot;
 pub mod solution;
 pub mod solve;
+pub mod sweep;
 pub mod transcription;
 pub mod verify;

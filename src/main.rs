@@ -18,6 +18,8 @@ enum Command {
     Model(cli::model::ModelArgs),
     /// Solve a gait problem file and write its solution.
     Solve(cli::solve::SolveArgs),
+    /// Solve a problem at many speeds, each warm-started from the previous one.
+    Sweep(cli::sweep::SweepArgs),
     /// Re-check a solution's physics in the full model and simulate it; fails if it does not hold.
     Verify(cli::verify::VerifyArgs),
 }
@@ -27,6 +29,7 @@ fn main() {
     let result = match cli.command {
         Command::Model(args) => cli::model::run(&args).map(|()| true),
         Command::Solve(args) => cli::solve::run(&args),
+        Command::Sweep(args) => cli::sweep::run(&args),
         Command::Verify(args) => cli::verify::run(&args),
     };
     match result {

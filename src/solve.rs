@@ -33,6 +33,14 @@ pub enum SolveError {
         /// What is wrong.
         reason: String,
     },
+    /// A result file could not be written.
+    #[error("{file}: cannot write: {reason}")]
+    Output {
+        /// The file.
+        file: PathBuf,
+        /// Why.
+        reason: String,
+    },
     /// The warm-start solution could not be used.
     #[error(transparent)]
     WarmStart(#[from] SolutionError),

@@ -2,4 +2,5 @@
 
 pub mod model;
 pub mod solve;
+pub mod sweep;
 pub mod verify;

@@ -1,0 +1,84 @@
+//! `gaitopt sweep PROBLEM --speeds LIST -o DIR`: the problem at many speeds, a table and a CSV.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context};
+use clap::Args;
+
+use gaitopt::problem::Problem;
+use gaitopt::sweep;
+
+/// Arguments of `gaitopt sweep`.
+#[derive(Args)]
+pub struct SweepArgs {
+    /// The problem file (JSON); its speed is replaced by each of the sweep's.
+    pub problem: PathBuf,
+    /// Speeds in m/s: a comma-separated list (`1,1.5,2`) or `FROM:TO:STEP` (`0.5:5:0.25`).
+    #[arg(long)]
+    pub speeds: String,
+    /// Folder for the solution files and `<stem>_sweep.csv` (created if missing).
+    #[arg(short, long, default_value = "sweep")]
+    pub output: PathBuf,
+}
+
+/// Parses `--speeds`.
+fn parse_speeds(text: &str) -> anyhow::Result<Vec<f64>> {
+    let number = |s: &str| s.trim().parse::<f64>().with_context(|| format!("--speeds: `{s}` is not a number"));
+    let speeds: Vec<f64> = if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        let [from, to, step] = parts[..] else { bail!("--speeds: expected FROM:TO:STEP, got `{text}`") };
+        let (from, to, step) = (number(from)?, number(to)?, number(step)?);
+        if !(step > 0.0 && from <= to) {
+            bail!("--speeds: FROM:TO:STEP needs FROM <= TO and STEP > 0, got `{text}`");
+        }
+        let count = ((to - from) / step + 1e-9).floor() as usize + 1;
+        (0..count).map(|i| from + step * i as f64).collect()
+    } else {
+        text.split(',').map(number).collect::<anyhow::Result<_>>()?
+    };
+    if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+        bail!("--speeds: every speed must be positive (the cost of transport divides by the distance), got {bad}");
+    }
+    Ok(speeds)
+}
+
+/// Runs the subcommand; returns whether every speed converged.
+pub fn run(args: &SweepArgs) -> anyhow::Result<bool> {
+    let problem = Problem::load(&args.problem)?;
+    let speeds = parse_speeds(&args.speeds)?;
+    std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
+    println!("{:>7} {:>6} {:>5} {:>8} {:>8}  durations", "speed", "iters", "warm", "COT", "stride");
+    let rows = sweep::sweep(&problem, &speeds, &args.output, |r| {
+        let durations: Vec<String> = r.domain_durations.iter().map(|d| format!("{d:.3}")).collect();
+        println!(
+            "{:>7.2} {:>6} {:>5} {:>8.4} {:>8.4}  {}{}",
+            r.speed,
+            r.iterations,
+            if r.warm_started { "yes" } else { "no" },
+            r.cost_of_transport,
+            r.stride_time,
+            durations.join(" "),
+            if r.converged { String::new() } else { format!("  NOT CONVERGED: {}", r.status) }
+        );
+    })?;
+    let stem = args.problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    let csv = args.output.join(format!("{stem}_sweep.csv"));
+    std::fs::write(&csv, sweep::to_csv(&rows)).with_context(|| format!("cannot write {}", csv.display()))?;
+    println!("table written to {}", csv.display());
+    Ok(rows.iter().all(|r| r.converged))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_speeds;
+
+    #[test]
+    fn speed_lists_and_ranges_parse_and_bad_ones_are_refused() {
+        assert_eq!(parse_speeds("1,1.5, 2").unwrap(), vec![1.0, 1.5, 2.0]);
+        assert_eq!(parse_speeds("0.5:1.5:0.5").unwrap(), vec![0.5, 1.0, 1.5]);
+        assert!(parse_speeds("0:1:0.5").unwrap_err().to_string().contains("positive"));
+        assert!(parse_speeds("1:2").unwrap_err().to_string().contains("FROM:TO:STEP"));
+        assert!(parse_speeds("2:1:0.5").is_err());
+        assert!(parse_speeds("fast").unwrap_err().to_string().contains("`fast`"));
+    }
+}

@@ -1,0 +1,118 @@
+//! Parameter studies over the average speed: one problem solved at many speeds, each solve
+//! warm-started from the nearest converged neighbour and retried cold when that fails.
+//!
+//! A warm start pays for small steps in speed (2.0 -> 2.05 m/s: 45 iterations against 148 cold)
+//! but not for large ones (BG, 0.5 m/s steps: 261 to 1,845 against about 100 cold), so it gets
+//! [`WARM_ITERATION_LIMIT`] iterations before the cold retry.
+//!
+//! It owns the order of the solves and the table of results; each solve is `solve::solve`.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::problem::Problem;
+use crate::solution::SolutionFile;
+use crate::solve::{solve, SolveError, SolveOptions};
+
+/// Iterations a warm start may take before the sweep retries the speed from a cold start.
+pub const WARM_ITERATION_LIMIT: i64 = 100;
+
+/// One row of a sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepPoint {
+    /// Average speed, m/s.
+    pub speed: f64,
+    /// Ipopt's status of the solve kept.
+    pub status: String,
+    /// Whether it converged.
+    pub converged: bool,
+    /// Whether it started from the previous speed's solution.
+    pub warm_started: bool,
+    /// Ipopt iterations of the solve kept (both tries counted when the cold retry ran).
+    pub iterations: usize,
+    /// Cost of transport.
+    pub cost_of_transport: f64,
+    /// Stride time, s.
+    pub stride_time: f64,
+    /// Domain durations, s.
+    pub domain_durations: Vec<f64>,
+    /// Where its solution file was written.
+    pub solution: PathBuf,
+}
+
+/// Solves `problem` at each of `speeds` in order, writing `<stem>_<speed>.solution.json` files
+/// into `out_dir`; `report` sees every finished row.
+pub fn sweep(
+    problem: &Problem,
+    speeds: &[f64],
+    out_dir: &Path,
+    mut report: impl FnMut(&SweepPoint),
+) -> Result<Vec<SweepPoint>, SolveError> {
+    let stem = problem.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    let quiet = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
+    let mut previous: Option<PathBuf> = None;
+    let mut rows = Vec::new();
+    for &speed in speeds {
+        let mut at_speed = problem.clone();
+        at_speed.file.speed = speed;
+        let path = out_dir.join(format!("{stem}_{speed:.2}ms.solution.json"));
+        let warm = previous.as_ref().map(|p| {
+            let mut options = SolveOptions { warm_start: Some(p.clone()), ..quiet.clone() };
+            options.ipopt_overrides.push(("max_iter".into(), WARM_ITERATION_LIMIT.into()));
+            options
+        });
+        let mut iterations = 0;
+        let mut solution: Option<SolutionFile> = None;
+        if let Some(options) = &warm {
+            let s = solve(&at_speed, options, |_| true)?;
+            iterations += s.summary.iterations;
+            solution = Some(s);
+        }
+        let warm_started = solution.as_ref().is_some_and(|s| s.converged);
+        if !warm_started {
+            let s = solve(&at_speed, &quiet, |_| true)?;
+            iterations += s.summary.iterations;
+            solution = Some(s);
+        }
+        let solution = solution.expect("one of the two solves ran");
+        solution.save(&path).map_err(|e| SolveError::Output { file: path.clone(), reason: e.to_string() })?;
+        if solution.converged {
+            previous = Some(path.clone());
+        }
+        let row = SweepPoint {
+            speed,
+            status: solution.status.clone(),
+            converged: solution.converged,
+            warm_started,
+            iterations,
+            cost_of_transport: solution.summary.cost_of_transport,
+            stride_time: solution.summary.stride_time,
+            domain_durations: solution.summary.domain_durations.clone(),
+            solution: path,
+        };
+        report(&row);
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The rows as CSV: `speed,converged,warm_started,iterations,cot,stride_time,durations,status`.
+pub fn to_csv(rows: &[SweepPoint]) -> String {
+    let mut out = String::from("speed,converged,warm_started,iterations,cot,stride_time,domain_durations,status\n");
+    for r in rows {
+        let durations: Vec<String> = r.domain_durations.iter().map(|d| format!("{d:.4}")).collect();
+        out.push_str(&format!(
+            "{},{},{},{},{:.6},{:.6},{},\"{}\"\n",
+            r.speed,
+            r.converged,
+            r.warm_started,
+            r.iterations,
+            r.cost_of_transport,
+            r.stride_time,
+            durations.join(" "),
+            r.status
+        ));
+    }
+    out
+}
