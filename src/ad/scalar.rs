@@ -1,7 +1,7 @@
 //! The scalar abstraction that every model and constraint function is generic over.
 //!
 //! A function written once against [`Scalar`] runs on plain `f64` (fast evaluation), on the
-//! recording type of [`crate::ad::tape`] (to build a tape with exact derivatives), and on any of
+//! recording type [`crate::ad::AVar`] (to build a [`crate::ad::Tape`] with exact derivatives), and on any of
 //! num-dual's dual numbers (an independent, exact oracle for derivative tests).
 
 use std::fmt::Debug;

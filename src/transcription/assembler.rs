@@ -2,7 +2,7 @@
 //! derivatives.
 //!
 //! A block is a [`BlockFunction`], written once over any [`Scalar`], recorded once on a [`Tape`]
-//! and then evaluated at many places ([`Instance`]s) of the variable vector, each with its own
+//! and then evaluated at many places (instances) of the variable vector, each with its own
 //! parameters and its own rows. The assembler owns the row layout, the merged Jacobian pattern
 //! and the merged lower-triangular Hessian pattern, and evaluates values and derivatives. It knows
 //! nothing of gaits: the transcription decides which blocks go where.
@@ -47,7 +47,7 @@ struct Recorded {
     tape: Tape,
 }
 
-/// Builds the stacked problem: register blocks, then [`Assembler::finish`].
+/// Builds the stacked problem: register blocks, then [`AssemblerBuilder::finish`].
 pub struct AssemblerBuilder {
     num_variables: usize,
     tapes: Vec<Recorded>,
