@@ -42,15 +42,10 @@ struct Instance {
     hessian_offset: usize,
 }
 
-/// A recorded function.
-struct Recorded {
-    tape: Tape,
-}
-
 /// Builds the stacked problem: register blocks, then [`AssemblerBuilder::finish`].
 pub struct AssemblerBuilder {
     num_variables: usize,
-    tapes: Vec<Recorded>,
+    tapes: Vec<Tape>,
     tape_index: HashMap<String, usize>,
     families: Vec<String>,
     instances: Vec<Instance>,
@@ -99,7 +94,7 @@ impl AssemblerBuilder {
             f.eval(x, p, &mut out);
             out
         });
-        self.tapes.push(Recorded { tape });
+        self.tapes.push(tape);
         self.tape_index.insert(key, self.tapes.len() - 1);
         self.tapes.len() - 1
     }
@@ -125,7 +120,7 @@ impl AssemblerBuilder {
     ) -> usize {
         let mut inst = self.instance(f, inputs, params);
         let family = self.family_index(family);
-        let m = self.tapes[inst.tape].tape.num_outputs();
+        let m = self.tapes[inst.tape].num_outputs();
         assert!(lower.len() == m && upper.len() == m, "block `{}`: {m} rows but {} bounds", f.key(), lower.len());
         inst.row = self.row_lower.len();
         self.row_lower.extend_from_slice(lower);
@@ -139,7 +134,7 @@ impl AssemblerBuilder {
     /// Adds the rows `f(x[inputs]; params) = 0`.
     pub fn equal<F: BlockFunction>(&mut self, family: &str, f: &F, inputs: Vec<usize>, params: Vec<f64>) -> usize {
         let tape = self.tape_for(f);
-        let m = self.tapes[tape].tape.num_outputs();
+        let m = self.tapes[tape].num_outputs();
         let zeros = vec![0.0; m];
         self.constrain(family, f, inputs, params, &zeros, &zeros)
     }
@@ -147,7 +142,7 @@ impl AssemblerBuilder {
     /// Sets the objective, a block with one output.
     pub fn minimize<F: BlockFunction>(&mut self, f: &F, inputs: Vec<usize>, params: Vec<f64>) {
         let inst = self.instance(f, inputs, params);
-        assert_eq!(self.tapes[inst.tape].tape.num_outputs(), 1, "the objective has one output");
+        assert_eq!(self.tapes[inst.tape].num_outputs(), 1, "the objective has one output");
         self.objective = Some(inst);
     }
 
@@ -168,7 +163,7 @@ impl AssemblerBuilder {
         };
         let mut hessian_scratch_len = 0;
         for inst in instances.iter_mut().chain(std::iter::once(&mut objective)) {
-            let tape = &self.tapes[inst.tape].tape;
+            let tape = &self.tapes[inst.tape];
             inst.jacobian_offset = jacobian.len();
             for &(o, i) in tape.jacobian_pattern() {
                 jacobian.push((inst.row + o, inst.inputs[i]));
@@ -180,7 +175,7 @@ impl AssemblerBuilder {
             }
         }
         // The objective's Jacobian entries are the gradient, not constraint rows.
-        let gradient_len = self.tapes[objective.tape].tape.jacobian_pattern().len();
+        let gradient_len = self.tapes[objective.tape].jacobian_pattern().len();
         jacobian.truncate(jacobian.len() - gradient_len);
         Assembler {
             num_variables: self.num_variables,
@@ -200,13 +195,14 @@ impl AssemblerBuilder {
 }
 
 thread_local! {
-    static WORKSPACE: RefCell<(Workspace, Vec<f64>)> = RefCell::new((Workspace::default(), Vec::new()));
+    /// The tape workspace, the gathered local inputs and an output buffer of this thread.
+    static WORKSPACE: RefCell<(Workspace, Vec<f64>, Vec<f64>)> = RefCell::new((Workspace::default(), Vec::new(), Vec::new()));
 }
 
 /// The stacked problem: row bounds, merged patterns, and evaluation of values and derivatives.
 pub struct Assembler {
     num_variables: usize,
-    tapes: Vec<Recorded>,
+    tapes: Vec<Tape>,
     families: Vec<String>,
     instances: Vec<Instance>,
     objective: Instance,
@@ -267,38 +263,41 @@ impl Assembler {
     }
 
     fn tape(&self, inst: &Instance) -> &Tape {
-        &self.tapes[inst.tape].tape
+        &self.tapes[inst.tape]
     }
 
     fn rows(&self, inst: &Instance) -> usize {
         self.tape(inst).num_outputs()
     }
 
-    /// Evaluates one instance with the thread's workspace.
-    fn with_local<R>(inst: &Instance, x: &[f64], f: impl FnOnce(&mut Workspace, &[f64], &[f64]) -> R) -> R {
+    /// Evaluates one instance with the thread's workspace: `f(workspace, local inputs,
+    /// parameters, output buffer)`, the buffer sized to the instance's outputs.
+    fn with_local<R>(&self, inst: &Instance, x: &[f64], f: impl FnOnce(&mut Workspace, &[f64], &[f64], &mut [f64]) -> R) -> R {
         WORKSPACE.with(|cell| {
-            let (ws, local) = &mut *cell.borrow_mut();
+            let (ws, local, outputs) = &mut *cell.borrow_mut();
             local.clear();
             local.extend(inst.inputs.iter().map(|&i| x[i]));
-            f(ws, local, &inst.params)
+            outputs.clear();
+            outputs.resize(self.rows(inst), 0.0);
+            f(ws, local, &inst.params, outputs)
         })
     }
 
     /// The objective.
     pub fn objective(&self, x: &[f64]) -> f64 {
         let inst = &self.objective;
-        let mut y = [0.0];
-        Self::with_local(inst, x, |ws, local, p| self.tape(inst).eval(ws, local, p, &mut y));
-        y[0]
+        self.with_local(inst, x, |ws, local, p, y| {
+            self.tape(inst).eval(ws, local, p, y);
+            y[0]
+        })
     }
 
     /// The objective's gradient.
     pub fn objective_gradient(&self, x: &[f64], grad: &mut [f64]) {
         let inst = &self.objective;
         let tape = self.tape(inst);
-        let mut y = [0.0];
         let mut values = vec![0.0; tape.jacobian_pattern().len()];
-        Self::with_local(inst, x, |ws, local, p| tape.jacobian(ws, local, p, &mut y, &mut values));
+        self.with_local(inst, x, |ws, local, p, y| tape.jacobian(ws, local, p, y, &mut values));
         grad.iter_mut().for_each(|g| *g = 0.0);
         for (&(_, i), v) in tape.jacobian_pattern().iter().zip(&values) {
             grad[inst.inputs[i]] += v;
@@ -309,7 +308,7 @@ impl Assembler {
     pub fn constraints(&self, x: &[f64], g: &mut [f64]) {
         let pieces = split_lengths(g, self.instances.iter().map(|i| self.rows(i)));
         self.instances.par_iter().zip(pieces).for_each(|(inst, out)| {
-            Self::with_local(inst, x, |ws, local, p| self.tape(inst).eval(ws, local, p, out));
+            self.with_local(inst, x, |ws, local, p, _| self.tape(inst).eval(ws, local, p, out));
         });
     }
 
@@ -317,9 +316,7 @@ impl Assembler {
     pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
         let pieces = split_lengths(values, self.instances.iter().map(|i| self.tape(i).jacobian_pattern().len()));
         self.instances.par_iter().zip(pieces).for_each(|(inst, out)| {
-            let tape = self.tape(inst);
-            let mut y = vec![0.0; tape.num_outputs()];
-            Self::with_local(inst, x, |ws, local, p| tape.jacobian(ws, local, p, &mut y, out));
+            self.with_local(inst, x, |ws, local, p, y| self.tape(inst).jacobian(ws, local, p, y, out));
         });
     }
 
@@ -345,7 +342,7 @@ impl Assembler {
                     out.iter_mut().for_each(|v| *v = 0.0);
                     return;
                 }
-                Self::with_local(inst, x, |ws, local, p| tape.hessian(ws, local, p, weights, out));
+                self.with_local(inst, x, |ws, local, p, _| tape.hessian(ws, local, p, weights, out));
             });
         }
         values.iter_mut().for_each(|v| *v = 0.0);
