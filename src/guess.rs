@@ -1,15 +1,18 @@
 //! The built-in initial guess of the formulation: the trunk at the target speed, stance feet
 //! under the hips at mid-stance, swing feet on cosine arcs, joints by two-link inverse kinematics,
-//! Bezier coefficients, torques, forces and impulses by least squares.
+//! the joints with a virtual constraint on their least-squares Bezier polynomial, torques, forces
+//! and impulses by least squares.
 //!
-//! It writes a start point into a [`Layout`]; it places no constraint and knows nothing of Ipopt.
+//! It writes a start point for a [`Transcription`]; it places no constraint and knows nothing of
+//! Ipopt.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::gait::{EventKind, Gait};
 use crate::robot::Robot;
-use crate::transcription::bezier::{self, COEFFICIENTS};
+use crate::transcription::bezier;
 use crate::transcription::layout::Layout;
+use crate::transcription::Transcription;
 use crate::transcription::objective::simpson_weight;
 
 /// Parameters of the heuristic guess.
@@ -124,7 +127,8 @@ fn trunk_height(gait: &Gait, starts: &[f64], stride: f64, mean: f64) -> impl Fn(
 }
 
 /// The heuristic start point of a transcription.
-pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &HeuristicGuess) -> Vec<f64> {
+pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<f64> {
+    let (robot, gait, layout) = (&*transcription.robot, &transcription.gait, &transcription.layout);
     let n = robot.dim();
     let mut x = vec![0.0; layout.len];
     let mut starts = Vec::new();
@@ -213,17 +217,15 @@ pub fn heuristic(robot: &Robot, gait: &Gait, layout: &Layout, params: &Heuristic
         }
         // Joints with a virtual constraint follow their fitted polynomial exactly.
         let duration = domain.duration_guess;
-        for (j, joint) in robot.map.joints().iter().enumerate() {
-            if let Some(start) = layout.alpha(d, j) {
-                let values: Vec<f64> = vars.points.iter().map(|p| x[p.r + joint.coord]).collect();
-                let (alpha, _) = bezier::fit(&phases, &values);
-                x[start..start + COEFFICIENTS].copy_from_slice(&alpha);
-                for (p, &s) in vars.points.iter().zip(&phases) {
-                    let [b, db, ddb] = bezier::evaluate(&alpha, s);
-                    x[p.r + joint.coord] = b;
-                    x[p.rd + joint.coord] = db / duration;
-                    x[p.rdd + joint.coord] = ddb / (duration * duration);
-                }
+        for &j in &transcription.bezier_joints[d] {
+            let coord = robot.map.joints()[j].coord;
+            let values: Vec<f64> = vars.points.iter().map(|p| x[p.r + coord]).collect();
+            let (alpha, _) = bezier::fit(&phases, &values);
+            for (p, &s) in vars.points.iter().zip(&phases) {
+                let [b, db, ddb] = bezier::evaluate(&alpha, s);
+                x[p.r + coord] = b;
+                x[p.rd + coord] = db / duration;
+                x[p.rdd + coord] = ddb / (duration * duration);
             }
         }
         let event = &gait.events[d];

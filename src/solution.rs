@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::Analysis;
 use crate::gait::{EventKind, Gait};
 use crate::robot::Robot;
-use crate::transcription::bezier::{self, COEFFICIENTS};
+use crate::transcription::bezier;
 use crate::transcription::layout::{Layout, PointVars};
 
 /// A solution file.
@@ -226,13 +226,15 @@ impl SolutionFile {
                 stance: domain.stance.iter().map(|&g| group_names[g].clone()).collect(),
                 duration,
                 bezier: (0..m)
-                    .map(|j| match layout.alpha(d, j) {
-                        Some(start) => slice(x, start, COEFFICIENTS),
-                        None => {
-                            let coord = robot.map.joints()[j].coord;
-                            let phases: Vec<f64> = (0..=last).map(|k| k as f64 / last as f64).collect();
-                            let values: Vec<f64> = vars.points.iter().map(|p| x[p.r + coord]).collect();
-                            bezier::fit(&phases, &values).0.to_vec()
+                    .map(|j| {
+                        let coord = robot.map.joints()[j].coord;
+                        let phases: Vec<f64> = (0..=last).map(|k| k as f64 / last as f64).collect();
+                        let series = |start: fn(&PointVars) -> usize| -> Vec<f64> { vars.points.iter().map(|p| x[start(p) + coord]).collect() };
+                        if bezier_joints[d].contains(&j) {
+                            let first = &vars.points[0];
+                            bezier::coefficients(x[first.r + coord], x[first.rd + coord], duration, &phases, &series(|p| p.rdd)).0.to_vec()
+                        } else {
+                            bezier::fit(&phases, &series(|p| p.r)).0.to_vec()
                         }
                     })
                     .collect(),
@@ -301,11 +303,6 @@ impl SolutionFile {
         for (d, old) in self.domains.iter().enumerate() {
             let vars = &layout.domains[d];
             x[vars.duration] = old.duration;
-            for (j, row) in old.bezier.iter().enumerate() {
-                if let Some(start) = layout.alpha(d, j) {
-                    x[start..start + COEFFICIENTS].copy_from_slice(row);
-                }
-            }
             let last = vars.points.len() - 1;
             for (k, p) in vars.points.iter().enumerate() {
                 resample_point(old, k as f64 / last as f64, p, &mut x);

@@ -92,7 +92,7 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
                 swing_height: *swing_height,
                 friction: file.friction,
             };
-            transcription.start = guess::heuristic(&transcription.robot, &problem.gait, &transcription.layout, &params);
+            transcription.start = guess::heuristic(&transcription, &params);
         }
         (None, InitialGuessSpec::WarmStart { .. }) => unreachable!("a warm-start guess always names a solution"),
     }

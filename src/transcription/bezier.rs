@@ -1,6 +1,7 @@
 //! Bezier virtual constraints: each joint follows a 5th-order Bezier polynomial in the domain's
-//! phase `s = (t - t0) / T`, imposed at the acceleration level at every point and at the position
-//! and velocity level at the first point (see the formulation for why).
+//! phase `s = (t - t0) / T`. The formulation imposes it at the acceleration level at every point
+//! and at the position and velocity level at the first point; [`AccelerationDifference`] writes
+//! the same set without the coefficients as variables.
 
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
@@ -60,57 +61,85 @@ pub fn basis(s: f64) -> [f64; COEFFICIENTS] {
     out
 }
 
+/// The least-squares coefficients `c` of `values ~ sum_r c_r b_r(phase)` for a basis of `C` functions,
+/// and the largest deviation of the fit from the samples.
+fn least_squares<const C: usize>(phases: &[f64], values: &[f64], basis: impl Fn(f64) -> [f64; C]) -> ([f64; C], f64) {
+    let matrix = nalgebra::DMatrix::from_fn(phases.len(), C, |i, c| basis(phases[i])[c]);
+    let rhs = nalgebra::DVector::from_column_slice(values);
+    let solution = matrix.clone().svd(true, true).solve(&rhs, 1e-12).expect("SVD with both factors");
+    let error = (&matrix * &solution - rhs).amax();
+    let mut coefficients = [0.0; C];
+    coefficients.copy_from_slice(solution.as_slice());
+    (coefficients, error)
+}
+
 /// The least-squares Bezier coefficients of samples `values` at phases `phases`, and the largest
 /// deviation of the fit from the samples.
 pub fn fit(phases: &[f64], values: &[f64]) -> ([f64; COEFFICIENTS], f64) {
-    let basis = nalgebra::DMatrix::from_fn(phases.len(), COEFFICIENTS, |i, c| self::basis(phases[i])[c]);
-    let rhs = nalgebra::DVector::from_column_slice(values);
-    let solution = basis.clone().svd(true, true).solve(&rhs, 1e-12).expect("SVD with both factors");
-    let error = (&basis * &solution - rhs).amax();
-    let mut alpha = [0.0; COEFFICIENTS];
-    alpha.copy_from_slice(solution.as_slice());
-    (alpha, error)
+    least_squares(phases, values, basis)
 }
 
-/// At the first point of a domain: `y = r_j - B(0) = 0` and `T dy/dt = T rdot_j - B'(0) = 0`.
-/// Inputs `[r_j, rdot_j, T, alpha (6)]`.
-///
-/// The velocity row is multiplied by `T` (and the acceleration rows of [`BezierAcceleration`]
-/// by `T^2`): the same constraints for `T > 0`, but polynomial, so their gradients do not grow
-/// like `1/T^3` and Ipopt's row scaling does not drown their other entries.
-pub struct BezierStart;
+/// The coefficients of the polynomial a joint follows when its virtual constraint holds: `B(0)` and
+/// `B'(0)` from the first point's position `r0` and velocity `rdot0`, the rest from the
+/// least-squares fit of `B''(s) = T^2 rddot` to the accelerations at `phases`. Exact when the rows
+/// of [`AccelerationDifference`] hold; otherwise the fit's largest deviation (in `T^2 rddot`) says
+/// by how much they fail.
+pub fn coefficients(r0: f64, rdot0: f64, duration: f64, phases: &[f64], accelerations: &[f64]) -> ([f64; COEFFICIENTS], f64) {
+    let n = ORDER;
+    let scale = (n * (n - 1)) as f64;
+    let values: Vec<f64> = accelerations.iter().map(|a| a * duration * duration / scale).collect();
+    let (second_differences, error) = least_squares::<{ ORDER - 1 }>(phases, &values, |s| {
+        let b = bernstein(ORDER - 2, s);
+        let mut row = [0.0; ORDER - 1];
+        row.copy_from_slice(&b);
+        row
+    });
+    let mut alpha = [0.0; COEFFICIENTS];
+    alpha[0] = r0;
+    alpha[1] = r0 + duration * rdot0 / n as f64;
+    for r in 0..n - 1 {
+        alpha[r + 2] = second_differences[r] + 2.0 * alpha[r + 1] - alpha[r];
+    }
+    (alpha, error * scale)
+}
 
-impl BlockFunction for BezierStart {
+/// Weights of the `(ORDER - 1)`-th forward difference, `(-1)^(ORDER - 1 - i) C(ORDER - 1, i)`.
+fn difference_weights() -> [f64; ORDER] {
+    let mut w = [0.0; ORDER];
+    for (i, wi) in w.iter_mut().enumerate() {
+        let sign = if (ORDER - 1 - i) % 2 == 0 { 1.0 } else { -1.0 };
+        *wi = sign * binomial(ORDER - 1, i);
+    }
+    w
+}
+
+/// The virtual constraint of one joint in one domain, without its coefficients: over every run of
+/// `ORDER` consecutive points, `sum_i w_i rddot_(k+i) = 0` with the weights of the `(ORDER - 1)`-th
+/// difference. Inputs: the joint's accelerations at those points.
+///
+/// The formulation imposes `y = r - B(s) = 0` and `dy/dt = 0` at the first point and
+/// `d2y/dt2 = rddot - B''(s) / T^2 = 0` at every point, with the coefficients `alpha` as
+/// variables. The points lie equally spaced in the phase, so the accelerations fit
+/// `B''(s) / T^2`, a polynomial of degree `ORDER - 2` in `s`, exactly when all their
+/// `(ORDER - 1)`-th differences vanish; the first point's position and velocity then fix `alpha_0`
+/// and `alpha_1`, and the accelerations the rest ([`coefficients`]). So these rows allow the same
+/// trajectories with neither `alpha` nor `T` among the variables: they are linear and local, and
+/// Ipopt's factorisation no longer carries a dense block of coefficients through every point.
+pub struct AccelerationDifference;
+
+impl BlockFunction for AccelerationDifference {
     fn key(&self) -> String {
-        "bezier_start".into()
+        format!("bezier_acceleration_difference(order={ORDER})")
     }
     fn num_inputs(&self) -> usize {
-        3 + COEFFICIENTS
+        ORDER
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
-        let [b, db, _] = evaluate(&x[3..], T::zero());
-        out.push(x[0] - b);
-        out.push(x[1] * x[2] - db);
-    }
-}
-
-/// At every point: `T^2 d2y/dt2 = T^2 rddot_j - B''(s) = 0`. Inputs `[rddot_j, T, alpha (6)]`,
-/// parameter `[s]`.
-pub struct BezierAcceleration;
-
-impl BlockFunction for BezierAcceleration {
-    fn key(&self) -> String {
-        "bezier_acceleration".into()
-    }
-    fn num_inputs(&self) -> usize {
-        2 + COEFFICIENTS
-    }
-    fn num_params(&self) -> usize {
-        1
-    }
-    fn eval<T: Scalar>(&self, x: &[T], p: &[T], out: &mut Vec<T>) {
-        let [_, _, ddb] = evaluate(&x[2..], p[0]);
-        out.push(x[0] * x[1] * x[1] - ddb);
+        let mut sum = T::zero();
+        for (&xi, w) in x.iter().zip(difference_weights()) {
+            sum += xi * w;
+        }
+        out.push(sum);
     }
 }
 
@@ -135,5 +164,30 @@ mod tests {
         let row = basis(0.37);
         let dot: f64 = row.iter().zip(&alpha).map(|(a, b)| a * b).sum();
         assert!((dot - evaluate(&alpha, 0.37)[0]).abs() < 1e-14);
+    }
+
+    #[test]
+    fn differences_vanish_exactly_on_the_accelerations_of_a_polynomial() {
+        let alpha = [0.3, -0.2, 0.5, 1.1, 0.7, -0.4];
+        let duration = 0.17;
+        let phases: Vec<f64> = (0..=20).map(|k| k as f64 / 20.0).collect();
+        let acc: Vec<f64> = phases.iter().map(|&s| evaluate(&alpha, s)[2] / (duration * duration)).collect();
+        let difference = |window: &[f64]| -> f64 {
+            let mut out = Vec::new();
+            AccelerationDifference.eval(window, &[], &mut out);
+            out[0]
+        };
+        let largest = acc.windows(ORDER).map(|w| difference(w).abs()).fold(0.0, f64::max);
+        assert!(largest < 1e-9 * acc.iter().fold(0.0f64, |a, b| a.max(b.abs())), "{largest}");
+        // A polynomial of one degree more is caught.
+        let quartic: Vec<f64> = phases.iter().map(|s| s.powi(ORDER as i32 - 1)).collect();
+        assert!(quartic.windows(ORDER).all(|w| difference(w).abs() > 1e-6));
+        // The coefficients come back from the first state and the accelerations.
+        let [r0, db0, _] = evaluate(&alpha, 0.0);
+        let (back, error) = coefficients(r0, db0 / duration, duration, &phases, &acc);
+        assert!(error < 1e-9, "{error}");
+        for (a, b) in alpha.iter().zip(&back) {
+            assert!((a - b).abs() < 1e-12, "{alpha:?} vs {back:?}");
+        }
     }
 }

@@ -2,10 +2,10 @@
 //!
 //! Each collocation point of each domain owns one contiguous run
 //! `[r, rdot, rddot, tau, f_g for g in stance, p, n]`; each domain then owns its duration and its
-//! Bezier coefficients; each touch-down owns the impulses of the groups in stance after it.
+//! energy sum; each touch-down owns the impulses of the groups in stance after it. The Bezier
+//! coefficients are not variables (see [`super::bezier::AccelerationDifference`]).
 
 use crate::gait::{EventKind, Gait};
-use crate::transcription::bezier::COEFFICIENTS;
 
 /// Variable indices of one collocation point.
 #[derive(Clone, Debug)]
@@ -36,9 +36,6 @@ pub struct DomainVars {
     /// The domain's energy sum `sum_k w_k sum_j motors_j (p_j + n_j)` (Simpson weights `w_k`);
     /// its mechanical work is `T / (6 N)` times it.
     pub energy: usize,
-    /// For each joint, the first of its `COEFFICIENTS` Bezier coefficients, where the domain
-    /// imposes its virtual constraint (`None` for a joint left free).
-    pub alpha: Vec<Option<usize>>,
 }
 
 /// Variable indices of one event.
@@ -67,9 +64,8 @@ pub struct Layout {
 }
 
 impl Layout {
-    /// Lays out the variables of a gait; `bezier_joints[d]` lists the joints whose virtual
-    /// constraint domain `d` imposes.
-    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize, bezier_joints: &[Vec<usize>]) -> Layout {
+    /// Lays out the variables of a gait.
+    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize) -> Layout {
         let mut next = 0;
         let mut take = |n: usize| {
             let i = next;
@@ -77,7 +73,7 @@ impl Layout {
             i
         };
         let mut domains = Vec::new();
-        for (index, d) in gait.domains.iter().enumerate() {
+        for d in &gait.domains {
             let points = (0..=2 * d.intervals)
                 .map(|_| PointVars {
                     r: take(dim),
@@ -91,10 +87,7 @@ impl Layout {
                 .collect();
             let duration = take(1);
             let energy = take(1);
-            let alpha = (0..joints)
-                .map(|j| bezier_joints[index].contains(&j).then(|| take(COEFFICIENTS)))
-                .collect();
-            domains.push(DomainVars { points, duration, energy, alpha });
+            domains.push(DomainVars { points, duration, energy });
         }
         let events = gait
             .events
@@ -122,10 +115,5 @@ impl Layout {
     /// The last point of domain `d`.
     pub fn last(&self, d: usize) -> &PointVars {
         self.domains[d].points.last().expect("a domain has points")
-    }
-
-    /// First index of the Bezier coefficients of joint `j` in domain `d`, if imposed there.
-    pub fn alpha(&self, d: usize, j: usize) -> Option<usize> {
-        self.domains[d].alpha[j]
     }
 }

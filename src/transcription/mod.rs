@@ -25,7 +25,7 @@ use crate::problem::ProblemFile;
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
-use bezier::{BezierAcceleration, BezierStart, COEFFICIENTS};
+use bezier::{AccelerationDifference, ORDER};
 use collocation::Collocation;
 use contact::{ContactHeight, ContactVelocity, Friction};
 use dynamics::{ContactAcceleration, Dynamics};
@@ -86,7 +86,7 @@ impl Transcription {
         let m = robot.num_joints();
         let fd = robot.force_dim();
         let bezier_joints: Vec<Vec<usize>> = (0..gait.domains.len()).map(|d| bezier_joints(&robot, gait, d)).collect();
-        let layout = Layout::new(gait, n, m, fd, &bezier_joints);
+        let layout = Layout::new(gait, n, m, fd);
         let (x_lower, x_upper) = variable_bounds(file, gait, &robot, &layout);
         let mut b = AssemblerBuilder::new(layout.len);
         let run = Layout::run;
@@ -128,18 +128,12 @@ impl Transcription {
                         b.constrain("swing foot above ground", &height, run(p.r, n), vec![], &[0.0], &[INF]);
                     }
                 }
-                let s = k as f64 / last as f64;
-                for &j in &bezier_joints[d] {
-                    let mut inputs = vec![p.rdd + joints[j].coord, vars.duration];
-                    inputs.extend(run(layout.alpha(d, j).expect("imposed joint"), COEFFICIENTS));
-                    b.equal("virtual constraint acceleration", &BezierAcceleration, inputs, vec![s]);
-                }
             }
             for &j in &bezier_joints[d] {
-                let p = &vars.points[0];
-                let mut inputs = vec![p.r + joints[j].coord, p.rd + joints[j].coord, vars.duration];
-                inputs.extend(run(layout.alpha(d, j).expect("imposed joint"), COEFFICIENTS));
-                b.equal("virtual constraint start", &BezierStart, inputs, vec![]);
+                for window in vars.points.windows(ORDER) {
+                    let inputs = window.iter().map(|p| p.rdd + joints[j].coord).collect();
+                    b.equal("virtual constraint", &AccelerationDifference, inputs, vec![]);
+                }
             }
             let collocation = Collocation { dim: n, intervals: domain.intervals };
             for i in 0..domain.intervals {
