@@ -1,8 +1,11 @@
-// The part of gaitopt's Ipopt layer that needs Ipopt's C++ interface: read-only access to the
-// registry of Ipopt's options. Every function catches every C++ exception, so none unwinds into
+// The part of gaitopt's Ipopt layer that needs Ipopt's C++ interface (read-only access to the
+// registry of Ipopt's options) or the dynamic linker (the BLAS thread count). Every function catches every C++ exception, so none unwinds into
 // Rust. Callers serialise the calls (gaitopt holds its global Ipopt lock around them).
 #include "ipopt_shim.h"
 
+#include <dlfcn.h>
+
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -109,4 +112,18 @@ extern "C" long gaitopt_option_valid_strings(const char *name, char *buffer, siz
   } catch (...) {
     return -1;
   }
+}
+
+extern "C" int gaitopt_single_threaded_blas(void) {
+  if (std::getenv("OPENBLAS_NUM_THREADS") != nullptr || std::getenv("OMP_NUM_THREADS") != nullptr) {
+    return 0;
+  }
+  // OpenBLAS is loaded with Ipopt (through MUMPS) when it is the BLAS alternative; otherwise the
+  // symbol is absent and the BLAS is left as it is.
+  void *symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+  if (symbol == nullptr) {
+    return 0;
+  }
+  reinterpret_cast<void (*)(int)>(symbol)(1);
+  return 1;
 }

@@ -1,6 +1,7 @@
 /* The C view of gaitopt's Ipopt layer: Ipopt's own C interface, plus the few functions of
  * ipopt_shim.cpp that the C interface lacks (reading the registry of Ipopt's options, so that an
- * option is checked before a solve without Ipopt printing anything). bindgen reads this file. */
+ * option is checked before a solve without Ipopt printing anything; the BLAS thread count).
+ * bindgen reads this file. */
 #ifndef GAITOPT_IPOPT_SHIM_H
 #define GAITOPT_IPOPT_SHIM_H
 
@@ -45,6 +46,12 @@ int gaitopt_option_accepts_string(const char *name, const char *value);
  * of the whole list without NUL, or -1 if the option is unknown, not a string option, or the
  * registry could not be read. */
 long gaitopt_option_valid_strings(const char *name, char *buffer, size_t capacity);
+
+/* If the BLAS that Ipopt's MUMPS calls is OpenBLAS and neither OPENBLAS_NUM_THREADS nor
+ * OMP_NUM_THREADS is set, makes it single-threaded (MUMPS's fronts here are too small for
+ * threads, whose spinning and locking cost more than they bring). Returns 1 if it did, 0 if it
+ * left the BLAS alone. */
+int gaitopt_single_threaded_blas(void);
 
 #ifdef __cplusplus
 }

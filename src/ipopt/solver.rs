@@ -11,7 +11,7 @@ use std::any::Any;
 use std::cell::Cell;
 use std::ffi::c_void;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Mutex, Once, PoisonError};
 use std::time::{Duration, Instant};
 
 use super::options::{self, CheckedOption, CheckedValue, LockToken, OptionValue};
@@ -274,7 +274,14 @@ impl<'a> Solver<'a> {
 fn lock_ipopt() -> LockToken<'static> {
     // A panic never happens while the lock is held (callbacks catch theirs), but if one did,
     // the guarded data is `()` and nothing is left inconsistent.
-    IPOPT_LOCK.lock().unwrap_or_else(PoisonError::into_inner)
+    let lock = IPOPT_LOCK.lock().unwrap_or_else(PoisonError::into_inner);
+    static BLAS_THREADS: Once = Once::new();
+    // SAFETY: the shim only reads the environment and calls OpenBLAS's own setter; under the
+    // lock no solve, hence no BLAS call of Ipopt's, is under way.
+    BLAS_THREADS.call_once(|| unsafe {
+        sys::gaitopt_single_threaded_blas();
+    });
+    lock
 }
 
 /// Marks this thread as using Ipopt for as long as it lives.
