@@ -197,6 +197,12 @@ impl CoordinateMap {
         out
     }
 
+    /// The full model's actuated joints (0-based among the joints) that no reduced coordinate
+    /// drives: the map holds them at `q0`, so their motors must hold them there.
+    pub fn held_joints(&self) -> Vec<usize> {
+        (BASE_DOF..self.source.len()).filter(|&i| self.source[i].is_none()).map(|i| i - BASE_DOF).collect()
+    }
+
     /// Reduced coordinates back from full ones (the inverse on the image of the map).
     pub fn reduce(&self, q: &[f64]) -> Vec<f64> {
         let mut r = vec![0.0; self.dim()];

@@ -133,6 +133,9 @@ pub struct BoundsSpec {
     pub model_torque_limits: bool,
     /// Bound every joint speed by its motor's velocity limit from the URDF.
     pub model_velocity_limits: bool,
+    /// Bound the torque that holds each joint the coordinates fix (the hips of a sagittal
+    /// problem) by its motor's effort limit from the URDF. Off in the paper.
+    pub held_joint_torque_limits: bool,
 }
 
 /// The landing foot's velocity window.

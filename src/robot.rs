@@ -90,12 +90,11 @@ impl Robot {
         self.mean(group, |c| model::contact_acceleration(&self.model, &q, &v, &a, c))
     }
 
-    /// The reduced generalized force of a group force `f` (components along `force_axes`)
-    /// shared equally by the group's feet: `G^T J_mean^T f`.
-    pub fn group_generalized_force<T: Scalar>(&self, q: &[T], group: usize, f: &[T]) -> Vec<T> {
+    /// Adds to `full` the full generalized force of a group force `f` (components along
+    /// `force_axes`) shared equally by the group's feet, times `sign`: `sign J_mean^T f`.
+    fn add_group_force<T: Scalar>(&self, q: &[T], group: usize, f: &[T], sign: f64, full: &mut [T]) {
         let nq = self.model.nq();
-        let mut full = vec![T::zero(); nq];
-        let w = 1.0 / self.groups[group].len() as f64;
+        let w = sign / self.groups[group].len() as f64;
         for &c in &self.groups[group] {
             let jac = model::contact_jacobian(&self.model, q, c);
             for (k, &axis) in self.force_axes.iter().enumerate() {
@@ -105,6 +104,13 @@ impl Robot {
                 }
             }
         }
+    }
+
+    /// The reduced generalized force of a group force `f` (components along `force_axes`)
+    /// shared equally by the group's feet: `G^T J_mean^T f`.
+    pub fn group_generalized_force<T: Scalar>(&self, q: &[T], group: usize, f: &[T]) -> Vec<T> {
+        let mut full = vec![T::zero(); self.model.nq()];
+        self.add_group_force(q, group, f, 1.0, &mut full);
         self.map.project(&full)
     }
 
@@ -117,23 +123,35 @@ impl Robot {
         self.map.project(&full)
     }
 
-    /// The reduced equations of motion's residual:
-    /// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g` for the stance groups `stance`.
-    pub fn dynamics_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], tau: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+    /// The full equations of motion without the motors: `M a + h - sum_g J_g^T f_g` in all
+    /// coordinates, for the stance groups `stance`.
+    fn unactuated_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
         let q = self.map.position(r);
         let (v, a) = (self.map.velocity(rd), self.map.velocity(rdd));
         let mut full = vec![T::zero(); self.model.nq()];
         model::inverse_dynamics(&self.model, &q, &v, &a, &mut full);
-        let mut out = self.map.project(&full);
+        let d = self.force_dim();
+        for (k, &g) in stance.iter().enumerate() {
+            self.add_group_force(&q, g, &forces[k * d..(k + 1) * d], -1.0, &mut full);
+        }
+        full
+    }
+
+    /// The reduced equations of motion's residual:
+    /// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g` for the stance groups `stance`.
+    pub fn dynamics_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], tau: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+        let mut out = self.map.project(&self.unactuated_residual(r, rd, rdd, stance, forces));
         for (o, t) in out.iter_mut().zip(self.map.actuation(tau)) {
             *o -= t;
         }
-        let d = self.force_dim();
-        for (k, &g) in stance.iter().enumerate() {
-            for (o, f) in out.iter_mut().zip(self.group_generalized_force(&q, g, &forces[k * d..(k + 1) * d])) {
-                *o -= f;
-            }
-        }
         out
+    }
+
+    /// The torque each held joint's motor exerts to keep it at its fixed value (the joint's row
+    /// of the full equations of motion), in the order of [`CoordinateMap::held_joints`]. The
+    /// group's force is shared equally by its feet, as everywhere in the reduction.
+    pub fn held_joint_torques<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+        let full = self.unactuated_residual(r, rd, rdd, stance, forces);
+        self.map.held_joints().iter().map(|&j| full[model::BASE_DOF + j]).collect()
     }
 }

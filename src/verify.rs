@@ -131,6 +131,12 @@ pub fn verify_against(solution: &SolutionFile, problem: &Problem, tolerances: &T
     v.check_events()?;
     v.check_cycle();
     let (held_joint_torques, cost_of_transport) = (v.held_joint_torques(), v.cost_of_transport());
+    // Judged against the motor's limit only where the problem bounds it (report-only otherwise).
+    let held_tol = problem.file.bounds.held_joint_torque_limits.then_some(tolerances.bound);
+    for h in &held_joint_torques {
+        let excess = (h.max_abs - h.effort_limit).max(0.0);
+        v.checks.record("held joint torque limits (URDF)", "N m", held_tol, excess, h.at.clone());
+    }
     let simulation = v.simulate_domains()?;
     let checks = v.checks.finish();
     Ok(VerifyReport {

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use gaitopt::problem::Problem;
 use gaitopt::solve::{solve, SolveOptions};
+use gaitopt::verify::{verify_against, Tolerances};
 
 fn problem_with(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Problem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(name);
@@ -22,6 +23,7 @@ fn ipopt_derivative_checker_finds_no_error_on_a_small_pronking_problem() {
         for d in j["gait"]["domains"].as_array_mut().unwrap() {
             d["intervals"] = 1.into();
         }
+        j["bounds"]["held_joint_torque_limits"] = true.into();
     });
     let report = std::env::temp_dir().join(format!("gaitopt-derivative-check-{}.txt", std::process::id()));
     let options = SolveOptions {
@@ -111,4 +113,22 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
     assert!(warm.converged, "resampled warm start: {}", warm.status);
     assert!(warm.summary.max_violation < 1e-6, "resampled: largest violation {:e}", warm.summary.max_violation);
     assert_eq!(warm.domains[1].points.len(), 25, "the resampled solution has the new node count");
+}
+
+#[test]
+fn the_hips_holding_torque_stays_within_the_motor_limit_when_the_problem_bounds_it() {
+    // Unbounded, pronking at 2 m/s holds its front hips with about 26 N m against the URDF's
+    // 20 N m; with the bound the optimum keeps them at the limit, as verify recomputes it in the
+    // full model.
+    let problem = problem_with("pf_2ms.json", |j| {
+        j["ipopt"]["print_level"] = 0.into();
+        j["bounds"]["held_joint_torque_limits"] = true.into();
+    });
+    let solution = solve(&problem, &SolveOptions::default(), |_| true).unwrap();
+    assert!(solution.converged, "status: {}", solution.status);
+    let report = verify_against(&solution, &problem, &Tolerances::default()).unwrap();
+    assert!(report.passed, "{report}");
+    let front = report.held_joint_torques.iter().find(|h| h.joint == "FR_hip_joint").unwrap();
+    assert!(front.max_abs <= front.effort_limit + 1e-6, "{front:?}");
+    assert!(front.max_abs > front.effort_limit - 1e-3, "the bound is active: {front:?}");
 }

@@ -12,13 +12,15 @@ use gaitopt::problem::Problem;
 use gaitopt::solve::{prepare, SolveOptions};
 use gaitopt::transcription::Transcription;
 
-/// The problem file with every domain's intervals replaced by `intervals`.
+/// The problem file with every domain's intervals replaced by `intervals`, and every optional
+/// constraint family switched on (the hips' holding torques).
 fn small_problem(name: &str, intervals: usize) -> Problem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(name);
     let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     for d in json["gait"]["domains"].as_array_mut().unwrap() {
         d["intervals"] = intervals.into();
     }
+    json["bounds"]["held_joint_torque_limits"] = true.into();
     Problem::from_json(&json.to_string(), &path).unwrap()
 }
 
@@ -78,6 +80,7 @@ fn difference(x: &[f64], c: usize, h: f64, mut f: impl FnMut(&[f64]) -> Vec<f64>
 fn check_gait(name: &str) {
     let problem = small_problem(name, 2);
     let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
+    assert!(t.assembler.families().iter().any(|f| f == "held joint torque"), "{name}: the hips' rows are checked too");
     let (n, m) = (t.num_variables(), t.num_constraints());
     let x = random_point(&t, 7);
     let h = 3e-4;

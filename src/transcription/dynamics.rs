@@ -32,6 +32,30 @@ impl BlockFunction for Dynamics {
     }
 }
 
+/// The torques that hold the joints the coordinate map fixes (the hips of a sagittal problem),
+/// from their rows of the full equations of motion. Inputs `[r, rdot, rddot, f_g for g in
+/// stance]`.
+pub struct HeldJointTorque {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// Contact groups in stance, ascending.
+    pub stance: Vec<usize>,
+}
+
+impl BlockFunction for HeldJointTorque {
+    fn key(&self) -> String {
+        format!("held_joint_torque(stance={:?})", self.stance)
+    }
+    fn num_inputs(&self) -> usize {
+        3 * self.robot.dim() + self.stance.len() * self.robot.force_dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let n = self.robot.dim();
+        let (r, rd, rdd) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
+        out.extend(self.robot.held_joint_torques(r, rd, rdd, &self.stance, &x[3 * n..]));
+    }
+}
+
 /// A stance group's feet do not accelerate: `J a + Jdot v = 0` along the force axes.
 /// Inputs `[r, rdot, rddot]`.
 pub struct ContactAcceleration {

@@ -28,7 +28,7 @@ use assembler::{Assembler, AssemblerBuilder};
 use bezier::{AccelerationDifference, ORDER};
 use collocation::Collocation;
 use contact::{ContactHeight, ContactVelocity, Friction};
-use dynamics::{ContactAcceleration, Dynamics};
+use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
 use layout::Layout;
 use linking::{AverageSpeed, Difference};
@@ -95,6 +95,7 @@ impl Transcription {
         let power = MechanicalPower { joints: m };
         let joints = robot.map.joints().to_vec();
         let num_domains = gait.domains.len();
+        let held_limits: Vec<f64> = robot.map.held_joints().iter().map(|&j| robot.model.joint_limits()[j].effort).collect();
 
         for (d, domain) in gait.domains.iter().enumerate() {
             let vars = &layout.domains[d];
@@ -102,8 +103,17 @@ impl Transcription {
             let event = &gait.events[d];
             let previous = &gait.events[(d + num_domains - 1) % num_domains];
             let dynamics = Dynamics { robot: robot.clone(), stance: domain.stance.clone() };
+            let held = HeldJointTorque { robot: robot.clone(), stance: domain.stance.clone() };
             for (k, p) in vars.points.iter().enumerate() {
                 b.equal("dynamics", &dynamics, run(p.r, 3 * n + m + fd * domain.stance.len()), vec![]);
+                if file.bounds.held_joint_torque_limits && !held_limits.is_empty() {
+                    let mut inputs = run(p.r, 3 * n);
+                    for &f in &p.forces {
+                        inputs.extend(run(f, fd));
+                    }
+                    let lower: Vec<f64> = held_limits.iter().map(|l| -l).collect();
+                    b.constrain("held joint torque", &held, inputs, vec![], &lower, &held_limits);
+                }
                 for (i, &g) in domain.stance.iter().enumerate() {
                     let acc = ContactAcceleration { robot: robot.clone(), group: g };
                     b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
