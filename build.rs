@@ -47,7 +47,7 @@ fn main() {
         .header("ffi/ipopt_shim.h")
         .clang_arg("-DHAVE_CSTDDEF")
         .allowlist_function("CreateIpoptProblem|FreeIpoptProblem|IpoptSolve")
-        .allowlist_function("AddIpopt(Str|Num|Int)Option|SetIntermediateCallback")
+        .allowlist_function("AddIpopt(Str|Num|Int)Option|SetIntermediateCallback|SetIpoptProblemScaling")
         .allowlist_function("gaitopt_.*")
         .allowlist_type("ApplicationReturnStatus|gaitopt_option_kind")
         .layout_tests(false)

@@ -67,6 +67,49 @@ pub struct ProblemFile {
     pub warm_start_ipopt: BTreeMap<String, serde_json::Value>,
     /// Where the solver starts.
     pub initial_guess: InitialGuessSpec,
+    /// Scale factors of the variables by kind; when present Ipopt works with the scaled
+    /// variables (`nlp_scaling_method` `user-scaling`), otherwise with its own row scaling.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variable_scaling: Option<VariableScalingSpec>,
+}
+
+/// Factors `s` by which Ipopt sees each kind of variable (`s * x`): a factor below 1 makes
+/// Ipopt's steps in that variable larger. Every factor must be positive.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariableScalingSpec {
+    /// Stance forces, N.
+    pub force: f64,
+    /// Impact impulses, N s.
+    pub impulse: f64,
+    /// Joint torques, N m.
+    pub torque: f64,
+    /// Coordinate velocities, m/s or rad/s.
+    pub velocity: f64,
+    /// Coordinate accelerations, m/s^2 or rad/s^2.
+    pub acceleration: f64,
+    /// Power slacks, W.
+    pub power: f64,
+    /// Domain energy sums.
+    pub energy: f64,
+    /// Domain durations, s.
+    pub duration: f64,
+}
+
+impl VariableScalingSpec {
+    /// The factors with their field names.
+    pub fn named(&self) -> [(&'static str, f64); 8] {
+        [
+            ("force", self.force),
+            ("impulse", self.impulse),
+            ("torque", self.torque),
+            ("velocity", self.velocity),
+            ("acceleration", self.acceleration),
+            ("power", self.power),
+            ("energy", self.energy),
+            ("duration", self.duration),
+        ]
+    }
 }
 
 /// The coordinates a problem is solved in.
@@ -274,6 +317,21 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         InitialGuessSpec::WarmStart { solution } => {
             if !solution.is_file() {
                 return Err(("initial_guess.warm_start.solution".into(), format!("no such file: {}", solution.display())));
+            }
+        }
+    }
+    if let Some(scaling) = &file.variable_scaling {
+        for (name, factor) in scaling.named() {
+            check_positive(&format!("variable_scaling.{name}"), factor)?;
+        }
+        match file.ipopt.get("nlp_scaling_method") {
+            None => {}
+            Some(v) if v.as_str() == Some("user-scaling") => {}
+            Some(v) => {
+                return Err((
+                    "ipopt.nlp_scaling_method".into(),
+                    format!("is {v}, but `variable_scaling` needs \"user-scaling\" (or leave it out)"),
+                ))
             }
         }
     }

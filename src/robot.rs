@@ -123,35 +123,42 @@ impl Robot {
         self.map.project(&full)
     }
 
-    /// The full equations of motion without the motors: `M a + h - sum_g J_g^T f_g` in all
-    /// coordinates, for the stance groups `stance`.
-    fn unactuated_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+    /// The full coordinates and `M(q) a + h(q, v)` in all of them.
+    fn full_inverse_dynamics<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T]) -> (Vec<T>, Vec<T>) {
         let q = self.map.position(r);
         let (v, a) = (self.map.velocity(rd), self.map.velocity(rdd));
         let mut full = vec![T::zero(); self.model.nq()];
         model::inverse_dynamics(&self.model, &q, &v, &a, &mut full);
-        let d = self.force_dim();
-        for (k, &g) in stance.iter().enumerate() {
-            self.add_group_force(&q, g, &forces[k * d..(k + 1) * d], -1.0, &mut full);
-        }
-        full
+        (q, full)
     }
 
     /// The reduced equations of motion's residual:
     /// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g` for the stance groups `stance`.
     pub fn dynamics_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], tau: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
-        let mut out = self.map.project(&self.unactuated_residual(r, rd, rdd, stance, forces));
+        let (q, full) = self.full_inverse_dynamics(r, rd, rdd);
+        let mut out = self.map.project(&full);
         for (o, t) in out.iter_mut().zip(self.map.actuation(tau)) {
             *o -= t;
+        }
+        let d = self.force_dim();
+        for (k, &g) in stance.iter().enumerate() {
+            for (o, f) in out.iter_mut().zip(self.group_generalized_force(&q, g, &forces[k * d..(k + 1) * d])) {
+                *o -= f;
+            }
         }
         out
     }
 
     /// The torque each held joint's motor exerts to keep it at its fixed value (the joint's row
-    /// of the full equations of motion), in the order of [`CoordinateMap::held_joints`]. The
-    /// group's force is shared equally by its feet, as everywhere in the reduction.
+    /// of the full equations of motion, `M a + h - sum_g J_g^T f_g`), in the order of
+    /// [`CoordinateMap::held_joints`]. The group's force is shared equally by its feet, as
+    /// everywhere in the reduction.
     pub fn held_joint_torques<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
-        let full = self.unactuated_residual(r, rd, rdd, stance, forces);
+        let (q, mut full) = self.full_inverse_dynamics(r, rd, rdd);
+        let d = self.force_dim();
+        for (k, &g) in stance.iter().enumerate() {
+            self.add_group_force(&q, g, &forces[k * d..(k + 1) * d], -1.0, &mut full);
+        }
         self.map.held_joints().iter().map(|&j| full[model::BASE_DOF + j]).collect()
     }
 }

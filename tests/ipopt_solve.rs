@@ -3,7 +3,7 @@
 
 mod ipopt_problems;
 
-use gaitopt::ipopt::{check_derivatives, Derivative, DerivativeCheckOptions, Nlp, Solver, Status};
+use gaitopt::ipopt::{check_derivatives, Derivative, DerivativeCheckOptions, Nlp, Scaling, Solver, Status};
 use ipopt_problems::{
     stationarity_residual, Altered, DerivativeCheck, DerivativeTest, Hs071, Ring, HS071_F, HS071_X,
 };
@@ -160,6 +160,7 @@ fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
             cold.z_upper.clone().try_into().unwrap(),
             cold.lambda.clone().try_into().unwrap(),
         )),
+        scaling: None,
     };
     let warm = Solver::new()
         .option_int("print_level", 0)
@@ -243,4 +244,37 @@ fn check_derivatives_finds_a_wrong_gradient_a_wrong_hessian_and_a_missing_jacobi
     let missing = &report.mismatches[1];
     assert_eq!(missing.exact, 0.0);
     assert!((missing.finite_difference - 2.0 * Hs071::default().start[3]).abs() < 1e-6);
+}
+
+#[test]
+fn a_user_scaling_reaches_hs071s_optimum_and_ipopt_applies_it() {
+    let scaling = Scaling { objective: 2.0, x: vec![10.0, 0.5, 1.0, 3.0], g: vec![0.01, 0.25] };
+    let mut problem = Hs071 { scaling: Some(scaling), ..Hs071::default() };
+    let log = std::env::temp_dir().join(format!("gaitopt-user-scaling-{}.txt", std::process::id()));
+    let solution = Solver::new()
+        .option_int("print_level", 0)
+        .option_str("nlp_scaling_method", "user-scaling")
+        .option_str("output_file", log.to_str().unwrap())
+        .option_int("file_print_level", 12)
+        .solve(&mut problem)
+        .unwrap();
+    let printed = std::fs::read_to_string(&log).unwrap();
+    std::fs::remove_file(&log).ok();
+    assert_eq!(solution.status, Status::SolveSucceeded);
+    for (x, expected) in solution.x.iter().zip(HS071_X) {
+        assert!((x - expected).abs() < 1e-6, "x = {:?}", solution.x);
+    }
+    // Ipopt prints the scaling vectors it uses: ours.
+    let line = |name: &str, i: usize| printed.lines().find(|l| l.contains(name) && l.contains(&format!("[{i:>5}]"))).map(str::to_owned);
+    let x1 = line("x scaling vector", 1).expect("Ipopt printed the x scaling");
+    assert!(x1.contains("1.0000000000000000e+01"), "{x1}");
+}
+
+#[test]
+fn a_user_scaling_of_the_wrong_size_or_sign_is_an_error() {
+    for (x, g) in [(vec![1.0; 3], vec![1.0; 2]), (vec![1.0, -1.0, 1.0, 1.0], vec![1.0; 2]), (vec![1.0; 4], vec![0.0, 1.0])] {
+        let mut problem = Hs071 { scaling: Some(Scaling { objective: 1.0, x, g }), ..Hs071::default() };
+        let err = Solver::new().option_int("print_level", 0).solve(&mut problem).unwrap_err();
+        assert!(matches!(err, gaitopt::ipopt::IpoptError::InvalidScaling { .. }), "{err}");
+    }
 }

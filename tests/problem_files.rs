@@ -120,3 +120,15 @@ fn an_unreadable_file_is_an_error() {
     assert!(matches!(err, ProblemError::Read { .. }));
     assert!(err.to_string().contains("no_such_problem.json"), "{err}");
 }
+
+#[test]
+fn variable_scaling_needs_positive_factors_and_user_scaling() {
+    let message = edited(|j| j["variable_scaling"]["force"] = (-1e-4).into());
+    assert!(message.contains("variable_scaling.force") && message.contains("positive"), "{message}");
+    let message = edited(|j| j["variable_scaling"]["torque"] = 0.0.into());
+    assert!(message.contains("variable_scaling.torque"), "{message}");
+    let message = edited(|j| j["ipopt"]["nlp_scaling_method"] = "gradient-based".into());
+    assert!(message.contains("ipopt.nlp_scaling_method") && message.contains("user-scaling"), "{message}");
+    let message = edited(|j| j["variable_scaling"]["mass"] = 1.0.into());
+    assert!(message.contains("unknown field `mass`"), "{message}");
+}

@@ -94,6 +94,14 @@ pub enum IpoptError {
         value: f64,
     },
 
+    /// A user scaling with the wrong number of factors, or a factor that is not a positive
+    /// finite number.
+    #[error("user scaling: {reason}")]
+    InvalidScaling {
+        /// What is wrong, with the offending count or index.
+        reason: String,
+    },
+
     /// A callback returned an [`EvalError`](super::EvalError).
     #[error("{callback} callback failed: {message}")]
     Callback {

@@ -26,6 +26,6 @@ pub use derivative_check::{
     check_derivatives, Derivative, DerivativeCheckOptions, DerivativeMismatch, DerivativeReport,
 };
 pub use error::IpoptError;
-pub use nlp::{EvalError, Nlp};
+pub use nlp::{EvalError, Nlp, Scaling};
 pub use solver::{IterationInfo, Solution, Solver};
 pub use status::Status;

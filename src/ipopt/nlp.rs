@@ -102,4 +102,23 @@ pub trait Nlp {
         lambda: &[f64],
         values: &mut [f64],
     ) -> Result<(), EvalError>;
+
+    /// Scaling factors Ipopt applies when the option `nlp_scaling_method` is `user-scaling`:
+    /// it then works with `x_scaling[i] * x[i]`, `g_scaling[j] * g[j]` and
+    /// `objective * f`. `None` (the default) leaves scaling to Ipopt's own methods.
+    fn scaling(&self) -> Option<Scaling> {
+        None
+    }
+}
+
+/// The user scaling of an [`Nlp`]: positive factors for the objective, each variable and each
+/// constraint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scaling {
+    /// Factor of the objective.
+    pub objective: f64,
+    /// Factor of each variable (`num_variables()` entries).
+    pub x: Vec<f64>,
+    /// Factor of each constraint (`num_constraints()` entries).
+    pub g: Vec<f64>,
 }

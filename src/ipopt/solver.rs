@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 use super::options::{self, CheckedOption, CheckedValue, LockToken, OptionValue};
 use super::sys::{self, Bool, Index, Number, UserDataPtr};
 use super::validate::{ProblemData, Triplets};
-use super::{EvalError, IpoptError, Nlp, Status};
+use super::{EvalError, IpoptError, Nlp, Scaling, Status};
 
 /// Serialises all use of Ipopt within the process.
 static IPOPT_LOCK: Mutex<()> = Mutex::new(());
@@ -176,6 +176,10 @@ impl<'a> Solver<'a> {
             hessian,
         } = ProblemData::gather(nlp)?;
 
+        let scaling = nlp.scaling();
+        if let Some(s) = &scaling {
+            check_scaling(s, n, m)?;
+        }
         let lock = lock_ipopt();
         let options = self.checked_options(warm_start, &lock)?;
         let problem = Problem::create::<P>(
@@ -183,6 +187,12 @@ impl<'a> Solver<'a> {
         )?;
         for option in &options {
             problem.set(option)?;
+        }
+        if let Some(mut scaling) = scaling {
+            // SAFETY: the problem is live; the arrays have n and m entries and Ipopt copies them.
+            unsafe {
+                sys::SetIpoptProblemScaling(problem.0, scaling.objective, scaling.x.as_mut_ptr(), if m == 0 { std::ptr::null_mut() } else { scaling.g.as_mut_ptr() });
+            }
         }
 
         let start = Instant::now();
@@ -269,6 +279,24 @@ impl<'a> Solver<'a> {
             .map(|(name, value)| options::check(name, value, lock))
             .collect()
     }
+}
+
+/// A user scaling has one positive finite factor per variable and per constraint.
+fn check_scaling(s: &Scaling, n: usize, m: usize) -> Result<(), IpoptError> {
+    let reason = |reason: String| Err(IpoptError::InvalidScaling { reason });
+    if s.x.len() != n || s.g.len() != m {
+        return reason(format!("{} variable and {} constraint factors for {n} variables and {m} constraints", s.x.len(), s.g.len()));
+    }
+    let bad = |v: &f64| !(v.is_finite() && *v > 0.0);
+    if bad(&s.objective) {
+        return reason(format!("the objective factor is {}", s.objective));
+    }
+    for (what, factors) in [("variable", &s.x), ("constraint", &s.g)] {
+        if let Some(i) = factors.iter().position(bad) {
+            return reason(format!("{what} factor {i} is {}; factors must be positive", factors[i]));
+        }
+    }
+    Ok(())
 }
 
 fn lock_ipopt() -> LockToken<'static> {

@@ -6,6 +6,7 @@
 //! coefficients are not variables (see [`super::bezier::AccelerationDifference`]).
 
 use crate::gait::{EventKind, Gait};
+use crate::problem::VariableScalingSpec;
 
 /// Variable indices of one collocation point.
 #[derive(Clone, Debug)]
@@ -100,6 +101,32 @@ impl Layout {
             })
             .collect();
         Layout { domains, events, len: next, dim, joints, force_dim }
+    }
+
+    /// Each variable's scale factor by its kind (coordinates stay at 1).
+    pub fn variable_scales(&self, s: &VariableScalingSpec) -> Vec<f64> {
+        let mut x = vec![1.0; self.len];
+        let mut fill = |start: usize, n: usize, factor: f64| x[start..start + n].fill(factor);
+        for d in &self.domains {
+            for p in &d.points {
+                fill(p.rd, self.dim, s.velocity);
+                fill(p.rdd, self.dim, s.acceleration);
+                fill(p.tau, self.joints, s.torque);
+                for &f in &p.forces {
+                    fill(f, self.force_dim, s.force);
+                }
+                fill(p.power_pos, self.joints, s.power);
+                fill(p.power_neg, self.joints, s.power);
+            }
+            fill(d.duration, 1, s.duration);
+            fill(d.energy, 1, s.energy);
+        }
+        for e in &self.events {
+            for &i in &e.impulses {
+                fill(i, self.force_dim, s.impulse);
+            }
+        }
+        x
     }
 
     /// Indices `start..start + n` as a list.

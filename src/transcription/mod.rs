@@ -20,8 +20,8 @@ use std::sync::Arc;
 
 use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
-use crate::ipopt::{EvalError, Nlp};
-use crate::problem::ProblemFile;
+use crate::ipopt::{EvalError, Nlp, Scaling};
+use crate::problem::{ProblemFile, VariableScalingSpec};
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
@@ -54,7 +54,13 @@ pub struct Transcription {
     pub start: Vec<f64>,
     /// Starting multipliers `(z_lower, z_upper, lambda)` for a warm start, if any.
     pub start_multipliers: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
+    /// The problem's variable scale factors, if it sets them (then Ipopt gets a user scaling).
+    pub variable_scaling: Option<VariableScalingSpec>,
 }
+
+/// The largest gradient entry a scaled constraint row keeps (Ipopt's own gradient-based row
+/// scaling uses the same bound, `nlp_scaling_max_gradient`).
+const MAX_ROW_GRADIENT: f64 = 100.0;
 
 const INF: f64 = f64::INFINITY;
 
@@ -237,7 +243,23 @@ impl Transcription {
             bezier_joints,
             start,
             start_multipliers: None,
+            variable_scaling: file.variable_scaling.clone(),
         }
+    }
+}
+
+impl Transcription {
+    /// Row factors for the variable scales `x_scales`: each row whose largest gradient entry at
+    /// the start point, in scaled variables, exceeds [`MAX_ROW_GRADIENT`] is scaled down to it.
+    fn row_scales(&self, x_scales: &[f64]) -> Vec<f64> {
+        let structure = self.assembler.jacobian_structure();
+        let mut values = vec![0.0; structure.len()];
+        self.assembler.jacobian_values(&self.start, &mut values);
+        let mut largest = vec![0.0f64; self.assembler.num_constraints()];
+        for (&(row, col), v) in structure.iter().zip(&values) {
+            largest[row] = largest[row].max((v / x_scales[col]).abs());
+        }
+        largest.iter().map(|&l| if l > MAX_ROW_GRADIENT { MAX_ROW_GRADIENT / l } else { 1.0 }).collect()
     }
 }
 
@@ -365,6 +387,13 @@ impl Nlp for Transcription {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         self.assembler.hessian_structure().to_vec()
     }
+    fn scaling(&self) -> Option<Scaling> {
+        let factors = self.variable_scaling.as_ref()?;
+        let x = self.layout.variable_scales(factors);
+        let g = self.row_scales(&x);
+        Some(Scaling { objective: 1.0, x, g })
+    }
+
     fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         self.assembler.hessian_values(x, objective_factor, lambda, values);
         Ok(())

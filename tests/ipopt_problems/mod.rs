@@ -4,7 +4,7 @@
 
 #![allow(dead_code)] // each test file uses part of this module
 
-use gaitopt::ipopt::{EvalError, Nlp, Solution, Solver};
+use gaitopt::ipopt::{EvalError, Nlp, Scaling, Solution, Solver};
 
 /// Hock-Schittkowski problem 71:
 /// `min x1 x4 (x1 + x2 + x3) + x3  s.t.  x1 x2 x3 x4 >= 25,  |x|^2 = 40,  1 <= x <= 5`.
@@ -14,6 +14,8 @@ pub struct Hs071 {
     pub start: [f64; 4],
     /// Start multipliers (z_lower, z_upper, lambda) for a warm start.
     pub multipliers: Option<([f64; 4], [f64; 4], [f64; 2])>,
+    /// A user scaling to hand to Ipopt.
+    pub scaling: Option<Scaling>,
 }
 
 /// The published optimum of HS071.
@@ -26,11 +28,15 @@ impl Default for Hs071 {
         Hs071 {
             start: [1.0, 5.0, 5.0, 1.0],
             multipliers: None,
+            scaling: None,
         }
     }
 }
 
 impl Nlp for Hs071 {
+    fn scaling(&self) -> Option<Scaling> {
+        self.scaling.clone()
+    }
     fn num_variables(&self) -> usize {
         4
     }
