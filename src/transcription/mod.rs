@@ -246,9 +246,7 @@ impl Transcription {
             variable_scaling: file.variable_scaling.clone(),
         }
     }
-}
 
-impl Transcription {
     /// Row factors for the variable scales `x_scales`: each row whose largest gradient entry at
     /// the start point, in scaled variables, exceeds [`MAX_ROW_GRADIENT`] is scaled down to it.
     fn row_scales(&self, x_scales: &[f64]) -> Vec<f64> {
@@ -387,15 +385,14 @@ impl Nlp for Transcription {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         self.assembler.hessian_structure().to_vec()
     }
+    fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.assembler.hessian_values(x, objective_factor, lambda, values);
+        Ok(())
+    }
     fn scaling(&self) -> Option<Scaling> {
         let factors = self.variable_scaling.as_ref()?;
         let x = self.layout.variable_scales(factors);
         let g = self.row_scales(&x);
         Some(Scaling { objective: 1.0, x, g })
-    }
-
-    fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
-        self.assembler.hessian_values(x, objective_factor, lambda, values);
-        Ok(())
     }
 }
