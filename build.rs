@@ -14,16 +14,15 @@ fn main() {
     println!("cargo:rerun-if-changed=ffi/ipopt_shim.h");
     println!("cargo:rerun-if-changed=ffi/ipopt_shim.cpp");
 
-    let ipopt = pkg_config::Config::new()
-        .range_version("3.11".."3.12")
-        .cargo_metadata(false)
-        .probe("ipopt")
-        .unwrap_or_else(|e| {
-            panic!(
-                "gaitopt needs Ipopt 3.11 found through pkg-config (Debian: coinor-libipopt-dev, \
+    let ipopt =
+        pkg_config::Config::new().range_version("3.11".."3.12").cargo_metadata(false).probe("ipopt").unwrap_or_else(
+            |e| {
+                panic!(
+                    "gaitopt needs Ipopt 3.11 found through pkg-config (Debian: coinor-libipopt-dev, \
                  installed by scripts/setup): {e}"
-            )
-        });
+                )
+            },
+        );
 
     let mut shim = cc::Build::new();
     shim.cpp(true)

@@ -12,8 +12,8 @@ use gaitopt::model::{contact_acceleration, inverse_dynamics, Model};
 
 fn main() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/a1.urdf");
-    let model = Model::from_urdf_file(&path, &["FR_foot", "FL_foot", "RR_foot", "RL_foot"])
-        .expect("models/a1.urdf loads");
+    let model =
+        Model::from_urdf_file(&path, &["FR_foot", "FL_foot", "RR_foot", "RL_foot"]).expect("models/a1.urdf loads");
     let nq = model.nq();
     let state = |offset: f64| -> Vec<f64> { (0..nq).map(|i| offset + 0.3 * (1.7 * i as f64).cos()).collect() };
     let (q, v, a) = (state(0.1), state(-0.2), state(0.4));

@@ -23,14 +23,22 @@ fn main() {
     for name in names {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(format!("{name}.json"));
         let problem = Problem::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let options = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
+        let options =
+            SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
         let start = Instant::now();
         let solution = solve(&problem, &options, |_| true).unwrap_or_else(|e| panic!("{e}"));
         let wall = start.elapsed().as_secs_f64();
         let s = &solution.summary;
         println!(
             "{:<8} {:>6} {:>9.3} {:>8.3} {:>8.3} {:>8.3} {:>8.4}  {}",
-            name, s.iterations, wall, s.setup_seconds, s.ipopt_seconds, s.evaluation_seconds, s.cost_of_transport, solution.status
+            name,
+            s.iterations,
+            wall,
+            s.setup_seconds,
+            s.ipopt_seconds,
+            s.evaluation_seconds,
+            s.cost_of_transport,
+            solution.status
         );
     }
 }

@@ -86,7 +86,8 @@ pub fn analyze(robot: &Robot, gait: &Gait, solution: &SolutionFile) -> Analysis 
             }
         }
     }
-    let net_work = work.iter().map(|w| w.stance_positive + w.stance_negative + w.swing_positive + w.swing_negative).sum();
+    let net_work =
+        work.iter().map(|w| w.stance_positive + w.stance_negative + w.swing_positive + w.swing_negative).sum();
 
     let impact_losses = gait
         .events
@@ -106,7 +107,11 @@ pub fn analyze(robot: &Robot, gait: &Gait, solution: &SolutionFile) -> Analysis 
         .domains
         .iter()
         .map(|domain| {
-            let mut m = DomainMomentum { domain: domain.name.clone(), groups: vec![Vec::new(); gait.groups.len()], ..DomainMomentum::default() };
+            let mut m = DomainMomentum {
+                domain: domain.name.clone(),
+                groups: vec![Vec::new(); gait.groups.len()],
+                ..DomainMomentum::default()
+            };
             for p in &domain.points {
                 let (q, v) = (robot.map.position(&p.r), robot.map.velocity(&p.rd));
                 let parts = model::angular_momentum_by_group(&robot.model, &q, &v, &groups);

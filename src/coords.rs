@@ -72,10 +72,7 @@ impl CoordinateMap {
     /// The identity map: every full coordinate is a problem coordinate, each joint its own motor.
     pub fn identity(model: &Model) -> Self {
         let nq = model.nq();
-        let mut names = vec!["x", "y", "z", "yaw", "pitch", "roll"]
-            .into_iter()
-            .map(String::from)
-            .collect::<Vec<_>>();
+        let mut names = vec!["x", "y", "z", "yaw", "pitch", "roll"].into_iter().map(String::from).collect::<Vec<_>>();
         names.extend(model.actuated_joint_names().iter().cloned());
         let joints = model
             .actuated_joint_names()

@@ -12,8 +12,8 @@ use crate::gait::{EventKind, Gait};
 use crate::robot::Robot;
 use crate::transcription::bezier;
 use crate::transcription::layout::Layout;
-use crate::transcription::Transcription;
 use crate::transcription::objective::simpson_weight;
+use crate::transcription::Transcription;
 
 /// Parameters of the heuristic guess.
 #[derive(Clone, Copy, Debug)]
@@ -140,7 +140,8 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
     let stride = t;
     let z_of = trunk_height(gait, &starts, stride, params.mean_height);
     let legs: Vec<LegGeometry> = (0..gait.groups.len()).map(|g| leg_geometry(robot, g)).collect();
-    let periods: Vec<Vec<(f64, f64)>> = (0..gait.groups.len()).map(|g| stance_periods(gait, &starts, stride, g)).collect();
+    let periods: Vec<Vec<(f64, f64)>> =
+        (0..gait.groups.len()).map(|g| stance_periods(gait, &starts, stride, g)).collect();
     let index = |name: &str| robot.map.index_of(name).expect("sagittal coordinates");
     let (ix, iz) = (index("x"), index("z"));
     let v = params.speed;
@@ -148,10 +149,7 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
     // Where the foot of a group is at time t (world x, z).
     let foot = |g: usize, t: f64| -> [f64; 2] {
         let hip_x = |t: f64| v * t + legs[g].hip[0];
-        let spots: Vec<(f64, f64, f64)> = periods[g]
-            .iter()
-            .map(|&(a, b)| (a, b, hip_x(0.5 * (a + b))))
-            .collect();
+        let spots: Vec<(f64, f64, f64)> = periods[g].iter().map(|&(a, b)| (a, b, hip_x(0.5 * (a + b)))).collect();
         let tt = t.rem_euclid(stride);
         let shift = t - tt;
         for &(a, b, spot) in &spots {

@@ -223,8 +223,8 @@ pub struct Problem {
 impl Problem {
     /// Reads and validates a problem file.
     pub fn load(path: &Path) -> Result<Problem, ProblemError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|source| ProblemError::Read { file: path.to_path_buf(), source })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ProblemError::Read { file: path.to_path_buf(), source })?;
         Self::from_json(&text, path)
     }
 
@@ -286,7 +286,10 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
     }
     check_positive("friction", file.friction)?;
     if !(file.flight_clearance.is_finite() && file.flight_clearance >= 0.0) {
-        return Err(("flight_clearance".into(), format!("must be a non-negative height, got {}", file.flight_clearance)));
+        return Err((
+            "flight_clearance".into(),
+            format!("must be a non-negative height, got {}", file.flight_clearance),
+        ));
     }
     let b = &file.bounds;
     check_range("bounds.pitch_deg", b.pitch_deg)?;
@@ -316,7 +319,10 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         }
         InitialGuessSpec::WarmStart { solution } => {
             if !solution.is_file() {
-                return Err(("initial_guess.warm_start.solution".into(), format!("no such file: {}", solution.display())));
+                return Err((
+                    "initial_guess.warm_start.solution".into(),
+                    format!("no such file: {}", solution.display()),
+                ));
             }
         }
     }
@@ -355,9 +361,10 @@ fn build_gait(file: &ProblemFile) -> Result<Gait, FieldError> {
         let field = |f: &str| format!("gait.domains[{i}].{f}");
         let mut stance = Vec::new();
         for name in &d.stance {
-            let g = groups.iter().position(|g| &g.name == name).ok_or_else(|| {
-                (field("stance"), format!("no contact group is named `{name}`"))
-            })?;
+            let g = groups
+                .iter()
+                .position(|g| &g.name == name)
+                .ok_or_else(|| (field("stance"), format!("no contact group is named `{name}`")))?;
             stance.push(g);
         }
         if d.intervals == 0 {

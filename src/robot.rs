@@ -134,7 +134,15 @@ impl Robot {
 
     /// The reduced equations of motion's residual:
     /// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g` for the stance groups `stance`.
-    pub fn dynamics_residual<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], tau: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+    pub fn dynamics_residual<T: Scalar>(
+        &self,
+        r: &[T],
+        rd: &[T],
+        rdd: &[T],
+        tau: &[T],
+        stance: &[usize],
+        forces: &[T],
+    ) -> Vec<T> {
         let (q, full) = self.full_inverse_dynamics(r, rd, rdd);
         let mut out = self.map.project(&full);
         for (o, t) in out.iter_mut().zip(self.map.actuation(tau)) {
@@ -153,7 +161,14 @@ impl Robot {
     /// of the full equations of motion, `M a + h - sum_g J_g^T f_g`), in the order of
     /// [`CoordinateMap::held_joints`]. The group's force is shared equally by its feet, as
     /// everywhere in the reduction.
-    pub fn held_joint_torques<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], stance: &[usize], forces: &[T]) -> Vec<T> {
+    pub fn held_joint_torques<T: Scalar>(
+        &self,
+        r: &[T],
+        rd: &[T],
+        rdd: &[T],
+        stance: &[usize],
+        forces: &[T],
+    ) -> Vec<T> {
         let (q, mut full) = self.full_inverse_dynamics(r, rd, rdd);
         let d = self.force_dim();
         for (k, &g) in stance.iter().enumerate() {

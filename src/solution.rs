@@ -229,10 +229,20 @@ impl SolutionFile {
                     .map(|j| {
                         let coord = robot.map.joints()[j].coord;
                         let phases: Vec<f64> = (0..=last).map(|k| k as f64 / last as f64).collect();
-                        let series = |start: fn(&PointVars) -> usize| -> Vec<f64> { vars.points.iter().map(|p| x[start(p) + coord]).collect() };
+                        let series = |start: fn(&PointVars) -> usize| -> Vec<f64> {
+                            vars.points.iter().map(|p| x[start(p) + coord]).collect()
+                        };
                         if bezier_joints[d].contains(&j) {
                             let first = &vars.points[0];
-                            bezier::coefficients(x[first.r + coord], x[first.rd + coord], duration, &phases, &series(|p| p.rdd)).0.to_vec()
+                            bezier::coefficients(
+                                x[first.r + coord],
+                                x[first.rd + coord],
+                                duration,
+                                &phases,
+                                &series(|p| p.rdd),
+                            )
+                            .0
+                            .to_vec()
                         } else {
                             bezier::fit(&phases, &series(|p| p.r)).0.to_vec()
                         }
@@ -275,14 +285,15 @@ impl SolutionFile {
 
     /// A start point for a problem of the same gait, resampled by phase where the node counts
     /// differ; multipliers come along only when the variable vectors line up exactly.
-    pub fn warm_start(&self, file: &Path, gait: &Gait, layout: &Layout) -> Result<(Vec<f64>, Option<RawSolution>), SolutionError> {
+    pub fn warm_start(
+        &self,
+        file: &Path,
+        gait: &Gait,
+        layout: &Layout,
+    ) -> Result<(Vec<f64>, Option<RawSolution>), SolutionError> {
         let mismatch = |reason: String| SolutionError::Mismatch { file: file.to_path_buf(), reason };
         if self.domains.len() != gait.domains.len() {
-            return Err(mismatch(format!(
-                "it has {} domains, the problem {}",
-                self.domains.len(),
-                gait.domains.len()
-            )));
+            return Err(mismatch(format!("it has {} domains, the problem {}", self.domains.len(), gait.domains.len())));
         }
         for (d, (old, new)) in self.domains.iter().zip(&gait.domains).enumerate() {
             let stance: Vec<String> = new.stance.iter().map(|&g| gait.groups[g].name.clone()).collect();
@@ -290,7 +301,10 @@ impl SolutionFile {
                 return Err(mismatch(format!("domain {d} has stance {:?}, the problem {:?}", old.stance, stance)));
             }
             let ok = old.points.iter().all(|p| {
-                p.r.len() == layout.dim && p.rd.len() == layout.dim && p.rdd.len() == layout.dim && p.tau.len() == layout.joints
+                p.r.len() == layout.dim
+                    && p.rd.len() == layout.dim
+                    && p.rdd.len() == layout.dim
+                    && p.tau.len() == layout.joints
             });
             if !ok || old.points.len() < 2 || old.bezier.len() != layout.joints {
                 return Err(mismatch(format!("domain {d} has points or coefficients of the wrong size")));

@@ -27,11 +27,11 @@ use crate::problem::{Problem, ProblemError};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
-    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate, split_over_feet,
-    ReducedDynamics, SagittalLift, SimulatedState, BASE_NAMES, FORCE_AXES,
+    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate,
+    split_over_feet, ReducedDynamics, SagittalLift, SimulatedState, BASE_NAMES, FORCE_AXES,
 };
-pub use report::{Check, CostOfTransport, DomainDrift, HeldJointTorque, Location, VerifyReport};
 use report::Checks;
+pub use report::{Check, CostOfTransport, DomainDrift, HeldJointTorque, Location, VerifyReport};
 
 /// Full-coordinate indices of the base's sagittal coordinates x, z and pitch.
 const SAGITTAL_BASE: [usize; 3] = [0, 2, 4];
@@ -93,7 +93,13 @@ pub struct Tolerances {
 
 impl Default for Tolerances {
     fn default() -> Self {
-        Tolerances { equation: 1e-6, bound: 1e-6, stance_position: 1e-4, stance_velocity: 1e-3, cost_of_transport: 1e-4 }
+        Tolerances {
+            equation: 1e-6,
+            bound: 1e-6,
+            stance_position: 1e-4,
+            stance_velocity: 1e-3,
+            cost_of_transport: 1e-4,
+        }
     }
 }
 
@@ -124,7 +130,11 @@ pub fn verify(solution: &SolutionFile) -> Result<VerifyReport, VerifyError> {
 }
 
 /// Verifies a solution against an already loaded problem with the given tolerances.
-pub fn verify_against(solution: &SolutionFile, problem: &Problem, tolerances: &Tolerances) -> Result<VerifyReport, VerifyError> {
+pub fn verify_against(
+    solution: &SolutionFile,
+    problem: &Problem,
+    tolerances: &Tolerances,
+) -> Result<VerifyReport, VerifyError> {
     let mut v = Verifier::new(solution, problem, tolerances.clone())?;
     v.check_points();
     v.check_stance_feet();
@@ -160,7 +170,12 @@ impl<'a> Verifier<'a> {
         let lift = SagittalLift::new(&model, &solution.coordinates, &solution.joints, groups)?;
         let feet = groups
             .iter()
-            .map(|g| g.frames.iter().map(|f| model.contact_names().iter().position(|c| c == f).expect("loaded as a contact")).collect())
+            .map(|g| {
+                g.frames
+                    .iter()
+                    .map(|f| model.contact_names().iter().position(|c| c == f).expect("loaded as a contact"))
+                    .collect()
+            })
             .collect();
         let v = Verifier { solution, problem, model, lift, feet, tol, checks: Checks::default() };
         v.check_shape()?;
@@ -172,32 +187,53 @@ impl<'a> Verifier<'a> {
         let (sol, gait) = (self.solution, &self.problem.gait);
         let names: Vec<&str> = gait.groups.iter().map(|g| g.name.as_str()).collect();
         if sol.groups != names {
-            return Err(mismatch("groups", format!("{:?}, but the problem's contact groups are {names:?}", sol.groups)));
+            return Err(mismatch(
+                "groups",
+                format!("{:?}, but the problem's contact groups are {names:?}", sol.groups),
+            ));
         }
         if sol.domains.len() != gait.domains.len() || sol.events.len() != gait.events.len() {
             return Err(mismatch(
                 "domains",
-                format!("{} domains and {} events, the problem has {} of each", sol.domains.len(), sol.events.len(), gait.domains.len()),
+                format!(
+                    "{} domains and {} events, the problem has {} of each",
+                    sol.domains.len(),
+                    sol.events.len(),
+                    gait.domains.len()
+                ),
             ));
         }
         let (n, m) = (self.lift.dim(), sol.joints.len());
         for (d, (ds, dp)) in sol.domains.iter().zip(&gait.domains).enumerate() {
             let stance: Vec<&str> = dp.stance.iter().map(|&g| names[g]).collect();
             if ds.stance != stance {
-                return Err(mismatch(format!("domains[{d}].stance"), format!("{:?}, the problem has {stance:?}", ds.stance)));
+                return Err(mismatch(
+                    format!("domains[{d}].stance"),
+                    format!("{:?}, the problem has {stance:?}", ds.stance),
+                ));
             }
             if ds.points.len() != 2 * dp.intervals + 1 {
                 return Err(mismatch(
                     format!("domains[{d}].points"),
-                    format!("{} points, the problem's {} intervals need {}", ds.points.len(), dp.intervals, 2 * dp.intervals + 1),
+                    format!(
+                        "{} points, the problem's {} intervals need {}",
+                        ds.points.len(),
+                        dp.intervals,
+                        2 * dp.intervals + 1
+                    ),
                 ));
             }
             if !(ds.duration.is_finite() && ds.duration > 0.0) {
-                return Err(mismatch(format!("domains[{d}].duration"), format!("must be positive, got {}", ds.duration)));
+                return Err(mismatch(
+                    format!("domains[{d}].duration"),
+                    format!("must be positive, got {}", ds.duration),
+                ));
             }
             for (k, p) in ds.points.iter().enumerate() {
                 let field = |f: &str| format!("domains[{d}].points[{k}].{f}");
-                for (what, len, want) in [("r", p.r.len(), n), ("rd", p.rd.len(), n), ("rdd", p.rdd.len(), n), ("tau", p.tau.len(), m)] {
+                for (what, len, want) in
+                    [("r", p.r.len(), n), ("rd", p.rd.len(), n), ("rdd", p.rdd.len(), n), ("tau", p.tau.len(), m)]
+                {
                     if len != want {
                         return Err(mismatch(field(what), format!("has {len} entries, expected {want}")));
                     }
@@ -210,7 +246,10 @@ impl<'a> Verifier<'a> {
         for (e, (es, ep)) in sol.events.iter().zip(&gait.events).enumerate() {
             let want = if ep.kind == EventKind::TouchDown { gait.domains[ep.to].stance.len() } else { 0 };
             if es.impulses.len() != want || es.impulses.iter().any(|i| i.len() != FORCE_AXES.len()) {
-                return Err(mismatch(format!("events[{e}].impulses"), format!("expected {want} impulses of 2 components")));
+                return Err(mismatch(
+                    format!("events[{e}].impulses"),
+                    format!("expected {want} impulses of 2 components"),
+                ));
             }
         }
         if !sol.coordinates.iter().any(|c| c == "x") {
@@ -224,12 +263,7 @@ impl<'a> Verifier<'a> {
     }
 
     fn at(&self, d: usize, point: Option<usize>, item: Option<&str>) -> Option<Location> {
-        Some(Location {
-            domain: d,
-            domain_name: self.domain(d).name.clone(),
-            point,
-            item: item.map(str::to_string),
-        })
+        Some(Location { domain: d, domain_name: self.domain(d).name.clone(), point, item: item.map(str::to_string) })
     }
 
     fn state(&self, p: &PointSolution) -> FullState {
@@ -268,7 +302,13 @@ impl<'a> Verifier<'a> {
             }
             self.check_virtual_constraints(d);
             let (lo, hi) = self.problem.gait.domains[d].duration_bounds;
-            self.checks.record("duration bounds", "s", Some(self.tol.bound), outside(ds.duration, [lo, hi]), self.at(d, None, None));
+            self.checks.record(
+                "duration bounds",
+                "s",
+                Some(self.tol.bound),
+                outside(ds.duration, [lo, hi]),
+                self.at(d, None, None),
+            );
         }
     }
 
@@ -278,12 +318,22 @@ impl<'a> Verifier<'a> {
     fn check_equations_of_motion(&mut self, d: usize, k: usize, p: &PointSolution, s: &FullState) {
         let tol = Some(self.tol.equation);
         for (i, r) in self.point_residual(d, p, s).into_iter().enumerate() {
-            let coord = if i < model::BASE_DOF { BASE_NAMES[i].to_string() } else { self.model.actuated_joint_names()[i - model::BASE_DOF].clone() };
+            let coord = if i < model::BASE_DOF {
+                BASE_NAMES[i].to_string()
+            } else {
+                self.model.actuated_joint_names()[i - model::BASE_DOF].clone()
+            };
             let at = self.at(d, Some(k), Some(&coord));
             if SAGITTAL_BASE.contains(&i) {
                 self.checks.record("equations of motion: x, z, pitch rows", "N, N m", tol, r.abs(), at);
             } else if i < model::BASE_DOF {
-                self.checks.record(&format!("unbalanced {} (reduction's lateral need)", lateral_name(i)), "N or N m", None, r.abs(), at);
+                self.checks.record(
+                    &format!("unbalanced {} (reduction's lateral need)", lateral_name(i)),
+                    "N or N m",
+                    None,
+                    r.abs(),
+                    at,
+                );
             } else if !self.lift.is_held(i) {
                 self.checks.record("equations of motion: leg joint rows", "N m", tol, r.abs(), at);
             }
@@ -302,7 +352,13 @@ impl<'a> Verifier<'a> {
                 let at = self.at(d, Some(k), Some(self.foot_name(c)));
                 if domain.in_stance(g) {
                     let acc = model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
-                    self.checks.record("stance foot acceleration", "m/s^2", Some(self.tol.equation), inf_norm(&acc), at);
+                    self.checks.record(
+                        "stance foot acceleration",
+                        "m/s^2",
+                        Some(self.tol.equation),
+                        inf_norm(&acc),
+                        at,
+                    );
                     continue;
                 }
                 let z = model::contact_position(&self.model, &s.q, c)[2];
@@ -347,7 +403,13 @@ impl<'a> Verifier<'a> {
         let names = &self.solution.coordinates;
         let by_name = |n: &str| names.iter().position(|c| c == n);
         if let Some(i) = by_name("pitch") {
-            self.checks.record("pitch bounds", "rad", tol, outside(p.r[i], deg(b.pitch_deg)), self.at(d, Some(k), None));
+            self.checks.record(
+                "pitch bounds",
+                "rad",
+                tol,
+                outside(p.r[i], deg(b.pitch_deg)),
+                self.at(d, Some(k), None),
+            );
         }
         if let Some(i) = by_name("z") {
             self.checks.record("height bounds", "m", tol, outside(p.r[i], b.height), self.at(d, Some(k), None));
@@ -357,7 +419,13 @@ impl<'a> Verifier<'a> {
         for (j, lim) in joint_limits.iter().enumerate() {
             let c = self.lift.joint_coordinates()[j];
             let at = self.at(d, Some(k), Some(&names[c]));
-            self.checks.record("joint position limits (URDF)", "rad", tol, outside(p.r[c], [lim.lower, lim.upper]), at.clone());
+            self.checks.record(
+                "joint position limits (URDF)",
+                "rad",
+                tol,
+                outside(p.r[c], [lim.lower, lim.upper]),
+                at.clone(),
+            );
             let range = match self.lift.leg(c) {
                 Some((_, "thigh")) => Some(deg(b.thigh_deg)),
                 Some((g, "calf")) if domain.in_stance(g) => Some(deg(b.stance_calf_deg)),
@@ -367,8 +435,20 @@ impl<'a> Verifier<'a> {
             if let Some(range) = range {
                 self.checks.record("joint ranges of the problem", "rad", tol, outside(p.r[c], range), at.clone());
             }
-            self.checks.record("joint speed limits (URDF)", "rad/s", speed_tol, (p.rd[c].abs() - lim.velocity).max(0.0), at.clone());
-            self.checks.record("joint torque limits (URDF)", "N m", effort_tol, (p.tau[j].abs() - lim.effort).max(0.0), at);
+            self.checks.record(
+                "joint speed limits (URDF)",
+                "rad/s",
+                speed_tol,
+                (p.rd[c].abs() - lim.velocity).max(0.0),
+                at.clone(),
+            );
+            self.checks.record(
+                "joint torque limits (URDF)",
+                "N m",
+                effort_tol,
+                (p.tau[j].abs() - lim.effort).max(0.0),
+                at,
+            );
         }
     }
 
@@ -377,7 +457,10 @@ impl<'a> Verifier<'a> {
     fn check_virtual_constraints(&mut self, d: usize) {
         let ds = self.domain(d);
         for name in &ds.bezier_imposed {
-            let (Some(j), Some(c)) = (self.solution.joints.iter().position(|n| n == name), self.solution.coordinates.iter().position(|n| n == name)) else {
+            let (Some(j), Some(c)) = (
+                self.solution.joints.iter().position(|n| n == name),
+                self.solution.coordinates.iter().position(|n| n == name),
+            ) else {
                 continue;
             };
             let Some(alpha) = ds.bezier.get(j) else { continue };
@@ -460,10 +543,22 @@ impl<'a> Verifier<'a> {
             let label = format!("{} -> {}", self.domain(d).name, self.domain(to).name);
             for c in (0..names.len()).filter(|&c| !(to == 0 && c == x)) {
                 let item = format!("{label} {}", names[c]);
-                self.checks.record(&format!("{family} of the coordinates"), "m or rad", tol_eq, (after.r[c] - before.r[c]).abs(), self.at(d, Some(last), Some(&item)));
+                self.checks.record(
+                    &format!("{family} of the coordinates"),
+                    "m or rad",
+                    tol_eq,
+                    (after.r[c] - before.r[c]).abs(),
+                    self.at(d, Some(last), Some(&item)),
+                );
                 if event.kind == EventKind::LiftOff {
                     let jump = (after.rd[c] - before.rd[c]).abs();
-                    self.checks.record(&format!("{family} of the velocities at lift-off"), "m/s or rad/s", tol_eq, jump, self.at(d, Some(last), Some(&item)));
+                    self.checks.record(
+                        &format!("{family} of the velocities at lift-off"),
+                        "m/s or rad/s",
+                        tol_eq,
+                        jump,
+                        self.at(d, Some(last), Some(&item)),
+                    );
                 }
             }
             if event.kind == EventKind::LiftOff {
@@ -485,7 +580,8 @@ impl<'a> Verifier<'a> {
             // The impact into the next domain's stance set.
             let stance = &gait.domains[to].stance;
             let impulses = &self.solution.events[e].impulses;
-            let split: Vec<(usize, [f64; 3])> = stance.iter().zip(impulses).flat_map(|(&g, i)| split_over_feet(&self.feet[g], i)).collect();
+            let split: Vec<(usize, [f64; 3])> =
+                stance.iter().zip(impulses).flat_map(|(&g, i)| split_over_feet(&self.feet[g], i)).collect();
             let v_plus = self.lift.full(&after.rd);
             let jump: Vec<f64> = v_plus.iter().zip(&s.v).map(|(a, b)| a - b).collect();
             let res = impact_residual(&self.model, &s.q, &jump, &split);
@@ -494,7 +590,13 @@ impl<'a> Verifier<'a> {
                 if !self.lift.is_held(i) {
                     self.checks.record("impact: momentum balance, driven rows", "N s or N m s", tol_eq, r.abs(), at);
                 } else if i < model::BASE_DOF {
-                    self.checks.record("impact: lateral impulse the reduction lacks", "N s or N m s", None, r.abs(), at);
+                    self.checks.record(
+                        "impact: lateral impulse the reduction lacks",
+                        "N s or N m s",
+                        None,
+                        r.abs(),
+                        at,
+                    );
                 } else {
                     self.checks.record("impact: held-joint impulse", "N m s", None, r.abs(), at);
                 }
@@ -503,19 +605,41 @@ impl<'a> Verifier<'a> {
                 for &c in &self.feet[g].clone() {
                     let vel = model::contact_velocity(&self.model, &s.q, &v_plus, c);
                     let foot = self.foot_name(c).to_string();
-                    self.checks.record("post-impact stance foot velocity", "m/s", tol_eq, inf_norm(&vel), self.at(d, Some(last), Some(&foot)));
+                    self.checks.record(
+                        "post-impact stance foot velocity",
+                        "m/s",
+                        tol_eq,
+                        inf_norm(&vel),
+                        self.at(d, Some(last), Some(&foot)),
+                    );
                 }
             }
             for (&g, imp) in stance.iter().zip(impulses) {
                 let at = self.at(d, Some(last), Some(&gait.groups[g].name));
-                self.checks.record("impulse friction cone", "N s", tol_b, friction_violation(imp[0], imp[1], file.friction), at);
+                self.checks.record(
+                    "impulse friction cone",
+                    "N s",
+                    tol_b,
+                    friction_violation(imp[0], imp[1], file.friction),
+                    at,
+                );
             }
-            let dynamics = ReducedDynamics { model: &self.model, lift: &self.lift, stance: stance.iter().map(|&g| self.feet[g].clone()).collect() };
+            let dynamics = ReducedDynamics {
+                model: &self.model,
+                lift: &self.lift,
+                stance: stance.iter().map(|&g| self.feet[g].clone()).collect(),
+            };
             let (rd_plus, _) = dynamics
                 .impact(&before.r, &before.rd)
                 .ok_or_else(|| VerifyError::Singular { context: format!("impact {label}") })?;
             let diff = rd_plus.iter().zip(&after.rd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            self.checks.record("impact map: recomputed rdot+ vs solution", "m/s or rad/s", None, diff, self.at(d, Some(last), Some(&label)));
+            self.checks.record(
+                "impact map: recomputed rdot+ vs solution",
+                "m/s or rad/s",
+                None,
+                diff,
+                self.at(d, Some(last), Some(&label)),
+            );
         }
         Ok(())
     }
@@ -558,7 +682,9 @@ impl<'a> Verifier<'a> {
     fn cost_of_transport(&mut self) -> CostOfTransport {
         let coords = self.lift.joint_coordinates().to_vec();
         let motors = self.lift.motor_counts();
-        let power = |p: &PointSolution| -> f64 { coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum() };
+        let power = |p: &PointSolution| -> f64 {
+            coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum()
+        };
         let (mut simpson, mut trapezoid) = (0.0, 0.0);
         for ds in &self.solution.domains {
             let e: Vec<f64> = ds.points.iter().map(power).collect();
@@ -571,9 +697,19 @@ impl<'a> Verifier<'a> {
         }
         let distance = self.x_end() - self.domain(0).points[0].r[self.x_index()];
         let weight = self.model.total_mass() * model::GRAVITY * distance;
-        let cot = CostOfTransport { summary: self.solution.summary.cost_of_transport, simpson: simpson / weight, trapezoid: trapezoid / weight };
+        let cot = CostOfTransport {
+            summary: self.solution.summary.cost_of_transport,
+            simpson: simpson / weight,
+            trapezoid: trapezoid / weight,
+        };
         let relative = (cot.simpson - cot.summary).abs() / cot.summary.abs().max(f64::MIN_POSITIVE);
-        self.checks.record("cost of transport: Simpson vs summary (relative)", "1", Some(self.tol.cost_of_transport), relative, None);
+        self.checks.record(
+            "cost of transport: Simpson vs summary (relative)",
+            "1",
+            Some(self.tol.cost_of_transport),
+            relative,
+            None,
+        );
         cot
     }
 
@@ -594,13 +730,26 @@ impl<'a> Verifier<'a> {
                 interpolate_quadratic(&torques, t / ds.duration)
             })
             .map_err(|e| match e {
-                VerifyError::Singular { context } => VerifyError::Singular { context: format!("domain {}: {context}", ds.name) },
+                VerifyError::Singular { context } => {
+                    VerifyError::Singular { context: format!("domain {}: {context}", ds.name) }
+                }
                 other => other,
             })?;
             let gap = |a: &[f64], b: &[f64]| -> (f64, usize) {
-                a.iter().zip(b).map(|(x, y)| (x - y).abs()).enumerate().fold((0.0, 0), |best, (i, v)| if v > best.0 { (v, i) } else { best })
+                a.iter().zip(b).map(|(x, y)| (x - y).abs()).enumerate().fold((0.0, 0), |best, (i, v)| {
+                    if v > best.0 {
+                        (v, i)
+                    } else {
+                        best
+                    }
+                })
             };
-            let max_position = ds.points.iter().enumerate().map(|(k, p)| gap(&states[k * STEPS_PER_POINT].r, &p.r).0).fold(0.0, f64::max);
+            let max_position = ds
+                .points
+                .iter()
+                .enumerate()
+                .map(|(k, p)| gap(&states[k * STEPS_PER_POINT].r, &p.r).0)
+                .fold(0.0, f64::max);
             let end = states.last().expect("the simulation has states");
             let (end_position, worst) = gap(&end.r, &ds.points[last].r);
             out.push(DomainDrift {
@@ -657,5 +806,9 @@ pub fn problem_path(solution: &SolutionFile, solution_path: &std::path::Path) ->
     if solution.problem.is_absolute() || solution.problem.exists() {
         return solution.problem.clone();
     }
-    solution_path.parent().map(|dir| dir.join(&solution.problem)).filter(|p| p.exists()).unwrap_or_else(|| solution.problem.clone())
+    solution_path
+        .parent()
+        .map(|dir| dir.join(&solution.problem))
+        .filter(|p| p.exists())
+        .unwrap_or_else(|| solution.problem.clone())
 }

@@ -4,7 +4,7 @@
 
 mod ad_support;
 
-use ad_support::{check_function, dense_jacobian_tape, rng, random_vector, TestFn};
+use ad_support::{check_function, dense_jacobian_tape, random_vector, rng, TestFn};
 use gaitopt::ad::{AVar, Scalar, Tape, Workspace};
 
 /// Elementary operations in many combinations, including repeated operands, a constant output,
@@ -84,10 +84,7 @@ impl TestFn for PlanarArm {
             let (s, c) = theta.sin_cos();
             let w2 = omega * omega;
             pos[k + 1] = [pos[k][0] + length[k] * c, pos[k][1] + length[k] * s];
-            acc[k + 1] = [
-                acc[k][0] - length[k] * (s * alpha + c * w2),
-                acc[k][1] + length[k] * (c * alpha - s * w2),
-            ];
+            acc[k + 1] = [acc[k][0] - length[k] * (s * alpha + c * w2), acc[k][1] + length[k] * (c * alpha - s * w2)];
         }
         (0..n)
             .map(|j| {
@@ -208,7 +205,10 @@ fn one_workspace_serves_tapes_of_different_sizes() {
         small.hessian(&mut shared, &xs, &[], &w, &mut h_shared);
         small.hessian(&mut fresh, &xs, &[], &w, &mut h_fresh);
         assert_eq!(h_shared, h_fresh);
-        assert_eq!(dense_jacobian_tape(&small, &mut shared, &xs, &[]), dense_jacobian_tape(&small, &mut fresh, &xs, &[]));
+        assert_eq!(
+            dense_jacobian_tape(&small, &mut shared, &xs, &[]),
+            dense_jacobian_tape(&small, &mut fresh, &xs, &[])
+        );
     }
 }
 

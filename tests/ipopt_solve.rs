@@ -4,36 +4,23 @@
 mod ipopt_problems;
 
 use gaitopt::ipopt::{check_derivatives, Derivative, DerivativeCheckOptions, Nlp, Scaling, Solver, Status};
-use ipopt_problems::{
-    stationarity_residual, Altered, DerivativeCheck, DerivativeTest, Hs071, Ring, HS071_F, HS071_X,
-};
+use ipopt_problems::{stationarity_residual, Altered, DerivativeCheck, DerivativeTest, Hs071, Ring, HS071_F, HS071_X};
 
 #[test]
 fn hs071_reaches_its_published_optimum() {
     let mut problem = Hs071::default();
-    let solution = Solver::new()
-        .option_int("print_level", 0)
-        .solve(&mut problem)
-        .unwrap();
+    let solution = Solver::new().option_int("print_level", 0).solve(&mut problem).unwrap();
     assert_eq!(solution.status, Status::SolveSucceeded);
     for (x, expected) in solution.x.iter().zip(HS071_X) {
         assert!((x - expected).abs() < 1e-6, "x = {:?}", solution.x);
     }
-    assert!(
-        (solution.objective - HS071_F).abs() < 1e-6,
-        "f = {}",
-        solution.objective
-    );
+    assert!((solution.objective - HS071_F).abs() < 1e-6, "f = {}", solution.objective);
     // Constraint values are the product (active at 25) and the norm (equal to 40).
     assert!((solution.constraints[0] - 25.0).abs() < 1e-6);
     assert!((solution.constraints[1] - 40.0).abs() < 1e-6);
     // x1 sits on its lower bound with a positive multiplier; the KKT conditions hold with the
     // returned multipliers.
-    assert!(
-        solution.z_lower[0] > 0.5,
-        "z_lower = {:?}",
-        solution.z_lower
-    );
+    assert!(solution.z_lower[0] > 0.5, "z_lower = {:?}", solution.z_lower);
     assert!(stationarity_residual(&mut problem, &solution) < 1e-6);
     assert!(solution.iterations > 0);
     assert!(solution.callback_seconds <= solution.total_seconds);
@@ -42,10 +29,7 @@ fn hs071_reaches_its_published_optimum() {
 #[test]
 fn ring_of_12000_variables_reaches_its_closed_form_optimum() {
     let mut ring = Ring::default();
-    let solution = Solver::new()
-        .option_int("print_level", 0)
-        .solve(&mut ring)
-        .unwrap();
+    let solution = Solver::new().option_int("print_level", 0).solve(&mut ring).unwrap();
     // Printed for BENCHMARKS.md (run with --nocapture); not a test target.
     println!(
         "ring of {} variables: {} iterations, {:.3} s total, {:.3} s in Ipopt, {:.4} s in callbacks",
@@ -57,41 +41,22 @@ fn ring_of_12000_variables_reaches_its_closed_form_optimum() {
     );
     assert_eq!(solution.status, Status::SolveSucceeded);
     let optimum = ring.optimum();
-    let error = solution
-        .x
-        .iter()
-        .zip(&optimum)
-        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    let error = solution.x.iter().zip(&optimum).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
     assert!(error < 1e-6, "max |x - x*| = {error}");
     let f_star = ring.optimal_objective();
-    assert!(
-        (solution.objective - f_star).abs() < 1e-8 * f_star,
-        "f = {}, f* = {f_star}",
-        solution.objective
-    );
+    assert!((solution.objective - f_star).abs() < 1e-8 * f_star, "f = {}, f* = {f_star}", solution.objective);
     let lambda_star = ring.optimal_multiplier();
-    let lambda_error = solution
-        .lambda
-        .iter()
-        .fold(0.0f64, |m, l| m.max((l - lambda_star).abs()));
-    assert!(
-        lambda_error < 1e-6,
-        "max |lambda - lambda*| = {lambda_error}"
-    );
+    let lambda_error = solution.lambda.iter().fold(0.0f64, |m, l| m.max((l - lambda_star).abs()));
+    assert!(lambda_error < 1e-6, "max |lambda - lambda*| = {lambda_error}");
     // The bounds +-1.5 are inactive: their multipliers vanish (to the barrier's mu).
-    let z_max = solution
-        .z_lower
-        .iter()
-        .chain(&solution.z_upper)
-        .fold(0.0f64, |m, z| m.max(*z));
+    let z_max = solution.z_lower.iter().chain(&solution.z_upper).fold(0.0f64, |m, z| m.max(*z));
     assert!(z_max < 1e-6, "max z = {z_max}");
     assert!(stationarity_residual(&mut ring, &solution) < 1e-6);
 }
 
 #[test]
 fn derivative_checker_finds_no_error_in_hs071() {
-    let report =
-        DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut Hs071::default(), "hs071");
+    let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut Hs071::default(), "hs071");
     assert_eq!(report.errors, 0, "{:?}", report.flagged);
     assert!(report.flagged.is_empty());
 }
@@ -128,18 +93,9 @@ fn derivative_checker_flags_a_wrong_gradient_and_a_wrong_hessian() {
     let report = DerivativeCheck::full(DerivativeTest::SecondOrder).run(&mut wrong, "hs071_wrong");
     assert!(report.errors >= 2, "{report:?}");
     assert_eq!(report.flagged.len(), report.errors, "{report:?}");
+    assert!(report.flagged.iter().any(|l| l.contains("grad_f[") && l.contains(" 1]")), "{report:?}");
     assert!(
-        report
-            .flagged
-            .iter()
-            .any(|l| l.contains("grad_f[") && l.contains(" 1]")),
-        "{report:?}"
-    );
-    assert!(
-        report
-            .flagged
-            .iter()
-            .any(|l| l.contains("obj_hess[") && l.contains("2,") && l.contains(" 0]")),
+        report.flagged.iter().any(|l| l.contains("obj_hess[") && l.contains("2,") && l.contains(" 0]")),
         "{report:?}"
     );
 }
@@ -147,10 +103,7 @@ fn derivative_checker_flags_a_wrong_gradient_and_a_wrong_hessian() {
 #[test]
 fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
     let mut cold_problem = Hs071::default();
-    let cold = Solver::new()
-        .option_int("print_level", 0)
-        .solve(&mut cold_problem)
-        .unwrap();
+    let cold = Solver::new().option_int("print_level", 0).solve(&mut cold_problem).unwrap();
     assert_eq!(cold.status, Status::SolveSucceeded);
 
     let mut warm_problem = Hs071 {
@@ -169,17 +122,9 @@ fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
         .option_num("warm_start_mult_bound_push", 1e-9)
         .solve(&mut warm_problem)
         .unwrap();
-    println!(
-        "HS071: cold start {} iterations, warm start {}",
-        cold.iterations, warm.iterations
-    );
+    println!("HS071: cold start {} iterations, warm start {}", cold.iterations, warm.iterations);
     assert_eq!(warm.status, Status::SolveSucceeded);
-    assert!(
-        warm.iterations < cold.iterations,
-        "warm {} vs cold {}",
-        warm.iterations,
-        cold.iterations
-    );
+    assert!(warm.iterations < cold.iterations, "warm {} vs cold {}", warm.iterations, cold.iterations);
     for (w, c) in warm.x.iter().zip(&cold.x) {
         assert!((w - c).abs() < 1e-7);
     }
@@ -208,10 +153,7 @@ fn check_derivatives_finds_hs071_and_the_full_ring_clean() {
     );
     assert!(report.is_clean(), "{report:?}");
     let n = 2 * ring.points;
-    assert_eq!(
-        report.entries_checked,
-        n + ring.points * n + n * (n + 1) / 2
-    );
+    assert_eq!(report.entries_checked, n + ring.points * n + n * (n + 1) / 2);
 }
 
 /// The negative control: each kind of derivative error is found where it is.
@@ -223,11 +165,8 @@ fn check_derivatives_finds_a_wrong_gradient_a_wrong_hessian_and_a_missing_jacobi
                                            // Drop the last Jacobian entry, (1, 3): its value 2 x_4 is then outside the structure.
     wrong.jacobian_structure = Some(Hs071::default().jacobian_structure()[..7].to_vec());
     let report = check_derivatives(&mut wrong, &DerivativeCheckOptions::default()).unwrap();
-    let found: Vec<(Derivative, usize, usize, bool)> = report
-        .mismatches
-        .iter()
-        .map(|e| (e.derivative, e.row, e.column, e.in_structure))
-        .collect();
+    let found: Vec<(Derivative, usize, usize, bool)> =
+        report.mismatches.iter().map(|e| (e.derivative, e.row, e.column, e.in_structure)).collect();
     // The last mismatch follows from the missing Jacobian entry: the differenced Lagrangian
     // gradient lacks lambda_2 * 2 x_4, so the Hessian entry (3, 3) looks wrong too.
     assert_eq!(
@@ -265,14 +204,18 @@ fn a_user_scaling_reaches_hs071s_optimum_and_ipopt_applies_it() {
         assert!((x - expected).abs() < 1e-6, "x = {:?}", solution.x);
     }
     // Ipopt prints the scaling vectors it uses: ours.
-    let line = |name: &str, i: usize| printed.lines().find(|l| l.contains(name) && l.contains(&format!("[{i:>5}]"))).map(str::to_owned);
+    let line = |name: &str, i: usize| {
+        printed.lines().find(|l| l.contains(name) && l.contains(&format!("[{i:>5}]"))).map(str::to_owned)
+    };
     let x1 = line("x scaling vector", 1).expect("Ipopt printed the x scaling");
     assert!(x1.contains("1.0000000000000000e+01"), "{x1}");
 }
 
 #[test]
 fn a_user_scaling_of_the_wrong_size_or_sign_is_an_error() {
-    for (x, g) in [(vec![1.0; 3], vec![1.0; 2]), (vec![1.0, -1.0, 1.0, 1.0], vec![1.0; 2]), (vec![1.0; 4], vec![0.0, 1.0])] {
+    for (x, g) in
+        [(vec![1.0; 3], vec![1.0; 2]), (vec![1.0, -1.0, 1.0, 1.0], vec![1.0; 2]), (vec![1.0; 4], vec![0.0, 1.0])]
+    {
         let mut problem = Hs071 { scaling: Some(Scaling { objective: 1.0, x, g }), ..Hs071::default() };
         let err = Solver::new().option_int("print_level", 0).solve(&mut problem).unwrap_err();
         assert!(matches!(err, gaitopt::ipopt::IpoptError::InvalidScaling { .. }), "{err}");

@@ -29,19 +29,11 @@ fn run(state: &PathBuf, extra: &[&str]) -> (bool, String, String) {
         .args(extra)
         .output()
         .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
+    (out.status.success(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
 }
 
 fn numbers(v: &Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
+    v.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect()
 }
 
 #[test]
@@ -49,18 +41,9 @@ fn prints_the_dynamics_terms_of_each_state() {
     let model = a1();
     let mut rng = rng(51);
     let states: Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> = (0..2)
-        .map(|_| {
-            (
-                random_q(&model, &mut rng),
-                random_vec(18, 1.0, &mut rng),
-                random_vec(18, 1.0, &mut rng),
-            )
-        })
+        .map(|_| (random_q(&model, &mut rng), random_vec(18, 1.0, &mut rng), random_vec(18, 1.0, &mut rng)))
         .collect();
-    let file = json!(states
-        .iter()
-        .map(|(q, v, a)| json!({"q": q, "v": v, "a": a}))
-        .collect::<Vec<_>>());
+    let file = json!(states.iter().map(|(q, v, a)| json!({"q": q, "v": v, "a": a})).collect::<Vec<_>>());
     let path = temp_file("states.json", &file.to_string());
     let (ok, stdout, stderr) = run(&path, &[]);
     assert!(ok, "{stderr}");
@@ -83,20 +66,10 @@ fn prints_the_dynamics_terms_of_each_state() {
         let contacts = s["contacts"].as_array().unwrap();
         assert_eq!(contacts.len(), 4);
         assert_eq!(contacts[2]["name"], "RR_foot");
-        assert!(
-            max_diff(
-                &numbers(&contacts[2]["position"]),
-                &model::contact_position(&model, q, 2)
-            ) < 1e-12
-        );
+        assert!(max_diff(&numbers(&contacts[2]["position"]), &model::contact_position(&model, q, 2)) < 1e-12);
         let jac = model::contact_jacobian(&model, q, 2);
         assert!(max_diff(&numbers(&contacts[2]["jacobian"][1]), &jac[18..36]) < 1e-12);
-        assert!(
-            max_diff(
-                &numbers(&s["center_of_mass"]),
-                &model::center_of_mass(&model, q)
-            ) < 1e-12
-        );
+        assert!(max_diff(&numbers(&s["center_of_mass"]), &model::center_of_mass(&model, q)) < 1e-12);
         let l = model::angular_momentum_about_com(&model, q, v);
         assert!(max_diff(&numbers(&s["angular_momentum"]), &l) < 1e-12);
     }
@@ -105,18 +78,12 @@ fn prints_the_dynamics_terms_of_each_state() {
 #[test]
 fn accepts_a_single_state_and_a_contact_list() {
     let zero = vec![0.0; 18];
-    let path = temp_file(
-        "single.json",
-        &json!({"q": zero, "v": zero, "a": zero}).to_string(),
-    );
+    let path = temp_file("single.json", &json!({"q": zero, "v": zero, "a": zero}).to_string());
     let (ok, stdout, stderr) = run(&path, &["--contacts", "FL_foot,trunk"]);
     assert!(ok, "{stderr}");
     let out: Value = serde_json::from_str(&stdout).unwrap();
     let contacts = out["states"][0]["contacts"].as_array().unwrap();
-    let names: Vec<&str> = contacts
-        .iter()
-        .map(|c| c["name"].as_str().unwrap())
-        .collect();
+    let names: Vec<&str> = contacts.iter().map(|c| c["name"].as_str().unwrap()).collect();
     assert_eq!(names, ["FL_foot", "trunk"]);
     assert!(max_diff(&numbers(&contacts[0]["position"]), &[0.183, 0.13205, -0.4]) < 1e-12);
 }
@@ -130,11 +97,7 @@ fn bad_state_files_name_the_file_the_state_and_the_field() {
             json!([good, {"q": vec![0.0; 18], "v": vec![0.0; 17], "a": vec![0.0; 18]}]).to_string(),
             "state 1, field `v`: has length 17, expected 18",
         ),
-        (
-            "missing.json",
-            json!({"q": vec![0.0; 18], "v": vec![0.0; 18]}).to_string(),
-            "state 0, field `a`: missing",
-        ),
+        ("missing.json", json!({"q": vec![0.0; 18], "v": vec![0.0; 18]}).to_string(), "state 0, field `a`: missing"),
         (
             "text.json",
             json!([{"q": vec![0.0; 18], "v": vec![0.0; 18], "a": vec!["x"; 18]}]).to_string(),
@@ -142,29 +105,18 @@ fn bad_state_files_name_the_file_the_state_and_the_field() {
         ),
         (
             "typo.json",
-            json!({"q": vec![0.0; 18], "v": vec![0.0; 18], "a": vec![0.0; 18], "qd": []})
-                .to_string(),
+            json!({"q": vec![0.0; 18], "v": vec![0.0; 18], "a": vec![0.0; 18], "qd": []}).to_string(),
             "unknown field `qd`",
         ),
         ("broken.json", "[{\"q\": [".to_string(), "not valid JSON"),
-        (
-            "number.json",
-            "3".to_string(),
-            "expected a state object or a list",
-        ),
+        ("number.json", "3".to_string(), "expected a state object or a list"),
     ];
     for (name, contents, expected) in cases {
         let path = temp_file(name, &contents);
         let (ok, _, stderr) = run(&path, &[]);
         assert!(!ok, "{name} should fail");
-        assert!(
-            stderr.contains(name) && stderr.contains(expected),
-            "{name}: {stderr}"
-        );
+        assert!(stderr.contains(name) && stderr.contains(expected), "{name}: {stderr}");
     }
     let (ok, _, stderr) = run(&PathBuf::from("/nonexistent/state.json"), &[]);
-    assert!(
-        !ok && stderr.contains("/nonexistent/state.json"),
-        "{stderr}"
-    );
+    assert!(!ok && stderr.contains("/nonexistent/state.json"), "{stderr}");
 }

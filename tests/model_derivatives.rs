@@ -121,7 +121,12 @@ fn acceleration_blocks_are_the_mass_matrix_and_contact_jacobian() {
         for i in 0..n {
             for j in 0..n {
                 let e = (jac[i][2 * n + j] - m[(i, j)]).abs();
-                assert!(e < 1e-10 * (1.0 + m[(i, j)].abs()), "dID/da ({i},{j}) = {} but M = {}", jac[i][2 * n + j], m[(i, j)]);
+                assert!(
+                    e < 1e-10 * (1.0 + m[(i, j)].abs()),
+                    "dID/da ({i},{j}) = {} but M = {}",
+                    jac[i][2 * n + j],
+                    m[(i, j)]
+                );
             }
         }
         for c in 0..4 {
@@ -145,8 +150,13 @@ fn acceleration_blocks_are_the_mass_matrix_and_contact_jacobian() {
             for k in 0..3 {
                 for j in 0..n {
                     let want = jc[k * n + j];
-                    for (what, got) in [("d(acc)/da", cjac[k][2 * n + j]), ("d(vel)/dv", vjac[k][n + j]), ("d(pos)/dq", pjac[k][j])] {
-                        assert!((got - want).abs() < 1e-10 * (1.0 + want.abs()), "contact {c} {what} ({k},{j}) = {got}, J = {want}");
+                    for (what, got) in
+                        [("d(acc)/da", cjac[k][2 * n + j]), ("d(vel)/dv", vjac[k][n + j]), ("d(pos)/dq", pjac[k][j])]
+                    {
+                        assert!(
+                            (got - want).abs() < 1e-10 * (1.0 + want.abs()),
+                            "contact {c} {what} ({k},{j}) = {got}, J = {want}"
+                        );
                     }
                 }
             }

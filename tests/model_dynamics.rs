@@ -26,16 +26,9 @@ fn mass_matrix_columns_match_inverse_dynamics_with_unit_accelerations() {
         for i in 0..model.nv() {
             let mut e = vec![0.0; model.nv()];
             e[i] = 1.0;
-            let column: Vec<f64> = id(&model, &q, &v, &e)
-                .iter()
-                .zip(&bias)
-                .map(|(x, b)| x - b)
-                .collect();
+            let column: Vec<f64> = id(&model, &q, &v, &e).iter().zip(&bias).map(|(x, b)| x - b).collect();
             let expected: Vec<f64> = m.column(i).iter().copied().collect();
-            assert!(
-                max_diff(&column, &expected) < 1e-10,
-                "column {i}: {column:?} vs {expected:?}"
-            );
+            assert!(max_diff(&column, &expected) < 1e-10, "column {i}: {column:?} vs {expected:?}");
         }
     }
 }
@@ -49,11 +42,7 @@ fn mass_matrix_is_symmetric_positive_definite() {
         let m = model::mass_matrix(&model, &q);
         assert!((&m - m.transpose()).abs().max() < 1e-12);
         let eig = m.symmetric_eigen();
-        assert!(
-            eig.eigenvalues.min() > 1e-6,
-            "eigenvalues {}",
-            eig.eigenvalues
-        );
+        assert!(eig.eigenvalues.min() > 1e-6, "eigenvalues {}", eig.eigenvalues);
     }
 }
 
@@ -116,11 +105,7 @@ fn pendulum_inverse_dynamics_matches_the_hand_derived_equations() {
         let bob_acc_x = -L * (c * ddtheta - s * dtheta * dtheta);
         let bob_acc_z = L * (s * ddtheta + c * dtheta * dtheta);
         let expected_joint = (M_BOB * L * L + I_BOB) * ddtheta + M_BOB * g * L * s;
-        assert!(
-            (tau[6] - expected_joint).abs() < 1e-12,
-            "{} vs {expected_joint}",
-            tau[6]
-        );
+        assert!((tau[6] - expected_joint).abs() < 1e-12, "{} vs {expected_joint}", tau[6]);
         assert!((tau[0] - M_BOB * bob_acc_x).abs() < 1e-12);
         assert!(tau[1].abs() < 1e-12);
         assert!((tau[2] - (M_BASE * g + M_BOB * (g + bob_acc_z))).abs() < 1e-12);

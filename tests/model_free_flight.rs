@@ -14,12 +14,7 @@ fn acceleration(model: &Model, q: &[f64], v: &[f64]) -> Vec<f64> {
     model::inverse_dynamics(model, q, v, &vec![0.0; model.nv()], &mut h);
     let m = model::mass_matrix(model, q);
     let rhs = nalgebra::DVector::from_iterator(h.len(), h.iter().map(|x| -x));
-    m.cholesky()
-        .expect("M is positive definite")
-        .solve(&rhs)
-        .iter()
-        .copied()
-        .collect()
+    m.cholesky().expect("M is positive definite").solve(&rhs).iter().copied().collect()
 }
 
 /// One RK4 step of `(q, v)' = (v, a(q, v))`.
@@ -33,14 +28,9 @@ fn rk4_step(model: &Model, q: &[f64], v: &[f64], dt: f64) -> (Vec<f64>, Vec<f64>
     let (q4, v4) = (axpy(q, dt, &v3), axpy(v, dt, &k3v));
     let k4v = acceleration(model, &q4, &v4);
     let combine = |x: &[f64], k1: &[f64], k2: &[f64], k3: &[f64], k4: &[f64]| -> Vec<f64> {
-        (0..x.len())
-            .map(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]))
-            .collect()
+        (0..x.len()).map(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])).collect()
     };
-    (
-        combine(q, &k1q, &v2, &v3, &v4),
-        combine(v, &k1v, &k2v, &k3v, &k4v),
-    )
+    (combine(q, &k1q, &v2, &v3, &v4), combine(v, &k1v, &k2v, &k3v, &k4v))
 }
 
 fn energy(model: &Model, q: &[f64], v: &[f64]) -> f64 {
@@ -62,10 +52,7 @@ fn zero_torque_flight_conserves_energy_and_momenta() {
     let l0 = model::angular_momentum_about_com(&model, &q, &v);
     let c0 = model::center_of_mass(&model, &q);
     let kinetic0 = model::kinetic_energy(&model, &q, &v);
-    assert!(
-        kinetic0 > 1.0,
-        "the test should move: kinetic energy {kinetic0}"
-    );
+    assert!(kinetic0 > 1.0, "the test should move: kinetic energy {kinetic0}");
     let l_scale = l0.iter().map(|x| x.abs()).fold(0.0, f64::max);
     assert!(l_scale > 0.05, "the test should spin: {l0:?}");
     for step in 1..=steps {
@@ -75,26 +62,13 @@ fn zero_torque_flight_conserves_energy_and_momenta() {
         }
         let t = step as f64 * dt;
         let e = energy(&model, &q, &v);
-        assert!(
-            (e - e0).abs() < 1e-7 * e0.abs().max(kinetic0),
-            "t = {t}: energy {e} vs {e0}"
-        );
+        assert!((e - e0).abs() < 1e-7 * e0.abs().max(kinetic0), "t = {t}: energy {e} vs {e0}");
         let p = model::linear_momentum(&model, &q, &v);
-        assert!(
-            (p[0] - p0[0]).abs() < 1e-8 && (p[1] - p0[1]).abs() < 1e-8,
-            "t = {t}: {p:?} vs {p0:?}"
-        );
-        assert!(
-            (p[2] - (p0[2] - mass * g * t)).abs() < 1e-8,
-            "t = {t}: vertical momentum {}",
-            p[2]
-        );
+        assert!((p[0] - p0[0]).abs() < 1e-8 && (p[1] - p0[1]).abs() < 1e-8, "t = {t}: {p:?} vs {p0:?}");
+        assert!((p[2] - (p0[2] - mass * g * t)).abs() < 1e-8, "t = {t}: vertical momentum {}", p[2]);
         let l = model::angular_momentum_about_com(&model, &q, &v);
         for k in 0..3 {
-            assert!(
-                (l[k] - l0[k]).abs() < 1e-7 * l_scale.max(1.0),
-                "t = {t}: {l:?} vs {l0:?}"
-            );
+            assert!((l[k] - l0[k]).abs() < 1e-7 * l_scale.max(1.0), "t = {t}: {l:?} vs {l0:?}");
         }
         // The centre of mass follows the ballistic parabola.
         let c = model::center_of_mass(&model, &q);

@@ -9,9 +9,7 @@ use model_common::{a1, axpy, max_diff, random_q, random_vec, rng};
 
 /// Row-major 3 x n times an n-vector.
 fn mat_vec(jac: &[f64], x: &[f64]) -> Vec<f64> {
-    jac.chunks(x.len())
-        .map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum())
-        .collect()
+    jac.chunks(x.len()).map(|row| row.iter().zip(x).map(|(a, b)| a * b).sum()).collect()
 }
 
 #[test]
@@ -20,27 +18,18 @@ fn foot_positions_match_hand_computed_geometry() {
     let mut q = vec![0.0; model.nq()];
     // Front-right foot with all joints at zero: hip offset, thigh offset, two 0.2 m segments.
     let p = model::contact_position(&model, &q, 0);
-    assert!(
-        max_diff(&p, &[0.183, -0.047 - 0.08505, -0.4]) < 1e-12,
-        "{p:?}"
-    );
+    assert!(max_diff(&p, &[0.183, -0.047 - 0.08505, -0.4]) < 1e-12, "{p:?}");
     // Rotating the FR thigh (about y) by t swings the 0.4 m leg; then lift and yaw the base.
     let t = 0.7_f64;
     q[7] = t;
     let p = model::contact_position(&model, &q, 0);
-    assert!(
-        max_diff(&p, &[0.183 - 0.4 * t.sin(), -0.13205, -0.4 * t.cos()]) < 1e-12,
-        "{p:?}"
-    );
+    assert!(max_diff(&p, &[0.183 - 0.4 * t.sin(), -0.13205, -0.4 * t.cos()]) < 1e-12, "{p:?}");
     let yaw = std::f64::consts::FRAC_PI_2;
     q[2] = 0.5;
     q[3] = yaw;
     let p = model::contact_position(&model, &q, 0);
     // Yaw by 90 degrees maps (x, y) to (-y, x).
-    assert!(
-        max_diff(&p, &[0.13205, 0.183 - 0.4 * t.sin(), 0.5 - 0.4 * t.cos()]) < 1e-12,
-        "{p:?}"
-    );
+    assert!(max_diff(&p, &[0.13205, 0.183 - 0.4 * t.sin(), 0.5 - 0.4 * t.cos()]) < 1e-12, "{p:?}");
 }
 
 #[test]
@@ -59,10 +48,7 @@ fn contact_jacobians_match_central_differences() {
                 let minus = model::contact_position(&model, &axpy(&q, -eps, &e), c);
                 let fd: Vec<f64> = (0..3).map(|r| (plus[r] - minus[r]) / (2.0 * eps)).collect();
                 let column: Vec<f64> = (0..3).map(|r| jac[r * model.nv() + i]).collect();
-                assert!(
-                    max_diff(&fd, &column) < 1e-8,
-                    "contact {c} column {i}: {column:?} vs {fd:?}"
-                );
+                assert!(max_diff(&fd, &column) < 1e-8, "contact {c} column {i}: {column:?} vs {fd:?}");
             }
         }
     }
@@ -95,14 +81,9 @@ fn contact_acceleration_matches_differentiated_velocity() {
             let plus = mat_vec(&model::contact_jacobian(&model, &axpy(&q, eps, &v), c), &v);
             let minus = mat_vec(&model::contact_jacobian(&model, &axpy(&q, -eps, &v), c), &v);
             let ja = mat_vec(&model::contact_jacobian(&model, &q, c), &a);
-            let expected: Vec<f64> = (0..3)
-                .map(|r| ja[r] + (plus[r] - minus[r]) / (2.0 * eps))
-                .collect();
+            let expected: Vec<f64> = (0..3).map(|r| ja[r] + (plus[r] - minus[r]) / (2.0 * eps)).collect();
             let acc = model::contact_acceleration(&model, &q, &v, &a, c);
-            assert!(
-                max_diff(&acc, &expected) < 1e-6,
-                "contact {c}: {acc:?} vs {expected:?}"
-            );
+            assert!(max_diff(&acc, &expected) < 1e-6, "contact {c}: {acc:?} vs {expected:?}");
         }
     }
 }

@@ -21,10 +21,7 @@ fn center_of_mass_velocity_is_linear_momentum_over_mass() {
         let fd: Vec<f64> = (0..3).map(|k| (plus[k] - minus[k]) / (2.0 * eps)).collect();
         let p = model::linear_momentum(&model, &q, &v);
         let from_momentum: Vec<f64> = p.iter().map(|x| x / model.total_mass()).collect();
-        assert!(
-            max_diff(&fd, &from_momentum) < 1e-8,
-            "{fd:?} vs {from_momentum:?}"
-        );
+        assert!(max_diff(&fd, &from_momentum) < 1e-8, "{fd:?} vs {from_momentum:?}");
     }
 }
 
@@ -39,11 +36,7 @@ fn torso_front_rear(model: &model::Model) -> Vec<Vec<usize>> {
             .map(|(b, _)| b)
             .collect()
     };
-    vec![
-        vec![model.body_index("trunk").unwrap()],
-        legs(["FR_", "FL_"]),
-        legs(["RR_", "RL_"]),
-    ]
+    vec![vec![model.body_index("trunk").unwrap()], legs(["FR_", "FL_"]), legs(["RR_", "RL_"])]
 }
 
 #[test]
@@ -59,10 +52,7 @@ fn groups_split_the_angular_momentum_about_the_com() {
         let parts = model::angular_momentum_by_group(&model, &q, &v, &groups);
         let sum: Vec<f64> = (0..3).map(|k| parts.iter().map(|p| p[k]).sum()).collect();
         assert!(max_diff(&sum, &total) < 1e-12, "{sum:?} vs {total:?}");
-        assert!(
-            parts.iter().all(|p| p.iter().any(|x| x.abs() > 1e-6)),
-            "every group moves: {parts:?}"
-        );
+        assert!(parts.iter().all(|p| p.iter().any(|x| x.abs() > 1e-6)), "every group moves: {parts:?}");
     }
 }
 
@@ -78,10 +68,7 @@ fn bodies_at_rest_carry_no_angular_momentum() {
         *x = 3.0;
     }
     let parts = model::angular_momentum_by_group(&model, &q, &v, &groups);
-    assert!(
-        parts[0].iter().chain(&parts[2]).all(|x| x.abs() < 1e-14),
-        "{parts:?}"
-    );
+    assert!(parts[0].iter().chain(&parts[2]).all(|x| x.abs() < 1e-14), "{parts:?}");
     assert!(parts[1].iter().any(|x| x.abs() > 1e-3), "{parts:?}");
 }
 
@@ -91,11 +78,7 @@ fn center_of_mass_runs_on_dual_numbers() {
     let mut rng = rng(44);
     let q = random_q(&model, &mut rng);
     let dir = random_vec(model.nq(), 1.0, &mut rng);
-    let dual_q: Vec<Dual64> = q
-        .iter()
-        .zip(&dir)
-        .map(|(&x, &d)| Dual64::new(x, d))
-        .collect();
+    let dual_q: Vec<Dual64> = q.iter().zip(&dir).map(|(&x, &d)| Dual64::new(x, d)).collect();
     let com = model::center_of_mass(&model, &dual_q);
     let eps = 1e-6;
     let plus = model::center_of_mass(&model, &axpy(&q, eps, &dir));

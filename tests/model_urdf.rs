@@ -9,17 +9,9 @@ use model_common::{a1, max_diff, model_path, random_vec, rng, FEET};
 #[test]
 fn a1_descriptions_have_the_published_totals_and_layout() {
     let model = a1();
-    assert!(
-        (model.total_mass() - 12.454).abs() < 1e-9,
-        "{}",
-        model.total_mass()
-    );
+    assert!((model.total_mass() - 12.454).abs() < 1e-9, "{}", model.total_mass());
     let newer = Model::from_urdf_file(&model_path("a1_13kg.urdf"), &FEET).unwrap();
-    assert!(
-        (newer.total_mass() - 13.741).abs() < 1e-9,
-        "{}",
-        newer.total_mass()
-    );
+    assert!((newer.total_mass() - 13.741).abs() < 1e-9, "{}", newer.total_mass());
     assert_eq!(model.nq(), 18);
     let expected: Vec<String> = ["FR", "FL", "RR", "RL"]
         .iter()
@@ -29,29 +21,17 @@ fn a1_descriptions_have_the_published_totals_and_layout() {
     assert_eq!(model.contact_names(), FEET.map(String::from).as_slice());
     let limits = model.joint_limits();
     assert_eq!(limits.len(), 12);
-    assert!(
-        (limits[0].upper - 0.802851455917).abs() < 1e-12 && (limits[0].effort - 20.0).abs() < 1e-12
-    );
-    assert!(
-        (limits[2].lower + 2.69653369433).abs() < 1e-12
-            && (limits[2].velocity - 28.6).abs() < 1e-12
-    );
+    assert!((limits[0].upper - 0.802851455917).abs() < 1e-12 && (limits[0].effort - 20.0).abs() < 1e-12);
+    assert!((limits[2].lower + 2.69653369433).abs() < 1e-12 && (limits[2].velocity - 28.6).abs() < 1e-12);
     assert_eq!(model.body_names().len(), 13);
     assert_eq!(model.body_index("trunk"), Some(0));
     // Legs are about 62 % of the mass (4 x 1.935 kg of 12.454 kg), as the paper says.
     let masses = model.body_masses();
-    assert!(
-        (masses[0] - 4.714).abs() < 1e-12,
-        "trunk with the imu: {}",
-        masses[0]
-    );
+    assert!((masses[0] - 4.714).abs() < 1e-12, "trunk with the imu: {}", masses[0]);
     let legs: f64 = masses[1..].iter().sum();
     assert!((legs / model.total_mass() - 0.6215).abs() < 1e-3);
     assert_eq!(model.body_index("imu_link"), Some(0));
-    assert_eq!(
-        model.body_index("FR_thigh_shoulder"),
-        model.body_index("FR_hip")
-    );
+    assert_eq!(model.body_index("FR_thigh_shoulder"), model.body_index("FR_hip"));
     assert_eq!(model.body_index("FR_foot"), model.body_index("FR_calf"));
     assert_eq!(model.body_index("nothing"), None);
 }
@@ -112,10 +92,8 @@ fn a_fixed_joint_is_merged_exactly_like_a_locked_joint() {
         let lower = merged.frame_index("lower").unwrap();
         let lower_j = jointed.frame_index("lower").unwrap();
         assert!(
-            max_diff(
-                &model::frame_position(&merged, &q, lower),
-                &model::frame_position(&jointed, &qj, lower_j)
-            ) < 1e-12
+            max_diff(&model::frame_position(&merged, &q, lower), &model::frame_position(&jointed, &qj, lower_j))
+                < 1e-12
         );
     }
 }
@@ -129,11 +107,7 @@ fn continuous_joints_need_no_limit_and_have_no_position_limit() {
 </robot>"#;
     let model = Model::from_urdf_str(xml, "wheel", &[]).unwrap();
     let limits = &model.joint_limits()[0];
-    assert!(
-        limits.lower == f64::NEG_INFINITY
-            && limits.upper == f64::INFINITY
-            && limits.effort == f64::INFINITY
-    );
+    assert!(limits.lower == f64::NEG_INFINITY && limits.upper == f64::INFINITY && limits.effort == f64::INFINITY);
 }
 
 /// Loads `xml` as "bad.urdf" with the given contacts and returns the error and its message.
@@ -144,17 +118,15 @@ fn load_error(xml: &str, contacts: &[&str]) -> (ModelError, String) {
     (err, message)
 }
 
-const INERTIAL: &str = r#"<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#;
+const INERTIAL: &str =
+    r#"<inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#;
 const LIMIT: &str = r#"<limit lower="-1" upper="1" effort="1" velocity="1"/>"#;
 
 /// A robot with the given links (name, has inertial) and joints (name, type, parent, child, limit).
 fn robot(links: &[(&str, bool)], joints: &[(&str, &str, &str, &str, &str)]) -> String {
     let mut xml = String::from("<robot name=\"r\">\n");
     for (name, inertial) in links {
-        xml += &format!(
-            "<link name=\"{name}\">{}</link>\n",
-            if *inertial { INERTIAL } else { "" }
-        );
+        xml += &format!("<link name=\"{name}\">{}</link>\n", if *inertial { INERTIAL } else { "" });
     }
     for (name, kind, parent, child, limit) in joints {
         xml += &format!("<joint name=\"{name}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"{child}\"/>{limit}</joint>\n");
@@ -174,58 +146,37 @@ fn a_missing_file_is_an_io_error_naming_it() {
 fn malformed_xml_is_a_parse_error() {
     let (err, _) = load_error("<robot name=\"r\"><link name=\"a\">", &[]);
     assert!(matches!(err, ModelError::Parse { .. }), "{err:?}");
-    let (err, _) = load_error(
-        "<robot name=\"r\"><joint name=\"j\" type=\"revolute\"/></robot>",
-        &[],
-    );
+    let (err, _) = load_error("<robot name=\"r\"><joint name=\"j\" type=\"revolute\"/></robot>", &[]);
     assert!(matches!(err, ModelError::Parse { .. }), "{err:?}");
 }
 
 #[test]
 fn cycles_are_errors() {
     // No root at all.
-    let xml = robot(
-        &[("a", true), ("b", true)],
-        &[
-            ("ab", "revolute", "a", "b", LIMIT),
-            ("ba", "revolute", "b", "a", LIMIT),
-        ],
-    );
+    let xml =
+        robot(&[("a", true), ("b", true)], &[("ab", "revolute", "a", "b", LIMIT), ("ba", "revolute", "b", "a", LIMIT)]);
     let (err, message) = load_error(&xml, &[]);
     assert!(matches!(err, ModelError::Cycle { .. }), "{err:?}");
     assert!(message.contains("cycle"), "{message}");
     // A root, and a loop hanging off nothing.
     let xml = robot(
         &[("root", true), ("a", true), ("b", true)],
-        &[
-            ("ab", "revolute", "a", "b", LIMIT),
-            ("ba", "fixed", "b", "a", ""),
-        ],
+        &[("ab", "revolute", "a", "b", LIMIT), ("ba", "fixed", "b", "a", "")],
     );
     let (err, message) = load_error(&xml, &[]);
     assert!(matches!(err, ModelError::Cycle { .. }), "{err:?}");
-    assert!(
-        message.contains("`a`") || message.contains("`b`"),
-        "{message}"
-    );
+    assert!(message.contains("`a`") || message.contains("`b`"), "{message}");
 }
 
 #[test]
 fn a_link_with_two_parents_is_an_error() {
     let xml = robot(
         &[("a", true), ("b", true), ("c", true)],
-        &[
-            ("ab", "fixed", "a", "b", ""),
-            ("ac", "fixed", "a", "c", ""),
-            ("bc", "revolute", "b", "c", LIMIT),
-        ],
+        &[("ab", "fixed", "a", "b", ""), ("ac", "fixed", "a", "c", ""), ("bc", "revolute", "b", "c", LIMIT)],
     );
     let (err, message) = load_error(&xml, &[]);
     assert!(matches!(err, ModelError::TwoParents { .. }), "{err:?}");
-    assert!(
-        message.contains("`c`") && message.contains("`ac`") && message.contains("`bc`"),
-        "{message}"
-    );
+    assert!(message.contains("`c`") && message.contains("`ac`") && message.contains("`bc`"), "{message}");
 }
 
 #[test]
@@ -233,15 +184,9 @@ fn several_roots_and_undefined_links_are_errors() {
     let (err, message) = load_error(&robot(&[("a", true), ("b", true)], &[]), &[]);
     assert!(matches!(err, ModelError::SeveralRoots { .. }), "{err:?}");
     assert!(message.contains("a, b"), "{message}");
-    let (err, message) = load_error(
-        &robot(&[("a", true)], &[("j", "fixed", "a", "ghost", "")]),
-        &[],
-    );
+    let (err, message) = load_error(&robot(&[("a", true)], &[("j", "fixed", "a", "ghost", "")]), &[]);
     assert!(matches!(err, ModelError::UndefinedLink { .. }), "{err:?}");
-    assert!(
-        message.contains("`j`") && message.contains("`ghost`"),
-        "{message}"
-    );
+    assert!(message.contains("`j`") && message.contains("`ghost`"), "{message}");
 }
 
 #[test]
@@ -249,59 +194,32 @@ fn unsupported_joint_types_are_errors() {
     for kind in ["floating", "planar"] {
         let xml = robot(&[("a", true), ("b", true)], &[("j", kind, "a", "b", "")]);
         let (err, message) = load_error(&xml, &[]);
-        assert!(
-            matches!(err, ModelError::UnsupportedJoint { .. }),
-            "{err:?}"
-        );
-        assert!(
-            message.contains("`j`") && message.contains(kind),
-            "{message}"
-        );
+        assert!(matches!(err, ModelError::UnsupportedJoint { .. }), "{err:?}");
+        assert!(message.contains("`j`") && message.contains(kind), "{message}");
     }
     let xml = robot(
         &[("a", true), ("b", true), ("c", true)],
-        &[
-            ("j", "revolute", "a", "b", LIMIT),
-            ("k", "revolute", "b", "c", LIMIT),
-        ],
+        &[("j", "revolute", "a", "b", LIMIT), ("k", "revolute", "b", "c", LIMIT)],
     )
-    .replace(
-        "<child link=\"c\"/>",
-        "<child link=\"c\"/><mimic joint=\"j\"/>",
-    );
+    .replace("<child link=\"c\"/>", "<child link=\"c\"/><mimic joint=\"j\"/>");
     let (err, message) = load_error(&xml, &[]);
-    assert!(
-        matches!(err, ModelError::UnsupportedJoint { .. }),
-        "{err:?}"
-    );
-    assert!(
-        message.contains("`k`") && message.contains("mimic"),
-        "{message}"
-    );
+    assert!(matches!(err, ModelError::UnsupportedJoint { .. }), "{err:?}");
+    assert!(message.contains("`k`") && message.contains("mimic"), "{message}");
 }
 
 #[test]
 fn a_moving_link_without_inertial_is_an_error() {
-    let xml = robot(
-        &[("a", true), ("b", false)],
-        &[("j", "revolute", "a", "b", LIMIT)],
-    );
+    let xml = robot(&[("a", true), ("b", false)], &[("j", "revolute", "a", "b", LIMIT)]);
     let (err, message) = load_error(&xml, &[]);
     assert!(matches!(err, ModelError::MissingInertia { .. }), "{err:?}");
-    assert!(
-        message.contains("`b`") && message.contains("`j`"),
-        "{message}"
-    );
+    assert!(message.contains("`b`") && message.contains("`j`"), "{message}");
     // The root moves too (floating base).
     let (err, _) = load_error(&robot(&[("a", false)], &[]), &[]);
     assert!(matches!(err, ModelError::MissingInertia { .. }), "{err:?}");
     // An inertial on a link fixed to it is enough.
     let xml = robot(
         &[("a", true), ("b", false), ("c", true)],
-        &[
-            ("j", "revolute", "a", "b", LIMIT),
-            ("f", "fixed", "b", "c", ""),
-        ],
+        &[("j", "revolute", "a", "b", LIMIT), ("f", "fixed", "b", "c", "")],
     );
     assert!(Model::from_urdf_str(&xml, "ok.urdf", &[]).is_ok());
 }
@@ -312,31 +230,13 @@ fn revolute_and_prismatic_joints_need_real_limits() {
         let xml = robot(&[("a", true), ("b", true)], &[("j", kind, "a", "b", "")]);
         let (err, message) = load_error(&xml, &[]);
         assert!(matches!(err, ModelError::BadLimit { .. }), "{err:?}");
-        assert!(
-            message.contains("`j`") && message.contains("<limit>"),
-            "{message}"
-        );
+        assert!(message.contains("`j`") && message.contains("<limit>"), "{message}");
     }
     let partial = r#"<limit upper="1" effort="1" velocity="1"/>"#;
-    let (err, message) = load_error(
-        &robot(
-            &[("a", true), ("b", true)],
-            &[("j", "revolute", "a", "b", partial)],
-        ),
-        &[],
-    );
-    assert!(
-        matches!(err, ModelError::BadLimit { .. }) && message.contains("`lower`"),
-        "{message}"
-    );
+    let (err, message) = load_error(&robot(&[("a", true), ("b", true)], &[("j", "revolute", "a", "b", partial)]), &[]);
+    assert!(matches!(err, ModelError::BadLimit { .. }) && message.contains("`lower`"), "{message}");
     let reversed = r#"<limit lower="1" upper="-1" effort="1" velocity="1"/>"#;
-    let (err, _) = load_error(
-        &robot(
-            &[("a", true), ("b", true)],
-            &[("j", "revolute", "a", "b", reversed)],
-        ),
-        &[],
-    );
+    let (err, _) = load_error(&robot(&[("a", true), ("b", true)], &[("j", "revolute", "a", "b", reversed)]), &[]);
     assert!(matches!(err, ModelError::BadLimit { .. }), "{err:?}");
 }
 
@@ -344,10 +244,7 @@ fn revolute_and_prismatic_joints_need_real_limits() {
 fn an_unknown_contact_frame_is_an_error() {
     let xml = std::fs::read_to_string(model_path("a1.urdf")).unwrap();
     let (err, message) = load_error(&xml, &["FR_foot", "FX_foot"]);
-    assert!(
-        matches!(err, ModelError::UnknownContactFrame { .. }),
-        "{err:?}"
-    );
+    assert!(matches!(err, ModelError::UnknownContactFrame { .. }), "{err:?}");
     assert!(message.contains("`FX_foot`"), "{message}");
 }
 
@@ -355,37 +252,23 @@ fn an_unknown_contact_frame_is_an_error() {
 fn duplicate_names_zero_axes_and_negative_masses_are_errors() {
     let (err, _) = load_error(&robot(&[("a", true), ("a", true)], &[]), &[]);
     assert!(matches!(err, ModelError::DuplicateLink { .. }), "{err:?}");
-    let xml = robot(
-        &[("a", true), ("b", true)],
-        &[("j", "revolute", "a", "b", LIMIT)],
-    )
-    .replace(
-        "<parent link=\"a\"/>",
-        "<parent link=\"a\"/><axis xyz=\"0 0 0\"/>",
-    );
+    let xml = robot(&[("a", true), ("b", true)], &[("j", "revolute", "a", "b", LIMIT)])
+        .replace("<parent link=\"a\"/>", "<parent link=\"a\"/><axis xyz=\"0 0 0\"/>");
     let (err, _) = load_error(&xml, &[]);
     assert!(matches!(err, ModelError::BadAxis { .. }), "{err:?}");
     let xml = robot(&[("a", true)], &[]).replace("value=\"1\"", "value=\"-1\"");
     let (err, message) = load_error(&xml, &[]);
-    assert!(
-        matches!(err, ModelError::BadInertia { .. }) && message.contains("`a`"),
-        "{message}"
-    );
+    assert!(matches!(err, ModelError::BadInertia { .. }) && message.contains("`a`"), "{message}");
 }
 
 /// The reference descriptions, beside the repository in `shared/reference/`.
 fn reference_path(name: &str) -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference")
-        .join(name)
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference").join(name)
 }
 
 #[test]
 fn our_a1_files_carry_the_reference_figures() {
-    for (ours, reference) in [
-        ("a1.urdf", "a1_unitree_12kg.urdf"),
-        ("a1_13kg.urdf", "a1_unitree_13kg.urdf"),
-    ] {
+    for (ours, reference) in [("a1.urdf", "a1_unitree_12kg.urdf"), ("a1_13kg.urdf", "a1_unitree_13kg.urdf")] {
         let ours = Model::from_urdf_file(&model_path(ours), &FEET).unwrap();
         let reference = Model::from_urdf_file(&reference_path(reference), &FEET)
             .expect("shared/reference/ beside the repository holds the reference URDFs");
@@ -399,10 +282,7 @@ fn our_a1_files_carry_the_reference_figures() {
         model::inverse_dynamics(&reference, &q, &v, &a, &mut tau_ref);
         assert_eq!(tau, tau_ref);
         for c in 0..4 {
-            assert_eq!(
-                model::contact_position(&ours, &q, c),
-                model::contact_position(&reference, &q, c)
-            );
+            assert_eq!(model::contact_position(&ours, &q, c), model::contact_position(&reference, &q, c));
         }
     }
 }

@@ -64,7 +64,12 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
     // Every imposed virtual constraint is tracked (the rows hold at the acceleration level, the
     // polynomial and the collocated joint agree to the collocation's accuracy).
     for (d, tracking) in s.bezier_tracking.iter().enumerate() {
-        for &j in &solution.domains[d].bezier_imposed.iter().map(|n| solution.joints.iter().position(|m| m == n).unwrap()).collect::<Vec<_>>() {
+        for &j in &solution.domains[d]
+            .bezier_imposed
+            .iter()
+            .map(|n| solution.joints.iter().position(|m| m == n).unwrap())
+            .collect::<Vec<_>>()
+        {
             assert!(tracking[j] < 1e-3, "domain {d} joint {j} tracks its polynomial to {}", tracking[j]);
         }
     }

@@ -8,8 +8,8 @@ use std::path::PathBuf;
 use gaitopt::gait::ContactGroup;
 use gaitopt::model::{self, Model};
 use gaitopt::verify::{
-    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate, split_over_feet,
-    ReducedDynamics, SagittalLift, VerifyError,
+    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate,
+    split_over_feet, ReducedDynamics, SagittalLift, VerifyError,
 };
 
 const FEET: [&str; 4] = ["FR_foot", "FL_foot", "RR_foot", "RL_foot"];
@@ -72,7 +72,8 @@ fn constrained_accelerations_satisfy_the_full_equations_and_keep_the_stance_feet
     let (r, rd) = state();
     let tau = [3.0, -7.0, 12.0, 5.0];
     let dynamics = ReducedDynamics { model: &model, lift: &lift, stance: vec![feet(0), feet(1)] };
-    let (rdd, forces) = dynamics.accelerations(&r, &rd, &tau).expect("two stance pairs on seven coordinates are independent");
+    let (rdd, forces) =
+        dynamics.accelerations(&r, &rd, &tau).expect("two stance pairs on seven coordinates are independent");
     let (q, v, a) = (lift.full(&r), lift.full(&rd), lift.full(&rdd));
     let split: Vec<_> = forces.iter().enumerate().flat_map(|(g, f)| split_over_feet(&feet(g), f)).collect();
     let res = equations_of_motion_residual(&model, &q, &v, &a, &lift.full_torque(&tau), &split);
@@ -108,7 +109,8 @@ fn plastic_impact_stops_the_landing_feet_balances_momentum_and_loses_energy() {
     let (r, mut rd) = state();
     rd[1] = -1.2;
     for stance in [vec![0], vec![1], vec![0, 1]] {
-        let dynamics = ReducedDynamics { model: &model, lift: &lift, stance: stance.iter().map(|&g| feet(g)).collect() };
+        let dynamics =
+            ReducedDynamics { model: &model, lift: &lift, stance: stance.iter().map(|&g| feet(g)).collect() };
         let (rd_plus, impulses) = dynamics.impact(&r, &rd).expect("independent contact rows");
         let (q, v_minus, v_plus) = (lift.full(&r), lift.full(&rd), lift.full(&rd_plus));
         for &g in &stance {
@@ -149,15 +151,16 @@ fn flight_with_zero_torque_is_ballistic_and_conserves_energy_and_pitch_momentum(
         let (q, v) = (lift.full(&s.r), lift.full(&s.rd));
         let com = model::center_of_mass(&model, &q);
         let t = s.t;
-        let expected = [
-            com0[0] + momentum0[0] / mass * t,
-            com0[2] + momentum0[2] / mass * t - 0.5 * model::GRAVITY * t * t,
-        ];
+        let expected =
+            [com0[0] + momentum0[0] / mass * t, com0[2] + momentum0[2] / mass * t - 0.5 * model::GRAVITY * t * t];
         assert!((com[0] - expected[0]).abs() < 1e-9, "t = {t}: com x {} vs {}", com[0], expected[0]);
         assert!((com[2] - expected[1]).abs() < 1e-9, "t = {t}: com z {} vs {}", com[2], expected[1]);
         assert!((energy(&q, &v) - e0).abs() < 1e-8 * e0.abs(), "t = {t}: energy {} vs {e0}", energy(&q, &v));
         let pitch_momentum = model::angular_momentum_about_com(&model, &q, &v)[1];
-        assert!((pitch_momentum - pitch_momentum0).abs() < 1e-9, "t = {t}: pitch momentum {pitch_momentum} vs {pitch_momentum0}");
+        assert!(
+            (pitch_momentum - pitch_momentum0).abs() < 1e-9,
+            "t = {t}: pitch momentum {pitch_momentum} vs {pitch_momentum0}"
+        );
         joints_moved = joints_moved.max((s.r[4] - r0[4]).abs());
     }
     // The legs really swung (the test would be empty if nothing moved).
@@ -177,7 +180,11 @@ fn the_simulation_converges_at_fourth_order() {
         let diff = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         // Richardson: successive differences shrink by 2^4 when the step halves.
         let ratio = diff(&coarse, &fine) / diff(&fine, &finer);
-        assert!(ratio > 14.0 && ratio < 18.0, "stance {:?}: halving the step divides the change by {ratio}, RK4 gives 16", dynamics.stance);
+        assert!(
+            ratio > 14.0 && ratio < 18.0,
+            "stance {:?}: halving the step divides the change by {ratio}, RK4 gives 16",
+            dynamics.stance
+        );
     }
 }
 
@@ -217,7 +224,8 @@ fn names_that_do_not_fit_the_model_are_rejected_with_the_field() {
     bad[4] = "front_knee".into();
     let err = SagittalLift::new(&model, &bad, &joints(), &groups()).unwrap_err().to_string();
     assert!(err.contains("FR_knee_joint"), "{err}");
-    let err = SagittalLift::new(&model, &coordinates(), &names(&["front_thigh", "tail"]), &groups()).unwrap_err().to_string();
+    let err =
+        SagittalLift::new(&model, &coordinates(), &names(&["front_thigh", "tail"]), &groups()).unwrap_err().to_string();
     assert!(err.contains("joints[1]") && err.contains("tail"), "{err}");
 }
 
@@ -233,7 +241,8 @@ fn friction_violation_is_the_distance_outside_the_cone() {
 #[test]
 fn quadratic_interpolation_reproduces_piecewise_quadratics() {
     // Two intervals, each its own quadratic in the phase, continuous at the knot.
-    let f = |s: f64| if s <= 0.5 { 1.0 + 2.0 * s - 3.0 * s * s } else { 1.25 + 4.0 * (s - 0.5) * (s - 0.5) - (s - 0.5) };
+    let f =
+        |s: f64| if s <= 0.5 { 1.0 + 2.0 * s - 3.0 * s * s } else { 1.25 + 4.0 * (s - 0.5) * (s - 0.5) - (s - 0.5) };
     let points: Vec<Vec<f64>> = (0..5).map(|k| vec![f(k as f64 / 4.0), -f(k as f64 / 4.0)]).collect();
     for i in 0..=40 {
         let s = i as f64 / 40.0;

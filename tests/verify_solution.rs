@@ -14,7 +14,8 @@ fn solved_pronk() -> &'static SolutionFile {
     SOLUTION.get_or_init(|| {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/pf_2ms.json");
         let problem = Problem::load(&path).expect("the PF problem loads");
-        let options = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
+        let options =
+            SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
         let solution = solve::solve(&problem, &options, |_| true).expect("the solve runs");
         assert!(solution.converged, "PF at 2 m/s converges: {}", solution.status);
         solution
@@ -82,7 +83,11 @@ fn a_wrong_torque_breaks_the_equations_of_motion_where_it_is() {
     assert_fails_at(&report, "equations of motion: leg joint rows", 0, Some(3), 1.0);
     // Only what depends on that torque fails: its motors' rows and the work it does.
     for c in report.failures() {
-        assert!(["equations of motion: leg joint rows", "cost of transport: Simpson vs summary (relative)"].contains(&c.name.as_str()), "{report}");
+        assert!(
+            ["equations of motion: leg joint rows", "cost of transport: Simpson vs summary (relative)"]
+                .contains(&c.name.as_str()),
+            "{report}"
+        );
     }
 }
 

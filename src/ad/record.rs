@@ -170,9 +170,9 @@ fn pop(id: u32) -> Recording {
 fn record(kind: OpKind, a: AVar, b: AVar, value: f64) -> AVar {
     ACTIVE.with(|stack| {
         let mut stack = stack.borrow_mut();
-        let rec = stack.last_mut().unwrap_or_else(|| {
-            panic!("gaitopt::ad: arithmetic on a recorded AVar outside of Tape::record")
-        });
+        let rec = stack
+            .last_mut()
+            .unwrap_or_else(|| panic!("gaitopt::ad: arithmetic on a recorded AVar outside of Tape::record"));
         rec.push(kind, a, b, value)
     })
 }

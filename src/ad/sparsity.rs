@@ -93,8 +93,7 @@ impl HessianSeeds {
     /// Seeds for the Hessian whose symmetric pattern (diagonal included) is `pattern`, one row
     /// per input (`n` inputs).
     pub(crate) fn new(pattern: &BitRows, n: usize) -> HessianSeeds {
-        let degree: Vec<usize> =
-            (0..n).map(|i| pattern.row(i).iter().map(|w| w.count_ones() as usize).sum()).collect();
+        let degree: Vec<usize> = (0..n).map(|i| pattern.row(i).iter().map(|w| w.count_ones() as usize).sum()).collect();
         let mut seeded: Vec<bool> = (0..n).map(|i| pattern.get(i, i)).collect();
         for i in 0..n {
             for j in ones(pattern.row(i)).take_while(|&j| j < i) {
@@ -106,8 +105,7 @@ impl HessianSeeds {
         }
         let mut order: Vec<usize> = (0..n).filter(|&i| seeded[i]).collect();
         order.sort_by_key(|&i| std::cmp::Reverse(degree[i]));
-        let mut seeds =
-            HessianSeeds { direction: vec![UNSEEDED; n], num_directions: 0, members: BitRows::new(n, n) };
+        let mut seeds = HessianSeeds { direction: vec![UNSEEDED; n], num_directions: 0, members: BitRows::new(n, n) };
         for &c in &order {
             let fits = |seeds: &mut HessianSeeds, k: usize| -> bool {
                 seeds.direction[c] = k as u32;

@@ -302,8 +302,7 @@ impl Tape {
     pub fn record<F: FnOnce(&[AVar], &[AVar]) -> Vec<AVar>>(x0: &[f64], p0: &[f64], f: F) -> Tape {
         let guard = RecordingGuard::begin(x0.len(), p0.len());
         let x: Vec<AVar> = x0.iter().enumerate().map(|(i, &v)| guard.input(i, v)).collect();
-        let p: Vec<AVar> =
-            p0.iter().enumerate().map(|(j, &v)| guard.param(x0.len(), j, v)).collect();
+        let p: Vec<AVar> = p0.iter().enumerate().map(|(j, &v)| guard.param(x0.len(), j, v)).collect();
         let outputs = f(&x, &p);
         let (recording, codes) = guard.finish(&outputs);
         Tape { data: Arc::new(TapeData::compile(recording, &codes)) }
@@ -726,15 +725,12 @@ impl TapeData {
         let (jacobian_groups, jacobian_steps) = jacobian_schedule(&active, &output_active, nx);
 
         // Hessian pattern (lower triangle), seeds and where each entry is read from.
-        let hessian_pattern: Vec<(usize, usize)> = (0..nx)
-            .flat_map(|i| ones(interact.row(i)).take_while(move |&j| j <= i).map(move |j| (i, j)))
-            .collect();
+        let hessian_pattern: Vec<(usize, usize)> =
+            (0..nx).flat_map(|i| ones(interact.row(i)).take_while(move |&j| j <= i).map(move |j| (i, j))).collect();
         let hessian_seeds = HessianSeeds::new(&interact, nx);
         let (direction, num_directions) = (&hessian_seeds.direction, hessian_seeds.num_directions);
-        let mut seeds: Vec<(u32, u32)> = (0..nx)
-            .filter(|&i| direction[i] != UNSEEDED)
-            .map(|i| (i as u32, direction[i]))
-            .collect();
+        let mut seeds: Vec<(u32, u32)> =
+            (0..nx).filter(|&i| direction[i] != UNSEEDED).map(|i| (i as u32, direction[i])).collect();
         seeds.sort_by_key(|&(_, dir)| dir);
         let mut hessian_reads: Vec<HessianRead> = hessian_pattern
             .iter()
@@ -753,7 +749,8 @@ impl TapeData {
             .into_iter()
             .enumerate()
             .map(|(block, (forward_end, reverse_end))| {
-                while reads_end < hessian_reads.len() && hessian_reads[reads_end].lane as usize / HESSIAN_LANES == block {
+                while reads_end < hessian_reads.len() && hessian_reads[reads_end].lane as usize / HESSIAN_LANES == block
+                {
                     hessian_reads[reads_end].lane %= HESSIAN_LANES as u32;
                     reads_end += 1;
                 }
@@ -828,11 +825,8 @@ impl TapeData {
             let j = j as usize;
             let (a, b, r) = (v[act.va[j] as usize], v[act.vb[j] as usize], v[act.vr[j] as usize]);
             let (p, q) = partials(act.kinds[j], a, b, r);
-            (pa[j], pb[j]) = if act.class[j].has_one_operand() {
-                (pick(act.operand[j], p, q, p + q), 0.0)
-            } else {
-                (p, q)
-            };
+            (pa[j], pb[j]) =
+                if act.class[j].has_one_operand() { (pick(act.operand[j], p, q, p + q), 0.0) } else { (p, q) };
         }
     }
 }
@@ -913,9 +907,7 @@ fn jacobian_schedule(active: &ActiveOps, output_active: &[u32], nx: usize) -> (V
         let mut outputs = [PASSIVE; LANES];
         outputs[0] = first as u32;
         for lane in outputs.iter_mut().skip(1) {
-            let added = |k: usize| -> u32 {
-                cones.row(k).iter().zip(&union).map(|(c, u)| (c & !u).count_ones()).sum()
-            };
+            let added = |k: usize| -> u32 { cones.row(k).iter().zip(&union).map(|(c, u)| (c & !u).count_ones()).sum() };
             let Some(pos) = (0..remaining.len()).min_by_key(|&p| added(remaining[p])) else { break };
             let k = remaining.remove(pos);
             for (u, c) in union.iter_mut().zip(cones.row(k)) {
@@ -993,7 +985,11 @@ mod tests {
     /// A function with every class of operation.
     fn mixed<T: Scalar>(x: &[T]) -> Vec<T> {
         let (a, b, c) = (x[0], x[1], x[2]);
-        vec![a * b + (c * c).sin() - a / (b * b + 2.0), (a * 3.0 + b).cos() * c.sqrt() + T::constant(2.0) / c, a * b * c]
+        vec![
+            a * b + (c * c).sin() - a / (b * b + 2.0),
+            (a * 3.0 + b).cos() * c.sqrt() + T::constant(2.0) / c,
+            a * b * c,
+        ]
     }
 
     #[test]

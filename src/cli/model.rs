@@ -19,11 +19,7 @@ pub struct ModelArgs {
     #[arg(long)]
     pub state: PathBuf,
     /// Contact frames (URDF link names), comma-separated.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "FR_foot,FL_foot,RR_foot,RL_foot"
-    )]
+    #[arg(long, value_delimiter = ',', default_value = "FR_foot,FL_foot,RR_foot,RL_foot")]
     pub contacts: Vec<String>,
 }
 
@@ -59,45 +55,29 @@ fn read_vector(
     }
     list.iter()
         .enumerate()
-        .map(|(k, x)| {
-            x.as_f64()
-                .with_context(|| format!("{}: entry {k} is {x}, not a number", at()))
-        })
+        .map(|(k, x)| x.as_f64().with_context(|| format!("{}: entry {k} is {x}, not a number", at())))
         .collect()
 }
 
 /// Reads the state file: one state object or a list of them.
 fn read_states(file: &Path, n: usize) -> anyhow::Result<Vec<State>> {
-    let text = std::fs::read_to_string(file)
-        .with_context(|| format!("{}: cannot read the state file", file.display()))?;
-    let value: Value = serde_json::from_str(&text)
-        .with_context(|| format!("{}: not valid JSON", file.display()))?;
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("{}: cannot read the state file", file.display()))?;
+    let value: Value = serde_json::from_str(&text).with_context(|| format!("{}: not valid JSON", file.display()))?;
     let items = match value {
         Value::Array(items) => items,
         single @ Value::Object(_) => vec![single],
-        other => bail!(
-            "{}: expected a state object or a list of them, found {other}",
-            file.display()
-        ),
+        other => bail!("{}: expected a state object or a list of them, found {other}", file.display()),
     };
     items
         .iter()
         .enumerate()
         .map(|(index, item)| {
             let Some(object) = item.as_object() else {
-                bail!(
-                    "{}: state {index} is not an object with fields q, v, a",
-                    file.display()
-                );
+                bail!("{}: state {index} is not an object with fields q, v, a", file.display());
             };
-            if let Some(unknown) = object
-                .keys()
-                .find(|k| !["q", "v", "a"].contains(&k.as_str()))
-            {
-                bail!(
-                    "{}: state {index} has an unknown field `{unknown}` (expected q, v, a)",
-                    file.display()
-                );
+            if let Some(unknown) = object.keys().find(|k| !["q", "v", "a"].contains(&k.as_str())) {
+                bail!("{}: state {index} has an unknown field `{unknown}` (expected q, v, a)", file.display());
             }
             Ok(State {
                 q: read_vector(object, "q", n, file, index)?,
@@ -150,10 +130,7 @@ pub fn run(args: &ModelArgs) -> anyhow::Result<()> {
     let contacts: Vec<&str> = args.contacts.iter().map(String::as_str).collect();
     let model = Model::from_urdf_file(&args.urdf, &contacts)?;
     let states = read_states(&args.state, model.nq())?;
-    let mut coordinates: Vec<String> = ["x", "y", "z", "yaw", "pitch", "roll"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut coordinates: Vec<String> = ["x", "y", "z", "yaw", "pitch", "roll"].iter().map(|s| s.to_string()).collect();
     coordinates.extend(model.actuated_joint_names().iter().cloned());
     let output = json!({
         "urdf": args.urdf.display().to_string(),

@@ -38,9 +38,7 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<bool> {
         options.ipopt_overrides.push(("print_level".into(), level.into()));
     }
     for option in &args.ipopt {
-        let (name, value) = option
-            .split_once('=')
-            .with_context(|| format!("--ipopt {option}: expected NAME=VALUE"))?;
+        let (name, value) = option.split_once('=').with_context(|| format!("--ipopt {option}: expected NAME=VALUE"))?;
         // A value that reads as JSON (a number) is passed as such, anything else as a string.
         let value = serde_json::from_str::<serde_json::Value>(value)
             .ok()
@@ -77,11 +75,7 @@ pub fn print_summary(solution: &SolutionFile) {
     );
     println!("cost of transport   {:.4}", s.cost_of_transport);
     println!("stride time         {:.4} s", s.stride_time);
-    let durations: Vec<String> = solution
-        .domains
-        .iter()
-        .map(|d| format!("{} {:.4}", d.name, d.duration))
-        .collect();
+    let durations: Vec<String> = solution.domains.iter().map(|d| format!("{} {:.4}", d.name, d.duration)).collect();
     println!("domain durations    {}", durations.join(", "));
     let duty: Vec<String> = solution.groups.iter().zip(&s.duty_factor).map(|(g, d)| format!("{g} {d:.3}")).collect();
     println!("duty factor         {} (mean {:.3})", duty.join(", "), s.mean_duty_factor);

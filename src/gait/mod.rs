@@ -122,7 +122,10 @@ impl Gait {
             }
             let (lo, hi) = d.duration_bounds;
             if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
-                return err(format!("domain `{}` has duration bounds [{lo}, {hi}]; they must satisfy 0 < lower <= upper < inf", d.name));
+                return err(format!(
+                    "domain `{}` has duration bounds [{lo}, {hi}]; they must satisfy 0 < lower <= upper < inf",
+                    d.name
+                ));
             }
             if !(lo..=hi).contains(&d.duration_guess) {
                 return err(format!(
@@ -203,7 +206,13 @@ mod tests {
     }
 
     fn domain(name: &str, stance: &[usize]) -> Domain {
-        Domain { name: name.into(), stance: stance.to_vec(), intervals: 5, duration_bounds: (0.05, 1.0), duration_guess: 0.1 }
+        Domain {
+            name: name.into(),
+            stance: stance.to_vec(),
+            intervals: 5,
+            duration_bounds: (0.05, 1.0),
+            duration_guess: 0.1,
+        }
     }
 
     #[test]

@@ -38,12 +38,7 @@ pub struct DerivativeCheckOptions {
 
 impl Default for DerivativeCheckOptions {
     fn default() -> Self {
-        DerivativeCheckOptions {
-            step: 1e-6,
-            tolerance: 1e-5,
-            second_order: true,
-            max_reported: 20,
-        }
+        DerivativeCheckOptions { step: 1e-6, tolerance: 1e-5, second_order: true, max_reported: 20 }
     }
 }
 
@@ -84,12 +79,7 @@ impl DerivativeReport {
     }
 
     /// Counts one compared entry; true if it mismatches (a NaN on either side does).
-    fn mismatches(
-        &mut self,
-        options: &DerivativeCheckOptions,
-        exact: f64,
-        finite_difference: f64,
-    ) -> bool {
+    fn mismatches(&mut self, options: &DerivativeCheckOptions, exact: f64, finite_difference: f64) -> bool {
         let error = (exact - finite_difference).abs() / finite_difference.abs().max(1.0);
         self.entries_checked += 1;
         self.max_relative_error = self.max_relative_error.max(error);
@@ -209,21 +199,14 @@ pub fn check_derivatives<P: Nlp + ?Sized>(
     let data = ProblemData::gather(nlp)?;
     let (n, m) = (data.n, data.m);
     let x0 = data.x;
-    let mut report = DerivativeReport {
-        mismatches: Vec::new(),
-        mismatch_count: 0,
-        entries_checked: 0,
-        max_relative_error: 0.0,
-    };
+    let mut report =
+        DerivativeReport { mismatches: Vec::new(), mismatch_count: 0, entries_checked: 0, max_relative_error: 0.0 };
     let step = |j: usize| options.step * x0[j].abs().max(1.0);
     let mut x = x0.clone();
 
     // First order: the gradient entry and the dense Jacobian column of each variable.
     let mut gradient = vec![0.0; n];
-    evaluated(
-        "objective gradient",
-        nlp.objective_gradient(&x0, &mut gradient),
-    )?;
+    evaluated("objective gradient", nlp.objective_gradient(&x0, &mut gradient))?;
     let mut jacobian = vec![0.0; data.jacobian.len()];
     evaluated("Jacobian values", nlp.jacobian_values(&x0, &mut jacobian))?;
     let jacobian_columns = ColumnIndex::new(&data.jacobian, n, false);
@@ -265,31 +248,19 @@ pub fn check_derivatives<P: Nlp + ?Sized>(
     // Second order: columns of the Hessian of sigma f + lambda' g, lambda irregular so that no
     // constraint's error is cancelled by another's.
     let sigma = 0.75;
-    let lambda: Vec<f64> = (0..m)
-        .map(|i| ((i as f64 + 1.0) * 0.618_033_988_75).fract() * 2.0 - 1.0)
-        .collect();
+    let lambda: Vec<f64> = (0..m).map(|i| ((i as f64 + 1.0) * 0.618_033_988_75).fract() * 2.0 - 1.0).collect();
     let mut hessian = vec![0.0; data.hessian.len()];
-    evaluated(
-        "Hessian values",
-        nlp.hessian_values(&x0, sigma, &lambda, &mut hessian),
-    )?;
+    evaluated("Hessian values", nlp.hessian_values(&x0, sigma, &lambda, &mut hessian))?;
     let hessian_columns = ColumnIndex::new(&data.hessian, n, true);
-    let mut lagrangian_gradient =
-        |nlp: &mut P, x: &[f64], out: &mut [f64]| -> Result<(), IpoptError> {
-            evaluated("objective gradient", nlp.objective_gradient(x, out))?;
-            out.iter_mut().for_each(|v| *v *= sigma);
-            evaluated("Jacobian values", nlp.jacobian_values(x, &mut jacobian))?;
-            for (k, (&r, &c)) in data
-                .jacobian
-                .rows
-                .iter()
-                .zip(&data.jacobian.columns)
-                .enumerate()
-            {
-                out[c as usize] += lambda[r as usize] * jacobian[k];
-            }
-            Ok(())
-        };
+    let mut lagrangian_gradient = |nlp: &mut P, x: &[f64], out: &mut [f64]| -> Result<(), IpoptError> {
+        evaluated("objective gradient", nlp.objective_gradient(x, out))?;
+        out.iter_mut().for_each(|v| *v *= sigma);
+        evaluated("Jacobian values", nlp.jacobian_values(x, &mut jacobian))?;
+        for (k, (&r, &c)) in data.jacobian.rows.iter().zip(&data.jacobian.columns).enumerate() {
+            out[c as usize] += lambda[r as usize] * jacobian[k];
+        }
+        Ok(())
+    };
     let (mut l_plus, mut l_minus) = (vec![0.0; n], vec![0.0; n]);
     let mut column = vec![0.0; n];
     let mut present = vec![false; n];

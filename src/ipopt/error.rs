@@ -122,7 +122,9 @@ pub enum IpoptError {
 
     /// `solve` or `check_options` was called from inside a callback of a solve on the same
     /// thread.
-    #[error("Solver::solve or Solver::check_options was called from inside an Ipopt callback; Ipopt solves cannot nest")]
+    #[error(
+        "Solver::solve or Solver::check_options was called from inside an Ipopt callback; Ipopt solves cannot nest"
+    )]
     NestedSolve,
 
     /// Ipopt's `CreateIpoptProblem` refused the problem.

@@ -49,13 +49,7 @@ pub trait Nlp {
 
     /// Fills variable bounds and constraint bounds (use `f64::INFINITY` / `f64::NEG_INFINITY`
     /// for none; an equality has equal lower and upper bounds).
-    fn bounds(
-        &self,
-        x_lower: &mut [f64],
-        x_upper: &mut [f64],
-        g_lower: &mut [f64],
-        g_upper: &mut [f64],
-    );
+    fn bounds(&self, x_lower: &mut [f64], x_upper: &mut [f64], g_lower: &mut [f64], g_upper: &mut [f64]);
 
     /// Fills the start point.
     fn initial_point(&self, x: &mut [f64]);
@@ -64,12 +58,7 @@ pub trait Nlp {
     /// multipliers `lambda` with Ipopt's sign: the Lagrangian is `f + lambda' g - z_lower' x +
     /// z_upper' x`); return false (the default) for none. When it returns true the solver sets
     /// `warm_start_init_point=yes` unless the caller set that option.
-    fn initial_multipliers(
-        &self,
-        z_lower: &mut [f64],
-        z_upper: &mut [f64],
-        lambda: &mut [f64],
-    ) -> bool {
+    fn initial_multipliers(&self, z_lower: &mut [f64], z_upper: &mut [f64], lambda: &mut [f64]) -> bool {
         let _ = (z_lower, z_upper, lambda);
         false
     }

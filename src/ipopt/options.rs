@@ -50,16 +50,9 @@ pub(super) struct CheckedOption {
 pub(super) type LockToken<'a> = std::sync::MutexGuard<'a, ()>;
 
 /// Checks `name = value` against Ipopt's registry.
-pub(super) fn check(
-    name: &str,
-    value: &OptionValue,
-    _lock: &LockToken<'_>,
-) -> Result<CheckedOption, IpoptError> {
-    let invalid = |reason: String| IpoptError::InvalidOption {
-        name: name.to_owned(),
-        value: value.to_string(),
-        reason,
-    };
+pub(super) fn check(name: &str, value: &OptionValue, _lock: &LockToken<'_>) -> Result<CheckedOption, IpoptError> {
+    let invalid =
+        |reason: String| IpoptError::InvalidOption { name: name.to_owned(), value: value.to_string(), reason };
     let c_name = CString::new(name).map_err(|_| invalid("the name contains a NUL byte".into()))?;
     let mut info = sys::gaitopt_option_info {
         kind: 0,
@@ -80,12 +73,12 @@ pub(super) fn check(
         sys::gaitopt_option_kind_GAITOPT_OPTION_NUMBER => {
             let x = match value {
                 OptionValue::Num(x) => *x,
-                OptionValue::Int(i) => exact_f64(*i)
-                    .ok_or_else(|| invalid("not exactly representable as a number".into()))?,
-                OptionValue::Str(s) => s
-                    .trim()
-                    .parse::<f64>()
-                    .map_err(|_| invalid("this option takes a number".into()))?,
+                OptionValue::Int(i) => {
+                    exact_f64(*i).ok_or_else(|| invalid("not exactly representable as a number".into()))?
+                }
+                OptionValue::Str(s) => {
+                    s.trim().parse::<f64>().map_err(|_| invalid("this option takes a number".into()))?
+                }
             };
             if x.is_nan() {
                 return Err(invalid("NaN is not a valid number".into()));
@@ -96,28 +89,20 @@ pub(super) fn check(
         sys::gaitopt_option_kind_GAITOPT_OPTION_INTEGER => {
             let i = match value {
                 OptionValue::Int(i) => *i,
-                OptionValue::Num(x) => {
-                    exact_i64(*x).ok_or_else(|| invalid("this option takes an integer".into()))?
+                OptionValue::Num(x) => exact_i64(*x).ok_or_else(|| invalid("this option takes an integer".into()))?,
+                OptionValue::Str(s) => {
+                    s.trim().parse::<i64>().map_err(|_| invalid("this option takes an integer".into()))?
                 }
-                OptionValue::Str(s) => s
-                    .trim()
-                    .parse::<i64>()
-                    .map_err(|_| invalid("this option takes an integer".into()))?,
             };
-            let i =
-                i32::try_from(i).map_err(|_| invalid("outside Ipopt's 32-bit integers".into()))?;
+            let i = i32::try_from(i).map_err(|_| invalid("outside Ipopt's 32-bit integers".into()))?;
             range.check(f64::from(i)).map_err(invalid)?;
             CheckedValue::Int(i)
         }
         sys::gaitopt_option_kind_GAITOPT_OPTION_STRING => {
             let OptionValue::Str(s) = value else {
-                return Err(invalid(format!(
-                    "this option takes one of: {}",
-                    valid_strings(&c_name)
-                )));
+                return Err(invalid(format!("this option takes one of: {}", valid_strings(&c_name))));
             };
-            let c_value = CString::new(s.as_str())
-                .map_err(|_| invalid("the value contains a NUL byte".into()))?;
+            let c_value = CString::new(s.as_str()).map_err(|_| invalid("the value contains a NUL byte".into()))?;
             // SAFETY: both are valid NUL-terminated strings; the shim catches every exception.
             match unsafe { sys::gaitopt_option_accepts_string(c_name.as_ptr(), c_value.as_ptr()) } {
                 1 => CheckedValue::Str(c_value),
@@ -127,10 +112,7 @@ pub(super) fn check(
         }
         _ => return Err(invalid("Ipopt 3.11 has no option of that name".into())),
     };
-    Ok(CheckedOption {
-        name: c_name,
-        value: checked,
-    })
+    Ok(CheckedOption { name: c_name, value: checked })
 }
 
 /// `i` as an f64 if the conversion is exact.
@@ -149,19 +131,12 @@ fn valid_strings(name: &CStr) -> String {
     let mut buffer = vec![0u8; 1024];
     // SAFETY: name is NUL-terminated; buffer is writable for its full length; the shim writes
     // at most `capacity` bytes and NUL-terminates.
-    let len = unsafe {
-        sys::gaitopt_option_valid_strings(
-            name.as_ptr(),
-            buffer.as_mut_ptr() as *mut c_char,
-            buffer.len(),
-        )
-    };
+    let len =
+        unsafe { sys::gaitopt_option_valid_strings(name.as_ptr(), buffer.as_mut_ptr() as *mut c_char, buffer.len()) };
     if len < 0 {
         return "(the list could not be read)".into();
     }
-    let text = CStr::from_bytes_until_nul(&buffer)
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let text = CStr::from_bytes_until_nul(&buffer).map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     if len as usize >= buffer.len() {
         format!("{text}...")
     } else {
@@ -187,12 +162,8 @@ impl From<&sys::gaitopt_option_info> for Range {
 impl Range {
     /// Ok if `x` is inside, else the reason, e.g. "must be > 0 and <= 1".
     fn check(&self, x: f64) -> Result<(), String> {
-        let below = self
-            .lower
-            .is_some_and(|(l, strict)| if strict { x <= l } else { x < l });
-        let above = self
-            .upper
-            .is_some_and(|(u, strict)| if strict { x >= u } else { x > u });
+        let below = self.lower.is_some_and(|(l, strict)| if strict { x <= l } else { x < l });
+        let above = self.upper.is_some_and(|(u, strict)| if strict { x >= u } else { x > u });
         if !below && !above {
             return Ok(());
         }

@@ -122,22 +122,19 @@ impl<'a> Solver<'a> {
 
     /// Sets a string option (a string that parses as a number also sets a numeric option).
     pub fn option_str(mut self, name: &str, value: &str) -> Self {
-        self.options
-            .push((name.to_owned(), OptionValue::Str(value.to_owned())));
+        self.options.push((name.to_owned(), OptionValue::Str(value.to_owned())));
         self
     }
 
     /// Sets a numeric option (an integral value also sets an integer option).
     pub fn option_num(mut self, name: &str, value: f64) -> Self {
-        self.options
-            .push((name.to_owned(), OptionValue::Num(value)));
+        self.options.push((name.to_owned(), OptionValue::Num(value)));
         self
     }
 
     /// Sets an integer option (also sets a numeric option).
     pub fn option_int(mut self, name: &str, value: i64) -> Self {
-        self.options
-            .push((name.to_owned(), OptionValue::Int(value)));
+        self.options.push((name.to_owned(), OptionValue::Int(value)));
         self
     }
 
@@ -182,16 +179,19 @@ impl<'a> Solver<'a> {
         }
         let lock = lock_ipopt();
         let options = self.checked_options(warm_start, &lock)?;
-        let problem = Problem::create::<P>(
-            n, m, &x_lower, &x_upper, &g_lower, &g_upper, &jacobian, &hessian,
-        )?;
+        let problem = Problem::create::<P>(n, m, &x_lower, &x_upper, &g_lower, &g_upper, &jacobian, &hessian)?;
         for option in &options {
             problem.set(option)?;
         }
         if let Some(mut scaling) = scaling {
             // SAFETY: the problem is live; the arrays have n and m entries and Ipopt copies them.
             unsafe {
-                sys::SetIpoptProblemScaling(problem.0, scaling.objective, scaling.x.as_mut_ptr(), if m == 0 { std::ptr::null_mut() } else { scaling.g.as_mut_ptr() });
+                sys::SetIpoptProblemScaling(
+                    problem.0,
+                    scaling.objective,
+                    scaling.x.as_mut_ptr(),
+                    if m == 0 { std::ptr::null_mut() } else { scaling.g.as_mut_ptr() },
+                );
             }
         }
 
@@ -262,11 +262,7 @@ impl<'a> Solver<'a> {
 
     /// The defaults, then `warm_start_init_point=yes` for a warm start, then the caller's
     /// options, each checked.
-    fn checked_options(
-        &self,
-        warm_start: bool,
-        lock: &LockToken<'_>,
-    ) -> Result<Vec<CheckedOption>, IpoptError> {
+    fn checked_options(&self, warm_start: bool, lock: &LockToken<'_>) -> Result<Vec<CheckedOption>, IpoptError> {
         let warm = warm_start.then_some(("warm_start_init_point", "yes"));
         let defaults = DEFAULT_OPTIONS
             .into_iter()
@@ -285,7 +281,11 @@ impl<'a> Solver<'a> {
 fn check_scaling(s: &Scaling, n: usize, m: usize) -> Result<(), IpoptError> {
     let reason = |reason: String| Err(IpoptError::InvalidScaling { reason });
     if s.x.len() != n || s.g.len() != m {
-        return reason(format!("{} variable and {} constraint factors for {n} variables and {m} constraints", s.x.len(), s.g.len()));
+        return reason(format!(
+            "{} variable and {} constraint factors for {n} variables and {m} constraints",
+            s.x.len(),
+            s.g.len()
+        ));
     }
     let bad = |v: &f64| !(v.is_finite() && *v > 0.0);
     if bad(&s.objective) {
@@ -366,9 +366,7 @@ impl Problem {
             )
         };
         if handle.is_null() {
-            return Err(IpoptError::CreateFailed {
-                reason: "CreateIpoptProblem returned null",
-            });
+            return Err(IpoptError::CreateFailed { reason: "CreateIpoptProblem returned null" });
         }
         Ok(Problem(handle))
     }
@@ -418,14 +416,9 @@ struct CallbackState<'s, P: ?Sized> {
 }
 
 /// Runs `f`, turning a panic into [`IpoptError::CallbackPanicked`].
-pub(super) fn catch_panic<T>(
-    callback: &'static str,
-    f: impl FnOnce() -> T,
-) -> Result<T, IpoptError> {
-    catch_unwind(AssertUnwindSafe(f)).map_err(|payload| IpoptError::CallbackPanicked {
-        callback,
-        message: panic_message(payload.as_ref()),
-    })
+pub(super) fn catch_panic<T>(callback: &'static str, f: impl FnOnce() -> T) -> Result<T, IpoptError> {
+    catch_unwind(AssertUnwindSafe(f))
+        .map_err(|payload| IpoptError::CallbackPanicked { callback, message: panic_message(payload.as_ref()) })
 }
 
 /// The message of a panic payload (`panic!` with a literal or a format string).
@@ -468,16 +461,9 @@ fn run_user<T>(
 
 impl<P: Nlp + ?Sized> CallbackState<'_, P> {
     /// Runs an evaluation of the problem; Ipopt's TRUE on success.
-    fn evaluate(
-        &mut self,
-        callback: &'static str,
-        f: impl FnOnce(&mut P) -> Result<(), EvalError>,
-    ) -> Bool {
+    fn evaluate(&mut self, callback: &'static str, f: impl FnOnce(&mut P) -> Result<(), EvalError>) -> Bool {
         let nlp = &mut *self.nlp;
-        run_user(&mut self.failure, &mut self.callback_time, callback, || {
-            f(nlp)
-        })
-        .is_some() as Bool
+        run_user(&mut self.failure, &mut self.callback_time, callback, || f(nlp)).is_some() as Bool
     }
 }
 
@@ -519,12 +505,7 @@ unsafe fn numbers_mut<'u>(ptr: *mut Number, len: usize) -> &'u mut [f64] {
 ///
 /// # Safety
 /// `rows` and `columns` must point to `len` writable indices.
-unsafe fn write_structure(
-    triplets: &Triplets,
-    len: Index,
-    rows: *mut Index,
-    columns: *mut Index,
-) -> Bool {
+unsafe fn write_structure(triplets: &Triplets, len: Index, rows: *mut Index, columns: *mut Index) -> Bool {
     if len as usize != triplets.len() || rows.is_null() || columns.is_null() {
         return 0;
     }
@@ -595,12 +576,7 @@ unsafe extern "C" fn eval_jac_g<P: Nlp + ?Sized>(
     if values.is_null() {
         return unsafe { write_structure(state.jacobian, nele_jac, i_row, j_col) };
     }
-    let (x, values) = unsafe {
-        (
-            numbers(x, state.n),
-            numbers_mut(values, state.jacobian.len()),
-        )
-    };
+    let (x, values) = unsafe { (numbers(x, state.n), numbers_mut(values, state.jacobian.len())) };
     state.evaluate("Jacobian values", |nlp| nlp.jacobian_values(x, values))
 }
 
@@ -623,16 +599,9 @@ unsafe extern "C" fn eval_h<P: Nlp + ?Sized>(
     if values.is_null() {
         return unsafe { write_structure(state.hessian, nele_hess, i_row, j_col) };
     }
-    let (x, lambda, values) = unsafe {
-        (
-            numbers(x, state.n),
-            numbers(lambda, state.m),
-            numbers_mut(values, state.hessian.len()),
-        )
-    };
-    state.evaluate("Hessian values", |nlp| {
-        nlp.hessian_values(x, obj_factor, lambda, values)
-    })
+    let (x, lambda, values) =
+        unsafe { (numbers(x, state.n), numbers(lambda, state.m), numbers_mut(values, state.hessian.len())) };
+    state.evaluate("Hessian values", |nlp| nlp.hessian_values(x, obj_factor, lambda, values))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -672,11 +641,6 @@ unsafe extern "C" fn intermediate<P: Nlp + ?Sized>(
         line_search_trials: ls_trials.max(0) as usize,
         elapsed_seconds: state.start.elapsed().as_secs_f64(),
     };
-    let keep_going = run_user(
-        &mut state.failure,
-        &mut state.callback_time,
-        "iteration",
-        || Ok(callback(&info)),
-    );
+    let keep_going = run_user(&mut state.failure, &mut state.callback_time, "iteration", || Ok(callback(&info)));
     keep_going.unwrap_or(false) as Bool
 }

@@ -16,8 +16,7 @@ pub enum Status {
     /// Ipopt converged to a point of local infeasibility.
     InfeasibleProblemDetected = sys::ApplicationReturnStatus_Infeasible_Problem_Detected,
     /// The search direction became too small to make progress.
-    SearchDirectionBecomesTooSmall =
-        sys::ApplicationReturnStatus_Search_Direction_Becomes_Too_Small,
+    SearchDirectionBecomesTooSmall = sys::ApplicationReturnStatus_Search_Direction_Becomes_Too_Small,
     /// The iterates diverged.
     DivergingIterates = sys::ApplicationReturnStatus_Diverging_Iterates,
     /// The iteration callback asked to stop.
@@ -87,10 +86,7 @@ impl Status {
     /// True for a converged solve: [`SolveSucceeded`](Status::SolveSucceeded) or
     /// [`SolvedToAcceptableLevel`](Status::SolvedToAcceptableLevel).
     pub fn is_success(&self) -> bool {
-        matches!(
-            self,
-            Status::SolveSucceeded | Status::SolvedToAcceptableLevel
-        )
+        matches!(self, Status::SolveSucceeded | Status::SolvedToAcceptableLevel)
     }
 
     /// A short human-readable description.

@@ -59,9 +59,7 @@ impl ProblemData {
         let mut x_upper = vec![f64::INFINITY; n];
         let mut g_lower = vec![f64::NEG_INFINITY; m];
         let mut g_upper = vec![f64::INFINITY; m];
-        guarded("bounds", || {
-            nlp.bounds(&mut x_lower, &mut x_upper, &mut g_lower, &mut g_upper)
-        })?;
+        guarded("bounds", || nlp.bounds(&mut x_lower, &mut x_upper, &mut g_lower, &mut g_upper))?;
         check_bounds(&VARIABLE_BOUNDS, &x_lower, &x_upper)?;
         check_bounds(&CONSTRAINT_BOUNDS, &g_lower, &g_upper)?;
 
@@ -72,9 +70,8 @@ impl ProblemData {
         let mut z_lower = vec![0.0; n];
         let mut z_upper = vec![0.0; n];
         let mut lambda = vec![0.0; m];
-        let warm_start = guarded("initial_multipliers", || {
-            nlp.initial_multipliers(&mut z_lower, &mut z_upper, &mut lambda)
-        })?;
+        let warm_start =
+            guarded("initial_multipliers", || nlp.initial_multipliers(&mut z_lower, &mut z_upper, &mut lambda))?;
         if warm_start {
             check_finite("start multiplier z_lower", &z_lower)?;
             check_finite("start multiplier z_upper", &z_upper)?;
@@ -96,8 +93,7 @@ impl ProblemData {
         }
         let jacobian = Triplets::checked(&JACOBIAN, &jacobian, m, n)?;
         let hessian = guarded("hessian_structure", || nlp.hessian_structure())?;
-        if let Some((entry, &(row, column))) = hessian.iter().enumerate().find(|(_, (r, c))| r < c)
-        {
+        if let Some((entry, &(row, column))) = hessian.iter().enumerate().find(|(_, (r, c))| r < c) {
             return Err(IpoptError::HessianUpperTriangle { entry, row, column });
         }
         let hessian = Triplets::checked(&HESSIAN, &hessian, n, n)?;
@@ -126,14 +122,8 @@ struct MatrixNames {
     count: &'static str,
 }
 
-const JACOBIAN: MatrixNames = MatrixNames {
-    matrix: "Jacobian",
-    count: "number of Jacobian non-zeros",
-};
-const HESSIAN: MatrixNames = MatrixNames {
-    matrix: "Hessian",
-    count: "number of Hessian non-zeros",
-};
+const JACOBIAN: MatrixNames = MatrixNames { matrix: "Jacobian", count: "number of Jacobian non-zeros" };
+const HESSIAN: MatrixNames = MatrixNames { matrix: "Hessian", count: "number of Hessian non-zeros" };
 
 impl Triplets {
     /// Checks that every entry lies in a `rows` x `columns` matrix and converts to Ipopt's ints.
@@ -144,20 +134,11 @@ impl Triplets {
         columns: usize,
     ) -> Result<Triplets, IpoptError> {
         check_index_range(names.count, entries.len())?;
-        let mut triplets = Triplets {
-            rows: Vec::with_capacity(entries.len()),
-            columns: Vec::with_capacity(entries.len()),
-        };
+        let mut triplets =
+            Triplets { rows: Vec::with_capacity(entries.len()), columns: Vec::with_capacity(entries.len()) };
         for (entry, &(row, column)) in entries.iter().enumerate() {
             if row >= rows || column >= columns {
-                return Err(IpoptError::IndexOutOfRange {
-                    matrix: names.matrix,
-                    entry,
-                    row,
-                    column,
-                    rows,
-                    columns,
-                });
+                return Err(IpoptError::IndexOutOfRange { matrix: names.matrix, entry, row, column, rows, columns });
             }
             // Both fit: rows and columns were checked against i32::MAX.
             triplets.rows.push(row as i32);
@@ -170,22 +151,14 @@ impl Triplets {
 /// Ipopt indexes with C `int`.
 fn check_index_range(what: &'static str, got: usize) -> Result<(), IpoptError> {
     if got > i32::MAX as usize {
-        return Err(IpoptError::InvalidSize {
-            what,
-            got,
-            reason: "beyond Ipopt's 32-bit indices",
-        });
+        return Err(IpoptError::InvalidSize { what, got, reason: "beyond Ipopt's 32-bit indices" });
     }
     Ok(())
 }
 
 fn check_finite(what: &'static str, values: &[f64]) -> Result<(), IpoptError> {
     match values.iter().position(|v| !v.is_finite()) {
-        Some(index) => Err(IpoptError::NotFinite {
-            what,
-            index,
-            value: values[index],
-        }),
+        Some(index) => Err(IpoptError::NotFinite { what, index, value: values[index] }),
         None => Ok(()),
     }
 }
@@ -197,42 +170,23 @@ struct BoundNames {
     upper: &'static str,
 }
 
-const VARIABLE_BOUNDS: BoundNames = BoundNames {
-    what: "variable",
-    lower: "variable lower bound",
-    upper: "variable upper bound",
-};
-const CONSTRAINT_BOUNDS: BoundNames = BoundNames {
-    what: "constraint",
-    lower: "constraint lower bound",
-    upper: "constraint upper bound",
-};
+const VARIABLE_BOUNDS: BoundNames =
+    BoundNames { what: "variable", lower: "variable lower bound", upper: "variable upper bound" };
+const CONSTRAINT_BOUNDS: BoundNames =
+    BoundNames { what: "constraint", lower: "constraint lower bound", upper: "constraint upper bound" };
 
 /// Bounds are numbers (infinite where absent), no lower bound is +inf, no upper bound -inf, and
 /// lower <= upper.
 fn check_bounds(names: &BoundNames, lower: &[f64], upper: &[f64]) -> Result<(), IpoptError> {
     for (index, (&l, &u)) in lower.iter().zip(upper).enumerate() {
         if l.is_nan() || l == f64::INFINITY {
-            return Err(IpoptError::NotFinite {
-                what: names.lower,
-                index,
-                value: l,
-            });
+            return Err(IpoptError::NotFinite { what: names.lower, index, value: l });
         }
         if u.is_nan() || u == f64::NEG_INFINITY {
-            return Err(IpoptError::NotFinite {
-                what: names.upper,
-                index,
-                value: u,
-            });
+            return Err(IpoptError::NotFinite { what: names.upper, index, value: u });
         }
         if l > u {
-            return Err(IpoptError::InvertedBounds {
-                what: names.what,
-                index,
-                lower: l,
-                upper: u,
-            });
+            return Err(IpoptError::InvertedBounds { what: names.what, index, lower: l, upper: u });
         }
     }
     Ok(())

@@ -19,14 +19,7 @@ pub fn inverse_dynamics<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], out
 
 /// Inverse dynamics with gravity `gravity` (m/s^2, along -z; 0 allowed): writes
 /// `M(q) a + h(q, v)` to `out`.
-pub fn inverse_dynamics_with_gravity<T: Scalar>(
-    model: &Model,
-    q: &[T],
-    v: &[T],
-    a: &[T],
-    gravity: f64,
-    out: &mut [T],
-) {
+pub fn inverse_dynamics_with_gravity<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], gravity: f64, out: &mut [T]) {
     for (what, x) in [("q", q), ("v", v), ("a", a)] {
         model.check_len(what, x);
     }
@@ -34,14 +27,8 @@ pub fn inverse_dynamics_with_gravity<T: Scalar>(
     // The floating base's three translations keep the world's orientation: the frame they carry
     // sits at (x, y, z) with velocity (vx, vy, vz) and, gravity entering as an upward
     // acceleration of the world, acceleration (ax, ay, az + g). The pass starts there.
-    let start_vel = Spatial {
-        ang: zero3(),
-        lin: [v[0], v[1], v[2]],
-    };
-    let start_acc = Spatial {
-        ang: zero3(),
-        lin: [a[0], a[1], a[2] + gravity],
-    };
+    let start_vel = Spatial { ang: zero3(), lin: [v[0], v[1], v[2]] };
+    let start_acc = Spatial { ang: zero3(), lin: [a[0], a[1], a[2] + gravity] };
     let first = BASE_TRANSLATIONS;
     let mut bodies: Vec<PassState<T>> = Vec::with_capacity(model.nq() - first);
     for (j, joint) in model.joints.iter().enumerate().skip(first) {
@@ -53,12 +40,7 @@ pub fn inverse_dynamics_with_gravity<T: Scalar>(
         let vel = joint.velocity(&tf, &parent_vel, v[j]);
         let acc = joint.acceleration(&tf, &parent_acc, &vel, v[j], a[j]);
         let force = model.inertias[j].net_force(&vel, &acc);
-        bodies.push(PassState {
-            tf,
-            vel,
-            acc,
-            force,
-        });
+        bodies.push(PassState { tf, vel, acc, force });
     }
     for (j, joint) in model.joints.iter().enumerate().skip(first).rev() {
         let body = &bodies[j - first];
@@ -96,9 +78,7 @@ fn motion_transform(joint: &Joint, q: f64) -> Matrix6<f64> {
             e[(r, k)] = column[r];
         }
     }
-    let p = Matrix3::new(
-        0.0, -tf.p[2], tf.p[1], tf.p[2], 0.0, -tf.p[0], -tf.p[1], tf.p[0], 0.0,
-    );
+    let p = Matrix3::new(0.0, -tf.p[2], tf.p[1], tf.p[2], 0.0, -tf.p[0], -tf.p[1], tf.p[0], 0.0);
     let mut x = Matrix6::zeros();
     x.fixed_view_mut::<3, 3>(0, 0).copy_from(&e);
     x.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
@@ -113,13 +93,10 @@ fn inertia_matrix(body: &BodyInertia) -> Matrix6<f64> {
     let cx = Matrix3::new(0.0, -c[2], c[1], c[2], 0.0, -c[0], -c[1], c[0], 0.0);
     let ic = Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz);
     let mut i = Matrix6::zeros();
-    i.fixed_view_mut::<3, 3>(0, 0)
-        .copy_from(&(ic + cx * cx.transpose() * body.mass));
+    i.fixed_view_mut::<3, 3>(0, 0).copy_from(&(ic + cx * cx.transpose() * body.mass));
     i.fixed_view_mut::<3, 3>(0, 3).copy_from(&(cx * body.mass));
-    i.fixed_view_mut::<3, 3>(3, 0)
-        .copy_from(&(cx.transpose() * body.mass));
-    i.fixed_view_mut::<3, 3>(3, 3)
-        .copy_from(&(Matrix3::identity() * body.mass));
+    i.fixed_view_mut::<3, 3>(3, 0).copy_from(&(cx.transpose() * body.mass));
+    i.fixed_view_mut::<3, 3>(3, 3).copy_from(&(Matrix3::identity() * body.mass));
     i
 }
 
@@ -137,12 +114,7 @@ fn subspace(joint: &Joint) -> Vector6<f64> {
 pub fn mass_matrix(model: &Model, q: &[f64]) -> DMatrix<f64> {
     model.check_len("q", q);
     let n = model.nq();
-    let transforms: Vec<Matrix6<f64>> = model
-        .joints
-        .iter()
-        .zip(q)
-        .map(|(j, &qj)| motion_transform(j, qj))
-        .collect();
+    let transforms: Vec<Matrix6<f64>> = model.joints.iter().zip(q).map(|(j, &qj)| motion_transform(j, qj)).collect();
     let subspaces: Vec<Vector6<f64>> = model.joints.iter().map(subspace).collect();
     let mut composite: Vec<Matrix6<f64>> = model.inertias.iter().map(inertia_matrix).collect();
     for (j, joint) in model.joints.iter().enumerate().rev() {

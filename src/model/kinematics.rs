@@ -18,19 +18,12 @@ impl<T: Scalar> Pose<T> {
     /// The world frame.
     pub fn world() -> Self {
         let (o, z) = (T::one(), T::zero());
-        Pose {
-            rows: [[o, z, z], [z, o, z], [z, z, o]],
-            pos: [z, z, z],
-        }
+        Pose { rows: [[o, z, z], [z, o, z], [z, z, o]], pos: [z, z, z] }
     }
 
     /// A body-frame vector in world coordinates.
     pub fn rotate(&self, v: V3<T>) -> V3<T> {
-        [
-            dot3(self.rows[0], v),
-            dot3(self.rows[1], v),
-            dot3(self.rows[2], v),
-        ]
+        [dot3(self.rows[0], v), dot3(self.rows[1], v), dot3(self.rows[2], v)]
     }
 
     /// A constant body-frame point in world coordinates.
@@ -40,10 +33,7 @@ impl<T: Scalar> Pose<T> {
 
     /// The pose of a joint's child body, this being the parent's.
     pub fn child(&self, joint: &Joint, tf: &JointTransform<T>) -> Self {
-        Pose {
-            rows: self.rows.map(|r| joint.to_child(tf, r)),
-            pos: add3(self.pos, self.rotate(tf.p)),
-        }
+        Pose { rows: self.rows.map(|r| joint.to_child(tf, r)), pos: add3(self.pos, self.rotate(tf.p)) }
     }
 }
 
@@ -144,13 +134,7 @@ pub fn contact_velocity<T: Scalar>(model: &Model, q: &[T], v: &[T], contact: usi
 }
 
 /// World acceleration `J a + Jdot v` of contact point `contact` (with `a = 0`: `Jdot v`).
-pub fn contact_acceleration<T: Scalar>(
-    model: &Model,
-    q: &[T],
-    v: &[T],
-    a: &[T],
-    contact: usize,
-) -> [T; 3] {
+pub fn contact_acceleration<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], contact: usize) -> [T; 3] {
     model.check_len("q", q);
     model.check_len("v", v);
     model.check_len("a", a);
@@ -164,18 +148,13 @@ pub fn contact_acceleration<T: Scalar>(
 }
 
 /// World poses and body-frame spatial velocities of all bodies, by joint index.
-pub(crate) fn poses_and_velocities<T: Scalar>(
-    model: &Model,
-    q: &[T],
-    v: &[T],
-) -> (Vec<Pose<T>>, Vec<Spatial<T>>) {
+pub(crate) fn poses_and_velocities<T: Scalar>(model: &Model, q: &[T], v: &[T]) -> (Vec<Pose<T>>, Vec<Spatial<T>>) {
     let mut poses: Vec<Pose<T>> = Vec::with_capacity(model.nq());
     let mut vel: Vec<Spatial<T>> = Vec::with_capacity(model.nq());
     for (j, joint) in model.joints.iter().enumerate() {
         let tf = joint.transform(q[j]);
-        let (parent_pose, parent_vel) = joint
-            .parent
-            .map_or_else(|| (Pose::world(), Spatial::zero()), |p| (poses[p], vel[p]));
+        let (parent_pose, parent_vel) =
+            joint.parent.map_or_else(|| (Pose::world(), Spatial::zero()), |p| (poses[p], vel[p]));
         poses.push(parent_pose.child(joint, &tf));
         vel.push(joint.velocity(&tf, &parent_vel, v[j]));
     }

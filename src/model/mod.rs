@@ -19,16 +19,11 @@ mod momentum;
 mod spatial;
 mod urdf;
 
-pub use dynamics::{
-    inverse_dynamics, inverse_dynamics_with_gravity, kinetic_energy, mass_matrix, potential_energy,
-};
+pub use dynamics::{inverse_dynamics, inverse_dynamics_with_gravity, kinetic_energy, mass_matrix, potential_energy};
 pub use kinematics::{
-    contact_acceleration, contact_jacobian, contact_position, contact_velocity, frame_jacobian,
-    frame_position,
+    contact_acceleration, contact_jacobian, contact_position, contact_velocity, frame_jacobian, frame_position,
 };
-pub use momentum::{
-    angular_momentum_about_com, angular_momentum_by_group, center_of_mass, linear_momentum,
-};
+pub use momentum::{angular_momentum_about_com, angular_momentum_by_group, center_of_mass, linear_momentum};
 pub use urdf::ModelError;
 
 use std::collections::HashMap;
@@ -96,11 +91,7 @@ impl Joint {
         match self.kind {
             JointKind::Revolute => {
                 let (s, c) = q.sin_cos();
-                JointTransform {
-                    c,
-                    s,
-                    p: const3(&self.origin_pos),
-                }
+                JointTransform { c, s, p: const3(&self.origin_pos) }
             }
             JointKind::Prismatic => JointTransform {
                 c: T::one(),
@@ -134,10 +125,7 @@ impl Joint {
     #[inline]
     pub fn motion_to_child<T: Scalar>(&self, tf: &JointTransform<T>, m: &Spatial<T>) -> Spatial<T> {
         let lin_at_child = spatial::add3(m.lin, spatial::cross(m.ang, tf.p));
-        Spatial {
-            ang: self.to_child(tf, m.ang),
-            lin: self.to_child(tf, lin_at_child),
-        }
+        Spatial { ang: self.to_child(tf, m.ang), lin: self.to_child(tf, lin_at_child) }
     }
 
     /// A child-frame spatial force expressed at the parent frame.
@@ -150,12 +138,7 @@ impl Joint {
 
     /// Child velocity from the parent's (child coordinates): `X v_parent + S qd`.
     #[inline]
-    pub fn velocity<T: Scalar>(
-        &self,
-        tf: &JointTransform<T>,
-        parent: &Spatial<T>,
-        qd: T,
-    ) -> Spatial<T> {
+    pub fn velocity<T: Scalar>(&self, tf: &JointTransform<T>, parent: &Spatial<T>, qd: T) -> Spatial<T> {
         let mut m = self.motion_to_child(tf, parent);
         self.add_subspace(&mut m, qd);
         m
@@ -221,33 +204,18 @@ pub(crate) struct BodyInertia {
 impl BodyInertia {
     /// The inertia of a massless body.
     pub fn massless() -> Self {
-        BodyInertia {
-            mass: 0.0,
-            com: [0.0; 3],
-            mass_com: [0.0; 3],
-            inertia_com: [0.0; 6],
-            massless: true,
-        }
+        BodyInertia { mass: 0.0, com: [0.0; 3], mass_com: [0.0; 3], inertia_com: [0.0; 6], massless: true }
     }
 
     /// Spatial momentum `I v` (moment about the body origin, linear momentum).
     #[inline]
     pub fn momentum<T: Scalar>(&self, v: &Spatial<T>) -> Spatial<T> {
-        let lin = spatial::add3(
-            spatial::scale_const3(v.lin, self.mass),
-            spatial::cross_const(v.ang, &self.mass_com),
-        );
+        let lin = spatial::add3(spatial::scale_const3(v.lin, self.mass), spatial::cross_const(v.ang, &self.mass_com));
         let [xx, yy, zz, xy, xz, yz] = self.inertia_com;
         let w = v.ang;
-        let iw = [
-            w[0] * xx + w[1] * xy + w[2] * xz,
-            w[0] * xy + w[1] * yy + w[2] * yz,
-            w[0] * xz + w[1] * yz + w[2] * zz,
-        ];
-        Spatial {
-            ang: spatial::add3(iw, spatial::const_cross(&self.com, lin)),
-            lin,
-        }
+        let iw =
+            [w[0] * xx + w[1] * xy + w[2] * xz, w[0] * xy + w[1] * yy + w[2] * yz, w[0] * xz + w[1] * yz + w[2] * zz];
+        Spatial { ang: spatial::add3(iw, spatial::const_cross(&self.com, lin)), lin }
     }
 
     /// Net spatial force `I a + v x* (I v)` that gives the body acceleration `a` at velocity `v`.
@@ -258,10 +226,7 @@ impl BodyInertia {
         }
         let ia = self.momentum(a);
         let iv = self.momentum(v);
-        let ang = spatial::add3(
-            ia.ang,
-            spatial::add3(spatial::cross(v.ang, iv.ang), spatial::cross(v.lin, iv.lin)),
-        );
+        let ang = spatial::add3(ia.ang, spatial::add3(spatial::cross(v.ang, iv.ang), spatial::cross(v.lin, iv.lin)));
         let lin = spatial::add3(ia.lin, spatial::cross(v.ang, iv.lin));
         Spatial { ang, lin }
     }
@@ -348,16 +313,12 @@ impl Model {
 
     /// Mass of each body of [`Model::body_names`] (its merged links together), kg.
     pub fn body_masses(&self) -> Vec<f64> {
-        self.inertias[BASE_DOF - 1..]
-            .iter()
-            .map(|i| i.mass)
-            .collect()
+        self.inertias[BASE_DOF - 1..].iter().map(|i| i.mass).collect()
     }
 
     /// The body that carries a link (also a link merged into a body by a fixed joint).
     pub fn body_index(&self, link_name: &str) -> Option<usize> {
-        self.frame_index(link_name)
-            .map(|f| self.frames[f].body + 1 - BASE_DOF)
+        self.frame_index(link_name).map(|f| self.frames[f].body + 1 - BASE_DOF)
     }
 
     /// Index of a named frame (every URDF link is a frame), for [`frame_position`].
@@ -377,12 +338,6 @@ impl Model {
 
     /// Checks the lengths of coordinate slices (a programming error, not bad input).
     pub(crate) fn check_len<T>(&self, what: &str, x: &[T]) {
-        assert_eq!(
-            x.len(),
-            self.nq(),
-            "{what} has length {}, the model has {} coordinates",
-            x.len(),
-            self.nq()
-        );
+        assert_eq!(x.len(), self.nq(), "{what} has length {}, the model has {} coordinates", x.len(), self.nq());
     }
 }

@@ -20,10 +20,7 @@ impl<T: Scalar> Spatial<T> {
     /// The zero vector.
     #[inline]
     pub fn zero() -> Self {
-        Spatial {
-            ang: zero3(),
-            lin: zero3(),
-        }
+        Spatial { ang: zero3(), lin: zero3() }
     }
 }
 
@@ -78,31 +75,19 @@ pub(crate) fn dot3<T: Scalar>(a: V3<T>, b: V3<T>) -> T {
 /// `a x b`.
 #[inline]
 pub(crate) fn cross<T: Scalar>(a: V3<T>, b: V3<T>) -> V3<T> {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 /// `a x c` with a constant `c`.
 #[inline]
 pub(crate) fn cross_const<T: Scalar>(a: V3<T>, c: &[f64; 3]) -> V3<T> {
-    [
-        a[1] * c[2] - a[2] * c[1],
-        a[2] * c[0] - a[0] * c[2],
-        a[0] * c[1] - a[1] * c[0],
-    ]
+    [a[1] * c[2] - a[2] * c[1], a[2] * c[0] - a[0] * c[2], a[0] * c[1] - a[1] * c[0]]
 }
 
 /// `c x a` with a constant `c`.
 #[inline]
 pub(crate) fn const_cross<T: Scalar>(c: &[f64; 3], a: V3<T>) -> V3<T> {
-    [
-        a[2] * c[1] - a[1] * c[2],
-        a[0] * c[2] - a[2] * c[0],
-        a[1] * c[0] - a[0] * c[1],
-    ]
+    [a[2] * c[1] - a[1] * c[2], a[0] * c[2] - a[2] * c[0], a[1] * c[0] - a[0] * c[1]]
 }
 
 /// A constant 3x3 matrix, row-major.
@@ -317,9 +302,5 @@ impl Axis {
 fn rodrigues<T: Scalar>(a: &[f64; 3], c: T, s: T, v: V3<T>) -> V3<T> {
     let axv = const_cross(a, v);
     let k = (v[0] * a[0] + v[1] * a[1] + v[2] * a[2]) * (-c + 1.0);
-    [
-        v[0] * c + axv[0] * s + k * a[0],
-        v[1] * c + axv[1] * s + k * a[1],
-        v[2] * c + axv[2] * s + k * a[2],
-    ]
+    [v[0] * c + axv[0] * s + k * a[0], v[1] * c + axv[1] * s + k * a[1], v[2] * c + axv[2] * s + k * a[2]]
 }

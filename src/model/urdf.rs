@@ -7,9 +7,7 @@ use std::path::Path;
 
 use quick_xml::events::{BytesStart, Event};
 
-use super::spatial::{
-    mat_mul, mat_vec, rpy_matrix, transpose, Axis, ConstRotation, Mat3, IDENTITY,
-};
+use super::spatial::{mat_mul, mat_vec, rpy_matrix, transpose, Axis, ConstRotation, Mat3, IDENTITY};
 use super::{BodyInertia, Frame, Joint, JointKind, JointLimits, Model, BASE_DOF};
 
 /// Why a URDF could not be turned into a model. Every message names the file.
@@ -163,10 +161,7 @@ fn name_attribute(e: &BytesStart) -> Option<String> {
 /// Scans the direct `<link>` and `<joint>` children of `<robot>`.
 fn scan_raw(xml: &str, file: &str) -> Result<RawFacts, ModelError> {
     let mut reader = quick_xml::Reader::from_str(xml);
-    let mut facts = RawFacts {
-        links_with_inertial: HashSet::new(),
-        limit_attributes: HashMap::new(),
-    };
+    let mut facts = RawFacts { links_with_inertial: HashSet::new(), limit_attributes: HashMap::new() };
     let mut depth = 0usize;
     // (element name, its `name` attribute) of the current depth-1 element.
     let mut current: Option<(Vec<u8>, String)> = None;
@@ -222,16 +217,10 @@ struct Placement {
 }
 
 impl Placement {
-    const IDENTITY: Placement = Placement {
-        rot: IDENTITY,
-        pos: [0.0; 3],
-    };
+    const IDENTITY: Placement = Placement { rot: IDENTITY, pos: [0.0; 3] };
 
     fn from_pose(pose: &urdf_rs::Pose) -> Placement {
-        Placement {
-            rot: rpy_matrix(pose.rpy.0),
-            pos: pose.xyz.0,
-        }
+        Placement { rot: rpy_matrix(pose.rpy.0), pos: pose.xyz.0 }
     }
 
     /// `self * other`.
@@ -239,11 +228,7 @@ impl Placement {
         let moved = mat_vec(&self.rot, other.pos);
         Placement {
             rot: mat_mul(&self.rot, &other.rot),
-            pos: [
-                moved[0] + self.pos[0],
-                moved[1] + self.pos[1],
-                moved[2] + self.pos[2],
-            ],
+            pos: [moved[0] + self.pos[0], moved[1] + self.pos[1], moved[2] + self.pos[2]],
         }
     }
 }
@@ -258,25 +243,16 @@ impl Model {
     /// Loads a URDF file; `contact_frames` name links whose origins are the contact points.
     pub fn from_urdf_file(path: &Path, contact_frames: &[&str]) -> Result<Model, ModelError> {
         let file = path.display().to_string();
-        let xml = std::fs::read_to_string(path).map_err(|source| ModelError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let xml = std::fs::read_to_string(path).map_err(|source| ModelError::Io { file: file.clone(), source })?;
         Model::from_urdf_str(&xml, &file, contact_frames)
     }
 
     /// Loads URDF text; `source_name` names it in errors.
-    pub fn from_urdf_str(
-        xml: &str,
-        source_name: &str,
-        contact_frames: &[&str],
-    ) -> Result<Model, ModelError> {
+    pub fn from_urdf_str(xml: &str, source_name: &str, contact_frames: &[&str]) -> Result<Model, ModelError> {
         let file = source_name.to_string();
         let facts = scan_raw(xml, &file)?;
-        let robot = urdf_rs::read_from_string(xml).map_err(|e| ModelError::Parse {
-            file: file.clone(),
-            message: e.to_string(),
-        })?;
+        let robot = urdf_rs::read_from_string(xml)
+            .map_err(|e| ModelError::Parse { file: file.clone(), message: e.to_string() })?;
         build(&robot, &facts, &file, contact_frames)
     }
 }
@@ -295,23 +271,11 @@ fn type_name(kind: &urdf_rs::JointType) -> &'static str {
 }
 
 /// The limits of a moving joint, checked against what the raw XML actually contains.
-fn joint_limits(
-    joint: &urdf_rs::Joint,
-    facts: &RawFacts,
-    file: &str,
-) -> Result<JointLimits, ModelError> {
-    let bad = |reason: String| ModelError::BadLimit {
-        file: file.to_string(),
-        joint: joint.name.clone(),
-        reason,
-    };
+fn joint_limits(joint: &urdf_rs::Joint, facts: &RawFacts, file: &str) -> Result<JointLimits, ModelError> {
+    let bad = |reason: String| ModelError::BadLimit { file: file.to_string(), joint: joint.name.clone(), reason };
     let attributes = facts.limit_attributes.get(&joint.name);
     let continuous = joint.joint_type == urdf_rs::JointType::Continuous;
-    let required: &[&str] = if continuous {
-        &[]
-    } else {
-        &["lower", "upper", "effort", "velocity"]
-    };
+    let required: &[&str] = if continuous { &[] } else { &["lower", "upper", "effort", "velocity"] };
     let Some(attributes) = attributes else {
         if continuous {
             return Ok(JointLimits {
@@ -345,26 +309,13 @@ fn joint_limits(
             effort: or_infinite("effort", l.effort),
         }
     } else {
-        JointLimits {
-            lower: l.lower,
-            upper: l.upper,
-            velocity: l.velocity,
-            effort: l.effort,
-        }
+        JointLimits { lower: l.lower, upper: l.upper, velocity: l.velocity, effort: l.effort }
     };
-    let interval =
-        limits.lower.is_finite() && limits.upper.is_finite() && limits.lower <= limits.upper;
+    let interval = limits.lower.is_finite() && limits.upper.is_finite() && limits.lower <= limits.upper;
     if !continuous && !interval {
-        return Err(bad(format!(
-            "position limits [{}, {}] are not an interval",
-            limits.lower, limits.upper
-        )));
+        return Err(bad(format!("position limits [{}, {}] are not an interval", limits.lower, limits.upper)));
     }
-    if limits.velocity.is_nan()
-        || limits.velocity < 0.0
-        || limits.effort.is_nan()
-        || limits.effort < 0.0
-    {
+    if limits.velocity.is_nan() || limits.velocity < 0.0 || limits.effort.is_nan() || limits.effort < 0.0 {
         return Err(bad(format!(
             "velocity {} and effort {} limits must be non-negative",
             limits.velocity, limits.effort
@@ -378,11 +329,7 @@ fn joint_axis(joint: &urdf_rs::Joint, file: &str) -> Result<[f64; 3], ModelError
     let a = joint.axis.xyz.0;
     let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
     if !norm.is_finite() || norm < 1e-9 {
-        return Err(ModelError::BadAxis {
-            file: file.to_string(),
-            joint: joint.name.clone(),
-            axis: a,
-        });
+        return Err(ModelError::BadAxis { file: file.to_string(), joint: joint.name.clone(), axis: a });
     }
     Ok([a[0] / norm, a[1] / norm, a[2] / norm])
 }
@@ -395,11 +342,7 @@ struct LumpedInertia {
     inertia: Mat3,
 }
 
-fn link_inertia(
-    link: &urdf_rs::Link,
-    site: &Placement,
-    file: &str,
-) -> Result<LumpedInertia, ModelError> {
+fn link_inertia(link: &urdf_rs::Link, site: &Placement, file: &str) -> Result<LumpedInertia, ModelError> {
     let i = &link.inertial;
     let bad = |reason: &str| ModelError::BadInertia {
         file: file.to_string(),
@@ -419,17 +362,9 @@ fn link_inertia(
     }
     let local = Placement::from_pose(&i.origin);
     let placed = site.then(&local);
-    let tensor = [
-        [m.ixx, m.ixy, m.ixz],
-        [m.ixy, m.iyy, m.iyz],
-        [m.ixz, m.iyz, m.izz],
-    ];
+    let tensor = [[m.ixx, m.ixy, m.ixz], [m.ixy, m.iyy, m.iyz], [m.ixz, m.iyz, m.izz]];
     let inertia = mat_mul(&mat_mul(&placed.rot, &tensor), &transpose(&placed.rot));
-    Ok(LumpedInertia {
-        mass: i.mass.value,
-        com: placed.pos,
-        inertia,
-    })
+    Ok(LumpedInertia { mass: i.mass.value, com: placed.pos, inertia })
 }
 
 /// Combines the inertias of the links of one body into one.
@@ -458,14 +393,7 @@ fn combine(parts: &[LumpedInertia]) -> BodyInertia {
         mass,
         com,
         mass_com: [mass * com[0], mass * com[1], mass * com[2]],
-        inertia_com: [
-            inertia[0][0],
-            inertia[1][1],
-            inertia[2][2],
-            inertia[0][1],
-            inertia[0][2],
-            inertia[1][2],
-        ],
+        inertia_com: [inertia[0][0], inertia[1][1], inertia[2][2], inertia[0][1], inertia[0][2], inertia[1][2]],
         massless: false,
     }
 }
@@ -478,11 +406,7 @@ fn floating_base_joints() -> Vec<Joint> {
         .enumerate()
         .map(|(i, axis)| Joint {
             parent: i.checked_sub(1),
-            kind: if i < 3 {
-                JointKind::Prismatic
-            } else {
-                JointKind::Revolute
-            },
+            kind: if i < 3 { JointKind::Prismatic } else { JointKind::Revolute },
             axis,
             origin_rot: ConstRotation::Identity,
             origin_pos: [0.0; 3],
@@ -490,26 +414,15 @@ fn floating_base_joints() -> Vec<Joint> {
         .collect()
 }
 
-fn build(
-    robot: &urdf_rs::Robot,
-    facts: &RawFacts,
-    file: &str,
-    contact_frames: &[&str],
-) -> Result<Model, ModelError> {
+fn build(robot: &urdf_rs::Robot, facts: &RawFacts, file: &str, contact_frames: &[&str]) -> Result<Model, ModelError> {
     let err_file = || file.to_string();
     if robot.links.is_empty() {
-        return Err(ModelError::Parse {
-            file: err_file(),
-            message: "the robot has no links".into(),
-        });
+        return Err(ModelError::Parse { file: err_file(), message: "the robot has no links".into() });
     }
     let mut link_index = HashMap::new();
     for (i, link) in robot.links.iter().enumerate() {
         if link_index.insert(link.name.as_str(), i).is_some() {
-            return Err(ModelError::DuplicateLink {
-                file: err_file(),
-                link: link.name.clone(),
-            });
+            return Err(ModelError::DuplicateLink { file: err_file(), link: link.name.clone() });
         }
     }
     let mut joint_names = HashSet::new();
@@ -518,20 +431,14 @@ fn build(
     let mut joint_links = Vec::with_capacity(robot.joints.len());
     for (j, joint) in robot.joints.iter().enumerate() {
         if !joint_names.insert(joint.name.as_str()) {
-            return Err(ModelError::DuplicateJoint {
-                file: err_file(),
-                joint: joint.name.clone(),
-            });
+            return Err(ModelError::DuplicateJoint { file: err_file(), joint: joint.name.clone() });
         }
         let lookup = |name: &str| {
-            link_index
-                .get(name)
-                .copied()
-                .ok_or_else(|| ModelError::UndefinedLink {
-                    file: err_file(),
-                    joint: joint.name.clone(),
-                    link: name.to_string(),
-                })
+            link_index.get(name).copied().ok_or_else(|| ModelError::UndefinedLink {
+                file: err_file(),
+                joint: joint.name.clone(),
+                link: name.to_string(),
+            })
         };
         let (parent, child) = (lookup(&joint.parent.link)?, lookup(&joint.child.link)?);
         if let Some(first) = parent_joint[child] {
@@ -566,35 +473,19 @@ fn build(
         child_joints[parent].push(j);
         joint_links.push((parent, child));
     }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&l| parent_joint[l].is_none())
-        .collect();
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
     let root = match roots.as_slice() {
-        [] => {
-            return Err(ModelError::Cycle {
-                file: err_file(),
-                link: robot.links[0].name.clone(),
-            })
-        }
+        [] => return Err(ModelError::Cycle { file: err_file(), link: robot.links[0].name.clone() }),
         [root] => *root,
         _ => {
-            let names: Vec<&str> = roots
-                .iter()
-                .map(|&l| robot.links[l].name.as_str())
-                .collect();
-            return Err(ModelError::SeveralRoots {
-                file: err_file(),
-                roots: names.join(", "),
-            });
+            let names: Vec<&str> = roots.iter().map(|&l| robot.links[l].name.as_str()).collect();
+            return Err(ModelError::SeveralRoots { file: err_file(), roots: names.join(", ") });
         }
     };
 
     // Walk the tree from the root: merge fixed joints, open a body at each moving joint.
     let mut sites: Vec<Option<LinkSite>> = (0..robot.links.len()).map(|_| None).collect();
-    sites[root] = Some(LinkSite {
-        body: 0,
-        placement: Placement::IDENTITY,
-    });
+    sites[root] = Some(LinkSite { body: 0, placement: Placement::IDENTITY });
     // Per body: its link and (for all but the root) its URDF joint and the joint's placement in
     // the parent body frame.
     let mut body_link = vec![root];
@@ -610,32 +501,20 @@ fn build(
             let child = joint_links[j].1;
             let at_joint = placement.then(&Placement::from_pose(&joint.origin));
             let site = if joint.joint_type == urdf_rs::JointType::Fixed {
-                LinkSite {
-                    body,
-                    placement: at_joint,
-                }
+                LinkSite { body, placement: at_joint }
             } else {
                 body_link.push(child);
                 body_joint.push(Some((j, body, at_joint)));
-                LinkSite {
-                    body: body_link.len() - 1,
-                    placement: Placement::IDENTITY,
-                }
+                LinkSite { body: body_link.len() - 1, placement: Placement::IDENTITY }
             };
             sites[child] = Some(site);
             stack.push(child);
         }
     }
     if let Some(unreached) = sites.iter().position(Option::is_none) {
-        return Err(ModelError::Cycle {
-            file: err_file(),
-            link: robot.links[unreached].name.clone(),
-        });
+        return Err(ModelError::Cycle { file: err_file(), link: robot.links[unreached].name.clone() });
     }
-    let sites: Vec<LinkSite> = sites
-        .into_iter()
-        .map(|s| s.expect("all links reached"))
-        .collect();
+    let sites: Vec<LinkSite> = sites.into_iter().map(|s| s.expect("all links reached")).collect();
 
     // Coordinate order: the moving joints in document order, made topological where a child's
     // joint is listed before its parent's (a stable topological sort).
@@ -647,10 +526,7 @@ fn build(
     by_document.sort_by_key(|&b| body_joint[b].as_ref().map(|(j, _, _)| *j));
     while order.len() < nbodies {
         for &b in &by_document {
-            let parent_body = body_joint[b]
-                .as_ref()
-                .map(|(_, p, _)| *p)
-                .expect("non-root bodies have a joint");
+            let parent_body = body_joint[b].as_ref().map(|(_, p, _)| *p).expect("non-root bodies have a joint");
             if !placed[b] && placed[parent_body] {
                 placed[b] = true;
                 order.push(b);
@@ -684,16 +560,13 @@ fn build(
     }
 
     let mut joints = floating_base_joints();
-    let mut inertias: Vec<BodyInertia> =
-        (0..BASE_DOF - 1).map(|_| BodyInertia::massless()).collect();
+    let mut inertias: Vec<BodyInertia> = (0..BASE_DOF - 1).map(|_| BodyInertia::massless()).collect();
     inertias.push(combine(&parts[0]));
     let mut actuated_joint_names = Vec::new();
     let mut limits = Vec::new();
     let joint_of = |b: usize| rank[b] + BASE_DOF - 1;
     for &b in &order[1..] {
-        let (j, parent_body, at_joint) = body_joint[b]
-            .as_ref()
-            .expect("non-root bodies have a joint");
+        let (j, parent_body, at_joint) = body_joint[b].as_ref().expect("non-root bodies have a joint");
         let urdf_joint = &robot.joints[*j];
         limits.push(joint_limits(urdf_joint, facts, file)?);
         joints.push(Joint {
@@ -725,37 +598,22 @@ fn build(
         .zip(&sites)
         .map(|(link, site)| {
             let body = joint_of(site.body);
-            Frame {
-                name: link.name.clone(),
-                body,
-                pos: site.placement.pos,
-                chain: chain_to(body),
-            }
+            Frame { name: link.name.clone(), body, pos: site.placement.pos, chain: chain_to(body) }
         })
         .collect();
-    let frame_by_name: HashMap<String, usize> = frames
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (f.name.clone(), i))
-        .collect();
+    let frame_by_name: HashMap<String, usize> = frames.iter().enumerate().map(|(i, f)| (f.name.clone(), i)).collect();
     let contacts = contact_frames
         .iter()
         .map(|name| {
             frame_by_name
                 .get(*name)
                 .copied()
-                .ok_or_else(|| ModelError::UnknownContactFrame {
-                    file: err_file(),
-                    frame: name.to_string(),
-                })
+                .ok_or_else(|| ModelError::UnknownContactFrame { file: err_file(), frame: name.to_string() })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let total_mass = inertias.iter().map(|i| i.mass).sum();
     Ok(Model {
-        body_names: order
-            .iter()
-            .map(|&b| robot.links[body_link[b]].name.clone())
-            .collect(),
+        body_names: order.iter().map(|&b| robot.links[body_link[b]].name.clone()).collect(),
         joints,
         inertias,
         frames,

@@ -12,8 +12,8 @@ use std::collections::HashMap;
 
 use rayon::prelude::*;
 
-use crate::ad::{AVar, Tape, Workspace};
 use crate::ad::Scalar;
+use crate::ad::{AVar, Tape, Workspace};
 
 /// A vector function `f(x; p)` of a few local variables `x` and parameters `p`, written once for
 /// any scalar type.
@@ -272,7 +272,12 @@ impl Assembler {
 
     /// Evaluates one instance with the thread's workspace: `f(workspace, local inputs,
     /// parameters, output buffer)`, the buffer sized to the instance's outputs.
-    fn with_local<R>(&self, inst: &Instance, x: &[f64], f: impl FnOnce(&mut Workspace, &[f64], &[f64], &mut [f64]) -> R) -> R {
+    fn with_local<R>(
+        &self,
+        inst: &Instance,
+        x: &[f64],
+        f: impl FnOnce(&mut Workspace, &[f64], &[f64], &mut [f64]) -> R,
+    ) -> R {
         WORKSPACE.with(|cell| {
             let (ws, local, outputs) = &mut *cell.borrow_mut();
             local.clear();

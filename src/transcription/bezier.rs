@@ -84,7 +84,13 @@ pub fn fit(phases: &[f64], values: &[f64]) -> ([f64; COEFFICIENTS], f64) {
 /// least-squares fit of `B''(s) = T^2 rddot` to the accelerations at `phases`. Exact when the rows
 /// of [`AccelerationDifference`] hold; otherwise the fit's largest deviation (in `T^2 rddot`) says
 /// by how much they fail.
-pub fn coefficients(r0: f64, rdot0: f64, duration: f64, phases: &[f64], accelerations: &[f64]) -> ([f64; COEFFICIENTS], f64) {
+pub fn coefficients(
+    r0: f64,
+    rdot0: f64,
+    duration: f64,
+    phases: &[f64],
+    accelerations: &[f64],
+) -> ([f64; COEFFICIENTS], f64) {
     let n = ORDER;
     let scale = (n * (n - 1)) as f64;
     let values: Vec<f64> = accelerations.iter().map(|a| a * duration * duration / scale).collect();

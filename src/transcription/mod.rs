@@ -101,7 +101,8 @@ impl Transcription {
         let power = MechanicalPower { joints: m };
         let joints = robot.map.joints().to_vec();
         let num_domains = gait.domains.len();
-        let held_limits: Vec<f64> = robot.map.held_joints().iter().map(|&j| robot.model.joint_limits()[j].effort).collect();
+        let held_limits: Vec<f64> =
+            robot.map.held_joints().iter().map(|&j| robot.model.joint_limits()[j].effort).collect();
 
         for (d, domain) in gait.domains.iter().enumerate() {
             let vars = &layout.domains[d];
@@ -126,7 +127,14 @@ impl Transcription {
                     let lifts_here = k == last && event.kind == EventKind::LiftOff && event.groups.contains(&g);
                     if !lifts_here {
                         let rows = 2 * (fd - 1);
-                        b.constrain("friction", &friction, run(p.forces[i], fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
+                        b.constrain(
+                            "friction",
+                            &friction,
+                            run(p.forces[i], fd),
+                            vec![],
+                            &vec![-INF; rows],
+                            &vec![0.0; rows],
+                        );
                     }
                 }
                 let mut inputs: Vec<usize> = joints.iter().map(|j| p.rd + j.coord).collect();
@@ -204,7 +212,14 @@ impl Transcription {
                     b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
                     for &imp in impulses {
                         let rows = 2 * (fd - 1);
-                        b.constrain("impulse friction", &friction, run(imp, fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
+                        b.constrain(
+                            "impulse friction",
+                            &friction,
+                            run(imp, fd),
+                            vec![],
+                            &vec![-INF; rows],
+                            &vec![0.0; rows],
+                        );
                     }
                 }
             }
@@ -288,9 +303,10 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
             }
             for (j, joint) in map.joints().iter().enumerate() {
                 // The tightest of the motors' own limits and the problem's range for the joint kind.
-                let mut range = joint.motors.iter().fold([-INF, INF], |acc, &mo| {
-                    [acc[0].max(limits[mo].lower), acc[1].min(limits[mo].upper)]
-                });
+                let mut range = joint
+                    .motors
+                    .iter()
+                    .fold([-INF, INF], |acc, &mo| [acc[0].max(limits[mo].lower), acc[1].min(limits[mo].upper)]);
                 let kind_range = match joint.kind {
                     JointKind::Thigh => Some(deg(b.thigh_deg)),
                     JointKind::Calf if domain.in_stance(joint.group) => Some(deg(b.stance_calf_deg)),
@@ -385,7 +401,13 @@ impl Nlp for Transcription {
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
         self.assembler.hessian_structure().to_vec()
     }
-    fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        objective_factor: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
         self.assembler.hessian_values(x, objective_factor, lambda, values);
         Ok(())
     }

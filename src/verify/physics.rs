@@ -33,7 +33,12 @@ impl SagittalLift {
     /// Builds the lift from the coordinate names (`x`, `z`, `pitch` and `<group>_<kind>` with
     /// the model joints `<leg>_<kind>_joint` of every leg of the group) and the torque names
     /// (each one of the coordinates).
-    pub fn new(model: &Model, coordinates: &[String], joints: &[String], groups: &[ContactGroup]) -> Result<SagittalLift, VerifyError> {
+    pub fn new(
+        model: &Model,
+        coordinates: &[String],
+        joints: &[String],
+        groups: &[ContactGroup],
+    ) -> Result<SagittalLift, VerifyError> {
         let nq = model.nq();
         let actuated = model.actuated_joint_names();
         let mut source = vec![None; nq];
@@ -48,21 +53,28 @@ impl SagittalLift {
                     .iter()
                     .enumerate()
                     .find(|(_, g)| name.strip_prefix(g.name.as_str()).is_some_and(|rest| rest.starts_with('_')))
-                    .ok_or_else(|| mismatch(&field, format!("`{name}` is neither a base coordinate nor `<contact group>_<joint kind>`")))?;
+                    .ok_or_else(|| {
+                        mismatch(
+                            &field,
+                            format!("`{name}` is neither a base coordinate nor `<contact group>_<joint kind>`"),
+                        )
+                    })?;
                 let kind = &name[group.name.len() + 1..];
                 for l in &group.legs {
                     let joint = format!("{l}_{kind}_joint");
-                    let j = actuated
-                        .iter()
-                        .position(|n| *n == joint)
-                        .ok_or_else(|| mismatch(&field, format!("`{name}` needs the model joint `{joint}`, which does not exist")))?;
+                    let j = actuated.iter().position(|n| *n == joint).ok_or_else(|| {
+                        mismatch(&field, format!("`{name}` needs the model joint `{joint}`, which does not exist"))
+                    })?;
                     full.push(model::BASE_DOF + j);
                 }
                 leg[c] = Some((g, kind.to_string()));
             }
             for i in full {
                 if source[i].is_some() {
-                    return Err(mismatch(&field, format!("`{name}` drives a full coordinate that another coordinate drives too")));
+                    return Err(mismatch(
+                        &field,
+                        format!("`{name}` drives a full coordinate that another coordinate drives too"),
+                    ));
                 }
                 source[i] = Some(c);
             }
@@ -146,7 +158,12 @@ impl SagittalLift {
         let all = model.joint_limits();
         let each = self.motors[j].iter().map(|&i| &all[i - model::BASE_DOF]);
         each.fold(
-            model::JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, velocity: f64::INFINITY, effort: f64::INFINITY },
+            model::JointLimits {
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+                velocity: f64::INFINITY,
+                effort: f64::INFINITY,
+            },
             |acc, l| model::JointLimits {
                 lower: acc.lower.max(l.lower),
                 upper: acc.upper.min(l.upper),
@@ -175,7 +192,14 @@ impl SagittalLift {
 /// `M(q) a + h(q, v) - tau - sum_c J_c(q)^T f_c`, the residual of the full equations of motion;
 /// `tau` is the full generalized force of the motors (zero on the base), `foot_forces` pairs a
 /// contact index with its world force.
-pub fn equations_of_motion_residual(model: &Model, q: &[f64], v: &[f64], a: &[f64], tau: &[f64], foot_forces: &[(usize, [f64; 3])]) -> Vec<f64> {
+pub fn equations_of_motion_residual(
+    model: &Model,
+    q: &[f64],
+    v: &[f64],
+    a: &[f64],
+    tau: &[f64],
+    foot_forces: &[(usize, [f64; 3])],
+) -> Vec<f64> {
     let mut out = vec![0.0; model.nq()];
     model::inverse_dynamics(model, q, v, a, &mut out);
     for (o, t) in out.iter_mut().zip(tau) {
@@ -254,7 +278,13 @@ impl ReducedDynamics<'_> {
     }
 
     /// Solves `[A, -J^T; J, 0] [x; f] = [b; c]` and splits the result.
-    fn solve_kkt(&self, a: DMatrix<f64>, jac: &DMatrix<f64>, b: Vec<f64>, c: Vec<f64>) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
+    fn solve_kkt(
+        &self,
+        a: DMatrix<f64>,
+        jac: &DMatrix<f64>,
+        b: Vec<f64>,
+        c: Vec<f64>,
+    ) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
         let n = a.nrows();
         let m = jac.nrows();
         let mut k = DMatrix::zeros(n + m, n + m);

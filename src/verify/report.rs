@@ -146,7 +146,11 @@ impl fmt::Display for VerifyReport {
             writeln!(f, "  {:<16} {:>8.3} N m  limit {:>6.2} N m  at {}", h.joint, h.max_abs, h.effort_limit, at)?;
         }
         let c = &self.cost_of_transport;
-        writeln!(f, "cost of transport: summary {:.6}, Simpson {:.6}, trapezoid {:.6}", c.summary, c.simpson, c.trapezoid)?;
+        writeln!(
+            f,
+            "cost of transport: summary {:.6}, Simpson {:.6}, trapezoid {:.6}",
+            c.summary, c.simpson, c.trapezoid
+        )?;
         writeln!(f, "forward simulation (RK4, {STEPS_PER_POINT} steps per point, torques quadratic per interval):")?;
         for d in &self.simulation {
             writeln!(
@@ -174,7 +178,14 @@ impl Checks {
     /// Records one value of a check, keeping the largest (a NaN sticks: it never passes).
     pub(super) fn record(&mut self, name: &str, unit: &str, tolerance: Option<f64>, value: f64, at: Option<Location>) {
         let i = *self.index.entry(name.to_string()).or_insert_with(|| {
-            self.list.push(Check { name: name.into(), unit: unit.into(), value: f64::NEG_INFINITY, tolerance, at: None, passed: true });
+            self.list.push(Check {
+                name: name.into(),
+                unit: unit.into(),
+                value: f64::NEG_INFINITY,
+                tolerance,
+                at: None,
+                passed: true,
+            });
             self.list.len() - 1
         });
         let c = &mut self.list[i];

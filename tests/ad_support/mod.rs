@@ -131,7 +131,10 @@ pub fn assert_pattern_covers(what: &str, pattern: &[(usize, usize)], dense: &[Ve
     for (i, row) in dense.iter().enumerate() {
         for (j, &v) in row.iter().enumerate() {
             if v != 0.0 && (!lower_only || i >= j) {
-                assert!(pattern.binary_search(&(i, j)).is_ok(), "{what}: non-zero ({i}, {j}) = {v} missing from the pattern");
+                assert!(
+                    pattern.binary_search(&(i, j)).is_ok(),
+                    "{what}: non-zero ({i}, {j}) = {v} missing from the pattern"
+                );
             }
         }
     }

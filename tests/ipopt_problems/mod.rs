@@ -25,11 +25,7 @@ pub const HS071_F: f64 = 17.014_017_3;
 
 impl Default for Hs071 {
     fn default() -> Self {
-        Hs071 {
-            start: [1.0, 5.0, 5.0, 1.0],
-            multipliers: None,
-            scaling: None,
-        }
+        Hs071 { start: [1.0, 5.0, 5.0, 1.0], multipliers: None, scaling: None }
     }
 }
 
@@ -43,13 +39,7 @@ impl Nlp for Hs071 {
     fn num_constraints(&self) -> usize {
         2
     }
-    fn bounds(
-        &self,
-        x_lower: &mut [f64],
-        x_upper: &mut [f64],
-        g_lower: &mut [f64],
-        g_upper: &mut [f64],
-    ) {
+    fn bounds(&self, x_lower: &mut [f64], x_upper: &mut [f64], g_lower: &mut [f64], g_upper: &mut [f64]) {
         x_lower.fill(1.0);
         x_upper.fill(5.0);
         g_lower.copy_from_slice(&[25.0, 40.0]);
@@ -58,12 +48,7 @@ impl Nlp for Hs071 {
     fn initial_point(&self, x: &mut [f64]) {
         x.copy_from_slice(&self.start);
     }
-    fn initial_multipliers(
-        &self,
-        z_lower: &mut [f64],
-        z_upper: &mut [f64],
-        lambda: &mut [f64],
-    ) -> bool {
+    fn initial_multipliers(&self, z_lower: &mut [f64], z_upper: &mut [f64], lambda: &mut [f64]) -> bool {
         let Some((zl, zu, l)) = &self.multipliers else {
             return false;
         };
@@ -88,13 +73,10 @@ impl Nlp for Hs071 {
         Ok(())
     }
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        (0..2)
-            .flat_map(|row| (0..4).map(move |col| (row, col)))
-            .collect()
+        (0..2).flat_map(|row| (0..4).map(move |col| (row, col))).collect()
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
-        let product: [f64; 4] =
-            std::array::from_fn(|i| (0..4).filter(|&j| j != i).map(|j| x[j]).product());
+        let product: [f64; 4] = std::array::from_fn(|i| (0..4).filter(|&j| j != i).map(|j| x[j]).product());
         values[..4].copy_from_slice(&product);
         for (v, xi) in values[4..].iter_mut().zip(x) {
             *v = 2.0 * xi;
@@ -102,42 +84,13 @@ impl Nlp for Hs071 {
         Ok(())
     }
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        (0..4)
-            .flat_map(|row| (0..=row).map(move |col| (row, col)))
-            .collect()
+        (0..4).flat_map(|row| (0..=row).map(move |col| (row, col))).collect()
     }
-    fn hessian_values(
-        &mut self,
-        x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        values: &mut [f64],
-    ) -> Result<(), EvalError> {
+    fn hessian_values(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         // Entries in the order (0,0) (1,0) (1,1) (2,0) (2,1) (2,2) (3,0) (3,1) (3,2) (3,3).
-        let objective = [
-            2.0 * x[3],
-            x[3],
-            0.0,
-            x[3],
-            0.0,
-            0.0,
-            2.0 * x[0] + x[1] + x[2],
-            x[0],
-            x[0],
-            0.0,
-        ];
-        let product = [
-            0.0,
-            x[2] * x[3],
-            0.0,
-            x[1] * x[3],
-            x[0] * x[3],
-            0.0,
-            x[1] * x[2],
-            x[0] * x[2],
-            x[0] * x[1],
-            0.0,
-        ];
+        let objective = [2.0 * x[3], x[3], 0.0, x[3], 0.0, 0.0, 2.0 * x[0] + x[1] + x[2], x[0], x[0], 0.0];
+        let product =
+            [0.0, x[2] * x[3], 0.0, x[1] * x[3], x[0] * x[3], 0.0, x[1] * x[2], x[0] * x[2], x[0] * x[1], 0.0];
         let norm = [2.0, 0.0, 2.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0];
         for k in 0..10 {
             values[k] = sigma * objective[k] + lambda[0] * product[k] + lambda[1] * norm[k];
@@ -180,12 +133,7 @@ impl Ring {
                 [angle.cos(), angle.sin()]
             })
             .collect();
-        Ring {
-            points,
-            anchor_radius,
-            stiffness,
-            directions,
-        }
+        Ring { points, anchor_radius, stiffness, directions }
     }
     fn spacing_term(&self) -> f64 {
         2.0 - 2.0 * (std::f64::consts::TAU / self.points as f64).cos()
@@ -196,8 +144,7 @@ impl Ring {
     }
     /// The optimal objective.
     pub fn optimal_objective(&self) -> f64 {
-        self.points as f64
-            * ((self.anchor_radius - 1.0).powi(2) + self.stiffness * self.spacing_term())
+        self.points as f64 * ((self.anchor_radius - 1.0).powi(2) + self.stiffness * self.spacing_term())
     }
     /// The optimal constraint multiplier (the same for every point).
     pub fn optimal_multiplier(&self) -> f64 {
@@ -218,13 +165,7 @@ impl Nlp for Ring {
     fn num_constraints(&self) -> usize {
         self.points
     }
-    fn bounds(
-        &self,
-        x_lower: &mut [f64],
-        x_upper: &mut [f64],
-        g_lower: &mut [f64],
-        g_upper: &mut [f64],
-    ) {
+    fn bounds(&self, x_lower: &mut [f64], x_upper: &mut [f64], g_lower: &mut [f64], g_upper: &mut [f64]) {
         x_lower.fill(-1.5);
         x_upper.fill(1.5);
         g_lower.fill(1.0);
@@ -232,8 +173,7 @@ impl Nlp for Ring {
     }
     fn initial_point(&self, x: &mut [f64]) {
         for i in 0..self.points {
-            let angle = std::f64::consts::TAU * i as f64 / self.points as f64
-                + 0.05 * (7.3 * i as f64).sin();
+            let angle = std::f64::consts::TAU * i as f64 / self.points as f64 + 0.05 * (7.3 * i as f64).sin();
             let radius = 1.0 + 0.2 * (3.1 * i as f64).cos();
             x[2 * i] = radius * angle.cos();
             x[2 * i + 1] = radius * angle.sin();
@@ -245,8 +185,7 @@ impl Nlp for Ring {
             let j = self.next(i);
             let [ax, ay] = self.anchor(i);
             f += (x[2 * i] - ax).powi(2) + (x[2 * i + 1] - ay).powi(2);
-            f += self.stiffness
-                * ((x[2 * j] - x[2 * i]).powi(2) + (x[2 * j + 1] - x[2 * i + 1]).powi(2));
+            f += self.stiffness * ((x[2 * j] - x[2 * i]).powi(2) + (x[2 * j + 1] - x[2 * i + 1]).powi(2));
         }
         Ok(f)
     }
@@ -269,9 +208,7 @@ impl Nlp for Ring {
         Ok(())
     }
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        (0..self.points)
-            .flat_map(|i| [(i, 2 * i), (i, 2 * i + 1)])
-            .collect()
+        (0..self.points).flat_map(|i| [(i, 2 * i), (i, 2 * i + 1)]).collect()
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         for (v, xi) in values.iter_mut().zip(x) {
@@ -285,22 +222,11 @@ impl Nlp for Ring {
             .flat_map(|i| {
                 let j = self.next(i);
                 let (hi, lo) = (i.max(j), i.min(j));
-                [
-                    (2 * i, 2 * i),
-                    (2 * i + 1, 2 * i + 1),
-                    (2 * hi, 2 * lo),
-                    (2 * hi + 1, 2 * lo + 1),
-                ]
+                [(2 * i, 2 * i), (2 * i + 1, 2 * i + 1), (2 * hi, 2 * lo), (2 * hi + 1, 2 * lo + 1)]
             })
             .collect()
     }
-    fn hessian_values(
-        &mut self,
-        _x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        values: &mut [f64],
-    ) -> Result<(), EvalError> {
+    fn hessian_values(&mut self, _x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         for (i, chunk) in values.chunks_exact_mut(4).enumerate() {
             let diagonal = sigma * (2.0 + 4.0 * self.stiffness) + 2.0 * lambda[i];
             let coupling = -2.0 * sigma * self.stiffness;
@@ -399,10 +325,7 @@ impl<P> Altered<P> {
             return Ok(());
         }
         match fault {
-            Fault::Error => Err(EvalError::from(format!(
-                "{callback:?} failed on call {}",
-                self.calls
-            ))),
+            Fault::Error => Err(EvalError::from(format!("{callback:?} failed on call {}", self.calls))),
             Fault::Panic => panic!("{callback:?} panicked on call {}", self.calls),
         }
     }
@@ -410,19 +333,12 @@ impl<P> Altered<P> {
 
 impl<P: Nlp> Nlp for Altered<P> {
     fn num_variables(&self) -> usize {
-        self.num_variables
-            .unwrap_or_else(|| self.inner.num_variables())
+        self.num_variables.unwrap_or_else(|| self.inner.num_variables())
     }
     fn num_constraints(&self) -> usize {
         self.inner.num_constraints()
     }
-    fn bounds(
-        &self,
-        x_lower: &mut [f64],
-        x_upper: &mut [f64],
-        g_lower: &mut [f64],
-        g_upper: &mut [f64],
-    ) {
+    fn bounds(&self, x_lower: &mut [f64], x_upper: &mut [f64], g_lower: &mut [f64], g_upper: &mut [f64]) {
         if matches!(self.fault, Some((Callback::Bounds, Fault::Panic, _))) {
             panic!("bounds panicked");
         }
@@ -437,12 +353,7 @@ impl<P: Nlp> Nlp for Altered<P> {
             None => self.inner.initial_point(x),
         }
     }
-    fn initial_multipliers(
-        &self,
-        z_lower: &mut [f64],
-        z_upper: &mut [f64],
-        lambda: &mut [f64],
-    ) -> bool {
+    fn initial_multipliers(&self, z_lower: &mut [f64], z_upper: &mut [f64], lambda: &mut [f64]) -> bool {
         self.inner.initial_multipliers(z_lower, z_upper, lambda)
     }
     fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
@@ -461,25 +372,15 @@ impl<P: Nlp> Nlp for Altered<P> {
         self.inner.constraints(x, g)
     }
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
-        self.jacobian_structure
-            .clone()
-            .unwrap_or_else(|| self.inner.jacobian_structure())
+        self.jacobian_structure.clone().unwrap_or_else(|| self.inner.jacobian_structure())
     }
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         self.inner.jacobian_values(x, values)
     }
     fn hessian_structure(&self) -> Vec<(usize, usize)> {
-        self.hessian_structure
-            .clone()
-            .unwrap_or_else(|| self.inner.hessian_structure())
+        self.hessian_structure.clone().unwrap_or_else(|| self.inner.hessian_structure())
     }
-    fn hessian_values(
-        &mut self,
-        x: &[f64],
-        sigma: f64,
-        lambda: &[f64],
-        values: &mut [f64],
-    ) -> Result<(), EvalError> {
+    fn hessian_values(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         self.maybe_fail(Callback::Hessian)?;
         self.inner.hessian_values(x, sigma, lambda, values)?;
         if let Some((entry, offset)) = self.hessian_offset {
@@ -525,21 +426,15 @@ pub struct DerivativeCheck {
 impl DerivativeCheck {
     /// Every derivative, Ipopt's default step.
     pub fn full(test: DerivativeTest) -> Self {
-        DerivativeCheck {
-            test,
-            first_index: None,
-            perturbation: 1e-8,
-        }
+        DerivativeCheck { test, first_index: None, perturbation: 1e-8 }
     }
 
     /// Runs the checker on `nlp` at its start point (no iterations), with its output captured
     /// through the `output_file` option, and reads the report. Panics if the report lacks the
     /// checker's start lines or its summary.
     pub fn run<P: Nlp>(&self, nlp: &mut P, name: &str) -> DerivativeReport {
-        let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!(
-            "ipopt_derivative_test_{name}_{}.txt",
-            std::process::id()
-        ));
+        let path = std::path::Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join(format!("ipopt_derivative_test_{name}_{}.txt", std::process::id()));
         let path_text = path.to_str().expect("the target directory path is UTF-8");
         let (option, phases): (&str, &[&str]) = match self.test {
             DerivativeTest::FirstOrder => ("first-order", &["first"]),
@@ -567,10 +462,7 @@ impl DerivativeReport {
     fn parse(report: &str, phases: &[&str]) -> DerivativeReport {
         for phase in phases {
             let start = format!("Starting derivative checker for {phase} derivatives.");
-            assert!(
-                report.contains(&start),
-                "no {phase}-order check in the report:\n{report}"
-            );
+            assert!(report.contains(&start), "no {phase}-order check in the report:\n{report}");
         }
         let errors = if report.contains("No errors detected by derivative checker.") {
             0
@@ -579,17 +471,9 @@ impl DerivativeReport {
                 .lines()
                 .find_map(|line| line.trim().strip_prefix("Derivative checker detected "))
                 .unwrap_or_else(|| panic!("no summary line in the report:\n{report}"));
-            summary
-                .split_whitespace()
-                .next()
-                .and_then(|n| n.parse().ok())
-                .expect("an error count")
+            summary.split_whitespace().next().and_then(|n| n.parse().ok()).expect("an error count")
         };
-        let flagged = report
-            .lines()
-            .filter(|l| l.starts_with('*'))
-            .map(str::to_owned)
-            .collect();
+        let flagged = report.lines().filter(|l| l.starts_with('*')).map(str::to_owned).collect();
         DerivativeReport { errors, flagged }
     }
 }

@@ -13,9 +13,7 @@ pub const FEET: [&str; 4] = ["FR_foot", "FL_foot", "RR_foot", "RL_foot"];
 
 /// Path of a file under `models/`.
 pub fn model_path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("models")
-        .join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models").join(name)
 }
 
 /// `models/a1.urdf` with the four feet as contacts.
@@ -59,8 +57,5 @@ pub fn axpy(a: &[f64], s: f64, b: &[f64]) -> Vec<f64> {
 /// Largest absolute difference.
 pub fn max_diff(a: &[f64], b: &[f64]) -> f64 {
     assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max)
 }
