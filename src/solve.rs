@@ -127,9 +127,6 @@ pub fn solve(
     let mut solver = Solver::new();
     let warm_options = if warm { problem.file.warm_start_ipopt.iter().collect() } else { Vec::new() };
     let overrides = options.ipopt_overrides.iter().map(|(n, v)| (n, v));
-    if problem.file.variable_scaling.is_some() {
-        solver = solver.option_str("nlp_scaling_method", "user-scaling");
-    }
     for (name, value) in problem.file.ipopt.iter().chain(warm_options).chain(overrides) {
         solver = apply_option(solver, name, value)
             .map_err(|reason| SolveError::Option { file: problem.path.clone(), reason })?;

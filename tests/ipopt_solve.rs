@@ -192,7 +192,6 @@ fn a_user_scaling_reaches_hs071s_optimum_and_ipopt_applies_it() {
     let log = std::env::temp_dir().join(format!("gaitopt-user-scaling-{}.txt", std::process::id()));
     let solution = Solver::new()
         .option_int("print_level", 0)
-        .option_str("nlp_scaling_method", "user-scaling")
         .option_str("output_file", log.to_str().unwrap())
         .option_int("file_print_level", 12)
         .solve(&mut problem)
@@ -203,7 +202,8 @@ fn a_user_scaling_reaches_hs071s_optimum_and_ipopt_applies_it() {
     for (x, expected) in solution.x.iter().zip(HS071_X) {
         assert!((x - expected).abs() < 1e-6, "x = {:?}", solution.x);
     }
-    // Ipopt prints the scaling vectors it uses: ours.
+    // The wrapper switched Ipopt to the user scaling by itself, and Ipopt prints the scaling
+    // vectors it uses: ours.
     let line = |name: &str, i: usize| {
         printed.lines().find(|l| l.contains(name) && l.contains(&format!("[{i:>5}]"))).map(str::to_owned)
     };

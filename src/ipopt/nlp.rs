@@ -92,9 +92,10 @@ pub trait Nlp {
         values: &mut [f64],
     ) -> Result<(), EvalError>;
 
-    /// Scaling factors Ipopt applies when the option `nlp_scaling_method` is `user-scaling`:
-    /// it then works with `x_scaling[i] * x[i]`, `g_scaling[j] * g[j]` and
-    /// `objective * f`. `None` (the default) leaves scaling to Ipopt's own methods.
+    /// Scaling factors for Ipopt, which then works with `x[i] * x_scaling[i]`,
+    /// `g[j] * g_scaling[j]` and `objective * f`: the solver sets `nlp_scaling_method` to
+    /// `user-scaling` unless the caller's options choose another method. `None` (the default)
+    /// leaves scaling to Ipopt's own methods.
     fn scaling(&self) -> Option<Scaling> {
         None
     }

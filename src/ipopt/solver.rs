@@ -149,7 +149,7 @@ impl<'a> Solver<'a> {
     pub fn check_options(&self) -> Result<(), IpoptError> {
         let _nesting = NestingGuard::enter()?;
         let lock = lock_ipopt();
-        self.checked_options(false, &lock).map(|_| ())
+        self.checked_options(false, false, &lock).map(|_| ())
     }
 
     /// Solves `nlp`. `Ok` for every solve that ran, converged or not (see
@@ -178,7 +178,7 @@ impl<'a> Solver<'a> {
             check_scaling(s, n, m)?;
         }
         let lock = lock_ipopt();
-        let options = self.checked_options(warm_start, &lock)?;
+        let options = self.checked_options(warm_start, scaling.is_some(), &lock)?;
         let problem = Problem::create::<P>(n, m, &x_lower, &x_upper, &g_lower, &g_upper, &jacobian, &hessian)?;
         for option in &options {
             problem.set(option)?;
@@ -262,11 +262,20 @@ impl<'a> Solver<'a> {
 
     /// The defaults, then `warm_start_init_point=yes` for a warm start, then the caller's
     /// options, each checked.
-    fn checked_options(&self, warm_start: bool, lock: &LockToken<'_>) -> Result<Vec<CheckedOption>, IpoptError> {
+    /// The wrapper's defaults (a warm start's initial point, a user scaling if the problem has
+    /// one), then the caller's options, all checked.
+    fn checked_options(
+        &self,
+        warm_start: bool,
+        user_scaling: bool,
+        lock: &LockToken<'_>,
+    ) -> Result<Vec<CheckedOption>, IpoptError> {
         let warm = warm_start.then_some(("warm_start_init_point", "yes"));
+        let scaling = user_scaling.then_some(("nlp_scaling_method", "user-scaling"));
         let defaults = DEFAULT_OPTIONS
             .into_iter()
             .chain(warm)
+            .chain(scaling)
             .map(|(name, value)| (name.to_owned(), OptionValue::Str(value.to_owned())));
         defaults
             .collect::<Vec<_>>()
