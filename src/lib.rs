@@ -13,6 +13,7 @@ pub mod guess;
 pub mod ipopt;
 pub mod model;
 pub mod problem;
+pub mod report;
 pub mod robot;
 pub mod solution;
 pub mod solve;

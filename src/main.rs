@@ -22,6 +22,10 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// Re-check a solution's physics in the full model and simulate it; fails if it does not hold.
     Verify(cli::verify::VerifyArgs),
+    /// Draw the paper's figures and evaluate its claims from study directories.
+    Report(cli::report::ReportArgs),
+    /// Animate a solution (SVG or HTML, for any browser).
+    Animate(cli::animate::AnimateArgs),
 }
 
 fn main() {
@@ -31,6 +35,8 @@ fn main() {
         Command::Solve(args) => cli::solve::run(&args),
         Command::Sweep(args) => cli::sweep::run(&args),
         Command::Verify(args) => cli::verify::run(&args),
+        Command::Report(args) => cli::report::run(&args),
+        Command::Animate(args) => cli::animate::run(&args),
     };
     match result {
         Ok(true) => {}

@@ -1,0 +1,326 @@
+//! The numbers a report reads: the study's gait library (`DIR/library.csv`, one or several shards)
+//! and the authors' published library (their CSV, kept in `studies/`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use super::ReportError;
+
+/// The paper's gaits in the order its figures and tables use.
+pub const PAPER_GAITS: [&str; 4] = ["PF", "BE", "BG", "B2"];
+
+/// Speeds are written with two decimals; two speeds closer than this are the same speed.
+const SPEED_TOLERANCE: f64 = 1e-6;
+
+/// Whether two speeds are the same study speed.
+pub fn same_speed(a: f64, b: f64) -> bool {
+    (a - b).abs() < SPEED_TOLERANCE
+}
+
+/// One gait at one speed of a study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Gait name, e.g. `BG`.
+    pub gait: String,
+    /// Average speed, m/s.
+    pub speed: f64,
+    /// Whether a start converged (and its solution was kept).
+    pub converged: bool,
+    /// Cost of transport of the best converged start.
+    pub cost_of_transport: f64,
+    /// Stride time, s.
+    pub stride_time: f64,
+    /// Mean duty factor of the contact groups.
+    pub duty_factor: f64,
+    /// The kept solution file (resolved against the study directory), if any.
+    pub solution: Option<PathBuf>,
+}
+
+/// A study's rows, merged over its shards: per gait and speed, the converged row of lowest cost.
+#[derive(Clone, Debug, Default)]
+pub struct Library {
+    /// Every row, sorted by gait then speed; a gait and speed appear once.
+    pub rows: Vec<Row>,
+}
+
+/// Splits one CSV line into fields (double quotes group a field and `""` is a quote).
+pub fn split_csv_line(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '"' if quoted && chars.peek() == Some(&'"') => {
+                chars.next();
+                fields.last_mut().expect("fields start non-empty").push('"');
+            }
+            '"' => quoted = !quoted,
+            ',' if !quoted => fields.push(String::new()),
+            _ => fields.last_mut().expect("fields start non-empty").push(c),
+        }
+    }
+    fields
+}
+
+/// A CSV file's rows as maps from its header's names to the fields.
+struct Table {
+    file: PathBuf,
+    header: Vec<String>,
+    lines: Vec<(usize, Vec<String>)>,
+}
+
+impl Table {
+    fn read(file: &Path, required: &[&str]) -> Result<Table, ReportError> {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| ReportError::Input { file: file.to_path_buf(), reason: format!("cannot read: {e}") })?;
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let header: Vec<String> = match lines.next() {
+            Some((_, h)) => split_csv_line(h).into_iter().map(|s| s.trim().to_string()).collect(),
+            None => return Err(ReportError::Input { file: file.to_path_buf(), reason: "the file is empty".into() }),
+        };
+        for name in required {
+            if !header.iter().any(|h| h == name) {
+                return Err(ReportError::Input {
+                    file: file.to_path_buf(),
+                    reason: format!("the header has no column `{name}` (it needs {})", required.join(",")),
+                });
+            }
+        }
+        let lines = lines.map(|(n, l)| (n + 1, split_csv_line(l))).collect();
+        Ok(Table { file: file.to_path_buf(), header, lines })
+    }
+
+    fn error(&self, line: usize, column: &str, reason: String) -> ReportError {
+        ReportError::Input { file: self.file.clone(), reason: format!("line {line}, column `{column}`: {reason}") }
+    }
+
+    fn field<'a>(&self, line: usize, fields: &'a [String], column: &str) -> Result<&'a str, ReportError> {
+        let i = self.header.iter().position(|h| h == column).expect("required columns were checked");
+        fields.get(i).map(|s| s.trim()).ok_or_else(|| self.error(line, column, "the line is too short".into()))
+    }
+
+    fn number(&self, line: usize, fields: &[String], column: &str) -> Result<f64, ReportError> {
+        let text = self.field(line, fields, column)?;
+        text.parse::<f64>().map_err(|_| self.error(line, column, format!("`{text}` is not a number")))
+    }
+
+    fn boolean(&self, line: usize, fields: &[String], column: &str) -> Result<bool, ReportError> {
+        match self.field(line, fields, column)? {
+            "true" => Ok(true),
+            "false" => Ok(false),
+            other => Err(self.error(line, column, format!("`{other}` is neither true nor false"))),
+        }
+    }
+}
+
+/// The columns of `library.csv` the report reads.
+const LIBRARY_COLUMNS: [&str; 7] =
+    ["gait", "speed", "converged", "cost_of_transport", "stride_time", "duty_factor", "solution"];
+
+impl Library {
+    /// Reads `library.csv` of each study directory and merges them.
+    pub fn load(dirs: &[PathBuf]) -> Result<Library, ReportError> {
+        let mut rows = Vec::new();
+        for dir in dirs {
+            rows.extend(Self::read_csv(&dir.join("library.csv"), dir)?);
+        }
+        Ok(Self::from_rows(rows))
+    }
+
+    /// Reads one `library.csv`; solution paths resolve against `dir`.
+    pub fn read_csv(file: &Path, dir: &Path) -> Result<Vec<Row>, ReportError> {
+        let table = Table::read(file, &LIBRARY_COLUMNS)?;
+        let mut rows = Vec::new();
+        for (n, fields) in &table.lines {
+            let converged = table.boolean(*n, fields, "converged")?;
+            let number = |column: &str| -> Result<f64, ReportError> {
+                // A speed that did not converge may leave its numbers empty.
+                if !converged && column != "speed" && table.field(*n, fields, column)?.is_empty() {
+                    return Ok(f64::NAN);
+                }
+                table.number(*n, fields, column)
+            };
+            let solution = table.field(*n, fields, "solution")?;
+            rows.push(Row {
+                gait: table.field(*n, fields, "gait")?.to_string(),
+                speed: number("speed")?,
+                converged,
+                cost_of_transport: number("cost_of_transport")?,
+                stride_time: number("stride_time")?,
+                duty_factor: number("duty_factor")?,
+                solution: (!solution.is_empty()).then(|| dir.join(solution)),
+            });
+        }
+        Ok(rows)
+    }
+
+    /// Merges rows: per gait and speed a converged row beats a failed one, a lower cost a higher.
+    pub fn from_rows(rows: Vec<Row>) -> Library {
+        let mut best: BTreeMap<(String, i64), Row> = BTreeMap::new();
+        for row in rows {
+            let key = (row.gait.clone(), (row.speed * 1000.0).round() as i64);
+            let better = match best.get(&key) {
+                None => true,
+                Some(old) => {
+                    (row.converged && !old.converged)
+                        || (row.converged == old.converged && row.cost_of_transport < old.cost_of_transport)
+                }
+            };
+            if better {
+                best.insert(key, row);
+            }
+        }
+        Library { rows: best.into_values().collect() }
+    }
+
+    /// The gaits of the library: the paper's first, in its order, then any other by name.
+    pub fn gaits(&self) -> Vec<String> {
+        let mut gaits: Vec<String> =
+            PAPER_GAITS.iter().filter(|g| self.rows.iter().any(|r| r.gait == **g)).map(|g| g.to_string()).collect();
+        for r in &self.rows {
+            if !gaits.contains(&r.gait) {
+                gaits.push(r.gait.clone());
+            }
+        }
+        gaits
+    }
+
+    /// Every speed the study tried, ascending.
+    pub fn speeds(&self) -> Vec<f64> {
+        let mut speeds: Vec<f64> = Vec::new();
+        for r in &self.rows {
+            if !speeds.iter().any(|&s| same_speed(s, r.speed)) {
+                speeds.push(r.speed);
+            }
+        }
+        speeds.sort_by(f64::total_cmp);
+        speeds
+    }
+
+    /// A gait's converged rows, by ascending speed.
+    pub fn converged(&self, gait: &str) -> Vec<&Row> {
+        self.rows.iter().filter(|r| r.gait == gait && r.converged).collect()
+    }
+
+    /// The converged row of a gait at a speed.
+    pub fn at(&self, gait: &str, speed: f64) -> Option<&Row> {
+        self.rows.iter().find(|r| r.gait == gait && r.converged && same_speed(r.speed, speed))
+    }
+
+    /// Lowest and highest speed at which a gait converged.
+    pub fn feasible_range(&self, gait: &str) -> Option<(f64, f64)> {
+        let rows = self.converged(gait);
+        Some((rows.first()?.speed, rows.last()?.speed))
+    }
+
+    /// The converged row of least cost of transport of a gait.
+    pub fn min_cot(&self, gait: &str) -> Option<&Row> {
+        self.converged(gait).into_iter().min_by(|a, b| a.cost_of_transport.total_cmp(&b.cost_of_transport))
+    }
+}
+
+/// One row of the authors' published library.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuthorsRow {
+    /// Gait name.
+    pub gait: String,
+    /// `nominal`, or a shift of the torso's centre of mass (`f10`: 10 mm forward, `b10` back, ...).
+    pub variant: String,
+    /// Average speed, m/s.
+    pub speed: f64,
+    /// Cost of transport.
+    pub cost_of_transport: f64,
+    /// Stride time, s (absent in the shifted variants).
+    pub stride_time: Option<f64>,
+    /// Domain durations in the order of the paper's hybrid model (nominal libraries only), s.
+    pub durations: Vec<f64>,
+}
+
+/// The authors' library.
+#[derive(Clone, Debug, Default)]
+pub struct AuthorsLibrary {
+    /// Every row as published.
+    pub rows: Vec<AuthorsRow>,
+}
+
+/// What the authors' library gives for one gait at one speed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AuthorsPoint {
+    /// Cost of transport: the nominal one, or the mean of the torso shifted 10 mm forward and back.
+    pub cost_of_transport: f64,
+    /// Stride time (nominal libraries only), s.
+    pub stride_time: Option<f64>,
+    /// Domain durations (nominal libraries only), s.
+    pub durations: Vec<f64>,
+    /// Which rows the numbers come from: `nominal` or `mean of f10, b10`.
+    pub source: &'static str,
+    /// For the shifted estimate, the two costs it averages.
+    pub spread: Option<(f64, f64)>,
+}
+
+impl AuthorsLibrary {
+    /// Reads the authors' CSV (`gait,variant,speed,cot,stride_time,domain_durations`).
+    pub fn load(file: &Path) -> Result<AuthorsLibrary, ReportError> {
+        let table = Table::read(file, &["gait", "variant", "speed", "cot", "stride_time", "domain_durations"])?;
+        let mut rows = Vec::new();
+        for (n, fields) in &table.lines {
+            let stride = table.number(*n, fields, "stride_time")?;
+            let durations = table.field(*n, fields, "domain_durations")?;
+            let durations = durations
+                .split_whitespace()
+                .map(|d| {
+                    d.parse::<f64>().map_err(|_| table.error(*n, "domain_durations", format!("`{d}` is not a number")))
+                })
+                .collect::<Result<Vec<f64>, _>>()?;
+            rows.push(AuthorsRow {
+                gait: table.field(*n, fields, "gait")?.to_string(),
+                variant: table.field(*n, fields, "variant")?.to_string(),
+                speed: table.number(*n, fields, "speed")?,
+                cost_of_transport: table.number(*n, fields, "cot")?,
+                // The shifted libraries publish no stride time and write 0.
+                stride_time: (stride > 0.0).then_some(stride),
+                durations,
+            });
+        }
+        Ok(AuthorsLibrary { rows })
+    }
+
+    fn find(&self, gait: &str, variant: &str, speed: f64) -> Option<&AuthorsRow> {
+        self.rows.iter().find(|r| r.gait == gait && r.variant == variant && same_speed(r.speed, speed))
+    }
+
+    /// The authors' numbers for a gait at a speed: the nominal library where it exists, else the
+    /// mean of the libraries with the torso's centre of mass 10 mm forward and 10 mm back (the
+    /// nominal BG and B2 libraries were not published).
+    pub fn point(&self, gait: &str, speed: f64) -> Option<AuthorsPoint> {
+        if let Some(r) = self.find(gait, "nominal", speed) {
+            return Some(AuthorsPoint {
+                cost_of_transport: r.cost_of_transport,
+                stride_time: r.stride_time,
+                durations: r.durations.clone(),
+                source: "nominal",
+                spread: None,
+            });
+        }
+        let (f, b) = (self.find(gait, "f10", speed)?, self.find(gait, "b10", speed)?);
+        Some(AuthorsPoint {
+            cost_of_transport: 0.5 * (f.cost_of_transport + b.cost_of_transport),
+            stride_time: None,
+            durations: Vec::new(),
+            source: "mean of f10, b10",
+            spread: Some((f.cost_of_transport, b.cost_of_transport)),
+        })
+    }
+
+    /// The speeds at which [`AuthorsLibrary::point`] has a gait, ascending.
+    pub fn speeds(&self, gait: &str) -> Vec<f64> {
+        let mut speeds: Vec<f64> = Vec::new();
+        for r in self.rows.iter().filter(|r| r.gait == gait) {
+            if !speeds.iter().any(|&s| same_speed(s, r.speed)) && self.point(gait, r.speed).is_some() {
+                speeds.push(r.speed);
+            }
+        }
+        speeds.sort_by(f64::total_cmp);
+        speeds
+    }
+}

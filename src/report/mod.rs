@@ -1,0 +1,151 @@
+//! `gaitopt report`: the paper's figures, tables and claims from one or more study directories,
+//! and the animation of a solution.
+//!
+//! The report reads study directories (`library.csv`, `study.json`) and solution files; it never
+//! solves. [`library`] reads the numbers, [`claims`] evaluates the paper's claims on them,
+//! [`figures`] draws Figs. 3 to 5 (SVG and PNG), [`stick`] turns a solution into stick figures
+//! for the key frames of Fig. 2 and the animation ([`animate`]), and [`markdown`] writes
+//! `report.md`.
+
+pub mod animate;
+pub mod claims;
+pub mod figures;
+pub mod library;
+pub mod markdown;
+pub mod stick;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::solution::SolutionFile;
+use library::{AuthorsLibrary, Library};
+
+/// A report that could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// An input file is missing or malformed.
+    #[error("{file}: {reason}")]
+    Input {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// An output could not be written or drawn.
+    #[error("{file}: cannot write: {reason}")]
+    Output {
+        /// The file.
+        file: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+}
+
+/// One study as the report sees it: its merged library and its kept solutions, loaded on demand.
+pub struct Study {
+    /// The study directories (shards) it was read from.
+    pub dirs: Vec<PathBuf>,
+    /// The merged library.
+    pub library: Library,
+    /// The study file's `reference_library` as written, if any.
+    pub reference_library: Option<PathBuf>,
+    solutions: std::cell::RefCell<BTreeMap<PathBuf, std::rc::Rc<SolutionFile>>>,
+}
+
+impl Study {
+    /// Reads the shards of one study: every `DIR/library.csv`, and the first `DIR/study.json`
+    /// that names a reference library.
+    pub fn load(dirs: &[PathBuf]) -> Result<Study, ReportError> {
+        let library = Library::load(dirs)?;
+        let mut reference_library = None;
+        for dir in dirs {
+            let file = dir.join("study.json");
+            if !file.exists() {
+                continue;
+            }
+            let text = std::fs::read_to_string(&file)
+                .map_err(|e| ReportError::Input { file: file.clone(), reason: format!("cannot read: {e}") })?;
+            let json: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| ReportError::Input { file: file.clone(), reason: format!("not JSON: {e}") })?;
+            match json.get("reference_library") {
+                None | Some(serde_json::Value::Null) => {}
+                Some(serde_json::Value::String(s)) => {
+                    reference_library.get_or_insert_with(|| PathBuf::from(s));
+                }
+                Some(_) => {
+                    return Err(ReportError::Input {
+                        file,
+                        reason: "field `reference_library`: expected a path (a string)".into(),
+                    })
+                }
+            }
+        }
+        Ok(Study { dirs: dirs.to_vec(), library, reference_library, solutions: Default::default() })
+    }
+
+    /// A study made of rows alone (no directory, no solutions), e.g. for tests of the claims.
+    pub fn from_library(library: Library) -> Study {
+        Study { dirs: Vec::new(), library, reference_library: None, solutions: Default::default() }
+    }
+
+    /// The kept solution of a gait at a speed, if the study has one.
+    pub fn solution(&self, gait: &str, speed: f64) -> Result<Option<std::rc::Rc<SolutionFile>>, ReportError> {
+        let Some(path) = self.library.at(gait, speed).and_then(|r| r.solution.clone()) else { return Ok(None) };
+        if let Some(s) = self.solutions.borrow().get(&path) {
+            return Ok(Some(s.clone()));
+        }
+        let solution = SolutionFile::load(&path)
+            .map_err(|e| ReportError::Input { file: path.clone(), reason: format!("solution file: {e}") })?;
+        let solution = std::rc::Rc::new(solution);
+        self.solutions.borrow_mut().insert(path, solution.clone());
+        Ok(Some(solution))
+    }
+
+    /// Finds the authors' library the study names: as written if absolute, else next to a study
+    /// directory, its parent, or in `studies/` of the working directory (where the study files
+    /// live in the repository).
+    pub fn find_reference_library(&self) -> Option<PathBuf> {
+        let name = self.reference_library.as_ref()?;
+        if name.is_absolute() {
+            return Some(name.clone());
+        }
+        let mut candidates: Vec<PathBuf> = Vec::new();
+        for dir in &self.dirs {
+            candidates.push(dir.join(name));
+            if let Some(parent) = dir.parent() {
+                candidates.push(parent.join(name));
+            }
+        }
+        candidates.push(Path::new("studies").join(name));
+        candidates.into_iter().find(|c| c.is_file())
+    }
+}
+
+/// What to put in a report.
+pub struct ReportInput {
+    /// The study (our settings).
+    pub study: Study,
+    /// The authors' library, if found.
+    pub authors: Option<AuthorsLibrary>,
+    /// Where it came from (for the report's text).
+    pub authors_file: Option<PathBuf>,
+    /// The same study run with the paper's numerical settings, if given.
+    pub paper_settings: Option<Study>,
+}
+
+/// Writes every figure and `report.md` into `out`; returns the files written.
+pub fn write_report(input: &ReportInput, out: &Path) -> Result<Vec<PathBuf>, ReportError> {
+    std::fs::create_dir_all(out).map_err(|e| ReportError::Output { file: out.to_path_buf(), reason: e.to_string() })?;
+    let mut written = Vec::new();
+    let mut figures = figures::Figures::default();
+    figures.fig3 = figures::fig3_speed(&input.study, input.authors.as_ref(), out, &mut written)?;
+    figures.fig4 = figures::fig4_joint_work(&input.study, out, &mut written)?;
+    figures.fig5 = figures::fig5_angular_momentum(&input.study, out, &mut written)?;
+    figures.fig2 = stick::fig2_keyframes(&input.study, out, &mut written)?;
+    let claims = claims::evaluate(&input.study)?;
+    let text = markdown::report(input, &figures, &claims)?;
+    let file = out.join("report.md");
+    std::fs::write(&file, text).map_err(|e| ReportError::Output { file: file.clone(), reason: e.to_string() })?;
+    written.push(file);
+    Ok(written)
+}
