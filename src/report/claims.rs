@@ -312,7 +312,8 @@ impl Claim {
 }
 
 fn claim7(study: &Study) -> Claim {
-    let speeds = study.library.speeds();
+    // Where BE exists: outside its range it cannot be the costliest.
+    let speeds: Vec<f64> = study.library.converged("BE").iter().map(|r| r.speed).collect();
     let (yes, total, not) = share(study, "BE", &speeds, true);
     let fraction = (total > 0).then(|| yes as f64 / total as f64);
     claim(
@@ -320,7 +321,7 @@ fn claim7(study: &Study) -> Claim {
         "BE is almost always the most energy-intensive gait.",
         vec![
             check(
-                format!("BE the least efficient at {yes} of {total} speeds with two or more gaits (at least 80 %)"),
+                format!("BE the least efficient at {yes} of the {total} speeds of its range where another gait converged (at least 80 %)"),
                 fraction.map(|f| f >= 0.8),
                 true,
             ),
