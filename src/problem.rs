@@ -71,6 +71,23 @@ pub struct ProblemFile {
     /// variables (`nlp_scaling_method` `user-scaling`), otherwise with its own row scaling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variable_scaling: Option<VariableScalingSpec>,
+    /// Optional: the rule that integrates `|tau v|` over each domain's points (default Simpson's).
+    #[serde(default)]
+    pub cost_integral: CostIntegral,
+    /// Optional: every equality constraint is met within +-this (default 0: exactly; the paper 1e-3).
+    #[serde(default)]
+    pub equality_tolerance: f64,
+}
+
+/// How the cost integral is summed over a domain's collocation points.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CostIntegral {
+    /// Simpson's rule on each interval (exact for the collocation's cubic pieces).
+    #[default]
+    Simpson,
+    /// A left Riemann sum over the points, knots and midpoints alike (the paper's).
+    LeftRiemann,
 }
 
 /// Factors `s` by which Ipopt sees each kind of variable (`s * x`): a factor below 1 makes
@@ -289,6 +306,12 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         return Err((
             "flight_clearance".into(),
             format!("must be a non-negative height, got {}", file.flight_clearance),
+        ));
+    }
+    if !(file.equality_tolerance.is_finite() && file.equality_tolerance >= 0.0) {
+        return Err((
+            "equality_tolerance".into(),
+            format!("must be a non-negative number, got {}", file.equality_tolerance),
         ));
     }
     let b = &file.bounds;

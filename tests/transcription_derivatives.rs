@@ -78,8 +78,11 @@ fn difference(x: &[f64], c: usize, h: f64, mut f: impl FnMut(&[f64]) -> Vec<f64>
 }
 
 fn check_gait(name: &str) {
-    let problem = small_problem(name, 2);
-    let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
+    check_problem(name, &small_problem(name, 2));
+}
+
+fn check_problem(name: &str, problem: &Problem) {
+    let mut t = prepare(problem, &SolveOptions::default()).unwrap();
     assert!(t.assembler.families().iter().any(|f| f == "held joint torque"), "{name}: the hips' rows are checked too");
     let (n, m) = (t.num_variables(), t.num_constraints());
     let x = random_point(&t, 7);
@@ -153,4 +156,50 @@ fn bounding_gathered_derivatives_match_finite_differences() {
 #[test]
 fn bounding_two_flights_derivatives_match_finite_differences() {
     check_gait("b2_2ms.json");
+}
+
+/// The paper's settings: a left Riemann sum for the cost and equalities relaxed to 1e-3. The
+/// derivatives stay exact, the rule changes the objective, and only the equality rows widen.
+#[test]
+fn paper_settings_derivatives_match_finite_differences() {
+    let name = "b2_2ms.json";
+    let mut problem = small_problem(name, 2);
+    let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
+    let x = random_point(&t, 5);
+    // The rule enters through the domain energy rows `E - sum_k w_k (p + n)`.
+    let energy_rows = |t: &mut Transcription| {
+        let mut g = vec![0.0; t.num_constraints()];
+        t.constraints(&x, &mut g).unwrap();
+        let family = t.assembler.families().iter().position(|f| f == "domain energy").unwrap();
+        let rows: Vec<f64> =
+            t.assembler.row_family().iter().zip(&g).filter(|(f, _)| **f == family).map(|(_, v)| *v).collect();
+        rows
+    };
+    let simpson = energy_rows(&mut t);
+    let bounds = |t: &Transcription| {
+        let (n, m) = (t.num_variables(), t.num_constraints());
+        let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+        t.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
+        (gl, gu)
+    };
+    let (exact_lower, exact_upper) = bounds(&t);
+
+    problem.file.cost_integral = gaitopt::problem::CostIntegral::LeftRiemann;
+    problem.file.equality_tolerance = 1e-3;
+    check_problem("b2_2ms.json with the paper's settings", &problem);
+    let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
+    let left = energy_rows(&mut t);
+    assert_eq!(left.len(), simpson.len());
+    assert!(
+        left.iter().zip(&simpson).all(|(l, s)| (l - s).abs() > 1e-9),
+        "the rule changes every domain's energy: {left:?} vs {simpson:?}"
+    );
+    let (lower, upper) = bounds(&t);
+    for r in 0..lower.len() {
+        if exact_lower[r] == exact_upper[r] {
+            assert_eq!((lower[r], upper[r]), (exact_lower[r] - 1e-3, exact_upper[r] + 1e-3), "row {r}");
+        } else {
+            assert_eq!((lower[r], upper[r]), (exact_lower[r], exact_upper[r]), "row {r}");
+        }
+    }
 }

@@ -56,6 +56,8 @@ pub struct Transcription {
     pub start_multipliers: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
     /// The problem's variable scale factors, if it sets them (then Ipopt gets a user scaling).
     pub variable_scaling: Option<VariableScalingSpec>,
+    /// Equality rows are met within +-this.
+    pub equality_tolerance: f64,
 }
 
 /// The largest gradient entry a scaled constraint row keeps (Ipopt's own gradient-based row
@@ -237,7 +239,7 @@ impl Transcription {
             for p in &vars.points {
                 energy_inputs.extend(run(p.power_pos, 2 * m));
             }
-            let energy = DomainEnergy { intervals: domain.intervals, motors: motors.clone() };
+            let energy = DomainEnergy { intervals: domain.intervals, motors: motors.clone(), rule: file.cost_integral };
             b.equal("domain energy", &energy, energy_inputs, vec![]);
             inputs.push(vars.energy);
         }
@@ -259,6 +261,7 @@ impl Transcription {
             start,
             start_multipliers: None,
             variable_scaling: file.variable_scaling.clone(),
+            equality_tolerance: file.equality_tolerance,
         }
     }
 
@@ -365,6 +368,11 @@ impl Nlp for Transcription {
         let (lo, hi) = self.assembler.row_bounds();
         g_lower.copy_from_slice(lo);
         g_upper.copy_from_slice(hi);
+        let tol = self.equality_tolerance;
+        for (l, u) in g_lower.iter_mut().zip(g_upper.iter_mut()).filter(|(l, u)| l == u && tol > 0.0) {
+            *l -= tol;
+            *u += tol;
+        }
     }
     fn initial_point(&self, x: &mut [f64]) {
         x.copy_from_slice(&self.start);

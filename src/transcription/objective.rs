@@ -3,6 +3,7 @@
 
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
+use crate::problem::CostIntegral;
 
 /// `tau_j rdot_j - p_j + n_j = 0` for every torque variable. Inputs `[rdot_j (m), tau (m), p (m), n (m)]`.
 pub struct MechanicalPower {
@@ -35,6 +36,17 @@ pub fn simpson_weight(k: usize, intervals: usize) -> f64 {
     }
 }
 
+/// The weight of point `k` of a domain of `intervals` intervals in the cost integral, in units
+/// of a sixth of the interval: Simpson's, or the left Riemann sum over the `2 N` half-intervals
+/// (3 at every point but the last, 0 there).
+pub fn cost_weight(rule: CostIntegral, k: usize, intervals: usize) -> f64 {
+    match rule {
+        CostIntegral::Simpson => simpson_weight(k, intervals),
+        CostIntegral::LeftRiemann if k < 2 * intervals => 3.0,
+        CostIntegral::LeftRiemann => 0.0,
+    }
+}
+
 /// A domain's energy sum `E = sum_k w_k sum_j motors_j (p_j + n_j)` as a linear row
 /// `E - sum ... = 0`, so that the objective couples only `T`, `E` and `x` (a dense coupling of
 /// every slack with `T` would fill Ipopt's factorization). Inputs `[E, then for every point: p (m), n (m)]`.
@@ -43,11 +55,13 @@ pub struct DomainEnergy {
     pub intervals: usize,
     /// Motors driven by each torque variable.
     pub motors: Vec<f64>,
+    /// The integration rule.
+    pub rule: CostIntegral,
 }
 
 impl BlockFunction for DomainEnergy {
     fn key(&self) -> String {
-        format!("domain_energy(N={}, motors={:?})", self.intervals, self.motors)
+        format!("domain_energy(N={}, motors={:?}, rule={:?})", self.intervals, self.motors, self.rule)
     }
     fn num_inputs(&self) -> usize {
         1 + (2 * self.intervals + 1) * 2 * self.motors.len()
@@ -58,7 +72,7 @@ impl BlockFunction for DomainEnergy {
         for k in 0..=2 * self.intervals {
             let base = 1 + 2 * m * k;
             for j in 0..m {
-                sum += (x[base + j] + x[base + m + j]) * (self.motors[j] * simpson_weight(k, self.intervals));
+                sum += (x[base + j] + x[base + m + j]) * (self.motors[j] * cost_weight(self.rule, k, self.intervals));
             }
         }
         out.push(x[0] - sum);
