@@ -133,12 +133,15 @@ fn legend_row<DB: DrawingBackend>(
     Ok(())
 }
 
-/// Splits a series at gaps wider than `gap` in x, so that a missing speed is not bridged.
-fn runs(points: &[(f64, f64)], gap: f64) -> Vec<Vec<(f64, f64)>> {
+/// Splits a series where a speed between two of its points was tried and failed, so that a
+/// failed speed is not bridged.
+fn runs(points: &[(f64, f64)], failed: &[f64]) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = Vec::new();
     for &p in points {
         match out.last_mut() {
-            Some(run) if p.0 - run.last().expect("runs are non-empty").0 <= gap => run.push(p),
+            Some(run) if !failed.iter().any(|&f| f > run.last().expect("runs are non-empty").0 && f < p.0) => {
+                run.push(p)
+            }
             _ => out.push(vec![p]),
         }
     }
@@ -175,12 +178,13 @@ pub struct SpeedSeries {
     pub stride: Vec<(f64, f64)>,
     /// (speed, cost of transport).
     pub cot: Vec<(f64, f64)>,
+    /// Speeds tried that did not converge.
+    pub failed: Vec<f64>,
 }
 
 struct Fig3 {
     ours: Vec<SpeedSeries>,
     authors: Vec<SpeedSeries>,
-    step: f64,
 }
 
 /// The authors' curves of Fig. 3 for the paper's gaits; their duty factors use the stance sets
@@ -227,6 +231,7 @@ pub fn our_series(study: &Study) -> Vec<SpeedSeries> {
                 duty: rows.iter().map(|r| (r.speed, r.duty_factor)).collect(),
                 stride: rows.iter().map(|r| (r.speed, r.stride_time)).collect(),
                 cot: rows.iter().map(|r| (r.speed, r.cost_of_transport)).collect(),
+                failed: study.library.rows.iter().filter(|r| r.gait == gait && !r.converged).map(|r| r.speed).collect(),
                 gait,
             }
         })
@@ -260,11 +265,13 @@ impl Figure for Fig3 {
                 gaits.push(&s.gait);
             }
         }
+        // The paper's order first, then any other gait.
+        gaits.sort_by_key(|g| PAPER_GAITS.iter().position(|p| p == g).unwrap_or(PAPER_GAITS.len()));
         let mut entries: Vec<(&str, RGBColor, Stroke)> =
             gaits.iter().map(|g| (*g, gait_colour(g), Stroke::Solid)).collect();
         if !self.authors.is_empty() {
             entries.push((
-                "the authors' (BG, B2: mean of torso COM +-10 mm)",
+                "authors, dashed (BG, B2: mean of torso COM +-10 mm)",
                 RGBColor(60, 60, 60),
                 Stroke::Dashed(8, 5),
             ));
@@ -300,7 +307,7 @@ impl Figure for Fig3 {
                 .map_err(text)?;
             for s in &self.authors {
                 let colour = gait_colour(&s.gait);
-                for run in runs(pick(s), 0.15) {
+                for run in runs(pick(s), &[]) {
                     chart
                         .draw_series(DashedLineSeries::new(run, 8, 5, colour.mix(0.8).stroke_width(2)))
                         .map_err(text)?;
@@ -308,7 +315,7 @@ impl Figure for Fig3 {
             }
             for s in &self.ours {
                 let colour = gait_colour(&s.gait);
-                for run in runs(pick(s), 1.5 * self.step) {
+                for run in runs(pick(s), &s.failed) {
                     chart.draw_series(LineSeries::new(run.clone(), colour.stroke_width(2))).map_err(text)?;
                     chart.draw_series(run.iter().map(|&p| Circle::new(p, 3, colour.filled()))).map_err(text)?;
                 }
@@ -331,8 +338,6 @@ pub fn fig3_speed(
         Some(a) => authors_series(study, a)?,
         None => Vec::new(),
     };
-    let speeds = study.library.speeds();
-    let step = speeds.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
     let mut missing: Vec<String> = PAPER_GAITS
         .iter()
         .filter(|g| !ours.iter().any(|s| s.gait == **g))
@@ -341,7 +346,7 @@ pub fn fig3_speed(
     if authors.is_empty() {
         missing.push("the authors' library: not given".into());
     }
-    let figure = Fig3 { ours, authors, step: if step.is_finite() { step } else { 0.1 } };
+    let figure = Fig3 { ours, authors };
     Ok(FigureNote { files: render(&figure, out, "fig3_speed", written)?, missing })
 }
 

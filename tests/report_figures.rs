@@ -1,0 +1,314 @@
+//! `gaitopt report` and `gaitopt animate` on a small study made here: one solved B2 stride at
+//! 2 m/s stands in for every gait's solution, the library rows are hand-made. Every figure is
+//! written and holds the series it should; the key frames and the animation show the solved
+//! positions (stance feet on the ground, the trunk where the solution has it).
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use gaitopt::problem::Problem;
+use gaitopt::report::animate::{frames, svg, AnimationOptions};
+use gaitopt::report::library::AuthorsLibrary;
+use gaitopt::report::stick::{poses, StickModel};
+use gaitopt::report::{write_report, ReportInput, Study};
+use gaitopt::robot::Robot;
+use gaitopt::solution::SolutionFile;
+use gaitopt::solve::{solve, SolveOptions};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// One B2 solve at 2 m/s for the whole test binary.
+fn solved() -> &'static (PathBuf, SolutionFile) {
+    static SOLVED: OnceLock<(PathBuf, SolutionFile)> = OnceLock::new();
+    SOLVED.get_or_init(|| {
+        let problem = Problem::load(&root().join("problems/b2_2ms.json")).unwrap();
+        let solution = solve(&problem, &SolveOptions::default(), |_| true).unwrap();
+        assert!(solution.converged, "{}", solution.status);
+        let dir = std::env::temp_dir().join(format!("gaitopt-report-solution-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("b2.solution.json");
+        solution.save(&file).unwrap();
+        (file, solution)
+    })
+}
+
+/// Gaits and speeds of the hand-made library, and the COT of each (a bowl per gait).
+const GAITS: [(&str, f64, f64); 4] = [("PF", 0.5, 4.0), ("BE", 0.5, 3.5), ("BG", 0.5, 3.5), ("B2", 0.5, 3.5)];
+
+/// A study directory: library.csv with every gait from its first to its last speed in steps of
+/// 0.5 (BG's 1.5 m/s failed), the solution kept at 0.5, 2.0, 3.0 and 3.5 m/s.
+fn study_dir(name: &str) -> PathBuf {
+    let (file, _) = solved();
+    let dir = std::env::temp_dir().join(format!("gaitopt-report-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut csv = String::from(
+        "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution\n",
+    );
+    for (g, (gait, from, to)) in GAITS.iter().enumerate() {
+        std::fs::create_dir_all(dir.join(gait)).unwrap();
+        let mut v = *from;
+        while v <= to + 1e-9 {
+            let failed = *gait == "BG" && (v - 1.5).abs() < 1e-9;
+            let kept = [0.5, 2.0, 3.0, 3.5].iter().any(|s| (s - v).abs() < 1e-9);
+            let solution = if kept && !failed {
+                let rel = format!("{gait}/{v:.2}.solution.json");
+                std::fs::copy(file, dir.join(&rel)).unwrap();
+                rel
+            } else {
+                String::new()
+            };
+            let cot = 0.3 + 0.05 * g as f64 + 0.04 * (v - 1.5) * (v - 1.5);
+            csv.push_str(&format!(
+                "{gait},{v:.2},{},{cot},{},{},50,3,0,1.0,{solution}\n",
+                !failed,
+                0.25 + 0.01 * v,
+                0.5 - 0.02 * v
+            ));
+            v += 0.5;
+        }
+    }
+    std::fs::write(dir.join("library.csv"), csv).unwrap();
+    std::fs::write(dir.join("study.json"), r#"{"gaits": {}, "reference_library": "authors_gaitlib.csv"}"#).unwrap();
+    dir
+}
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The solid (our) polylines of a colour: `(count, points of each)`.
+fn solid_polylines(svg: &str, colour: &str) -> Vec<usize> {
+    svg.lines()
+        .filter(|l| l.starts_with("<polyline") && l.contains(&format!("stroke=\"{colour}\"")))
+        .filter(|l| l.contains("opacity=\"1\"") && l.contains("stroke-width=\"2\""))
+        .map(|l| l.split("points=\"").nth(1).unwrap().split_whitespace().filter(|p| p.contains(',')).count())
+        .collect()
+}
+
+#[test]
+fn the_report_writes_every_figure_with_its_series_and_the_tables() {
+    let dir = study_dir("full");
+    let out = dir.join("report");
+    let study = Study::load(std::slice::from_ref(&dir)).unwrap();
+    let authors_file = root().join("studies/authors_gaitlib.csv");
+    let input = ReportInput {
+        study,
+        authors: Some(AuthorsLibrary::load(&authors_file).unwrap()),
+        authors_file: Some(authors_file),
+        paper_settings: Some(Study::load(std::slice::from_ref(&dir)).unwrap()),
+    };
+    let written = write_report(&input, &out).unwrap();
+    for name in [
+        "fig2_keyframes.svg",
+        "fig3_speed.svg",
+        "fig3_speed.png",
+        "fig4_joint_work.svg",
+        "fig4_joint_work.png",
+        "fig5_angular_momentum.svg",
+        "fig5_angular_momentum.png",
+        "report.md",
+    ] {
+        let file = out.join(name);
+        assert!(written.contains(&file), "{name} listed");
+        assert!(std::fs::metadata(&file).unwrap().len() > 1000, "{name} is not empty");
+    }
+    for png in ["fig3_speed.png", "fig4_joint_work.png", "fig5_angular_momentum.png"] {
+        assert_eq!(&std::fs::read(out.join(png)).unwrap()[..8], b"\x89PNG\r\n\x1a\n", "{png} is a PNG");
+    }
+
+    // Fig. 3: a legend entry per gait and the authors', axes labelled, and per gait one solid
+    // line per panel through every converged speed (BG's failed 1.5 m/s splits its line).
+    let fig3 = read(&out.join("fig3_speed.svg"));
+    for label in [
+        "PF",
+        "BE",
+        "BG",
+        "B2",
+        "authors, dashed",
+        "average speed (m/s)",
+        "duty factor",
+        "stride time (s)",
+        "cost of transport",
+    ] {
+        assert!(fig3.contains(label), "fig3 has `{label}`");
+    }
+    assert_eq!(solid_polylines(&fig3, "#8028A0"), vec![8; 3], "PF: 0.5 to 4.0 m/s, 8 speeds, in 3 panels");
+    assert_eq!(solid_polylines(&fig3, "#1E50D2"), vec![7; 3], "B2: 7 speeds");
+    assert_eq!(solid_polylines(&fig3, "#D21E1E"), vec![2, 4, 2, 4, 2, 4], "BG: 0.5-1.0 and 2.0-3.5 m/s");
+    // The authors' curves are dashed (many short segments at opacity 0.8).
+    assert!(fig3.matches("opacity=\"0.8\"").count() > 100);
+
+    // Fig. 4: nine panels, each with its bars (four per joint: positive and negative, stance and swing).
+    let fig4 = read(&out.join("fig4_joint_work.svg"));
+    for gait in ["BE", "BG", "B2"] {
+        for speed in ["0.5", "2.0", "3.5"] {
+            assert!(fig4.contains(&format!("{gait} at {speed} m/s")), "fig4 panel {gait} {speed}");
+        }
+    }
+    for colour in ["#EB7814", "#FAC38C", "#5F5F5F", "#B9B9B9"] {
+        // 9 panels x 4 joints, and one box in the legend.
+        let bars = fig4.lines().filter(|l| l.starts_with("<rect") && l.contains(&format!("fill=\"{colour}\""))).count();
+        assert_eq!(bars, 9 * 4 + 1, "bars of {colour}");
+    }
+
+    // Fig. 5: three gaits, the four series each, domain boundaries named.
+    let fig5 = read(&out.join("fig5_angular_momentum.svg"));
+    for label in ["total", "torso", "front legs", "rear legs", "T1", "T2", "time in the stride (s)"] {
+        assert!(fig5.contains(label), "fig5 has `{label}`");
+    }
+    // One total per gait through every point of the stride (the legend's sample is wider).
+    let points: usize = solved().1.domains.iter().map(|d| d.points.len()).sum();
+    assert_eq!(solid_polylines(&fig5, "#000000"), vec![points; 3]);
+
+    // Fig. 2: four gaits, two frames per domain, a filled foot for every group in stance.
+    let fig2 = read(&out.join("fig2_keyframes.svg"));
+    assert_eq!(fig2.matches("<g class=\"gait\"").count(), 4);
+    assert_eq!(fig2.matches("<g class=\"frame\"").count(), 4 * 8);
+    let (_, solution) = solved();
+    let stance_frames: usize = solution.domains.iter().map(|d| 2 * d.stance.len()).sum();
+    assert_eq!(fig2.matches("class=\"foot stance\"").count(), 4 * stance_frames);
+
+    // report.md: the figures, the tables, the comparison and the twelve claims.
+    let md = read(&out.join("report.md"));
+    for text in [
+        "fig3_speed.png",
+        "fig2_keyframes.svg",
+        "| gait | feasible range",
+        "| BG | 0.50-3.50 | 6 / 7 | 1.50 |",
+        "## Against the authors' library",
+        "## Our settings against the paper's",
+        "mean of f10, b10",
+    ] {
+        assert!(md.contains(text), "report.md has `{text}`:\n{md}");
+    }
+    for n in 1..=12 {
+        assert!(md.contains(&format!("\n| {n} | ")), "claim {n} in the table");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_command_line_writes_the_report_and_refuses_a_bad_library() {
+    let dir = study_dir("cli");
+    let exe = env!("CARGO_BIN_EXE_gaitopt");
+    let out = dir.join("out");
+    let status = std::process::Command::new(exe)
+        .args(["report", dir.to_str().unwrap(), "-o", out.to_str().unwrap(), "--authors"])
+        .arg(root().join("studies/authors_gaitlib.csv"))
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{}", String::from_utf8_lossy(&status.stderr));
+    assert!(out.join("report.md").is_file());
+
+    // A library row with a speed that is not a number: exit 1, the file, line and column named.
+    let csv = read(&dir.join("library.csv")).replacen("PF,0.50,", "PF,fast,", 1);
+    std::fs::write(dir.join("library.csv"), csv).unwrap();
+    let bad = std::process::Command::new(exe)
+        .args(["report", dir.to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(bad.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        err.contains("library.csv") && err.contains("line 2") && err.contains("`speed`") && err.contains("`fast`"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn key_frames_and_animation_show_the_solved_positions() {
+    let (file, solution) = solved();
+    let model = StickModel::of(file, solution).unwrap();
+    let problem = Problem::load(&solution.problem).unwrap();
+    let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups).unwrap();
+    let x = robot.map.index_of("x").unwrap();
+    let stride: f64 = solution.domains.iter().map(|d| d.duration).sum();
+    let length = solution.domains.last().unwrap().points.last().unwrap().r[x] - solution.domains[0].points[0].r[x];
+
+    // At every solution point (in this stride and, moved by a stride length, in the next) the
+    // figure's feet are the model's feet, on the ground when their group is in stance.
+    for (d, domain) in solution.domains.iter().enumerate() {
+        for p in &domain.points[..domain.points.len() - 1] {
+            let pose = &poses(&model, solution, &[p.t, p.t + stride])[..];
+            assert_eq!(pose[0].domain, domain.name, "t = {}", p.t);
+            for (g, leg) in pose[0].legs.iter().enumerate() {
+                let foot = robot.group_position(&p.r, g);
+                for (k, at) in pose.iter().enumerate() {
+                    let shift = k as f64 * length;
+                    let l = &at.legs[g];
+                    assert!(
+                        (l.foot.0 - foot[0] - shift).abs() < 1e-6 && (l.foot.1 - foot[2]).abs() < 1e-6,
+                        "{}: {l:?} vs {foot:?}",
+                        domain.name
+                    );
+                }
+                let on_ground = problem.gait.domains[d].in_stance(g);
+                assert_eq!(leg.stance, on_ground);
+                if on_ground {
+                    assert!(leg.foot.1.abs() < 1e-3, "{} foot of {} at height {}", leg.group, domain.name, leg.foot.1);
+                }
+                // Thigh and calf keep their lengths.
+                let len = |a: (f64, f64), b: (f64, f64)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt();
+                assert!((len(leg.hip, leg.knee) - 0.2).abs() < 1e-3 && (len(leg.knee, leg.foot) - 0.2).abs() < 1e-3);
+            }
+            // The trunk is centred on the solved x and z and pitched as solved.
+            let trunk = &pose[0].trunk;
+            let centre = ((trunk[0].0 + trunk[2].0) / 2.0, (trunk[0].1 + trunk[2].1) / 2.0);
+            let along = (trunk[1].0 - trunk[0].0, trunk[1].1 - trunk[0].1);
+            let pitch = -along.1.atan2(along.0);
+            assert!((pitch - p.r[2]).abs() < 1e-9, "pitch {pitch} vs {}", p.r[2]);
+            let middle_of_hips = (p.r[0], p.r[1]);
+            assert!((centre.0 - middle_of_hips.0).abs() < 0.05 && (centre.1 - middle_of_hips.1).abs() < 0.05);
+        }
+    }
+
+    // The animation: the requested strides' frames, evenly spaced, the last one the first moved
+    // forward by the strides' length; the SVG animates every frame.
+    let options = AnimationOptions { strides: 3, frames_per_stride: 40, slowdown: 5.0 };
+    let fs = frames(&model, solution, &options);
+    assert_eq!(fs.len(), 3 * 40 + 1);
+    assert!((fs.last().unwrap().t - 3.0 * stride).abs() < 1e-12);
+    let (first, last) = (&fs[0], fs.last().unwrap());
+    for (a, b) in first.legs.iter().zip(&last.legs) {
+        assert!((b.foot.0 - a.foot.0 - 3.0 * length).abs() < 1e-6 && (b.foot.1 - a.foot.1).abs() < 1e-6);
+    }
+    let image = svg(solution, &fs, 3.0 * stride * 5.0);
+    let values = image
+        .split("<polygon class=\"trunk\"")
+        .nth(1)
+        .unwrap()
+        .split("values=\"")
+        .nth(1)
+        .unwrap()
+        .split('"')
+        .next()
+        .unwrap();
+    assert_eq!(values.split(';').count(), fs.len());
+    assert_eq!(
+        image.matches("<animate ").count(),
+        1 + 4 * first.legs.len(),
+        "trunk, and per leg its chain, foot x, y and fill"
+    );
+
+    // The command writes an HTML page holding it, and refuses another extension.
+    let exe = env!("CARGO_BIN_EXE_gaitopt");
+    let html = file.with_extension("html");
+    let out = std::process::Command::new(exe).arg("animate").arg(file).arg("-o").arg(&html).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let page = read(&html);
+    assert!(
+        page.starts_with("<!DOCTYPE html>") && page.contains("<svg") && page.contains("repeatCount=\"indefinite\"")
+    );
+    let gif = std::process::Command::new(exe)
+        .arg("animate")
+        .arg(file)
+        .arg("-o")
+        .arg(file.with_extension("gif"))
+        .output()
+        .unwrap();
+    assert_eq!(gif.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&gif.stderr).contains(".svg or .html"));
+}
