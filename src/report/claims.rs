@@ -206,11 +206,11 @@ fn claim4(study: &Study) -> Claim {
         let ranking = (rows.len() >= 2).then(|| most_and_least(&rows)).flatten();
         let costs: Vec<String> = rows.iter().map(|r| format!("{} {:.3}", r.gait, r.cost_of_transport)).collect();
         let pass = ranking.as_ref().map(|(min, _)| min == "BG");
-        checks.push(check(
-            format!("{speed:.1} m/s: most efficient {} ({})", ranking.as_ref().map_or("-", |r| &r.0), costs.join(", ")),
-            pass,
-            false,
-        ));
+        let text = match &ranking {
+            Some((min, _)) => format!("{speed:.1} m/s: most efficient {min} (COT {})", costs.join(", ")),
+            None => format!("{speed:.1} m/s: fewer than two gaits converged"),
+        };
+        checks.push(check(text, pass, false));
         let b2 = study.library.at("B2", speed);
         let others: Vec<f64> = rows.iter().filter(|r| r.gait != "B2").map(|r| r.cost_of_transport).collect();
         let ratio = b2
@@ -403,7 +403,7 @@ fn claim9(work: &[(String, Option<[LegJointWork; 4]>)]) -> Claim {
             || format!("{gait}: no solution at 2 m/s"),
             |t| {
                 format!(
-                    "{gait} |work| rear thigh {:.2}, front thigh {:.2}, rear calf {:.2}, front calf {:.2} J",
+                    "{gait} work, positive plus negative: rear thigh {:.2}, front thigh {:.2}, rear calf {:.2}, front calf {:.2} J",
                     t[0], t[1], t[2], t[3]
                 )
             },

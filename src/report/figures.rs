@@ -449,7 +449,7 @@ impl Figure for Fig4 {
                 .margin(8)
                 .x_label_area_size(10)
                 .y_label_area_size(50)
-                .build_cartesian_2d(-0.5..3.5, -y_max..y_max)
+                .build_cartesian_2d(-0.5..3.5, -1.15 * y_max..y_max)
                 .map_err(text)?;
             chart
                 .configure_mesh()
@@ -468,7 +468,7 @@ impl Figure for Fig4 {
                 chart
                     .draw_series(std::iter::once(Text::new(
                         name.to_string(),
-                        (x - 0.35, -y_max * 0.88),
+                        (x - 0.35, -y_max * 1.04),
                         (FONT, 12).into_font(),
                     )))
                     .map_err(text)?;
@@ -592,6 +592,7 @@ struct Fig5 {
 const TORSO: RGBColor = RGBColor(240, 130, 20);
 const FRONT: RGBColor = RGBColor(30, 90, 220);
 const REAR: RGBColor = RGBColor(20, 150, 60);
+const BOUNDARY: RGBColor = RGBColor(90, 90, 90);
 
 impl Figure for Fig5 {
     fn size(&self) -> (u32, u32) {
@@ -611,7 +612,7 @@ impl Figure for Fig5 {
             ("torso", TORSO, Stroke::Solid),
             ("front legs", FRONT, Stroke::Dashed(2, 4)),
             ("rear legs", REAR, Stroke::Dashed(8, 5)),
-            ("domain boundary", RGBColor(150, 150, 150), Stroke::Solid),
+            ("domain boundary", BOUNDARY, Stroke::Dashed(6, 4)),
         ];
         legend_row(&title, (20, 40), 150, &legend)?;
         let y_max = self
@@ -642,7 +643,12 @@ impl Figure for Fig5 {
             for (t0, name) in &s.domains {
                 if *t0 > 0.0 {
                     chart
-                        .draw_series(LineSeries::new([(*t0, -y_max), (*t0, y_max)], RGBColor(150, 150, 150)))
+                        .draw_series(DashedLineSeries::new(
+                            [(*t0, -y_max), (*t0, y_max)],
+                            6,
+                            4,
+                            BOUNDARY.stroke_width(1),
+                        ))
                         .map_err(text)?;
                 }
                 let label = Text::new(name.clone(), (*t0 + 0.003, y_max * 0.92), (FONT, 13).into_font());

@@ -130,7 +130,9 @@ pub fn claims_table(claims: &[Claim]) -> String {
     let mut out =
         String::from("| # | the paper says | the study's numbers (check passes?) | verdict |\n|---|---|---|---|\n");
     for c in claims {
-        let checks: Vec<String> = c.checks.iter().map(|k| format!("{} ({})", k.text, mark(k.pass))).collect();
+        // A `|` inside a cell would end it.
+        let checks: Vec<String> =
+            c.checks.iter().map(|k| format!("{} ({})", k.text.replace('|', "\\|"), mark(k.pass))).collect();
         let verdict = match c.verdict {
             Verdict::Holds => "**holds**",
             Verdict::Partly => "**partly**",
