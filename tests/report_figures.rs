@@ -186,6 +186,12 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
     for n in 1..=12 {
         assert!(md.contains(&format!("\n| {n} | ")), "claim {n} in the table");
     }
+    // The paper-settings section costs each kept solution again by Simpson's rule from its joint
+    // work: for this solution (solved with Simpson's rule) that is its own objective.
+    let section = md.split("## Our settings against the paper's").nth(1).unwrap();
+    let row = section.lines().find(|l| l.starts_with("| 2.00 |")).unwrap();
+    let simpson: f64 = row.split('|').nth(4).unwrap().trim().parse().unwrap();
+    assert!((simpson - solved().1.summary.cost_of_transport).abs() < 1e-3, "{row}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -96,7 +96,7 @@ fn claim(number: usize, statement: &'static str, checks: Vec<Check>) -> Claim {
 }
 
 /// The converged rows of every gait at a speed.
-fn converged_at<'a>(study: &'a Study, speed: f64) -> Vec<&'a Row> {
+fn converged_at(study: &Study, speed: f64) -> Vec<&Row> {
     study.library.rows.iter().filter(|r| r.converged && same_speed(r.speed, speed)).collect()
 }
 
@@ -283,7 +283,8 @@ fn list(items: &[String]) -> String {
 }
 
 fn claim6(study: &Study) -> Claim {
-    let speeds: Vec<f64> = study.library.speeds().into_iter().filter(|&s| s >= 1.3 - 1e-6 && s <= 4.5 + 1e-6).collect();
+    let speeds: Vec<f64> =
+        study.library.speeds().into_iter().filter(|s| (1.3 - 1e-6..=4.5 + 1e-6).contains(s)).collect();
     let (yes, total, not) = share(study, "B2", &speeds, false);
     let fraction = (total > 0).then(|| yes as f64 / total as f64);
     claim(
@@ -392,7 +393,7 @@ fn total_work(w: &LegJointWork) -> f64 {
     w.stance_positive - w.stance_negative + w.swing_positive - w.swing_negative
 }
 
-fn claim9(work: &[(String, Option<[LegJointWork; 4]>)]) -> Claim {
+fn claim9(work: &GaitWork) -> Claim {
     let get = |g: &str| work.iter().find(|(n, _)| n == g).and_then(|(_, w)| *w);
     let mut checks = Vec::new();
     for gait in FIG4_GAITS {
@@ -412,10 +413,7 @@ fn claim9(work: &[(String, Option<[LegJointWork; 4]>)]) -> Claim {
     }
     let ours: Vec<(&str, f64, Option<f64>)> =
         PAPER_FRONT_THIGH_2MS.iter().map(|&(g, paper)| (g, paper, get(g).map(|w| w[1].stance_positive))).collect();
-    let ordered = match ours.iter().map(|o| o.2).collect::<Option<Vec<f64>>>() {
-        Some(v) => Some(v[0] < v[1] && v[1] < v[2]),
-        None => None,
-    };
+    let ordered = ours.iter().map(|o| o.2).collect::<Option<Vec<f64>>>().map(|v| v[0] < v[1] && v[1] < v[2]);
     checks.push(check(
         format!(
             "stance positive work of a front thigh: {} (paper B2 3.8 < BG 4.7 < BE 7.4 J), ordered alike",
@@ -438,7 +436,7 @@ fn claim9(work: &[(String, Option<[LegJointWork; 4]>)]) -> Claim {
     )
 }
 
-fn claim10(work: &[(String, Option<[LegJointWork; 4]>)]) -> Claim {
+fn claim10(work: &GaitWork) -> Claim {
     let positive = |g: &str| {
         work.iter().find(|(n, _)| n == g).and_then(|(_, w)| *w).map(|w| w[3].stance_positive + w[3].swing_positive)
     };
@@ -459,6 +457,9 @@ fn claim10(work: &[(String, Option<[LegJointWork; 4]>)]) -> Claim {
     }
     claim(10, "At 3.5 m/s B2's front-calf positive work is about a third of BE's and BG's.", checks)
 }
+
+/// Each bounding gait's joint work at one speed (none where the study has no solution).
+type GaitWork = Vec<(String, Option<[LegJointWork; 4]>)>;
 
 /// One domain's angular momentum as the claims read it.
 struct DomainMomentum<'a> {
@@ -563,7 +564,7 @@ fn claim12(solutions: &[(String, Option<std::rc::Rc<SolutionFile>>)]) -> Claim {
 
 /// Evaluates the twelve claims on a study.
 pub fn evaluate(study: &Study) -> Result<Vec<Claim>, ReportError> {
-    let work = |speed: f64| -> Result<Vec<(String, Option<[LegJointWork; 4]>)>, ReportError> {
+    let work = |speed: f64| -> Result<GaitWork, ReportError> {
         FIG4_GAITS.iter().map(|g| Ok((g.to_string(), fig4_work(study, g, speed)?))).collect()
     };
     let (work2, work35) = (work(2.0)?, work(3.5)?);

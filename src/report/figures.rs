@@ -124,7 +124,7 @@ fn legend_row<DB: DrawingBackend>(
         match stroke {
             Stroke::Solid => area.draw(&PathElement::new(line, colour.stroke_width(3))).map_err(text)?,
             Stroke::Dashed(size, gap) => area
-                .draw(&plotters::element::DashedPathElement::new(line.into_iter(), *size, *gap, colour.stroke_width(3)))
+                .draw(&plotters::element::DashedPathElement::new(line, *size, *gap, colour.stroke_width(3)))
                 .map_err(text)?,
             Stroke::Box => area.draw(&Rectangle::new([(x + 6, y), (x + 24, y + 16)], colour.filled())).map_err(text)?,
         }
@@ -181,6 +181,9 @@ pub struct SpeedSeries {
     /// Speeds tried that did not converge.
     pub failed: Vec<f64>,
 }
+
+/// Which of a series' quantities a panel shows.
+type Pick = fn(&SpeedSeries) -> &Vec<(f64, f64)>;
 
 struct Fig3 {
     ours: Vec<SpeedSeries>,
@@ -282,7 +285,7 @@ impl Figure for Fig3 {
             self.ours.iter().chain(&self.authors).flat_map(move |s| f(s).iter().map(|p| p.1)).collect::<Vec<f64>>()
         };
         let x_max = self.ours.iter().chain(&self.authors).flat_map(|s| s.cot.iter().map(|p| p.0)).fold(5.0, f64::max);
-        let quantities: [(&str, &str, fn(&SpeedSeries) -> &Vec<(f64, f64)>, f64); 3] = [
+        let quantities: [(&str, &str, Pick, f64); 3] = [
             ("(A) duty factor", "duty factor", |s| &s.duty, 1.0),
             ("(B) stride time", "stride time (s)", |s| &s.stride, upper(all(|s| &s.stride).into_iter(), 0.1)),
             ("(C) cost of transport", "cost of transport", |s| &s.cot, upper(all(|s| &s.cot).into_iter(), 0.1)),

@@ -153,61 +153,72 @@ pub fn claims_table(claims: &[Claim]) -> String {
     out
 }
 
-/// Our settings against the paper's and the authors': per gait and speed where all three have a
-/// solution, and per gait the mean of each part of the difference with the authors:
-/// `ours - authors = (ours - paper settings) + (paper settings - authors)`, the first part from
-/// the numerical choices (discretization, integral rule, tolerances, clearance), the second what
-/// remains with the authors' choices (other local minima, the model, the solver).
-pub fn paper_settings_comparison(ours: &Library, paper: &Library, authors: Option<&AuthorsLibrary>) -> String {
+/// Our settings against the paper's and the authors': per gait and speed where both settings
+/// have a solution, and per gait the mean of each part of the difference with the authors,
+/// `ours - authors = (ours - paper settings by Simpson) + (paper settings by Simpson - their
+/// objective) + (their objective - authors)`: what the relaxed equalities, the coarser flights
+/// and the missing clearance buy (first part, in true cost), what the left Riemann sum
+/// understates (second), and what remains with the authors' choices (other local minima, the
+/// model, the solver).
+pub fn paper_settings_comparison(
+    ours: &Study,
+    paper: &Study,
+    authors: Option<&AuthorsLibrary>,
+) -> Result<String, ReportError> {
     let mut out = String::new();
-    for gait in ours.gaits() {
-        let speeds: Vec<f64> =
-            ours.converged(&gait).iter().map(|r| r.speed).filter(|&s| paper.at(&gait, s).is_some()).collect();
+    for gait in ours.library.gaits() {
+        let speeds: Vec<f64> = ours
+            .library
+            .converged(&gait)
+            .iter()
+            .map(|r| r.speed)
+            .filter(|&s| paper.library.at(&gait, s).is_some())
+            .collect();
         if speeds.is_empty() {
             let _ = writeln!(out, "**{gait}**: no speed converged in both settings.\n");
             continue;
         }
         let mut table = String::from(
-            "| speed (m/s) | COT ours | COT paper settings | authors | ours - paper settings | paper settings - authors |\n|---|---|---|---|---|---|\n",
+            "| speed (m/s) | COT ours | paper settings: objective | by Simpson | authors | ours - paper (Simpson) | rule: Simpson - objective | paper objective - authors |\n|---|---|---|---|---|---|---|---|\n",
         );
-        let (mut settings_part, mut rest_part, mut both) = (0.0, 0.0, 0usize);
-        let mut settings_all = 0.0;
+        let mut parts = [0.0; 3];
+        let mut counted = 0usize;
         for s in &speeds {
-            let a = ours.at(&gait, *s).expect("filtered").cost_of_transport;
-            let p = paper.at(&gait, *s).expect("filtered").cost_of_transport;
+            let a = ours.library.at(&gait, *s).expect("filtered").cost_of_transport;
+            let p = paper.library.at(&gait, *s).expect("filtered").cost_of_transport;
+            let simpson = paper.simpson_cost_of_transport(&gait, *s)?;
             let theirs = authors.and_then(|l| l.point(&gait, *s)).map(|t| t.cost_of_transport);
-            settings_all += a - p;
-            if let Some(t) = theirs {
-                settings_part += a - p;
-                rest_part += p - t;
-                both += 1;
+            if let (Some(ps), Some(t)) = (simpson, theirs) {
+                parts[0] += a - ps;
+                parts[1] += ps - p;
+                parts[2] += p - t;
+                counted += 1;
             }
+            let signed = |v: Option<f64>| v.map_or_else(|| "-".into(), |v| format!("{v:+.3}"));
             let _ = writeln!(
                 table,
-                "| {s:.2} | {a:.3} | {p:.3} | {} | {:+.3} | {} |",
+                "| {s:.2} | {a:.3} | {p:.3} | {} | {} | {} | {} | {} |",
+                cell(simpson, 3),
                 cell(theirs, 3),
-                a - p,
-                theirs.map_or_else(|| "-".into(), |t| format!("{:+.3}", p - t)),
+                signed(simpson.map(|ps| a - ps)),
+                signed(simpson.map(|ps| ps - p)),
+                signed(theirs.map(|t| p - t)),
             );
         }
-        let _ = write!(
-            out,
-            "**{gait}**: {} speeds in both settings; mean ours - paper settings {:+.3}.",
-            speeds.len(),
-            settings_all / speeds.len() as f64
-        );
-        if both > 0 {
-            let (sp, rp) = (settings_part / both as f64, rest_part / both as f64);
-            let total = sp + rp;
-            let share = if total.abs() > 1e-12 { format!("{:.0} %", 100.0 * sp / total) } else { "-".into() };
+        let _ = write!(out, "**{gait}**: {} speeds in both settings.", speeds.len());
+        if counted > 0 {
+            let [settings, rule, rest] = parts.map(|v| v / counted as f64);
+            let total = settings + rule + rest;
             let _ = write!(
                 out,
-                " At the {both} speeds the authors also have: mean ours - authors {total:+.3} = settings {sp:+.3} + the rest {rp:+.3} (settings' share {share})."
+                " At the {counted} speeds the authors also have, the mean of ours - authors, {total:+.3}, is \
+                 {settings:+.3} from the relaxed equalities, coarser flights and no clearance (in true cost), \
+                 {rule:+.3} from the left Riemann sum and {rest:+.3} that remains with the authors' settings."
             );
         }
         let _ = writeln!(out, "\n\n{table}");
     }
-    out
+    Ok(out)
 }
 
 fn sources(out: &mut String, title: &str, study: &Study) {
@@ -256,11 +267,12 @@ pub fn report(input: &ReportInput, figures: &Figures, claims: &[Claim]) -> Resul
         out.push_str(
             "The paper-settings study uses the authors' numerical choices where they differ from ours \
              (5 intervals per flight domain, a left Riemann sum for the cost integral, equality constraints \
-             relaxed to 1e-3, no flight clearance). Each difference from the authors splits into the part \
-             our settings make (ours - paper settings) and the rest (paper settings - authors: other local \
-             minima, the model, the solver).\n\n",
+             relaxed to 1e-3, no flight clearance). Its optima are costed twice: by its own objective and \
+             by Simpson's rule on the same trajectory (the true cost of what it found). Each difference \
+             from the authors splits into what the relaxed problem buys, what the left sum understates, \
+             and the rest (other local minima, the model, the solver).\n\n",
         );
-        out.push_str(&paper_settings_comparison(&input.study.library, &p.library, input.authors.as_ref()));
+        out.push_str(&paper_settings_comparison(&input.study, p, input.authors.as_ref())?);
     }
     Ok(out)
 }

@@ -101,6 +101,30 @@ impl Study {
         Ok(Some(solution))
     }
 
+    /// The cost of transport of a kept solution recomputed from its joint work (Simpson's rule,
+    /// whatever rule its problem optimised with): the work of every motor over the weight times
+    /// the distance.
+    pub fn simpson_cost_of_transport(&self, gait: &str, speed: f64) -> Result<Option<f64>, ReportError> {
+        let Some(solution) = self.solution(gait, speed)? else { return Ok(None) };
+        let path = self.library.at(gait, speed).and_then(|r| r.solution.clone()).expect("a loaded solution has a path");
+        let problem = stick::problem_of(&path, &solution)?;
+        let model = crate::model::Model::from_urdf_file(&problem.file.model, &[])
+            .map_err(|e| ReportError::Input { file: problem.file.model.clone(), reason: e.to_string() })?;
+        let x = solution.coordinates.iter().position(|c| c == "x");
+        let first = solution.domains.first().and_then(|d| d.points.first());
+        let last = solution.domains.last().and_then(|d| d.points.last());
+        let (Some(x), Some(first), Some(last)) = (x, first, last) else {
+            return Err(ReportError::Input { file: path, reason: "no points or no coordinate `x`".into() });
+        };
+        let work: f64 = solution
+            .analysis
+            .joint_work
+            .iter()
+            .map(|w| w.stance_positive - w.stance_negative + w.swing_positive - w.swing_negative)
+            .sum();
+        Ok(Some(work / (model.total_mass() * crate::model::GRAVITY * (last.r[x] - first.r[x]))))
+    }
+
     /// Finds the authors' library the study names: as written if absolute, else next to a study
     /// directory, its parent, or in `studies/` of the working directory (where the study files
     /// live in the repository).
