@@ -261,9 +261,9 @@ fn duplicate_names_zero_axes_and_negative_masses_are_errors() {
     assert!(matches!(err, ModelError::BadInertia { .. }) && message.contains("`a`"), "{message}");
 }
 
-/// The reference descriptions, beside the repository in `shared/reference/`.
+/// The reference descriptions (Unitree's, copied into `tests/data/reference/`, sources in its README).
 fn reference_path(name: &str) -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference").join(name)
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/reference").join(name)
 }
 
 #[test]
@@ -271,7 +271,7 @@ fn our_a1_files_carry_the_reference_figures() {
     for (ours, reference) in [("a1.urdf", "a1_unitree_12kg.urdf"), ("a1_13kg.urdf", "a1_unitree_13kg.urdf")] {
         let ours = Model::from_urdf_file(&model_path(ours), &FEET).unwrap();
         let reference = Model::from_urdf_file(&reference_path(reference), &FEET)
-            .expect("shared/reference/ beside the repository holds the reference URDFs");
+            .expect("tests/data/reference/ holds the reference URDFs");
         assert_eq!(ours.joint_limits(), reference.joint_limits());
         let mut rng = rng(32);
         let q = model_common::random_q(&ours, &mut rng);
