@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- Unitree A1, 13.741 kg description (6.0 kg trunk).
      Kinematic and inertial figures (link inertials, joint origins, axes and limits) taken from
-     the published description shared/reference/a1_unitree_13kg.urdf
+     the published description tests/data/reference/a1_unitree_13kg.urdf
      (Unitree a1_description). Visuals, collisions, meshes and transmissions are left out.
      The foot links (FR_foot, FL_foot, RR_foot, RL_foot) are the point-contact frames. -->
 <robot name="a1">
