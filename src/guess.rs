@@ -58,7 +58,8 @@ fn leg_geometry(robot: &Robot, group: usize) -> LegGeometry {
 /// Thigh and calf angles that put the foot at `(dx, dz)` from the hip, knee bent backwards.
 fn two_link_ik(leg: &LegGeometry, dx: f64, dz: f64) -> (f64, f64) {
     let (l1, l2) = (leg.thigh, leg.calf);
-    let reach = (dx * dx + dz * dz).sqrt().clamp((l1 - l2).abs() + 1e-3, l1 + l2 - 1e-3);
+    // max/min rather than clamp: a leg shorter than 2 mm gives an empty range, not a panic.
+    let reach = (dx * dx + dz * dz).sqrt().max((l1 - l2).abs() + 1e-3).min(l1 + l2 - 1e-3);
     let cos_knee = ((reach * reach - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
     let knee = -cos_knee.acos();
     // The leg vector in the thigh frame, then the thigh angle that turns it onto the target.

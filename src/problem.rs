@@ -71,6 +71,38 @@ pub struct ProblemFile {
     /// variables (`nlp_scaling_method` `user-scaling`), otherwise with its own row scaling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variable_scaling: Option<VariableScalingSpec>,
+    /// Wall-clock limit of one solve, s (optional, [`DEFAULT_TIME_LIMIT`] by default); Ipopt
+    /// stops at the first iteration past it and the iterate is written, marked not converged.
+    #[serde(default = "default_time_limit")]
+    pub time_limit: f64,
+}
+
+/// The time limit of a solve whose problem file gives none, s.
+pub const DEFAULT_TIME_LIMIT: f64 = 600.0;
+
+/// The largest time limit a problem file or the command line may ask for, s (a week).
+pub const MAX_TIME_LIMIT: f64 = 604_800.0;
+
+/// The most collocation intervals one domain may have (the shipped files use 10).
+pub const MAX_INTERVALS_PER_DOMAIN: usize = 500;
+
+/// The most collocation intervals of all domains together.
+pub const MAX_INTERVALS: usize = 2000;
+
+/// The longest a domain may last, s (the paper's domains last tenths of a second).
+pub const MAX_DURATION: f64 = 100.0;
+
+/// The range of a domain's guessed duration, s (the start point differentiates over 0.1 ms).
+pub const GUESS_DURATION_RANGE: [f64; 2] = [1e-3, MAX_DURATION];
+
+/// The most domains a gait may have.
+pub const MAX_DOMAINS: usize = 32;
+
+/// The range of a variable scale factor: beyond it Ipopt's scaled problem loses all precision.
+pub const SCALE_FACTOR_RANGE: [f64; 2] = [1e-8, 1e8];
+
+fn default_time_limit() -> f64 {
+    DEFAULT_TIME_LIMIT
 }
 
 /// Factors `s` by which Ipopt sees each kind of variable (`s * x`): a factor below 1 makes
@@ -274,7 +306,50 @@ fn check_positive(field: &str, v: f64) -> Result<(), FieldError> {
     }
 }
 
+/// A time limit in seconds: positive, finite and at most [`MAX_TIME_LIMIT`]; `Err` says why not.
+pub fn check_time_limit(seconds: f64) -> Result<f64, String> {
+    if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIME_LIMIT {
+        Ok(seconds)
+    } else {
+        Err(format!("must be a number of seconds in (0, {MAX_TIME_LIMIT}] (a week), got {seconds}"))
+    }
+}
+
+/// The sizes that set the NLP's buffers, checked before anything is built from them.
+fn check_sizes(file: &ProblemFile) -> Result<(), FieldError> {
+    let domains = &file.gait.domains;
+    if domains.len() > MAX_DOMAINS {
+        return Err(("gait.domains".into(), format!("has {} domains; the limit is {MAX_DOMAINS}", domains.len())));
+    }
+    let mut total = 0usize;
+    for (i, d) in domains.iter().enumerate() {
+        if d.intervals == 0 || d.intervals > MAX_INTERVALS_PER_DOMAIN {
+            return Err((
+                format!("gait.domains[{i}].intervals"),
+                format!("must be from 1 to {MAX_INTERVALS_PER_DOMAIN} (the limit per domain), got {}", d.intervals),
+            ));
+        }
+        total += d.intervals;
+    }
+    if total > MAX_INTERVALS {
+        return Err((
+            "gait.domains".into(),
+            format!("{total} intervals in all; the limit for all domains together is {MAX_INTERVALS}"),
+        ));
+    }
+    for (table, options) in [("ipopt", &file.ipopt), ("warm_start_ipopt", &file.warm_start_ipopt)] {
+        if let Some(n) = options.get("max_iter").and_then(|v| v.as_i64()) {
+            if n > 1_000_000 {
+                return Err((format!("{table}.max_iter"), format!("{n} iterations; the limit is 1000000")));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn validate(file: &ProblemFile) -> Result<(), FieldError> {
+    check_sizes(file)?;
+    check_time_limit(file.time_limit).map_err(|reason| ("time_limit".to_string(), reason))?;
     if !(file.speed.is_finite() && file.speed > 0.0) {
         return Err((
             "speed".into(),
@@ -328,7 +403,13 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
     }
     if let Some(scaling) = &file.variable_scaling {
         for (name, factor) in scaling.named() {
-            check_positive(&format!("variable_scaling.{name}"), factor)?;
+            let [lo, hi] = SCALE_FACTOR_RANGE;
+            if !(factor >= lo && factor <= hi) {
+                return Err((
+                    format!("variable_scaling.{name}"),
+                    format!("must be a positive factor from {lo:e} to {hi:e}, got {factor}"),
+                ));
+            }
         }
         match file.ipopt.get("nlp_scaling_method") {
             None => {}
@@ -367,11 +448,18 @@ fn build_gait(file: &ProblemFile) -> Result<Gait, FieldError> {
                 .ok_or_else(|| (field("stance"), format!("no contact group is named `{name}`")))?;
             stance.push(g);
         }
-        if d.intervals == 0 {
-            return Err((field("intervals"), "must be at least 1".into()));
-        }
         check_range(&field("duration_bounds"), d.duration_bounds)?;
         check_positive(&field("duration_bounds"), d.duration_bounds[0])?;
+        if d.duration_bounds[1] > MAX_DURATION {
+            return Err((
+                field("duration_bounds"),
+                format!("upper bound {} s exceeds the limit of {MAX_DURATION} s per domain", d.duration_bounds[1]),
+            ));
+        }
+        let [lo, hi] = GUESS_DURATION_RANGE;
+        if !(d.duration_guess >= lo && d.duration_guess <= hi) {
+            return Err((field("duration_guess"), format!("must be from {lo} to {hi} s, got {}", d.duration_guess)));
+        }
         domains.push(Domain {
             name: d.name.clone(),
             stance,

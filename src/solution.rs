@@ -24,8 +24,11 @@ pub struct SolutionFile {
     pub speed: f64,
     /// Whether Ipopt reported an optimal (or acceptable) solution.
     pub converged: bool,
-    /// Ipopt's status.
+    /// Ipopt's status (with the time limit or interruption that stopped it, if one did).
     pub status: String,
+    /// What stopped the solve before Ipopt finished, if anything.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped: Option<Stop>,
     /// Numbers a reader wants first.
     pub summary: Summary,
     /// Joint work, impact losses and angular momentum (absent in files of older versions).
@@ -43,6 +46,16 @@ pub struct SolutionFile {
     pub events: Vec<EventSolution>,
     /// The raw variable vector and multipliers, for an exact warm start of the same problem.
     pub raw: RawSolution,
+}
+
+/// Why a solve was stopped before Ipopt finished (the solution is then not converged).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// The wall-clock time limit was reached.
+    TimeLimit,
+    /// The caller's cancellation flag was set (Ctrl-C on the command line).
+    Interrupted,
 }
 
 /// Headline numbers of a solve.
@@ -272,6 +285,7 @@ impl SolutionFile {
             speed,
             converged,
             status,
+            stopped: None,
             summary: Summary::default(),
             analysis: Analysis::default(),
             coordinates: robot.map.names().to_vec(),
