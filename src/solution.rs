@@ -165,6 +165,16 @@ pub enum SolutionError {
         /// What went wrong.
         reason: String,
     },
+    /// A field of the file is inconsistent with the rest of it.
+    #[error("{file}: field `{field}`: {reason}")]
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// Path of the field, e.g. `domains[1].points[4].r`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// The solution does not fit the problem.
     #[error("{file}: cannot warm-start from it: {reason}")]
     Mismatch {
@@ -175,23 +185,150 @@ pub enum SolutionError {
     },
 }
 
+/// A temporary name in the folder of `path`: `.<name>.<pid>.tmp`.
+fn temporary_beside(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "solution".into());
+    path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
 fn slice(x: &[f64], start: usize, n: usize) -> Vec<f64> {
     x[start..start + n].to_vec()
 }
 
 impl SolutionFile {
-    /// Reads a solution file.
+    /// Reads a solution file and checks that its parts agree with each other (vector lengths,
+    /// counts, durations); numbers that are not finite cannot be in JSON and fail to parse.
     pub fn load(path: &Path) -> Result<SolutionFile, SolutionError> {
         let read = |reason: String| SolutionError::Read { file: path.to_path_buf(), reason };
         let text = std::fs::read_to_string(path).map_err(|e| read(format!("cannot read: {e}")))?;
         let de = &mut serde_json::Deserializer::from_str(&text);
-        serde_path_to_error::deserialize(de).map_err(|e| read(format!("field `{}`: {}", e.path(), e.inner())))
+        let solution: SolutionFile = serde_path_to_error::deserialize(de).map_err(|e| {
+            let inner = e.inner();
+            let kind = if inner.is_eof() {
+                "the file ends early (truncated?): "
+            } else if inner.is_syntax() {
+                "malformed JSON: "
+            } else {
+                ""
+            };
+            let reason = match inner.classify() {
+                serde_json::error::Category::Data if inner.to_string().contains("null") => {
+                    format!("{inner} (a number that was not finite, NaN or infinity, is written as null)")
+                }
+                _ => format!("{kind}{inner}"),
+            };
+            read(format!("field `{}`: {reason}", e.path()))
+        })?;
+        solution.check().map_err(|(field, reason)| SolutionError::Invalid { file: path.to_path_buf(), field, reason })?;
+        Ok(solution)
     }
 
-    /// Writes it as pretty JSON.
+    /// The file's own consistency: every point's vectors as long as the coordinate and joint
+    /// lists, a force per stance group, impulses of the force's size, positive durations.
+    fn check(&self) -> Result<(), (String, String)> {
+        let err = |field: String, reason: String| Err((field, reason));
+        if !(self.speed.is_finite() && self.speed > 0.0) {
+            return err("speed".into(), format!("must be positive, got {}", self.speed));
+        }
+        if self.domains.len() < 2 || self.domains.len() > crate::problem::MAX_DOMAINS {
+            let max = crate::problem::MAX_DOMAINS;
+            return err("domains".into(), format!("has {} domains; a gait has 2 to {max}", self.domains.len()));
+        }
+        if self.events.len() != self.domains.len() {
+            return err(
+                "events".into(),
+                format!("has {} events for {} domains (one ends each domain)", self.events.len(), self.domains.len()),
+            );
+        }
+        let (n, m) = (self.coordinates.len(), self.joints.len());
+        let max_points = 2 * crate::problem::MAX_INTERVALS_PER_DOMAIN + 1;
+        let mut force_dim = None;
+        let mut same_force_dim = |field: String, f: &[f64]| match force_dim {
+            None => {
+                force_dim = Some(f.len());
+                Ok(())
+            }
+            Some(k) if k == f.len() => Ok(()),
+            Some(k) => Err((field, format!("has {} components, other forces {k}", f.len()))),
+        };
+        for (d, domain) in self.domains.iter().enumerate() {
+            let at = |f: &str| format!("domains[{d}].{f}");
+            if !(domain.duration.is_finite() && domain.duration > 0.0) {
+                return err(at("duration"), format!("must be positive, got {}", domain.duration));
+            }
+            if domain.points.len() < 3 || domain.points.len() % 2 == 0 || domain.points.len() > max_points {
+                return err(
+                    at("points"),
+                    format!("has {} points; expected an odd number from 3 to {max_points}", domain.points.len()),
+                );
+            }
+            if domain.bezier.len() != m || domain.bezier.iter().any(|row| row.len() != bezier::COEFFICIENTS) {
+                return err(at("bezier"), format!("expected {m} rows (one per joint) of {}", bezier::COEFFICIENTS));
+            }
+            for (k, p) in domain.points.iter().enumerate() {
+                let at = |f: &str| format!("domains[{d}].points[{k}].{f}");
+                for (name, v, want, what) in [
+                    ("r", &p.r, n, "coordinate"),
+                    ("rd", &p.rd, n, "coordinate"),
+                    ("rdd", &p.rdd, n, "coordinate"),
+                    ("tau", &p.tau, m, "joint"),
+                ] {
+                    if v.len() != want {
+                        return err(at(name), format!("has {} entries, expected {want} (one per {what})", v.len()));
+                    }
+                }
+                if p.forces.len() != domain.stance.len() {
+                    return err(
+                        at("forces"),
+                        format!("has {} forces for {} stance groups", p.forces.len(), domain.stance.len()),
+                    );
+                }
+                for (i, f) in p.forces.iter().enumerate() {
+                    same_force_dim(at(&format!("forces[{i}]")), f)?;
+                }
+            }
+        }
+        for (e, event) in self.events.iter().enumerate() {
+            for (i, f) in event.impulses.iter().enumerate() {
+                same_force_dim(format!("events[{e}].impulses[{i}]"), f)?;
+            }
+        }
+        let raw = &self.raw;
+        for (name, v) in [("raw.z_lower", &raw.z_lower), ("raw.z_upper", &raw.z_upper)] {
+            if v.len() != raw.x.len() {
+                return err(name.into(), format!("has {} entries, raw.x has {}", v.len(), raw.x.len()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks that `path` can take a solution file before a solve starts: its folder exists and
+    /// a file can be created in it, and `path` is not a folder.
+    pub fn check_writable(path: &Path) -> std::io::Result<()> {
+        if path.is_dir() {
+            return Err(std::io::Error::other("is a folder"));
+        }
+        let probe = temporary_beside(path);
+        std::fs::File::create(&probe)?;
+        std::fs::remove_file(&probe)
+    }
+
+    /// Writes it as pretty JSON, atomically: to a temporary file in the same folder, flushed to
+    /// disk, then renamed over `path` (a reader sees the old file or the new one, never a part).
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        use std::io::Write;
         let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
-        std::fs::write(path, text)
+        let temporary = temporary_beside(path);
+        let written = (|| {
+            let mut file = std::fs::File::create(&temporary)?;
+            file.write_all(text.as_bytes())?;
+            file.sync_all()?;
+            std::fs::rename(&temporary, path)
+        })();
+        if written.is_err() {
+            let _ = std::fs::remove_file(&temporary);
+        }
+        written
     }
 
     /// Builds the structured solution from the NLP's vectors; `summary` is filled by the caller.
@@ -307,24 +444,51 @@ impl SolutionFile {
     ) -> Result<(Vec<f64>, Option<RawSolution>), SolutionError> {
         let mismatch = |reason: String| SolutionError::Mismatch { file: file.to_path_buf(), reason };
         if self.domains.len() != gait.domains.len() {
-            return Err(mismatch(format!("it has {} domains, the problem {}", self.domains.len(), gait.domains.len())));
+            return Err(mismatch(format!(
+                "it is a solution of gait `{}` with {} domains, the problem's gait `{}` has {}",
+                self.gait,
+                self.domains.len(),
+                gait.name,
+                gait.domains.len()
+            )));
         }
         for (d, (old, new)) in self.domains.iter().zip(&gait.domains).enumerate() {
             let stance: Vec<String> = new.stance.iter().map(|&g| gait.groups[g].name.clone()).collect();
             if old.stance != stance {
-                return Err(mismatch(format!("domain {d} has stance {:?}, the problem {:?}", old.stance, stance)));
+                return Err(mismatch(format!(
+                    "domain {d} of gait `{}` has stance {:?}, the problem's gait `{}` {:?}",
+                    self.gait, old.stance, gait.name, stance
+                )));
             }
             let ok = old.points.iter().all(|p| {
                 p.r.len() == layout.dim
                     && p.rd.len() == layout.dim
                     && p.rdd.len() == layout.dim
                     && p.tau.len() == layout.joints
+                    && p.forces.iter().all(|f| f.len() == layout.force_dim)
             });
             if !ok || old.points.len() < 2 || old.bezier.len() != layout.joints {
-                return Err(mismatch(format!("domain {d} has points or coefficients of the wrong size")));
+                return Err(mismatch(format!(
+                    "domain {d} has points or coefficients of the wrong size (the problem has {} coordinates, \
+                     {} joints, forces of {})",
+                    layout.dim, layout.joints, layout.force_dim
+                )));
             }
         }
-        if self.raw.x.len() == layout.len && self.same_nodes(gait) {
+        for (e, (old, new)) in self.events.iter().zip(&layout.events).enumerate() {
+            if old.impulses.len() != new.impulses.len() || old.impulses.iter().any(|i| i.len() != layout.force_dim) {
+                return Err(mismatch(format!(
+                    "event {e} has {} impulses, the problem {} of {} components",
+                    old.impulses.len(),
+                    new.impulses.len(),
+                    layout.force_dim
+                )));
+            }
+        }
+        let raw_fits = self.raw.x.len() == layout.len
+            && self.raw.z_lower.len() == layout.len
+            && self.raw.z_upper.len() == layout.len;
+        if raw_fits && self.same_nodes(gait) {
             return Ok((self.raw.x.clone(), Some(self.raw.clone())));
         }
         let mut x = vec![0.0; layout.len];
