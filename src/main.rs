@@ -3,6 +3,7 @@
 mod cli;
 
 use clap::{Parser, Subcommand};
+use cli::Outcome;
 
 /// Optimal gaits of legged robots by trajectory optimization.
 #[derive(Parser)]
@@ -25,17 +26,25 @@ enum Command {
 }
 
 fn main() {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(err) => {
+            // Bad command-line values are bad input (exit 1); --help and --version are not errors.
+            let _ = err.print();
+            std::process::exit(if err.use_stderr() { 1 } else { 0 });
+        }
+    };
     let result = match cli.command {
-        Command::Model(args) => cli::model::run(&args).map(|()| true),
+        Command::Model(args) => cli::model::run(&args).map(|()| Outcome::Reached),
         Command::Solve(args) => cli::solve::run(&args),
-        Command::Sweep(args) => cli::sweep::run(&args),
-        Command::Verify(args) => cli::verify::run(&args),
+        Command::Sweep(args) => cli::sweep::run(&args).map(Outcome::from),
+        Command::Verify(args) => cli::verify::run(&args).map(Outcome::from),
     };
     match result {
-        Ok(true) => {}
+        Ok(Outcome::Reached) => {}
         // The command ran but did not reach its goal (e.g. Ipopt did not converge); it said why.
-        Ok(false) => std::process::exit(2),
+        Ok(Outcome::NotReached) => std::process::exit(2),
+        Ok(Outcome::Interrupted) => std::process::exit(130),
         Err(err) => {
             eprintln!("error: {}", message_of(&err));
             std::process::exit(1);

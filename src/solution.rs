@@ -185,6 +185,34 @@ pub enum SolutionError {
     },
 }
 
+/// Checks that [`write_atomically`] can write `path`, before the work that makes its content
+/// (a solve): `path` is not a folder, its folder exists and takes a new file.
+pub fn check_writable(path: &Path) -> std::io::Result<()> {
+    if path.is_dir() {
+        return Err(std::io::Error::other("is a folder"));
+    }
+    let probe = temporary_beside(path);
+    std::fs::File::create(&probe)?;
+    std::fs::remove_file(&probe)
+}
+
+/// Writes `bytes` to a temporary file in the folder of `path`, flushes it to disk, then renames
+/// it over `path`: a reader sees the old file or the new one, never a part of one.
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    use std::io::Write;
+    let temporary = temporary_beside(path);
+    let written = (|| {
+        let mut file = std::fs::File::create(&temporary)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        std::fs::rename(&temporary, path)
+    })();
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    written
+}
+
 /// A temporary name in the folder of `path`: `.<name>.<pid>.tmp`.
 fn temporary_beside(path: &Path) -> PathBuf {
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "solution".into());
@@ -302,33 +330,10 @@ impl SolutionFile {
         Ok(())
     }
 
-    /// Checks that `path` can take a solution file before a solve starts: its folder exists and
-    /// a file can be created in it, and `path` is not a folder.
-    pub fn check_writable(path: &Path) -> std::io::Result<()> {
-        if path.is_dir() {
-            return Err(std::io::Error::other("is a folder"));
-        }
-        let probe = temporary_beside(path);
-        std::fs::File::create(&probe)?;
-        std::fs::remove_file(&probe)
-    }
-
-    /// Writes it as pretty JSON, atomically: to a temporary file in the same folder, flushed to
-    /// disk, then renamed over `path` (a reader sees the old file or the new one, never a part).
+    /// Writes it as pretty JSON, atomically (see [`write_atomically`]).
     pub fn save(&self, path: &Path) -> std::io::Result<()> {
-        use std::io::Write;
         let text = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
-        let temporary = temporary_beside(path);
-        let written = (|| {
-            let mut file = std::fs::File::create(&temporary)?;
-            file.write_all(text.as_bytes())?;
-            file.sync_all()?;
-            std::fs::rename(&temporary, path)
-        })();
-        if written.is_err() {
-            let _ = std::fs::remove_file(&temporary);
-        }
-        written
+        write_atomically(path, text.as_bytes())
     }
 
     /// Builds the structured solution from the NLP's vectors; `summary` is filled by the caller.

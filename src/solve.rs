@@ -274,11 +274,14 @@ pub fn solve_prepared(
         .solve(&mut transcription)
         .map_err(|source| SolveError::Ipopt { file: problem.path.clone(), source })?;
     let stop = stop.get().filter(|_| result.status == crate::ipopt::Status::UserRequestedStop);
+    let stopped_at = |what: String| {
+        format!("{what} at iteration {} (Ipopt stopped by the iteration callback, status {})", result.iterations, {
+            result.status.code()
+        })
+    };
     let status = match stop {
-        Some(Stop::TimeLimit) => {
-            format!("time limit of {time_limit} s reached at iteration {} ({})", result.iterations, result.status)
-        }
-        Some(Stop::Interrupted) => format!("interrupted at iteration {} ({})", result.iterations, result.status),
+        Some(Stop::TimeLimit) => stopped_at(format!("time limit of {time_limit} s reached")),
+        Some(Stop::Interrupted) => stopped_at("interrupted".into()),
         None => result.status.to_string(),
     };
     let raw = RawSolution { x: result.x, z_lower: result.z_lower, z_upper: result.z_upper, lambda: result.lambda };

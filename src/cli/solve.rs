@@ -1,13 +1,17 @@
 //! `gaitopt solve PROBLEM [-o OUT] [--warm-start SOLUTION]`: solve, print a summary, write the
-//! solution file.
+//! solution file. Ctrl-C stops Ipopt at its next iteration and writes the iterate marked
+//! interrupted; a second Ctrl-C exits at once.
 
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
 
 use anyhow::Context;
 use clap::Args;
 
+use super::Outcome;
 use gaitopt::problem::Problem;
-use gaitopt::solution::SolutionFile;
+use gaitopt::solution::{SolutionFile, Stop};
 use gaitopt::solve::{self, SolveOptions};
 use gaitopt::verify::{self, Tolerances};
 
@@ -22,40 +26,72 @@ pub struct SolveArgs {
     /// Start from this earlier solution (also one of another speed or node count).
     #[arg(long)]
     pub warm_start: Option<PathBuf>,
-    /// Ipopt's print level (overrides the problem file's).
-    #[arg(long)]
+    /// Ipopt's print level, 0 to 12 (overrides the problem file's).
+    #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(i64).range(0..=12))]
     pub print_level: Option<i64>,
+    /// Wall-clock limit of the solve in seconds (overrides the problem file's `time_limit`).
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true, value_parser = super::parse_seconds)]
+    pub time_limit: Option<f64>,
     /// Any Ipopt option, as NAME=VALUE (repeatable; overrides the problem file's).
-    #[arg(long = "ipopt", value_name = "NAME=VALUE")]
-    pub ipopt: Vec<String>,
+    #[arg(long = "ipopt", value_name = "NAME=VALUE", value_parser = parse_ipopt_option)]
+    pub ipopt: Vec<(String, serde_json::Value)>,
 }
 
-/// Runs the subcommand; returns whether the solve converged.
-pub fn run(args: &SolveArgs) -> anyhow::Result<bool> {
+/// Parses `--ipopt NAME=VALUE`: a value that reads as a JSON number is passed as a number,
+/// anything else as a string (Ipopt's registry checks both when the solve starts).
+fn parse_ipopt_option(option: &str) -> Result<(String, serde_json::Value), String> {
+    let (name, value) = option.split_once('=').ok_or_else(|| format!("`{option}`: expected NAME=VALUE"))?;
+    if name.is_empty() || value.is_empty() {
+        return Err(format!("`{option}`: expected NAME=VALUE with both parts"));
+    }
+    let value = serde_json::from_str::<serde_json::Value>(value)
+        .ok()
+        .filter(|v| v.is_number())
+        .unwrap_or_else(|| serde_json::Value::String(value.to_string()));
+    Ok((name.to_string(), value))
+}
+
+/// A flag set by the first Ctrl-C; the second one exits at once with status 130.
+fn interrupt_flag() -> anyhow::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::SIGINT;
+    let flag = Arc::new(AtomicBool::new(false));
+    // Registered first, so that it sees the flag as the previous signal left it.
+    signal_hook::flag::register_conditional_shutdown(SIGINT, 130, Arc::clone(&flag))
+        .context("cannot install the Ctrl-C handler")?;
+    signal_hook::flag::register(SIGINT, Arc::clone(&flag)).context("cannot install the Ctrl-C handler")?;
+    Ok(flag)
+}
+
+/// Runs the subcommand.
+pub fn run(args: &SolveArgs) -> anyhow::Result<Outcome> {
     let problem = Problem::load(&args.problem)?;
-    let mut options = SolveOptions { warm_start: args.warm_start.clone(), ..SolveOptions::default() };
+    let output = args.output.clone().unwrap_or_else(|| solve::default_output(&args.problem));
+    gaitopt::solution::check_writable(&output)
+        .with_context(|| format!("{}: cannot write the solution there", output.display()))?;
+    let cancel = interrupt_flag()?;
+    let mut options = SolveOptions {
+        warm_start: args.warm_start.clone(),
+        time_limit: args.time_limit,
+        cancel: Some(Arc::clone(&cancel)),
+        ..SolveOptions::default()
+    };
     if let Some(level) = args.print_level {
         options.ipopt_overrides.push(("print_level".into(), level.into()));
     }
-    for option in &args.ipopt {
-        let (name, value) = option.split_once('=').with_context(|| format!("--ipopt {option}: expected NAME=VALUE"))?;
-        // A value that reads as JSON (a number) is passed as such, anything else as a string.
-        let value = serde_json::from_str::<serde_json::Value>(value)
-            .ok()
-            .filter(|v| v.is_number())
-            .unwrap_or_else(|| serde_json::Value::String(value.to_string()));
-        options.ipopt_overrides.push((name.to_string(), value));
-    }
+    options.ipopt_overrides.extend(args.ipopt.iter().cloned());
     eprintln!("gaitopt: solving {} ({})", args.problem.display(), problem.gait.describe());
     let solution = solve::solve(&problem, &options, |_| true)?;
-    let output = args.output.clone().unwrap_or_else(|| solve::default_output(&args.problem));
     solution.save(&output).with_context(|| format!("cannot write the solution to {}", output.display()))?;
     print_summary(&solution);
     println!("solution written to {}", output.display());
+    if solution.stopped == Some(Stop::Interrupted) {
+        eprintln!("gaitopt: interrupted (Ctrl-C); the iterate is written, marked interrupted");
+        return Ok(Outcome::Interrupted);
+    }
     let report = verify::verify_against(&solution, &problem, &Tolerances::default())
         .with_context(|| format!("cannot verify the solution in {}", output.display()))?;
     println!("\n{report}");
-    Ok(solution.converged && report.passed)
+    Ok((solution.converged && report.passed).into())
 }
 
 /// Prints the summary block of a solution.

@@ -13,13 +13,21 @@ use gaitopt::sweep;
 pub struct SweepArgs {
     /// The problem file (JSON); its speed is replaced by each of the sweep's.
     pub problem: PathBuf,
-    /// Speeds in m/s: a comma-separated list (`1,1.5,2`) or `FROM:TO:STEP` (`0.5:5:0.25`).
-    #[arg(long)]
-    pub speeds: String,
+    /// Speeds in m/s: a comma-separated list (`1,1.5,2`) or `FROM:TO:STEP` (`0.5:5:0.25`), at
+    /// most 1000.
+    #[arg(long, allow_hyphen_values = true, value_parser = |s: &str| parse_speeds(s).map(Speeds).map_err(|e| e.to_string()))]
+    pub speeds: Speeds,
     /// Folder for the solution files and `<stem>_sweep.csv` (created if missing).
     #[arg(short, long, default_value = "sweep")]
     pub output: PathBuf,
 }
+
+/// The most speeds one sweep may have.
+const MAX_SPEEDS: usize = 1000;
+
+/// The parsed `--speeds`.
+#[derive(Clone, Debug)]
+pub struct Speeds(Vec<f64>);
 
 /// Parses `--speeds`.
 fn parse_speeds(text: &str) -> anyhow::Result<Vec<f64>> {
@@ -31,11 +39,18 @@ fn parse_speeds(text: &str) -> anyhow::Result<Vec<f64>> {
         if !(step > 0.0 && from <= to) {
             bail!("--speeds: FROM:TO:STEP needs FROM <= TO and STEP > 0, got `{text}`");
         }
-        let count = ((to - from) / step + 1e-9).floor() as usize + 1;
+        let count = ((to - from) / step + 1e-9).floor() + 1.0;
+        if !(count <= MAX_SPEEDS as f64) {
+            bail!("--speeds: `{text}` makes {count:.3e} speeds; the limit is {MAX_SPEEDS}");
+        }
+        let count = count as usize;
         (0..count).map(|i| from + step * i as f64).collect()
     } else {
         text.split(',').map(number).collect::<anyhow::Result<_>>()?
     };
+    if speeds.len() > MAX_SPEEDS {
+        bail!("--speeds: {} speeds; the limit is {MAX_SPEEDS}", speeds.len());
+    }
     if let Some(bad) = speeds.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
         bail!("--speeds: every speed must be positive (the cost of transport divides by the distance), got {bad}");
     }
@@ -45,10 +60,10 @@ fn parse_speeds(text: &str) -> anyhow::Result<Vec<f64>> {
 /// Runs the subcommand; returns whether every speed converged.
 pub fn run(args: &SweepArgs) -> anyhow::Result<bool> {
     let problem = Problem::load(&args.problem)?;
-    let speeds = parse_speeds(&args.speeds)?;
+    let speeds = &args.speeds.0;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     println!("{:>7} {:>6} {:>5} {:>8} {:>8}  durations", "speed", "iters", "warm", "COT", "stride");
-    let rows = sweep::sweep(&problem, &speeds, &args.output, |r| {
+    let rows = sweep::sweep(&problem, speeds, &args.output, |r| {
         let durations: Vec<String> = r.domain_durations.iter().map(|d| format!("{d:.3}")).collect();
         println!(
             "{:>7.2} {:>6} {:>5} {:>8.4} {:>8.4}  {}{}",
@@ -80,5 +95,7 @@ mod tests {
         assert!(parse_speeds("1:2").unwrap_err().to_string().contains("FROM:TO:STEP"));
         assert!(parse_speeds("2:1:0.5").is_err());
         assert!(parse_speeds("fast").unwrap_err().to_string().contains("`fast`"));
+        assert!(parse_speeds("0.5:5:1e-300").unwrap_err().to_string().contains("limit"));
+        assert!(parse_speeds("1:2:nan").is_err() && parse_speeds("nan").is_err() && parse_speeds("inf").is_err());
     }
 }

@@ -23,6 +23,10 @@ pub struct VerifyArgs {
 
 /// Runs the subcommand; returns whether the solution passed.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<bool> {
+    if let Some(out) = &args.json {
+        gaitopt::solution::check_writable(out)
+            .with_context(|| format!("{}: cannot write the report there", out.display()))?;
+    }
     let solution = SolutionFile::load(&args.solution)?;
     let problem = Problem::load(&verify::problem_path(&solution, &args.solution))?;
     let report = verify::verify_against(&solution, &problem, &Tolerances::default())
@@ -31,7 +35,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<bool> {
     writeln!(stdout, "{report}")?;
     if let Some(out) = &args.json {
         let text = serde_json::to_string_pretty(&report)?;
-        std::fs::write(out, text).with_context(|| format!("cannot write the report to {}", out.display()))?;
+        gaitopt::solution::write_atomically(out, text.as_bytes()).with_context(|| format!("cannot write the report to {}", out.display()))?;
         writeln!(stdout, "report written to {}", out.display())?;
     }
     Ok(report.passed)
