@@ -133,6 +133,19 @@ pub enum ModelError {
         /// What is wrong.
         reason: String,
     },
+    /// An attribute is missing, not a number, has the wrong count of numbers, is not finite or
+    /// is out of any physical range.
+    #[error("{file}: {element}, field `{field}`: {reason}")]
+    BadAttribute {
+        /// The file.
+        file: String,
+        /// The link or joint, e.g. "link `trunk`".
+        element: String,
+        /// The path of the attribute below it, e.g. `inertial.mass.value`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
     /// A requested contact frame is not a link of the model.
     #[error("{file}: contact frame `{frame}` is not a link of the model")]
     UnknownContactFrame {
@@ -141,6 +154,81 @@ pub enum ModelError {
         /// The requested frame.
         frame: String,
     },
+}
+
+/// The largest mass of one link, kg.
+pub const MAX_MASS: f64 = 1e4;
+
+/// The largest moment or product of inertia of one link, kg m^2.
+pub const MAX_MOMENT: f64 = 1e4;
+
+/// The largest offset of an `<origin>`, m.
+pub const MAX_OFFSET: f64 = 100.0;
+
+/// Numeric attributes by element: (element, attribute, how many numbers, required).
+const NUMERIC_ATTRIBUTES: &[(&str, &str, usize, bool)] = &[
+    ("origin", "xyz", 3, false),
+    ("origin", "rpy", 3, false),
+    ("mass", "value", 1, true),
+    ("inertia", "ixx", 1, true),
+    ("inertia", "ixy", 1, true),
+    ("inertia", "ixz", 1, true),
+    ("inertia", "iyy", 1, true),
+    ("inertia", "iyz", 1, true),
+    ("inertia", "izz", 1, true),
+    ("axis", "xyz", 3, true),
+    ("limit", "lower", 1, false),
+    ("limit", "upper", 1, false),
+    ("limit", "effort", 1, false),
+    ("limit", "velocity", 1, false),
+    ("dynamics", "damping", 1, false),
+    ("dynamics", "friction", 1, false),
+    ("box", "size", 3, true),
+    ("cylinder", "radius", 1, true),
+    ("cylinder", "length", 1, true),
+    ("sphere", "radius", 1, true),
+    ("capsule", "radius", 1, true),
+    ("capsule", "length", 1, true),
+    ("mesh", "scale", 3, false),
+    ("color", "rgba", 4, false),
+    ("mimic", "multiplier", 1, false),
+    ("mimic", "offset", 1, false),
+    ("safety_controller", "soft_lower_limit", 1, false),
+    ("safety_controller", "soft_upper_limit", 1, false),
+    ("safety_controller", "k_position", 1, false),
+    ("safety_controller", "k_velocity", 1, true),
+    ("calibration", "rising", 1, false),
+    ("calibration", "falling", 1, false),
+];
+
+/// Checks the numeric attributes of one element below a link or joint (`path` is the element's
+/// path below it, e.g. `inertial.origin`): each present one holds the right count of finite
+/// numbers, required ones are present, offsets are at most [`MAX_OFFSET`].
+fn check_numbers(e: &BytesStart, tag: &str, path: &str) -> Result<(), (String, String)> {
+    for &(element, attribute, count, required) in NUMERIC_ATTRIBUTES.iter().filter(|a| a.0 == tag) {
+        let field = format!("{path}.{attribute}");
+        let value = e.attributes().flatten().find(|a| a.key.as_ref() == attribute.as_bytes());
+        let Some(value) = value else {
+            if required {
+                return Err((field, format!("<{element}> has no `{attribute}` attribute")));
+            }
+            continue;
+        };
+        let text = value.unescape_value().map(|v| v.into_owned()).unwrap_or_default();
+        let numbers: Vec<Option<f64>> = text.split_whitespace().map(|t| t.parse::<f64>().ok()).collect();
+        let expected = if count == 1 { "a number".to_string() } else { format!("{count} numbers") };
+        if numbers.len() != count || numbers.iter().any(Option::is_none) {
+            return Err((field, format!("`{text}` is not {expected}")));
+        }
+        let numbers: Vec<f64> = numbers.into_iter().flatten().collect();
+        if numbers.iter().any(|v| !v.is_finite()) {
+            return Err((field, format!("`{text}` is not finite")));
+        }
+        if tag == "origin" && attribute == "xyz" && numbers.iter().any(|v| v.abs() > MAX_OFFSET) {
+            return Err((field, format!("`{text}`: an offset beyond {MAX_OFFSET} m is not a robot's")));
+        }
+    }
+    Ok(())
 }
 
 /// What urdf-rs does not tell: which links have an `<inertial>` element, and which attributes
@@ -158,13 +246,17 @@ fn name_attribute(e: &BytesStart) -> Option<String> {
         .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()))
 }
 
-/// Scans the direct `<link>` and `<joint>` children of `<robot>`.
+/// Scans the `<link>` and `<joint>` children of `<robot>`: their names and types, every numeric
+/// attribute below them ([`check_numbers`]), which links have an `<inertial>` and which
+/// attributes each `<limit>` has.
 fn scan_raw(xml: &str, file: &str) -> Result<RawFacts, ModelError> {
     let mut reader = quick_xml::Reader::from_str(xml);
     let mut facts = RawFacts { links_with_inertial: HashSet::new(), limit_attributes: HashMap::new() };
-    let mut depth = 0usize;
-    // (element name, its `name` attribute) of the current depth-1 element.
-    let mut current: Option<(Vec<u8>, String)> = None;
+    // Tags of the open elements, from `<robot>` down.
+    let mut open: Vec<String> = Vec::new();
+    // The current depth-1 element: (kind, name, child tags seen directly below it).
+    let mut current: Option<(String, String, HashSet<String>)> = None;
+    let (mut links, mut joints) = (0usize, 0usize);
     loop {
         let event = reader.read_event().map_err(|e| ModelError::Parse {
             file: file.to_string(),
@@ -174,23 +266,56 @@ fn scan_raw(xml: &str, file: &str) -> Result<RawFacts, ModelError> {
             Event::Start(e) => (e, true),
             Event::Empty(e) => (e, false),
             Event::End(_) => {
-                depth = depth.saturating_sub(1);
-                if depth == 1 {
-                    current = None;
+                open.pop();
+                if open.len() == 1 {
+                    finish_element(current.take(), file)?;
                 }
                 continue;
             }
-            Event::Eof => break,
+            Event::Eof => {
+                if let Some(tag) = open.last() {
+                    return Err(ModelError::Parse {
+                        file: file.to_string(),
+                        message: format!("the file ends inside <{tag}> (truncated?)"),
+                    });
+                }
+                break;
+            }
             _ => continue,
         };
-        let tag = element.name().as_ref().to_vec();
-        if depth == 1 && (tag == b"link" || tag == b"joint") {
-            current = name_attribute(element).map(|n| (tag.clone(), n));
-        } else if depth == 2 {
-            if let Some((parent, name)) = &current {
-                if parent == b"link" && tag == b"inertial" {
+        let tag = String::from_utf8_lossy(element.name().as_ref()).into_owned();
+        let depth = open.len();
+        if depth == 1 && (tag == "link" || tag == "joint") {
+            let index = if tag == "link" { &mut links } else { &mut joints };
+            *index += 1;
+            let Some(name) = name_attribute(element) else {
+                return Err(ModelError::Parse {
+                    file: file.to_string(),
+                    message: format!("<{tag}> number {index} has no `name` attribute"),
+                });
+            };
+            if tag == "joint" && !element.attributes().flatten().any(|a| a.key.as_ref() == b"type") {
+                return Err(ModelError::Parse {
+                    file: file.to_string(),
+                    message: format!("joint `{name}` has no `type` attribute"),
+                });
+            }
+            current = Some((tag.clone(), name, HashSet::new()));
+        } else if depth >= 2 {
+            if let Some((kind, name, children)) = &mut current {
+                if depth == 2 {
+                    children.insert(tag.clone());
+                }
+                let path: Vec<&str> = open[2..].iter().map(String::as_str).chain([tag.as_str()]).collect();
+                check_numbers(element, &tag, &path.join(".")).map_err(|(field, reason)| ModelError::BadAttribute {
+                    file: file.to_string(),
+                    element: format!("{kind} `{name}`"),
+                    field,
+                    reason,
+                })?;
+                if depth == 2 && kind == "link" && tag == "inertial" {
                     facts.links_with_inertial.insert(name.clone());
-                } else if parent == b"joint" && tag == b"limit" {
+                } else if depth == 2 && kind == "joint" && tag == "limit" {
                     let keys = element
                         .attributes()
                         .flatten()
@@ -201,12 +326,26 @@ fn scan_raw(xml: &str, file: &str) -> Result<RawFacts, ModelError> {
             }
         }
         if opens {
-            depth += 1;
+            open.push(tag);
         } else if depth == 1 {
-            current = None;
+            finish_element(current.take(), file)?;
         }
     }
     Ok(facts)
+}
+
+/// Checks what a finished `<link>` or `<joint>` must contain: a joint its parent and child.
+fn finish_element(element: Option<(String, String, HashSet<String>)>, file: &str) -> Result<(), ModelError> {
+    let Some((kind, name, children)) = element else { return Ok(()) };
+    if kind == "joint" {
+        if let Some(missing) = ["parent", "child"].into_iter().find(|c| !children.contains(*c)) {
+            return Err(ModelError::Parse {
+                file: file.to_string(),
+                message: format!("joint `{name}` has no <{missing} link=\"...\"/>"),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// A rigid transform with constant figures: `x_parent = rot x_child + pos`.
@@ -357,14 +496,47 @@ fn link_inertia(link: &urdf_rs::Link, site: &Placement, file: &str) -> Result<Lu
     if i.mass.value < 0.0 {
         return Err(bad("negative mass"));
     }
+    if i.mass.value > MAX_MASS {
+        return Err(bad(&format!("mass {:e} kg is beyond {MAX_MASS:e} kg, not a robot's link", i.mass.value)));
+    }
     if m.ixx < 0.0 || m.iyy < 0.0 || m.izz < 0.0 {
         return Err(bad("negative principal moment"));
     }
+    if values[1..].iter().any(|v| v.abs() > MAX_MOMENT) {
+        return Err(bad(&format!("an inertia entry is beyond {MAX_MOMENT} kg m^2, not a robot's link")));
+    }
+    let tensor = [[m.ixx, m.ixy, m.ixz], [m.ixy, m.iyy, m.iyz], [m.ixz, m.iyz, m.izz]];
+    check_inertia_tensor(&tensor, i.mass.value).map_err(|reason| bad(&reason))?;
     let local = Placement::from_pose(&i.origin);
     let placed = site.then(&local);
-    let tensor = [[m.ixx, m.ixy, m.ixz], [m.ixy, m.iyy, m.iyz], [m.ixz, m.iyz, m.izz]];
     let inertia = mat_mul(&mat_mul(&placed.rot, &tensor), &transpose(&placed.rot));
     Ok(LumpedInertia { mass: i.mass.value, com: placed.pos, inertia })
+}
+
+/// A link's rotational inertia about its centre of mass: all zero (a point mass, or a link with
+/// no mass), or positive definite with principal moments that satisfy the triangle inequality
+/// (`I_a + I_b >= I_c`, which every real mass distribution does); a massless link has none.
+fn check_inertia_tensor(tensor: &Mat3, mass: f64) -> Result<(), String> {
+    if tensor.iter().flatten().all(|v| *v == 0.0) {
+        return Ok(());
+    }
+    if mass == 0.0 {
+        return Err("zero mass with a non-zero inertia tensor".into());
+    }
+    let matrix = nalgebra::Matrix3::from_fn(|r, c| tensor[r][c]);
+    let mut moments: Vec<f64> = matrix.symmetric_eigenvalues().iter().copied().collect();
+    moments.sort_by(f64::total_cmp);
+    let trace = moments.iter().sum::<f64>();
+    if moments[0] <= 0.0 {
+        return Err(format!("inertia tensor is not positive definite (principal moments {moments:?})"));
+    }
+    if moments[0] + moments[1] < moments[2] - 1e-9 * trace {
+        return Err(format!(
+            "principal moments {moments:?} violate the triangle inequality ({} + {} < {})",
+            moments[0], moments[1], moments[2]
+        ));
+    }
+    Ok(())
 }
 
 /// Combines the inertias of the links of one body into one.
