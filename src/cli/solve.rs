@@ -88,10 +88,19 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<Outcome> {
         eprintln!("gaitopt: interrupted (Ctrl-C); the iterate is written, marked interrupted");
         return Ok(Outcome::Interrupted);
     }
-    let report = verify::verify_against(&solution, &problem, &Tolerances::default())
-        .with_context(|| format!("cannot verify the solution in {}", output.display()))?;
-    println!("\n{report}");
-    Ok((solution.converged && report.passed).into())
+    match verify::verify_against(&solution, &problem, &Tolerances::default()) {
+        Ok(report) => {
+            println!("\n{report}");
+            Ok((solution.converged && report.passed).into())
+        }
+        // An iterate Ipopt gave up on may be beyond checking (NaN, a singular state): the solve's
+        // failure is the news, reported with Ipopt's status above.
+        Err(err) if !solution.converged => {
+            eprintln!("gaitopt: the unconverged iterate in {} cannot be verified: {err}", output.display());
+            Ok(Outcome::NotReached)
+        }
+        Err(err) => Err(err).with_context(|| format!("cannot verify the solution in {}", output.display())),
+    }
 }
 
 /// Prints the summary block of a solution.

@@ -272,7 +272,8 @@ impl Transcription {
         for (&(row, col), v) in structure.iter().zip(&values) {
             largest[row] = largest[row].max((v / x_scales[col]).abs());
         }
-        largest.iter().map(|&l| if l > MAX_ROW_GRADIENT { MAX_ROW_GRADIENT / l } else { 1.0 }).collect()
+        // A row whose gradient is not finite at the start keeps 1: Ipopt then names the invalid number.
+        largest.iter().map(|&l| if l > MAX_ROW_GRADIENT && l.is_finite() { MAX_ROW_GRADIENT / l } else { 1.0 }).collect()
     }
 }
 
