@@ -326,7 +326,10 @@ fn check_sizes(file: &ProblemFile) -> Result<(), FieldError> {
         if d.intervals == 0 || d.intervals > MAX_INTERVALS_PER_DOMAIN {
             return Err((
                 format!("gait.domains[{i}].intervals"),
-                format!("must be at least 1 and at most {MAX_INTERVALS_PER_DOMAIN} (the limit per domain), got {}", d.intervals),
+                format!(
+                    "must be at least 1 and at most {MAX_INTERVALS_PER_DOMAIN} (the limit per domain), got {}",
+                    d.intervals
+                ),
             ));
         }
         total += d.intervals;

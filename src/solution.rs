@@ -247,7 +247,11 @@ impl SolutionFile {
             };
             read(format!("field `{}`: {reason}", e.path()))
         })?;
-        solution.check().map_err(|(field, reason)| SolutionError::Invalid { file: path.to_path_buf(), field, reason })?;
+        solution.check().map_err(|(field, reason)| SolutionError::Invalid {
+            file: path.to_path_buf(),
+            field,
+            reason,
+        })?;
         Ok(solution)
     }
 

@@ -1,8 +1,8 @@
 //! One solve, end to end: problem file -> robot -> transcription -> start point -> Ipopt ->
 //! solution file with its summary. This is the library's entry point for planners and scripts.
 
-use std::path::{Path, PathBuf};
 use std::cell::Cell;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -245,8 +245,10 @@ pub fn solve_prepared(
     mut progress: impl FnMut(&IterationInfo) -> bool,
 ) -> Result<SolutionFile, SolveError> {
     let time_limit = match options.time_limit {
-        Some(t) => problem::check_time_limit(t)
-            .map_err(|reason| SolveError::Option { file: problem.path.clone(), reason: format!("time limit {reason}") })?,
+        Some(t) => problem::check_time_limit(t).map_err(|reason| SolveError::Option {
+            file: problem.path.clone(),
+            reason: format!("time limit {reason}"),
+        })?,
         None => problem.file.time_limit,
     };
     // The small barrier of a warm start only suits a start with multipliers (the same nodes);

@@ -35,7 +35,8 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<bool> {
     writeln!(stdout, "{report}")?;
     if let Some(out) = &args.json {
         let text = serde_json::to_string_pretty(&report)?;
-        gaitopt::solution::write_atomically(out, text.as_bytes()).with_context(|| format!("cannot write the report to {}", out.display()))?;
+        gaitopt::solution::write_atomically(out, text.as_bytes())
+            .with_context(|| format!("cannot write the report to {}", out.display()))?;
         writeln!(stdout, "report written to {}", out.display())?;
     }
     Ok(report.passed)

@@ -273,7 +273,10 @@ impl Transcription {
             largest[row] = largest[row].max((v / x_scales[col]).abs());
         }
         // A row whose gradient is not finite at the start keeps 1: Ipopt then names the invalid number.
-        largest.iter().map(|&l| if l > MAX_ROW_GRADIENT && l.is_finite() { MAX_ROW_GRADIENT / l } else { 1.0 }).collect()
+        largest
+            .iter()
+            .map(|&l| if l > MAX_ROW_GRADIENT && l.is_finite() { MAX_ROW_GRADIENT / l } else { 1.0 })
+            .collect()
     }
 }
 
