@@ -165,6 +165,14 @@ pub const MAX_MOMENT: f64 = 1e4;
 /// The largest offset of an `<origin>`, m.
 pub const MAX_OFFSET: f64 = 100.0;
 
+/// The joint types of the URDF format (the model supports a subset, checked later).
+const JOINT_TYPES: [&str; 7] = ["revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical"];
+
+/// Whether an element has an attribute.
+fn has_attribute(e: &BytesStart, name: &str) -> bool {
+    e.attributes().flatten().any(|a| a.key.as_ref() == name.as_bytes())
+}
+
 /// Numeric attributes by element: (element, attribute, how many numbers, required).
 const NUMERIC_ATTRIBUTES: &[(&str, &str, usize, bool)] = &[
     ("origin", "xyz", 3, false),
@@ -294,17 +302,34 @@ fn scan_raw(xml: &str, file: &str) -> Result<RawFacts, ModelError> {
                     message: format!("<{tag}> number {index} has no `name` attribute"),
                 });
             };
-            if tag == "joint" && !element.attributes().flatten().any(|a| a.key.as_ref() == b"type") {
-                return Err(ModelError::Parse {
-                    file: file.to_string(),
-                    message: format!("joint `{name}` has no `type` attribute"),
-                });
+            if tag == "joint" {
+                let kind = element.attributes().flatten().find(|a| a.key.as_ref() == b"type");
+                let kind = kind.map(|a| String::from_utf8_lossy(&a.value).into_owned());
+                if !kind.as_deref().is_some_and(|k| JOINT_TYPES.contains(&k)) {
+                    return Err(ModelError::BadAttribute {
+                        file: file.to_string(),
+                        element: format!("joint `{name}`"),
+                        field: "type".into(),
+                        reason: match kind {
+                            None => "missing".into(),
+                            Some(k) => format!("`{k}` is not a URDF joint type ({})", JOINT_TYPES.join(", ")),
+                        },
+                    });
+                }
             }
             current = Some((tag.clone(), name, HashSet::new()));
         } else if depth >= 2 {
             if let Some((kind, name, children)) = &mut current {
                 if depth == 2 {
                     children.insert(tag.clone());
+                    if kind == "joint" && (tag == "parent" || tag == "child") && !has_attribute(element, "link") {
+                        return Err(ModelError::BadAttribute {
+                            file: file.to_string(),
+                            element: format!("joint `{name}`"),
+                            field: format!("{tag}.link"),
+                            reason: format!("<{tag}> has no `link` attribute"),
+                        });
+                    }
                 }
                 let path: Vec<&str> = open[2..].iter().map(String::as_str).chain([tag.as_str()]).collect();
                 check_numbers(element, &tag, &path.join(".")).map_err(|(field, reason)| ModelError::BadAttribute {
