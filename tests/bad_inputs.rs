@@ -58,9 +58,12 @@ fn problem_with(name: &str, edit: impl FnOnce(&mut Value)) -> String {
     write(name, &serde_json::to_string_pretty(&p).unwrap())
 }
 
+/// An edit of a problem file's JSON.
+type Edit = Box<dyn FnOnce(&mut Value)>;
+
 #[test]
 fn bad_problem_files_name_the_field_and_the_limit() {
-    let cases: Vec<(&str, Box<dyn FnOnce(&mut Value)>, &[&str])> = vec![
+    let cases: Vec<(&str, Edit, &[&str])> = vec![
         (
             "huge_intervals",
             Box::new(|p| p["gait"]["domains"][0]["intervals"] = json!(1_000_000_000)),

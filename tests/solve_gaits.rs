@@ -36,6 +36,7 @@ fn ipopt_derivative_checker_finds_no_error_on_a_small_pronking_problem() {
             ("output_file".into(), report.display().to_string().into()),
             ("file_print_level".into(), 4.into()),
         ],
+        ..SolveOptions::default()
     };
     let solution = solve(&problem, &options, |_| true).unwrap();
     assert!(!solution.converged, "zero iterations cannot converge");

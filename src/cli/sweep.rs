@@ -40,7 +40,7 @@ fn parse_speeds(text: &str) -> anyhow::Result<Vec<f64>> {
             bail!("--speeds: FROM:TO:STEP needs FROM <= TO and STEP > 0, got `{text}`");
         }
         let count = ((to - from) / step + 1e-9).floor() + 1.0;
-        if !(count <= MAX_SPEEDS as f64) {
+        if count.is_nan() || count > MAX_SPEEDS as f64 {
             bail!("--speeds: `{text}` makes {count:.3e} speeds; the limit is {MAX_SPEEDS}");
         }
         let count = count as usize;
