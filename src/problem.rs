@@ -84,10 +84,11 @@ pub const DEFAULT_TIME_LIMIT: f64 = 600.0;
 pub const MAX_TIME_LIMIT: f64 = 604_800.0;
 
 /// The most collocation intervals one domain may have (the shipped files use 10).
-pub const MAX_INTERVALS_PER_DOMAIN: usize = 500;
+pub const MAX_INTERVALS_PER_DOMAIN: usize = 200;
 
-/// The most collocation intervals of all domains together.
-pub const MAX_INTERVALS: usize = 2000;
+/// The most collocation intervals of all domains together (at 600, about 42 000 variables,
+/// Ipopt's first iteration alone takes some 3.5 s).
+pub const MAX_INTERVALS: usize = 600;
 
 /// The longest a domain may last, s (the paper's domains last tenths of a second).
 pub const MAX_DURATION: f64 = 100.0;
