@@ -67,12 +67,21 @@ fn bad_problem_files_name_the_field_and_the_limit() {
         (
             "huge_intervals",
             Box::new(|p| p["gait"]["domains"][0]["intervals"] = json!(1_000_000_000)),
-            &["gait.domains[0].intervals", "500"],
+            &["gait.domains[0].intervals", "200"],
         ),
         (
             "negative_intervals",
             Box::new(|p| p["gait"]["domains"][1]["intervals"] = json!(-3)),
             &["gait.domains[1].intervals"],
+        ),
+        (
+            "too_many_intervals",
+            Box::new(|p| {
+                for d in p["gait"]["domains"].as_array_mut().unwrap() {
+                    d["intervals"] = json!(180);
+                }
+            }),
+            &["gait.domains", "720 intervals", "600"],
         ),
         ("huge_speed", Box::new(|p| p["speed"] = json!(1e9)), &["speed", "cannot be reached", "m/s"]),
         ("negative_speed", Box::new(|p| p["speed"] = json!(-2.0)), &["speed", "positive"]),
