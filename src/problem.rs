@@ -282,7 +282,8 @@ impl Problem {
         }
         validate(&file).map_err(|(field, reason)| schema(field, reason))?;
         if !file.model.is_file() {
-            return Err(schema("model".into(), format!("no such file: {}", file.model.display())));
+            let what = if file.model.is_dir() { "a folder, not a file" } else { "no such file" };
+            return Err(schema("model".into(), format!("{what}: {}", file.model.display())));
         }
         let gait = build_gait(&file).map_err(|(field, reason)| schema(field, reason))?;
         Ok(Problem { path: path.to_path_buf(), file, gait })
@@ -400,7 +401,11 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
             if !solution.is_file() {
                 return Err((
                     "initial_guess.warm_start.solution".into(),
-                    format!("no such file: {}", solution.display()),
+                    format!(
+                        "{}: {}",
+                        if solution.is_dir() { "a folder, not a file" } else { "no such file" },
+                        solution.display()
+                    ),
                 ));
             }
         }
