@@ -78,7 +78,7 @@ pub struct ProblemFile {
 }
 
 /// The time limit of a solve whose problem file gives none, s.
-pub const DEFAULT_TIME_LIMIT: f64 = 600.0;
+pub const DEFAULT_TIME_LIMIT: f64 = 120.0;
 
 /// The largest time limit a problem file or the command line may ask for, s (a week).
 pub const MAX_TIME_LIMIT: f64 = 604_800.0;

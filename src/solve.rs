@@ -92,9 +92,9 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
                 file: problem.path.clone(),
                 field: "speed".into(),
                 reason: format!(
-                    "{} m/s cannot be reached: the model's joint speed limits, its dimensions, the pitch range, \
-                     the touch-down velocity window and the domains' shortest durations allow at most {bound:.4e} m/s \
-                     (a loose necessary bound, see the README)",
+                    "{} m/s cannot be reached: with the stance foot fixed the model's legs and the domains' \
+                     shortest stance duration, and with the friction coefficient the longest stride, allow at \
+                     most {bound:.1} m/s (a loose necessary bound, see the README)",
                     file.speed
                 ),
             });
@@ -131,81 +131,43 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
     Ok(transcription)
 }
 
-/// An upper bound on the average speed any motion of the problem can have, or `None` where the
-/// problem leaves it unbounded (joint speeds not limited by the model). Loose but safe; every step
-/// only overestimates:
+/// An upper bound on the average speed any motion of the problem can have (`None` for a gait
+/// without stance). Loose but safe; every step only overestimates:
 ///
-/// - `R`: the farthest any body's centre of mass, joint or foot frame can be from the trunk
-///   frame's origin (the sum of the joint offsets along its chain plus its own offset).
-/// - In a stance domain the centre of mass stays within `2R` of the fixed stance foot, so it moves
-///   at most `4R`.
-/// - In flight the horizontal velocity of the centre of mass is constant, and at touch-down the
-///   landing foot's horizontal speed is at most `h` (the touch-down window). The foot's velocity
-///   relative to the centre of mass is at most `2R w + 4 n q R` (pitch rate `w`, at most `n` joints
-///   in a chain, joint speeds at most `q`).
-/// - The pitch rate in flight: the angular momentum `L = I w + c` about the centre of mass is
-///   constant, the joints' part `|c| <= C = sum_b (tr I_b + m_b (2R)^2) n_b q` (body `b` turning
-///   at most `n_b q` relative to the trunk, its centre of mass within `2R` of the system's and
-///   moving at most `n_b q 2R` relative to the trunk; the system's own relative velocity drops out
-///   of a moment about the centre of mass), and the composite inertia `I_min <= I <= I_max` (the
-///   trunk's own pitch inertia; the sum of every body's trace plus `m_b (2R)^2`). The pitch stays within its range `P` over a flight of at least
-///   `t_min` seconds, so `|L| <= I_max (P / t_min + C / I_min)` and `|w| <= (|L| + C) / I_min`.
+/// - A stance foot is fixed, the trunk frame's origin stays within `R_f` of it (the joint offsets
+///   along the foot's chain) and the centre of mass within `R_c` of the origin (the mass-weighted
+///   mean of the bodies' chain lengths), so in a stance domain of `t_d` seconds the centre of mass
+///   moves at most `2 (R_f + R_c)` forward: at some instant its forward velocity is at most
+///   `2 (R_f + R_c) / t_d`.
+/// - Only the ground pushes forward, inside the friction cone (forces and impulses alike), and
+///   over a stride of `T` seconds its vertical impulse is exactly `M g T` (the vertical velocity
+///   is periodic), so the forward velocity, periodic too, varies by at most `mu g T / 2`.
 ///
-/// The speed over a stride is then at most `v_flight + 4 R n_stance / T_min`, with `T_min` the
-/// sum of the domains' shortest durations.
+/// The average speed is at most the largest forward velocity:
+/// `2 (R_f + R_c) / t_d + mu g T / 2`, with the longest shortest stance duration for `t_d` and
+/// the sum of the domains' longest durations for `T`.
 pub fn speed_bound(robot: &Robot, problem: &Problem) -> Option<f64> {
     use crate::model::BASE_DOF;
-    let file = &problem.file;
     let model = &robot.model;
-    if !file.bounds.model_velocity_limits {
-        return None;
-    }
-    let q = model.joint_limits().iter().map(|l| l.velocity).fold(0.0, f64::max);
-    let trunk = BASE_DOF - 1;
-    let i_min = model.inertias.get(trunk)?.inertia_com[1];
-    if !(q.is_finite() && i_min > 0.0) {
-        return None;
-    }
     let norm = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-    // Distance bound from the trunk origin and number of moving joints (the held ones stay at 0)
-    // of each joint's chain.
-    let held = robot.map.held_joints();
-    let mut reach = vec![0.0; model.joints.len()];
-    let mut depth = vec![0usize; model.joints.len()];
+    // The sum of the joint offsets from the trunk frame to each joint.
+    let mut chain = vec![0.0; model.joints.len()];
     for (j, joint) in model.joints.iter().enumerate().skip(BASE_DOF) {
-        let parent = joint.parent.unwrap_or(trunk);
-        reach[j] = reach.get(parent).copied().unwrap_or(0.0) + norm(&joint.origin_pos);
-        let moves = !held.contains(&(j - BASE_DOF));
-        depth[j] = depth.get(parent).copied().unwrap_or(0) + moves as usize;
+        chain[j] = joint.parent.and_then(|p| chain.get(p).copied()).unwrap_or(0.0) + norm(&joint.origin_pos);
     }
-    let bodies = (trunk..model.joints.len()).map(|b| (b, &model.inertias[b]));
-    let mut r = 0.0f64;
-    for (b, inertia) in bodies.clone() {
-        r = r.max(reach[b] + norm(&inertia.com));
-    }
-    for frame in &model.frames {
-        r = r.max(reach.get(frame.body).copied().unwrap_or(0.0) + norm(&frame.pos));
-    }
-    let n = depth.iter().copied().max().unwrap_or(0) as f64;
-    let trace = |i: &crate::model::BodyInertia| i.inertia_com[0] + i.inertia_com[1] + i.inertia_com[2];
-    let i_max: f64 = bodies.clone().map(|(_, i)| trace(i) + i.mass * 4.0 * r * r).sum();
-    let coupling: f64 = bodies.map(|(b, i)| (trace(i) + i.mass * 4.0 * r * r) * depth[b] as f64 * q).sum();
-    let pitch = (file.bounds.pitch_deg[1] - file.bounds.pitch_deg[0]).to_radians();
-    let h = file.touchdown_velocity.horizontal.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    let foot_reach = model
+        .contacts
+        .iter()
+        .filter_map(|&c| model.frames.get(c))
+        .map(|f| chain.get(f.body).copied().unwrap_or(0.0) + norm(&f.pos))
+        .fold(0.0, f64::max);
+    let mass = model.total_mass();
+    let com_reach = model.inertias.iter().zip(&chain).map(|(i, r)| i.mass * (r + norm(&i.com))).sum::<f64>() / mass;
     let domains = &problem.gait.domains;
-    let shortest: f64 = domains.iter().map(|d| d.duration_bounds.0).sum();
-    let stance_domains = domains.iter().filter(|d| !d.is_flight()).count() as f64;
-    let flight = domains.iter().filter(|d| d.is_flight()).map(|d| d.duration_bounds.0).reduce(f64::min);
-    let v_flight = match flight {
-        None => 0.0,
-        Some(t_min) => {
-            let momentum = i_max * (pitch / t_min + coupling / i_min);
-            let pitch_rate = (momentum + coupling) / i_min;
-            h + 2.0 * r * pitch_rate + 4.0 * n * q * r
-        }
-    };
-    let bound = v_flight + 4.0 * r * stance_domains / shortest;
-    bound.is_finite().then_some(bound)
+    let stance = domains.iter().filter(|d| !d.is_flight()).map(|d| d.duration_bounds.0).reduce(f64::max)?;
+    let stride: f64 = domains.iter().map(|d| d.duration_bounds.1).sum();
+    let bound = 2.0 * (foot_reach + com_reach) / stance + problem.file.friction * crate::model::GRAVITY * stride / 2.0;
+    (bound.is_finite() && mass > 0.0).then_some(bound)
 }
 
 /// Applies one option from JSON: strings as string options, integers as integer options (the

@@ -84,6 +84,7 @@ fn bad_problem_files_name_the_field_and_the_limit() {
             &["gait.domains", "720 intervals", "600"],
         ),
         ("huge_speed", Box::new(|p| p["speed"] = json!(1e9)), &["speed", "cannot be reached", "m/s"]),
+        ("fast_speed", Box::new(|p| p["speed"] = json!(60.0)), &["speed", "cannot be reached", "46.4 m/s"]),
         ("negative_speed", Box::new(|p| p["speed"] = json!(-2.0)), &["speed", "positive"]),
         ("string_speed", Box::new(|p| p["speed"] = json!("fast")), &["speed", "invalid type"]),
         ("null_speed", Box::new(|p| p["speed"] = Value::Null), &["speed"]),
