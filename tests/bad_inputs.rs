@@ -23,6 +23,15 @@ fn scratch() -> &'static Path {
     })
 }
 
+/// Called at the end of each test: the last of the four removes the folder.
+fn done() {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static FINISHED: AtomicUsize = AtomicUsize::new(0);
+    if FINISHED.fetch_add(1, Ordering::SeqCst) + 1 == 4 {
+        let _ = std::fs::remove_dir_all(scratch());
+    }
+}
+
 /// Runs gaitopt; returns its exit code and stderr, checking that it took under 10 s and did not
 /// panic.
 fn gaitopt(args: &[&str]) -> (Option<i32>, String) {
@@ -154,6 +163,7 @@ fn bad_problem_files_name_the_field_and_the_limit() {
     let empty = write("empty.json", "");
     refused(&["solve", &empty], &[&empty]);
     refused(&["solve", "no_such_problem.json"], &["no_such_problem.json", "cannot read"]);
+    done();
 }
 
 /// The A1 URDF with one substitution (which must apply).
@@ -213,6 +223,7 @@ fn bad_urdfs_name_the_link_or_joint_and_the_field() {
     let xml = std::fs::read_to_string(repo("models/a1.urdf")).unwrap();
     let truncated = write("truncated.urdf", &xml[..xml.len() / 2]);
     refused(&["model", &truncated, "--state", &state], &[&truncated, "truncated"]);
+    done();
 }
 
 /// A real (unconverged, 3-iteration) PF solution file, written once.
@@ -291,6 +302,7 @@ fn bad_solution_files_are_refused_by_verify_and_warm_start() {
         }),
     );
     refused(&["verify", &fewer], &["domains[1].points"]);
+    done();
 }
 
 #[test]
@@ -322,4 +334,5 @@ fn bad_command_line_values_are_refused_by_the_parser() {
     refused(&["model", repo("models/a1.urdf").to_str().unwrap(), "--state", &short], &[&short, "`q`", "length"]);
     let (code, _) = gaitopt(&["--help"]);
     assert_eq!(code, Some(0));
+    done();
 }
