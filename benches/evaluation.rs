@@ -2,10 +2,14 @@
 //! guess), one call of each evaluation Ipopt makes per iteration, and the work after the solve
 //! (summary, analysis, solution file, verify).
 //!
-//! `cargo bench --bench evaluation [-- NAME]` (a shipped problem like `bg_2ms`, the default).
+//! `cargo bench --bench evaluation [-- NAME] [--at-start]` (a shipped problem like `bg_2ms`, the
+//! default). `--at-start` skips the solve and evaluates at the heuristic start with unit
+//! multipliers, 20 calls of each, without timing (a fixed workload to count instructions with
+//! `valgrind --tool=callgrind`).
 
 mod common;
 
+use std::hash::Hasher;
 use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
@@ -31,6 +35,9 @@ fn main() {
     let problem = Problem::load(&path).unwrap_or_else(|e| panic!("{e}"));
     let options = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
 
+    if std::env::args().any(|a| a == "--at-start") {
+        return at_start(&problem, &options);
+    }
     time_per_call("set-up: robot, tapes, transcription, guess", || prepare(&problem, &options).map(|t| t.start.len()));
     let solution = once("solve (whole, for the points below)", || solve(&problem, &options, |_| true))
         .unwrap_or_else(|e| panic!("{e}"));
@@ -77,4 +84,27 @@ fn main() {
     time_per_call("verify (with forward simulation)", || {
         verify_against(&solution, &problem, &Tolerances::default()).map(|r| r.passed).unwrap_or(false)
     });
+}
+
+/// 20 rounds of the evaluations of one iteration at the heuristic start (unit multipliers), and
+/// a checksum of the bits of every value (equal checksums: identical results).
+fn at_start(problem: &Problem, options: &SolveOptions) {
+    let mut t = prepare(problem, options).unwrap_or_else(|e| panic!("{e}"));
+    let x = t.start.clone();
+    let (n, m) = (t.num_variables(), t.num_constraints());
+    let lambda: Vec<f64> = (0..m).map(|i| 1.0 + 0.01 * (i % 13) as f64).collect();
+    let (nj, nh) = (t.jacobian_structure().len(), t.hessian_structure().len());
+    let (mut g, mut grad, mut jac, mut hess) = (vec![0.0; m], vec![0.0; n], vec![0.0; nj], vec![0.0; nh]);
+    let mut checksum = std::hash::DefaultHasher::new();
+    for _ in 0..20 {
+        t.constraints(&x, &mut g).expect("constraints");
+        let f = t.objective(&x).expect("objective");
+        t.objective_gradient(&x, &mut grad).expect("gradient");
+        t.jacobian_values(&x, &mut jac).expect("Jacobian");
+        t.hessian_values(&x, 1.0, &lambda, &mut hess).expect("Hessian");
+        for values in [&g[..], &[f], &grad, &jac, &hess] {
+            values.iter().for_each(|v| checksum.write_u64(v.to_bits()));
+        }
+    }
+    println!("20 rounds at the start: checksum {:016x}", checksum.finish());
 }

@@ -295,6 +295,28 @@ fn add_scaled<const FMA: bool>(acc: &mut Block, s: f64, x: &Block) {
     }
 }
 
+/// `v[i]` without a bounds check, for the sweeps' inner loops.
+///
+/// # Safety
+/// `i < v.len()`. The sweeps only pass indices of their tape's schedules, which
+/// [`TapeData::check_indices`] bounds by the tape's sizes once at compilation, into buffers they
+/// have just grown to (at least) those sizes.
+#[inline(always)]
+unsafe fn at<T>(v: &[T], i: usize) -> &T {
+    debug_assert!(i < v.len());
+    unsafe { v.get_unchecked(i) }
+}
+
+/// `&mut v[i]` without a bounds check.
+///
+/// # Safety
+/// As for [`at`].
+#[inline(always)]
+unsafe fn at_mut<T>(v: &mut [T], i: usize) -> &mut T {
+    debug_assert!(i < v.len());
+    unsafe { v.get_unchecked_mut(i) }
+}
+
 impl Tape {
     /// Records `f` at the point (x0, p0): `x` are the differentiable inputs, `p` parameters
     /// (values given at each evaluation, no derivatives). Panics inside `f` propagate and leave
@@ -406,8 +428,9 @@ fn jacobian_sweeps_avx2(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
 /// The reverse passes of a Jacobian call (values and partials must be current).
 #[inline(always)]
 fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
-    grow(&mut ws.adjoint_lanes, d.num_active());
-    let (pa, pb, adj) = (&ws.pa, &ws.pb, &mut ws.adjoint_lanes);
+    let (n_active, n_ops) = (d.num_active(), d.active.kinds.len());
+    grow(&mut ws.adjoint_lanes, n_active);
+    let (pa, pb, adj) = (&ws.pa[..n_ops], &ws.pb[..n_ops], &mut ws.adjoint_lanes[..n_active]);
     let base = 1 + d.num_inputs;
     let mut start = 0;
     for group in &d.jacobian_groups {
@@ -418,10 +441,13 @@ fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut 
         }
         for step in &d.jacobian_steps[start..group.steps_end] {
             let j = step.op as usize;
-            let r = base + j;
-            let g = std::mem::replace(&mut adj[r], ZERO);
-            add_scaled::<FMA>(&mut adj[step.a as usize], pa[j], &g);
-            add_scaled::<FMA>(&mut adj[step.b as usize], pb[j], &g);
+            // SAFETY: steps name operations below `n_ops` and active indices below `n_active`
+            // (check_indices), the lengths of `pa`, `pb` and `adj`.
+            unsafe {
+                let g = std::mem::replace(at_mut(adj, base + j), ZERO);
+                add_scaled::<FMA>(at_mut(adj, step.a as usize), *at(pa, j), &g);
+                add_scaled::<FMA>(at_mut(adj, step.b as usize), *at(pb, j), &g);
+            }
         }
         start = group.steps_end;
         for (lane, &k) in group.outputs.iter().enumerate() {
@@ -491,36 +517,47 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
     for h in [&mut ws.haa, &mut ws.hab, &mut ws.hbb] {
         grow(h, n_ops);
     }
-    let (pa, pb, vals) = (&ws.pa, &ws.pb, &ws.values);
+    let (pa, pb) = (&ws.pa[..n_ops], &ws.pb[..n_ops]);
+    let vals = &ws.values[..d.first_op_slot + d.kinds.len()];
+    let (haa, hab, hbb) = (&mut ws.haa[..n_ops], &mut ws.hab[..n_ops], &mut ws.hbb[..n_ops]);
 
-    let u = &mut ws.adjoint;
+    let u = &mut ws.adjoint[..n_active];
     for (&out, &weight) in d.output_active.iter().zip(w) {
         if out != PASSIVE {
             u[out as usize] += weight;
         }
     }
     for j in (0..n_ops).rev() {
-        let ur = std::mem::replace(&mut u[base + j], 0.0);
-        u[act.da[j] as usize] += pa[j] * ur;
-        u[act.db[j] as usize] += pb[j] * ur;
-        let class = act.class[j];
-        let (haa, hab, hbb) = if class.is_linear() {
-            (0.0, 0.0, 0.0)
-        } else {
-            let (va, vb, vr) = (vals[act.va[j] as usize], vals[act.vb[j] as usize], vals[act.vr[j] as usize]);
-            let (haa, hab, hbb) = second_partials(act.kinds[j], va, vb, vr, pa[j]);
-            if class.has_one_operand() {
-                (pick(act.operand[j], haa, hbb, haa + 2.0 * hab + hbb), 0.0, 0.0)
+        // SAFETY: `j < n_ops`, the length of the per-operation arrays; operands are active
+        // indices below `n_active` and value slots below the number of slots (check_indices),
+        // the lengths of `u` and `vals`.
+        unsafe {
+            let ur = std::mem::replace(at_mut(u, base + j), 0.0);
+            *at_mut(u, *at(&act.da, j) as usize) += *at(pa, j) * ur;
+            *at_mut(u, *at(&act.db, j) as usize) += *at(pb, j) * ur;
+            let class = *at(&act.class, j);
+            let (a2, ab, b2) = if class.is_linear() {
+                (0.0, 0.0, 0.0)
             } else {
-                (haa, hab, hbb)
-            }
-        };
-        (ws.haa[j], ws.hab[j], ws.hbb[j]) = (ur * haa, ur * hab, ur * hbb);
+                let (va, vb, vr) = (
+                    *at(vals, *at(&act.va, j) as usize),
+                    *at(vals, *at(&act.vb, j) as usize),
+                    *at(vals, *at(&act.vr, j) as usize),
+                );
+                let (a2, ab, b2) = second_partials(*at(&act.kinds, j), va, vb, vr, *at(pa, j));
+                if class.has_one_operand() {
+                    (pick(*at(&act.operand, j), a2, b2, a2 + 2.0 * ab + b2), 0.0, 0.0)
+                } else {
+                    (a2, ab, b2)
+                }
+            };
+            (*at_mut(haa, j), *at_mut(hab, j), *at_mut(hbb, j)) = (ur * a2, ur * ab, ur * b2);
+        }
     }
     u[..base].fill(0.0);
 
-    let (tan, w2) = (&mut ws.tangent, &mut ws.adjoint2);
-    let (haa, hab, hbb) = (&ws.haa, &ws.hab, &ws.hbb);
+    let (tan, w2) = (&mut ws.tangent[..n_active], &mut ws.adjoint2[..n_active]);
+    let (haa, hab, hbb) = (&*haa, &*hab, &*hbb);
     let (mut forward_start, mut reverse_start, mut reads_start) = (0, 0, 0);
     tan[SINK] = NO_DIRECTIONS;
     let mut seeds = d.seeds.iter().peekable();
@@ -534,45 +571,51 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
             row[dir as usize % HESSIAN_LANES] = 1.0;
             seeds.next();
         }
+        // SAFETY (both passes): steps name operations below `n_ops` and active indices below
+        // `n_active` (check_indices), the lengths of the per-operation arrays, `tan` and `w2`.
         for step in &d.hessian_forward[forward_start..schedule.forward_end] {
             let j = step.op as usize;
-            let (ta, tb) = (tan[step.ta as usize], tan[step.tb as usize]);
-            let mut t = scaled(pa[j], &ta);
-            add_scaled_to::<FMA>(&mut t, pb[j], &tb);
-            tan[base + j] = t;
+            unsafe {
+                let (ta, tb) = (at(tan, step.ta as usize), at(tan, step.tb as usize));
+                let mut t = scaled(*at(pa, j), ta);
+                add_scaled_to::<FMA>(&mut t, *at(pb, j), tb);
+                *at_mut(tan, base + j) = t;
+            }
         }
         for step in &d.hessian_reverse[reverse_start..schedule.reverse_end] {
             let j = step.op as usize;
             let (a, b) = (step.a as usize, step.b as usize);
-            let (p, q) = (pa[j], pb[j]);
-            let s = std::mem::replace(&mut w2[base + j], NO_DIRECTIONS);
-            match step.class {
-                Class::Linear1 => add_scaled_to::<FMA>(&mut w2[a], p, &s),
-                Class::Linear2 => {
-                    add_scaled_to::<FMA>(&mut w2[a], p, &s);
-                    add_scaled_to::<FMA>(&mut w2[b], q, &s);
-                }
-                Class::Nonlinear1 => {
-                    let mut da = scaled(p, &s);
-                    add_scaled_to::<FMA>(&mut da, haa[j], &tan[step.ta as usize]);
-                    add_to(&mut w2[a], &da);
-                }
-                Class::Product => {
-                    let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
-                    add_scaled_to::<FMA>(&mut da, hab[j], &tan[step.tb as usize]);
-                    add_scaled_to::<FMA>(&mut db, hab[j], &tan[step.ta as usize]);
-                    add_to(&mut w2[a], &da);
-                    add_to(&mut w2[b], &db);
-                }
-                Class::Quotient => {
-                    let (ta, tb) = (tan[step.ta as usize], tan[step.tb as usize]);
-                    let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
-                    add_scaled_to::<FMA>(&mut da, haa[j], &ta);
-                    add_scaled_to::<FMA>(&mut da, hab[j], &tb);
-                    add_scaled_to::<FMA>(&mut db, hab[j], &ta);
-                    add_scaled_to::<FMA>(&mut db, hbb[j], &tb);
-                    add_to(&mut w2[a], &da);
-                    add_to(&mut w2[b], &db);
+            unsafe {
+                let (p, q) = (*at(pa, j), *at(pb, j));
+                let s = std::mem::replace(at_mut(w2, base + j), NO_DIRECTIONS);
+                match step.class {
+                    Class::Linear1 => add_scaled_to::<FMA>(at_mut(w2, a), p, &s),
+                    Class::Linear2 => {
+                        add_scaled_to::<FMA>(at_mut(w2, a), p, &s);
+                        add_scaled_to::<FMA>(at_mut(w2, b), q, &s);
+                    }
+                    Class::Nonlinear1 => {
+                        let mut da = scaled(p, &s);
+                        add_scaled_to::<FMA>(&mut da, *at(haa, j), at(tan, step.ta as usize));
+                        add_to(at_mut(w2, a), &da);
+                    }
+                    Class::Product => {
+                        let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
+                        add_scaled_to::<FMA>(&mut da, *at(hab, j), at(tan, step.tb as usize));
+                        add_scaled_to::<FMA>(&mut db, *at(hab, j), at(tan, step.ta as usize));
+                        add_to(at_mut(w2, a), &da);
+                        add_to(at_mut(w2, b), &db);
+                    }
+                    Class::Quotient => {
+                        let (ta, tb) = (at(tan, step.ta as usize), at(tan, step.tb as usize));
+                        let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
+                        add_scaled_to::<FMA>(&mut da, *at(haa, j), ta);
+                        add_scaled_to::<FMA>(&mut da, *at(hab, j), tb);
+                        add_scaled_to::<FMA>(&mut db, *at(hab, j), ta);
+                        add_scaled_to::<FMA>(&mut db, *at(hbb, j), tb);
+                        add_to(at_mut(w2, a), &da);
+                        add_to(at_mut(w2, b), &db);
+                    }
                 }
             }
         }
@@ -758,7 +801,7 @@ impl TapeData {
             })
             .collect();
 
-        TapeData {
+        let data = TapeData {
             num_inputs: nx,
             num_params: np,
             partial_rules: PartialRules::new(&active),
@@ -780,6 +823,55 @@ impl TapeData {
             hessian_forward,
             hessian_reverse,
             hessian_reads,
+        };
+        data.check_indices();
+        data
+    }
+
+    /// Asserts the bounds the sweeps' unchecked accesses rely on: every operation index is
+    /// below the number of active operations, every active index below the number of active
+    /// values, every value slot below the number of slots (and an operation's operands below
+    /// its own slot).
+    fn check_indices(&self) {
+        let (n_ops, n_active) = (self.active.kinds.len(), self.num_active());
+        let n_slots = self.first_op_slot + self.kinds.len();
+        let op = |j: u32| assert!((j as usize) < n_ops, "gaitopt::ad: operation index out of range");
+        let active = |i: u32| assert!((i as usize) < n_active, "gaitopt::ad: active index out of range");
+        let slot = |i: u32| assert!((i as usize) < n_slots, "gaitopt::ad: value slot out of range");
+        assert!(self.kinds.len() == self.lhs.len() && self.lhs.len() == self.rhs.len());
+        for (k, (&a, &b)) in self.lhs.iter().zip(&self.rhs).enumerate() {
+            assert!(((a.max(b)) as usize) < self.first_op_slot + k, "gaitopt::ad: operand after its operation");
+        }
+        let act = &self.active;
+        for len in [act.class.len(), act.operand.len(), act.va.len(), act.vb.len(), act.vr.len(), act.da.len()] {
+            assert_eq!(len, n_ops);
+        }
+        assert_eq!(act.db.len(), n_ops);
+        act.va.iter().chain(&act.vb).chain(&act.vr).for_each(|&i| slot(i));
+        act.da.iter().chain(&act.db).for_each(|&i| active(i));
+        let rules = &self.partial_rules;
+        assert!(rules.constant_pa.len() == n_ops && rules.constant_pb.len() == n_ops);
+        for &(j, v) in &rules.by_value {
+            op(j);
+            slot(v);
+        }
+        for &(j, a, b) in &rules.products {
+            op(j);
+            slot(a);
+            slot(b);
+        }
+        rules.general.iter().for_each(|&j| op(j));
+        for s in &self.jacobian_steps {
+            op(s.op);
+            [s.a, s.b].into_iter().for_each(active);
+        }
+        for s in &self.hessian_forward {
+            op(s.op);
+            [s.ta, s.tb].into_iter().for_each(active);
+        }
+        for s in &self.hessian_reverse {
+            op(s.op);
+            [s.a, s.b, s.ta, s.tb].into_iter().for_each(active);
         }
     }
 
@@ -792,8 +884,11 @@ impl TapeData {
         values[..nx].copy_from_slice(x);
         values[nx..nx + np].copy_from_slice(p);
         values[nx + np..first].copy_from_slice(&self.consts);
+        let values = &mut values[..first + self.kinds.len()];
         for (k, ((&kind, &a), &b)) in self.kinds.iter().zip(&self.lhs).zip(&self.rhs).enumerate() {
-            values[first + k] = apply(kind, values[a as usize], values[b as usize]);
+            // SAFETY: operands are value slots below the operation's own, `first + k`, which is
+            // in bounds (check_indices).
+            unsafe { *at_mut(values, first + k) = apply(kind, *at(values, a as usize), *at(values, b as usize)) };
         }
     }
 
@@ -810,23 +905,37 @@ impl TapeData {
         grow(&mut ws.pa, n);
         grow(&mut ws.pb, n);
         let rules = &self.partial_rules;
-        let (pa, pb, v) = (&mut ws.pa, &mut ws.pb, &ws.values);
-        pa[..n].copy_from_slice(&rules.constant_pa);
-        pb[..n].copy_from_slice(&rules.constant_pb);
+        let (pa, pb) = (&mut ws.pa[..n], &mut ws.pb[..n]);
+        let v = &ws.values[..self.first_op_slot + self.kinds.len()];
+        pa.copy_from_slice(&rules.constant_pa);
+        pb.copy_from_slice(&rules.constant_pb);
+        // SAFETY (all three loops): operations are below `n` and value slots below the
+        // number of slots, the lengths of `pa`, `pb` and `v` (check_indices).
         for &(j, slot) in &rules.by_value {
-            pa[j as usize] = v[slot as usize];
+            unsafe { *at_mut(pa, j as usize) = *at(v, slot as usize) };
         }
         for &(j, sa, sb) in &rules.products {
-            pa[j as usize] = v[sb as usize];
-            pb[j as usize] = v[sa as usize];
+            unsafe {
+                *at_mut(pa, j as usize) = *at(v, sb as usize);
+                *at_mut(pb, j as usize) = *at(v, sa as usize);
+            }
         }
         let act = &self.active;
         for &j in &rules.general {
             let j = j as usize;
-            let (a, b, r) = (v[act.va[j] as usize], v[act.vb[j] as usize], v[act.vr[j] as usize]);
-            let (p, q) = partials(act.kinds[j], a, b, r);
-            (pa[j], pb[j]) =
-                if act.class[j].has_one_operand() { (pick(act.operand[j], p, q, p + q), 0.0) } else { (p, q) };
+            unsafe {
+                let (a, b, r) = (
+                    *at(v, *at(&act.va, j) as usize),
+                    *at(v, *at(&act.vb, j) as usize),
+                    *at(v, *at(&act.vr, j) as usize),
+                );
+                let (p, q) = partials(*at(&act.kinds, j), a, b, r);
+                (*at_mut(pa, j), *at_mut(pb, j)) = if at(&act.class, j).has_one_operand() {
+                    (pick(*at(&act.operand, j), p, q, p + q), 0.0)
+                } else {
+                    (p, q)
+                };
+            }
         }
     }
 }
