@@ -5,7 +5,7 @@
 //! `cargo bench --bench evaluation [-- NAME] [--at-start]` (a shipped problem like `bg_2ms`, the
 //! default). `--at-start` skips the solve and evaluates at the heuristic start with unit
 //! multipliers, 20 calls of each, without timing (a fixed workload to count instructions with
-//! `valgrind --tool=callgrind`).
+//! `valgrind --tool=callgrind`); with `--time` as well, it then times those calls.
 
 mod common;
 
@@ -107,4 +107,11 @@ fn at_start(problem: &Problem, options: &SolveOptions) {
         }
     }
     println!("20 rounds at the start: checksum {:016x}", checksum.finish());
+    if std::env::args().any(|a| a == "--time") {
+        time_per_call("constraints at the start", || t.constraints(black_box(&x), &mut g).is_ok());
+        time_per_call("constraint Jacobian at the start", || t.jacobian_values(black_box(&x), &mut jac).is_ok());
+        time_per_call("Lagrangian Hessian at the start", || {
+            t.hessian_values(black_box(&x), 1.0, &lambda, &mut hess).is_ok()
+        });
+    }
 }

@@ -19,6 +19,7 @@ mod report;
 
 use std::path::PathBuf;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::gait::EventKind;
@@ -713,54 +714,55 @@ impl<'a> Verifier<'a> {
         cot
     }
 
-    /// Simulates every domain from its first state under its solved torques.
+    /// Simulates every domain from its first state under its solved torques (the domains in
+    /// parallel: each starts from its own solved state); the first domain that fails, in order,
+    /// is the error.
     fn simulate_domains(&self) -> Result<Vec<DomainDrift>, VerifyError> {
+        let drifts: Vec<_> =
+            self.solution.domains.par_iter().enumerate().map(|(d, ds)| self.simulate_domain(d, ds)).collect();
+        drifts.into_iter().collect()
+    }
+
+    /// Simulates domain `d` and measures its drift from the solution.
+    fn simulate_domain(&self, d: usize, ds: &DomainSolution) -> Result<DomainDrift, VerifyError> {
         let gait = &self.problem.gait;
-        let mut out = Vec::new();
-        for (d, ds) in self.solution.domains.iter().enumerate() {
-            let dynamics = ReducedDynamics {
-                model: &self.model,
-                lift: &self.lift,
-                stance: gait.domains[d].stance.iter().map(|&g| self.feet[g].clone()).collect(),
-            };
-            let torques: Vec<Vec<f64>> = ds.points.iter().map(|p| p.tau.clone()).collect();
-            let last = ds.points.len() - 1;
-            let first = &ds.points[0];
-            let states = simulate(&dynamics, &first.r, &first.rd, ds.duration, last * STEPS_PER_POINT, |t| {
-                interpolate_quadratic(&torques, t / ds.duration)
-            })
-            .map_err(|e| match e {
-                VerifyError::Singular { context } => {
-                    VerifyError::Singular { context: format!("domain {}: {context}", ds.name) }
+        let dynamics = ReducedDynamics {
+            model: &self.model,
+            lift: &self.lift,
+            stance: gait.domains[d].stance.iter().map(|&g| self.feet[g].clone()).collect(),
+        };
+        let torques: Vec<Vec<f64>> = ds.points.iter().map(|p| p.tau.clone()).collect();
+        let last = ds.points.len() - 1;
+        let first = &ds.points[0];
+        let states = simulate(&dynamics, &first.r, &first.rd, ds.duration, last * STEPS_PER_POINT, |t| {
+            interpolate_quadratic(&torques, t / ds.duration)
+        })
+        .map_err(|e| match e {
+            VerifyError::Singular { context } => {
+                VerifyError::Singular { context: format!("domain {}: {context}", ds.name) }
+            }
+            other => other,
+        })?;
+        let gap = |a: &[f64], b: &[f64]| -> (f64, usize) {
+            a.iter().zip(b).map(|(x, y)| (x - y).abs()).enumerate().fold((0.0, 0), |best, (i, v)| {
+                if v > best.0 {
+                    (v, i)
+                } else {
+                    best
                 }
-                other => other,
-            })?;
-            let gap = |a: &[f64], b: &[f64]| -> (f64, usize) {
-                a.iter().zip(b).map(|(x, y)| (x - y).abs()).enumerate().fold((0.0, 0), |best, (i, v)| {
-                    if v > best.0 {
-                        (v, i)
-                    } else {
-                        best
-                    }
-                })
-            };
-            let max_position = ds
-                .points
-                .iter()
-                .enumerate()
-                .map(|(k, p)| gap(&states[k * STEPS_PER_POINT].r, &p.r).0)
-                .fold(0.0, f64::max);
-            let end = states.last().expect("the simulation has states");
-            let (end_position, worst) = gap(&end.r, &ds.points[last].r);
-            out.push(DomainDrift {
-                domain: ds.name.clone(),
-                end_position,
-                end_position_coordinate: self.lift.names()[worst].clone(),
-                end_velocity: gap(&end.rd, &ds.points[last].rd).0,
-                max_position,
-            });
-        }
-        Ok(out)
+            })
+        };
+        let max_position =
+            ds.points.iter().enumerate().map(|(k, p)| gap(&states[k * STEPS_PER_POINT].r, &p.r).0).fold(0.0, f64::max);
+        let end = states.last().expect("the simulation has states");
+        let (end_position, worst) = gap(&end.r, &ds.points[last].r);
+        Ok(DomainDrift {
+            domain: ds.name.clone(),
+            end_position,
+            end_position_coordinate: self.lift.names()[worst].clone(),
+            end_velocity: gap(&end.rd, &ds.points[last].rd).0,
+            max_position,
+        })
     }
 }
 
