@@ -3,8 +3,8 @@
 //! (summary, analysis, solution file, verify).
 //!
 //! `cargo bench --bench evaluation [-- NAME] [--at-start]` (a shipped problem like `bg_2ms`, the
-//! default). `--at-start` skips the solve and evaluates at the heuristic start with unit
-//! multipliers, 20 calls of each, without timing (a fixed workload to count instructions with
+//! default). `--at-start` skips the solve and evaluates near the heuristic start, 20 rounds of
+//! the calls of an iteration, without timing (a fixed workload to count instructions with
 //! `valgrind --tool=callgrind`); with `--time` as well, it then times those calls.
 
 mod common;
@@ -86,7 +86,8 @@ fn main() {
     });
 }
 
-/// 20 rounds of the evaluations of one iteration at the heuristic start (unit multipliers), and
+/// 20 rounds of the evaluations of one iteration near the heuristic start (multipliers near 1,
+/// a slightly different point each round), and
 /// a checksum of the bits of every value (equal checksums: identical results).
 fn at_start(problem: &Problem, options: &SolveOptions) {
     let mut t = prepare(problem, options).unwrap_or_else(|e| panic!("{e}"));
@@ -96,7 +97,9 @@ fn at_start(problem: &Problem, options: &SolveOptions) {
     let (nj, nh) = (t.jacobian_structure().len(), t.hessian_structure().len());
     let (mut g, mut grad, mut jac, mut hess) = (vec![0.0; m], vec![0.0; n], vec![0.0; nj], vec![0.0; nh]);
     let mut checksum = std::hash::DefaultHasher::new();
-    for _ in 0..20 {
+    for round in 0..20 {
+        // A new point every round, as every Ipopt iteration brings one.
+        let x: Vec<f64> = x.iter().map(|v| v * (1.0 + 1e-9 * round as f64)).collect();
         t.constraints(&x, &mut g).expect("constraints");
         let f = t.objective(&x).expect("objective");
         t.objective_gradient(&x, &mut grad).expect("gradient");
@@ -108,10 +111,15 @@ fn at_start(problem: &Problem, options: &SolveOptions) {
     }
     println!("20 rounds at the start: checksum {:016x}", checksum.finish());
     if std::env::args().any(|a| a == "--time") {
-        time_per_call("constraints at the start", || t.constraints(black_box(&x), &mut g).is_ok());
-        time_per_call("constraint Jacobian at the start", || t.jacobian_values(black_box(&x), &mut jac).is_ok());
-        time_per_call("Lagrangian Hessian at the start", || {
-            t.hessian_values(black_box(&x), 1.0, &lambda, &mut hess).is_ok()
+        let y: Vec<f64> = x.iter().map(|v| v * (1.0 + 1e-9)).collect();
+        let mut flip = false;
+        time_per_call("round at a new x: g, f, grad f, Jacobian, Hessian", || {
+            flip = !flip;
+            let x = if flip { &x } else { &y };
+            let ok = t.constraints(x, &mut g).is_ok()
+                && t.objective(x).is_ok()
+                && t.objective_gradient(x, &mut grad).is_ok();
+            ok && t.jacobian_values(x, &mut jac).is_ok() && t.hessian_values(x, 1.0, &lambda, &mut hess).is_ok()
         });
     }
 }

@@ -13,4 +13,4 @@ mod tape;
 
 pub use record::AVar;
 pub use scalar::Scalar;
-pub use tape::{Tape, Workspace};
+pub use tape::{Tape, TapePoint, Workspace};

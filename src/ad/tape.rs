@@ -211,15 +211,28 @@ struct ReverseStep {
     b: u32,
 }
 
+/// The values of one tape at one point (x, p) and, once a derivative needed them, the local
+/// partials of its active operations: what a Jacobian and a Hessian at the same point share.
+/// Set with [`Tape::set_point`]; a caller that keeps one per use of a tape evaluates values,
+/// Jacobian and Hessian at a point with one forward pass.
+#[derive(Clone, Default)]
+pub struct TapePoint {
+    /// The tape whose values these are (its data's address), 0 before the first `set_point`.
+    owner: usize,
+    values: Vec<f64>,
+    pa: Vec<f64>,
+    pb: Vec<f64>,
+    has_partials: bool,
+}
+
 /// Reusable buffers for the sweeps of any tape (one per thread). They grow to the largest tape
 /// used and are not reallocated afterwards. The adjoint buffers are all zero between calls
 /// (every sweep restores what it touched); tangents are only read where the same block wrote
 /// them, so whatever they hold between calls is never seen.
 #[derive(Default)]
 pub struct Workspace {
-    values: Vec<f64>,
-    pa: Vec<f64>,
-    pb: Vec<f64>,
+    /// The point of the last [`Tape::eval`], [`Tape::jacobian`] or [`Tape::hessian`].
+    point: TapePoint,
     adjoint: Vec<f64>,
     adjoint_lanes: Vec<Block>,
     /// Second partials of every active operation, scaled by its adjoint.
@@ -368,32 +381,74 @@ impl Tape {
 
     /// Evaluates the outputs at (x, p) into `y`.
     pub fn eval(&self, ws: &mut Workspace, x: &[f64], p: &[f64], y: &mut [f64]) {
-        let d = &*self.data;
-        d.forward_values(&mut ws.values, x, p);
-        d.copy_outputs(&ws.values, y);
+        self.set_point(&mut ws.point, x, p);
+        self.point_outputs(&ws.point, y);
     }
 
     /// Outputs into `y` and Jacobian values in `jacobian_pattern` order into `jac`.
     pub fn jacobian(&self, ws: &mut Workspace, x: &[f64], p: &[f64], y: &mut [f64], jac: &mut [f64]) {
-        let d = &*self.data;
-        assert_eq!(jac.len(), d.jacobian_pattern.len(), "gaitopt::ad: jacobian buffer length");
-        d.forward_values(&mut ws.values, x, p);
-        d.copy_outputs(&ws.values, y);
-        d.store_partials(ws);
-        jacobian_dispatch(d, ws, jac);
+        let mut point = std::mem::take(&mut ws.point);
+        self.set_point(&mut point, x, p);
+        self.point_outputs(&point, y);
+        self.point_jacobian(ws, &mut point, jac);
+        ws.point = point;
     }
 
     /// sum_k w_k d^2 f_k / dx dx at (x, p), values in `hessian_pattern` order into `hess`.
     pub fn hessian(&self, ws: &mut Workspace, x: &[f64], p: &[f64], w: &[f64], hess: &mut [f64]) {
+        let mut point = std::mem::take(&mut ws.point);
+        // A tape without second derivatives needs no values (point_hessian only checks sizes).
+        if !self.data.hessian_blocks.is_empty() {
+            self.set_point(&mut point, x, p);
+        }
+        self.point_hessian(ws, &mut point, w, hess);
+        ws.point = point;
+    }
+
+    /// Moves `point` to (x, p) of this tape: one forward pass over the values.
+    pub fn set_point(&self, point: &mut TapePoint, x: &[f64], p: &[f64]) {
+        self.data.forward_values(&mut point.values, x, p);
+        point.owner = self.owner();
+        point.has_partials = false;
+    }
+
+    /// The outputs at `point` (set by [`Tape::set_point`] of this tape) into `y`.
+    pub fn point_outputs(&self, point: &TapePoint, y: &mut [f64]) {
+        self.check_point(point);
+        self.data.copy_outputs(&point.values, y);
+    }
+
+    /// Jacobian values at `point` in `jacobian_pattern` order into `jac`.
+    pub fn point_jacobian(&self, ws: &mut Workspace, point: &mut TapePoint, jac: &mut [f64]) {
+        let d = &*self.data;
+        assert_eq!(jac.len(), d.jacobian_pattern.len(), "gaitopt::ad: jacobian buffer length");
+        self.check_point(point);
+        d.ensure_partials(point);
+        jacobian_dispatch(d, ws, point, jac);
+    }
+
+    /// sum_k w_k d^2 f_k / dx dx at `point`, values in `hessian_pattern` order into `hess`.
+    pub fn point_hessian(&self, ws: &mut Workspace, point: &mut TapePoint, w: &[f64], hess: &mut [f64]) {
         let d = &*self.data;
         assert_eq!(w.len(), d.outputs.len(), "gaitopt::ad: one weight per output");
         assert_eq!(hess.len(), d.hessian_pattern.len(), "gaitopt::ad: hessian buffer length");
         if d.hessian_blocks.is_empty() {
             return;
         }
-        d.forward_values(&mut ws.values, x, p);
-        d.store_partials(ws);
-        second_order_dispatch(d, ws, w, hess);
+        self.check_point(point);
+        d.ensure_partials(point);
+        second_order_dispatch(d, ws, point, w, hess);
+    }
+
+    /// The identity a [`TapePoint`] of this tape carries.
+    fn owner(&self) -> usize {
+        Arc::as_ptr(&self.data) as usize
+    }
+
+    /// Panics unless `point` was set by this tape (the sweeps rely on its buffer sizes).
+    fn check_point(&self, point: &TapePoint) {
+        assert!(point.owner == self.owner(), "gaitopt::ad: a tape point used with another tape or before set_point");
+        assert!(point.values.len() >= self.data.first_op_slot + self.data.kinds.len());
     }
 }
 
@@ -410,27 +465,27 @@ fn has_avx2_fma() -> bool {
 }
 
 /// Runs [`jacobian_sweeps`], in AVX2 and FMA code when the processor has them.
-fn jacobian_dispatch(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
+fn jacobian_dispatch(d: &TapeData, ws: &mut Workspace, point: &TapePoint, jac: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA (checked just above).
-        return unsafe { jacobian_sweeps_avx2(d, ws, jac) };
+        return unsafe { jacobian_sweeps_avx2(d, ws, point, jac) };
     }
-    jacobian_sweeps::<false>(d, ws, jac);
+    jacobian_sweeps::<false>(d, ws, point, jac);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn jacobian_sweeps_avx2(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
-    jacobian_sweeps::<true>(d, ws, jac);
+fn jacobian_sweeps_avx2(d: &TapeData, ws: &mut Workspace, point: &TapePoint, jac: &mut [f64]) {
+    jacobian_sweeps::<true>(d, ws, point, jac);
 }
 
 /// The reverse passes of a Jacobian call (values and partials must be current).
 #[inline(always)]
-fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
+fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, point: &TapePoint, jac: &mut [f64]) {
     let (n_active, n_ops) = (d.num_active(), d.active.kinds.len());
     grow(&mut ws.adjoint_lanes, n_active);
-    let (pa, pb, adj) = (&ws.pa[..n_ops], &ws.pb[..n_ops], &mut ws.adjoint_lanes[..n_active]);
+    let (pa, pb, adj) = (&point.pa[..n_ops], &point.pb[..n_ops], &mut ws.adjoint_lanes[..n_active]);
     let base = 1 + d.num_inputs;
     let mut start = 0;
     for group in &d.jacobian_groups {
@@ -463,19 +518,19 @@ fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut 
 }
 
 /// Runs [`second_order_sweeps`], in AVX2 and FMA code when the processor has them.
-fn second_order_dispatch(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+fn second_order_dispatch(d: &TapeData, ws: &mut Workspace, point: &TapePoint, w: &[f64], hess: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA (checked just above).
-        return unsafe { second_order_sweeps_avx2(d, ws, w, hess) };
+        return unsafe { second_order_sweeps_avx2(d, ws, point, w, hess) };
     }
-    second_order_sweeps::<false>(d, ws, w, hess);
+    second_order_sweeps::<false>(d, ws, point, w, hess);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn second_order_sweeps_avx2(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
-    second_order_sweeps::<true>(d, ws, w, hess);
+fn second_order_sweeps_avx2(d: &TapeData, ws: &mut Workspace, point: &TapePoint, w: &[f64], hess: &mut [f64]) {
+    second_order_sweeps::<true>(d, ws, point, w, hess);
 }
 
 /// `c * x`, lane by lane.
@@ -506,7 +561,13 @@ fn add_to(acc: &mut Directions, x: &Directions) {
 /// handled by the same branch-free formula (unused coefficients are zero, an unused operand is
 /// the sink), which keeps the inner loops free of unpredictable branches.
 #[inline(always)]
-fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+fn second_order_sweeps<const FMA: bool>(
+    d: &TapeData,
+    ws: &mut Workspace,
+    point: &TapePoint,
+    w: &[f64],
+    hess: &mut [f64],
+) {
     let n_active = d.num_active();
     let n_ops = d.active.kinds.len();
     let base = 1 + d.num_inputs;
@@ -517,8 +578,8 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
     for h in [&mut ws.haa, &mut ws.hab, &mut ws.hbb] {
         grow(h, n_ops);
     }
-    let (pa, pb) = (&ws.pa[..n_ops], &ws.pb[..n_ops]);
-    let vals = &ws.values[..d.first_op_slot + d.kinds.len()];
+    let (pa, pb) = (&point.pa[..n_ops], &point.pb[..n_ops]);
+    let vals = &point.values[..d.first_op_slot + d.kinds.len()];
     let (haa, hab, hbb) = (&mut ws.haa[..n_ops], &mut ws.hab[..n_ops], &mut ws.hbb[..n_ops]);
 
     let u = &mut ws.adjoint[..n_active];
@@ -899,14 +960,19 @@ impl TapeData {
         }
     }
 
-    /// Local partials of every active operation into `ws.pa`, `ws.pb` (values must be current).
-    fn store_partials(&self, ws: &mut Workspace) {
+    /// Local partials of every active operation at `point` (set by this tape) into its `pa`,
+    /// `pb`, unless they are there already.
+    fn ensure_partials(&self, point: &mut TapePoint) {
+        if point.has_partials {
+            return;
+        }
+        point.has_partials = true;
         let n = self.active.kinds.len();
-        grow(&mut ws.pa, n);
-        grow(&mut ws.pb, n);
+        grow(&mut point.pa, n);
+        grow(&mut point.pb, n);
         let rules = &self.partial_rules;
-        let (pa, pb) = (&mut ws.pa[..n], &mut ws.pb[..n]);
-        let v = &ws.values[..self.first_op_slot + self.kinds.len()];
+        let (pa, pb) = (&mut point.pa[..n], &mut point.pb[..n]);
+        let v = &point.values[..self.first_op_slot + self.kinds.len()];
         pa.copy_from_slice(&rules.constant_pa);
         pb.copy_from_slice(&rules.constant_pb);
         // SAFETY (all three loops): operations are below `n` and value slots below the
@@ -1109,9 +1175,10 @@ mod tests {
         let n = tape.hessian_pattern().len();
         let (mut dispatched, mut portable) = (vec![0.0; n], vec![0.0; n]);
         tape.hessian(&mut ws, &x, &[], &w, &mut dispatched);
-        tape.data.forward_values(&mut ws.values, &x, &[]);
-        tape.data.store_partials(&mut ws);
-        second_order_sweeps::<false>(&tape.data, &mut ws, &w, &mut portable);
+        let mut point = TapePoint::default();
+        tape.set_point(&mut point, &x, &[]);
+        tape.data.ensure_partials(&mut point);
+        second_order_sweeps::<false>(&tape.data, &mut ws, &point, &w, &mut portable);
         for (a, b) in dispatched.iter().zip(&portable) {
             assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{a} vs {b}");
         }
@@ -1119,10 +1186,48 @@ mod tests {
         let (mut jd, mut jp) = (vec![0.0; m], vec![0.0; m]);
         let mut y = [0.0; 3];
         tape.jacobian(&mut ws, &x, &[], &mut y, &mut jd);
-        jacobian_sweeps::<false>(&tape.data, &mut ws, &mut jp);
+        let point = std::mem::take(&mut ws.point);
+        jacobian_sweeps::<false>(&tape.data, &mut ws, &point, &mut jp);
         for (a, b) in jd.iter().zip(&jp) {
             assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{a} vs {b}");
         }
         assert!(n > 0 && dispatched.iter().any(|&v| v != 0.0), "the comparison must not be vacuous");
+    }
+
+    #[test]
+    fn a_kept_point_gives_what_the_one_shot_calls_give() {
+        let tape = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let (x1, x2, w) = ([0.7, 0.2, 1.9], [0.1, -0.6, 0.8], [0.5, -1.5, 2.0]);
+        let (n, m) = (tape.hessian_pattern().len(), tape.jacobian_pattern().len());
+        let mut ws = Workspace::default();
+        let one_shot = |ws: &mut Workspace, x: &[f64]| {
+            let (mut y, mut jac, mut hess) = ([0.0; 3], vec![0.0; m], vec![0.0; n]);
+            tape.jacobian(ws, x, &[], &mut y, &mut jac);
+            tape.hessian(ws, x, &[], &w, &mut hess);
+            (y, jac, hess)
+        };
+        let (expected1, expected2) = (one_shot(&mut ws, &x1), one_shot(&mut ws, &x2));
+        assert_ne!(expected1, expected2);
+        let mut point = TapePoint::default();
+        for (x, expected) in [(&x1, &expected1), (&x2, &expected2), (&x1, &expected1)] {
+            tape.set_point(&mut point, x, &[]);
+            // The workspace's own point is elsewhere; the kept one must not depend on it.
+            one_shot(&mut ws, &x2);
+            let (mut y, mut jac, mut hess) = ([0.0; 3], vec![0.0; m], vec![0.0; n]);
+            tape.point_hessian(&mut ws, &mut point, &w, &mut hess);
+            tape.point_jacobian(&mut ws, &mut point, &mut jac);
+            tape.point_outputs(&point, &mut y);
+            assert_eq!(&(y, jac, hess), expected);
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "another tape")]
+    fn a_point_of_another_tape_is_refused() {
+        let tape = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let other = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let mut point = TapePoint::default();
+        other.set_point(&mut point, &[0.7, 0.2, 1.9], &[]);
+        tape.point_outputs(&point, &mut [0.0; 3]);
     }
 }

@@ -9,11 +9,12 @@
 
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::sync::Mutex;
 
 use rayon::prelude::*;
 
 use crate::ad::Scalar;
-use crate::ad::{AVar, Tape, Workspace};
+use crate::ad::{AVar, Tape, TapePoint, Workspace};
 
 /// A vector function `f(x; p)` of a few local variables `x` and parameters `p`, written once for
 /// any scalar type.
@@ -190,6 +191,7 @@ impl AssemblerBuilder {
             hessian,
             hessian_slots,
             hessian_scratch: vec![0.0; hessian_scratch_len],
+            points: Mutex::new(PointCache::default()),
         }
     }
 }
@@ -213,6 +215,37 @@ pub struct Assembler {
     hessian: Vec<(usize, usize)>,
     hessian_slots: Vec<usize>,
     hessian_scratch: Vec<f64>,
+    /// Every constraint instance's tape point at the last `x` evaluated.
+    points: Mutex<PointCache>,
+}
+
+/// The constraint instances' tape points at one `x`, shared by the calls at that `x`: Ipopt asks
+/// for the constraints, their Jacobian and the Hessian at every accepted iterate, and the forward
+/// pass (and the local partials) they need is the same.
+#[derive(Default)]
+struct PointCache {
+    /// The variables of the current generation (compared bit for bit).
+    x: Vec<f64>,
+    /// Counts the distinct `x` seen; 0 means none.
+    generation: u64,
+    /// Each instance's point and the generation it was set at (set lazily, by the first call
+    /// that needs it, so that a call interrupted by a panic leaves nothing stale behind).
+    points: Vec<(u64, TapePoint)>,
+}
+
+impl PointCache {
+    /// Makes `x` the current point, starting a new generation if it differs from the last.
+    fn move_to(&mut self, x: &[f64], instances: usize) {
+        let same = self.generation > 0
+            && self.x.len() == x.len()
+            && self.x.iter().zip(x).all(|(a, b)| a.to_bits() == b.to_bits());
+        if !same {
+            self.generation += 1;
+            self.x.clear();
+            self.x.extend_from_slice(x);
+        }
+        self.points.resize_with(instances, Default::default);
+    }
 }
 
 /// Splits `values` into consecutive pieces of the given lengths.
@@ -309,20 +342,50 @@ impl Assembler {
         }
     }
 
+    /// Runs `f(instance, tape, point, workspace, piece)` for every constraint instance, in parallel, with
+    /// the instance's tape point at `x` (set here unless a call at the same `x` set it) and its
+    /// piece of the output; `skip(instance, piece)` says an instance needs no point (it then
+    /// fills its piece itself).
+    fn for_each_point(
+        &self,
+        x: &[f64],
+        pieces: Vec<&mut [f64]>,
+        skip: impl Fn(&Instance, &mut [f64]) -> bool + Sync,
+        f: impl Fn(&Instance, &Tape, &mut TapePoint, &mut Workspace, &mut [f64]) + Sync,
+    ) {
+        // A panic elsewhere cannot leave the cache inconsistent (each point carries its generation).
+        let mut cache = self.points.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        cache.move_to(x, self.instances.len());
+        let PointCache { generation, points, .. } = &mut *cache;
+        let generation = *generation;
+        self.instances.par_iter().zip(points.par_iter_mut()).zip(pieces).for_each(|((inst, (stamp, point)), out)| {
+            if skip(inst, out) {
+                return;
+            }
+            let tape = self.tape(inst);
+            WORKSPACE.with(|cell| {
+                let (ws, local, _) = &mut *cell.borrow_mut();
+                if *stamp != generation {
+                    local.clear();
+                    local.extend(inst.inputs.iter().map(|&i| x[i]));
+                    tape.set_point(point, local, &inst.params);
+                    *stamp = generation;
+                }
+                f(inst, tape, point, ws, out);
+            });
+        });
+    }
+
     /// All constraint rows.
     pub fn constraints(&self, x: &[f64], g: &mut [f64]) {
         let pieces = split_lengths(g, self.instances.iter().map(|i| self.rows(i)));
-        self.instances.par_iter().zip(pieces).for_each(|(inst, out)| {
-            self.with_local(inst, x, |ws, local, p, _| self.tape(inst).eval(ws, local, p, out));
-        });
+        self.for_each_point(x, pieces, |_, _| false, |_, tape, point, _, out| tape.point_outputs(point, out));
     }
 
     /// Jacobian values in the order of [`Assembler::jacobian_structure`].
     pub fn jacobian_values(&self, x: &[f64], values: &mut [f64]) {
         let pieces = split_lengths(values, self.instances.iter().map(|i| self.tape(i).jacobian_pattern().len()));
-        self.instances.par_iter().zip(pieces).for_each(|(inst, out)| {
-            self.with_local(inst, x, |ws, local, p, y| self.tape(inst).jacobian(ws, local, p, y, out));
-        });
+        self.for_each_point(x, pieces, |_, _| false, |_, tape, point, ws, out| tape.point_jacobian(ws, point, out));
     }
 
     /// Values of the lower triangle of `objective_factor * Hessian(f) + sum lambda_i Hessian(g_i)`,
@@ -330,25 +393,33 @@ impl Assembler {
     pub fn hessian_values(&mut self, x: &[f64], objective_factor: f64, lambda: &[f64], values: &mut [f64]) {
         let mut scratch = std::mem::take(&mut self.hessian_scratch);
         {
-            let all: Vec<&Instance> = self.instances.iter().chain(std::iter::once(&self.objective)).collect();
-            let pieces = split_lengths(&mut scratch, all.iter().map(|i| self.tape(i).hessian_pattern().len()));
-            let objective_weight = [objective_factor];
-            all.par_iter().zip(pieces).for_each(|(inst, out)| {
+            let lengths = self.instances.iter().chain([&self.objective]).map(|i| self.tape(i).hessian_pattern().len());
+            let mut pieces = split_lengths(&mut scratch, lengths);
+            let objective_piece = pieces.pop().expect("the objective's piece comes last");
+            let weights = |inst: &Instance| &lambda[inst.row..inst.row + self.rows(inst)];
+            // Instances without second derivatives or with zero weights need no point.
+            let skip = |inst: &Instance, out: &mut [f64]| {
                 if out.is_empty() {
-                    return;
+                    return true;
                 }
-                let tape = self.tape(inst);
-                let weights: &[f64] = if std::ptr::eq(*inst, &self.objective) {
-                    &objective_weight
-                } else {
-                    &lambda[inst.row..inst.row + tape.num_outputs()]
-                };
-                if weights.iter().all(|&w| w == 0.0) {
-                    out.iter_mut().for_each(|v| *v = 0.0);
-                    return;
+                let zero = weights(inst).iter().all(|&w| w == 0.0);
+                if zero {
+                    out.fill(0.0);
                 }
-                self.with_local(inst, x, |ws, local, p, _| tape.hessian(ws, local, p, weights, out));
+                zero
+            };
+            self.for_each_point(x, pieces, skip, |inst, tape, point, ws, out| {
+                tape.point_hessian(ws, point, weights(inst), out)
             });
+            let inst = &self.objective;
+            if objective_factor == 0.0 {
+                objective_piece.fill(0.0);
+            } else if !objective_piece.is_empty() {
+                let tape = self.tape(inst);
+                self.with_local(inst, x, |ws, local, p, _| {
+                    tape.hessian(ws, local, p, &[objective_factor], objective_piece)
+                });
+            }
         }
         values.iter_mut().for_each(|v| *v = 0.0);
         for (&slot, &v) in self.hessian_slots.iter().zip(&scratch) {
@@ -366,5 +437,99 @@ impl Assembler {
             worst[f] = worst[f].max(excess);
         }
         self.families.iter().cloned().zip(worst).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two non-linear rows of three inputs and one parameter.
+    struct Wave;
+
+    impl BlockFunction for Wave {
+        fn key(&self) -> String {
+            "wave".into()
+        }
+        fn num_inputs(&self) -> usize {
+            3
+        }
+        fn num_params(&self) -> usize {
+            1
+        }
+        fn eval<T: Scalar>(&self, x: &[T], p: &[T], out: &mut Vec<T>) {
+            out.push((x[0] * x[1]).sin() * p[0] + x[2] * x[2]);
+            out.push(x[0] / (x[2] * x[2] + 1.0) - x[1].cos());
+        }
+    }
+
+    /// The sum of squares of its inputs.
+    struct Squares(usize);
+
+    impl BlockFunction for Squares {
+        fn key(&self) -> String {
+            format!("squares({})", self.0)
+        }
+        fn num_inputs(&self) -> usize {
+            self.0
+        }
+        fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+            out.push(x.iter().fold(T::zero(), |s, &v| s + v * v));
+        }
+    }
+
+    /// A chain of overlapping blocks over 12 variables.
+    fn problem() -> Assembler {
+        let mut b = AssemblerBuilder::new(12);
+        for k in 0..10 {
+            b.equal("wave", &Wave, vec![k, k + 1, k + 2], vec![0.5 + 0.1 * k as f64]);
+        }
+        b.minimize(&Squares(12), (0..12).collect(), vec![]);
+        b.finish()
+    }
+
+    /// Constraints, Jacobian and Hessian at `x`.
+    fn evaluate(a: &mut Assembler, x: &[f64], lambda: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut g = vec![0.0; a.num_constraints()];
+        let mut jac = vec![0.0; a.jacobian_structure().len()];
+        let mut hess = vec![0.0; a.hessian_structure().len()];
+        a.constraints(x, &mut g);
+        a.jacobian_values(x, &mut jac);
+        a.hessian_values(x, 0.7, lambda, &mut hess);
+        (g, jac, hess)
+    }
+
+    #[test]
+    fn calls_at_a_revisited_or_shared_point_equal_fresh_evaluations() {
+        let x1: Vec<f64> = (0..12).map(|i| 0.2 + 0.15 * i as f64).collect();
+        let x2: Vec<f64> = x1.iter().map(|v| v * 1.3 - 0.1).collect();
+        let lambda: Vec<f64> = (0..20).map(|i| 1.0 - 0.1 * i as f64).collect();
+        let fresh = |x: &[f64]| evaluate(&mut problem(), x, &lambda);
+        let (at1, at2) = (fresh(&x1), fresh(&x2));
+        assert_ne!(at1, at2, "the two points must differ for the test to mean anything");
+
+        let mut a = problem();
+        assert_eq!(evaluate(&mut a, &x1, &lambda), at1);
+        assert_eq!(evaluate(&mut a, &x2, &lambda), at2);
+        assert_eq!(evaluate(&mut a, &x1, &lambda), at1);
+        // Derivatives first, values last, and a point reached through a Hessian call alone.
+        let mut hess = vec![0.0; a.hessian_structure().len()];
+        a.hessian_values(&x2, 0.7, &lambda, &mut hess);
+        assert_eq!(hess, at2.2);
+        let mut jac = vec![0.0; a.jacobian_structure().len()];
+        a.jacobian_values(&x2, &mut jac);
+        assert_eq!(jac, at2.1);
+        let mut g = vec![0.0; a.num_constraints()];
+        a.constraints(&x2, &mut g);
+        assert_eq!(g, at2.0);
+        a.jacobian_values(&x1, &mut jac);
+        assert_eq!(jac, at1.1);
+        // Zero multipliers skip instances; their points must not go stale for later calls.
+        let zeros = vec![0.0; 20];
+        a.hessian_values(&x2, 0.7, &zeros, &mut hess);
+        a.constraints(&x2, &mut g);
+        assert_eq!(g, at2.0);
+        a.jacobian_values(&x2, &mut jac);
+        assert_eq!(jac, at2.1);
     }
 }
