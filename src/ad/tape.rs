@@ -235,7 +235,9 @@ pub struct Workspace {
     point: TapePoint,
     adjoint: Vec<f64>,
     adjoint_lanes: Vec<Block>,
-    /// Second partials of every active operation, scaled by its adjoint.
+    /// Second partials of the active operations, scaled by their adjoints (only those the class of
+    /// each operation uses are written: `haa` for one operand, `hab` for a product, all three for
+    /// a quotient).
     haa: Vec<f64>,
     hab: Vec<f64>,
     hbb: Vec<f64>,
@@ -596,23 +598,28 @@ fn second_order_sweeps<const FMA: bool>(
             let ur = std::mem::replace(at_mut(u, base + j), 0.0);
             *at_mut(u, *at(&act.da, j) as usize) += *at(pa, j) * ur;
             *at_mut(u, *at(&act.db, j) as usize) += *at(pb, j) * ur;
-            let class = *at(&act.class, j);
-            let (a2, ab, b2) = if class.is_linear() {
-                (0.0, 0.0, 0.0)
-            } else {
+            // The scaled second partials, only those the second-order pass reads for the class.
+            let second = || {
                 let (va, vb, vr) = (
                     *at(vals, *at(&act.va, j) as usize),
                     *at(vals, *at(&act.vb, j) as usize),
                     *at(vals, *at(&act.vr, j) as usize),
                 );
-                let (a2, ab, b2) = second_partials(*at(&act.kinds, j), va, vb, vr, *at(pa, j));
-                if class.has_one_operand() {
-                    (pick(*at(&act.operand, j), a2, b2, a2 + 2.0 * ab + b2), 0.0, 0.0)
-                } else {
-                    (a2, ab, b2)
-                }
+                second_partials(*at(&act.kinds, j), va, vb, vr, *at(pa, j))
             };
-            (*at_mut(haa, j), *at_mut(hab, j), *at_mut(hbb, j)) = (ur * a2, ur * ab, ur * b2);
+            match *at(&act.class, j) {
+                Class::Linear1 | Class::Linear2 => {}
+                Class::Nonlinear1 => {
+                    let (a2, ab, b2) = second();
+                    *at_mut(haa, j) = ur * pick(*at(&act.operand, j), a2, b2, a2 + 2.0 * ab + b2);
+                }
+                // d2(a b)/da db = 1.
+                Class::Product => *at_mut(hab, j) = ur,
+                Class::Quotient => {
+                    let (a2, ab, b2) = second();
+                    (*at_mut(haa, j), *at_mut(hab, j), *at_mut(hbb, j)) = (ur * a2, ur * ab, ur * b2);
+                }
+            }
         }
     }
     u[..base].fill(0.0);
