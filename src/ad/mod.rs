@@ -4,7 +4,9 @@
 //!
 //! A function is recorded once with [`Tape::record`] (running it on [`AVar`]s) and then evaluated
 //! many times with [`Tape::eval`], [`Tape::jacobian`] and [`Tape::hessian`], each call reusing a
-//! per-thread [`Workspace`]. This module owns no model or problem knowledge.
+//! per-thread [`Workspace`]; a caller that wants the values, the Jacobian and the Hessian at one
+//! point from one forward pass keeps a [`TapePoint`] ([`Tape::set_point`]). This module owns no
+//! model or problem knowledge.
 
 mod record;
 pub mod scalar;
