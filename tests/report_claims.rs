@@ -7,7 +7,7 @@ use gaitopt::analysis::{Analysis, DomainMomentum, JointWork};
 use gaitopt::report::claims::{evaluate, Claim, Verdict};
 use gaitopt::report::library::{Library, Row};
 use gaitopt::report::Study;
-use gaitopt::solution::{DomainSolution, RawSolution, SolutionFile, Summary};
+use gaitopt::solution::{DomainSolution, EventSolution, PointSolution, RawSolution, SolutionFile, Summary};
 
 fn speeds(from: f64, to: f64) -> Vec<f64> {
     let n = ((to - from) / 0.1).round() as usize;
@@ -156,13 +156,23 @@ fn solution(gait: &str, speed: f64, work: [(f64, f64); 4], momentum: &[[Vec<f64>
             torso: vec![0.0; total.len()],
             groups: vec![front.clone(), rear.clone()],
         });
+        // Points at rest: the claims read only the analysis; the file must still be well formed.
+        let point = |t: f64| PointSolution {
+            t,
+            s: (t - t0) / 0.05,
+            r: vec![0.0; 7],
+            rd: vec![0.0; 7],
+            rdd: vec![0.0; 7],
+            tau: vec![0.0; 4],
+            forces: vec![vec![0.0; 2]; stance.len()],
+        };
         domains.push(DomainSolution {
             name: name.to_string(),
             stance: stance.clone(),
             duration: 0.05,
-            bezier: Vec::new(),
+            bezier: vec![vec![0.0; 6]; 4],
             bezier_imposed: Vec::new(),
-            points: Vec::new(),
+            points: t.iter().map(|&t| point(t)).collect(),
         });
         t0 += 0.05;
     }
@@ -172,13 +182,19 @@ fn solution(gait: &str, speed: f64, work: [(f64, f64); 4], momentum: &[[Vec<f64>
         speed,
         converged: true,
         status: "hand-made".into(),
+        stopped: None,
         summary: Summary::default(),
         analysis: Analysis { joint_work, net_work: 0.0, impact_losses: Vec::new(), angular_momentum },
-        coordinates: Vec::new(),
+        coordinates: ["x", "z", "pitch", "front_thigh", "front_calf", "rear_thigh", "rear_calf"]
+            .map(String::from)
+            .to_vec(),
         joints: names.iter().map(|n| n.to_string()).collect(),
         groups: vec!["front".into(), "rear".into()],
         domains,
-        events: Vec::new(),
+        events: cycle
+            .iter()
+            .map(|_| EventSolution { kind: "lift_off".into(), groups: Vec::new(), impulses: Vec::new() })
+            .collect(),
         raw: RawSolution { x: Vec::new(), z_lower: Vec::new(), z_upper: Vec::new(), lambda: Vec::new() },
     }
 }

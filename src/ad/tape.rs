@@ -211,18 +211,33 @@ struct ReverseStep {
     b: u32,
 }
 
+/// The values of one tape at one point (x, p) and, once a derivative needed them, the local
+/// partials of its active operations: what a Jacobian and a Hessian at the same point share.
+/// Set with [`Tape::set_point`]; a caller that keeps one per use of a tape evaluates values,
+/// Jacobian and Hessian at a point with one forward pass.
+#[derive(Clone, Default)]
+pub struct TapePoint {
+    /// The tape whose values these are (its data's address), 0 before the first `set_point`.
+    owner: usize,
+    values: Vec<f64>,
+    pa: Vec<f64>,
+    pb: Vec<f64>,
+    has_partials: bool,
+}
+
 /// Reusable buffers for the sweeps of any tape (one per thread). They grow to the largest tape
 /// used and are not reallocated afterwards. The adjoint buffers are all zero between calls
 /// (every sweep restores what it touched); tangents are only read where the same block wrote
 /// them, so whatever they hold between calls is never seen.
 #[derive(Default)]
 pub struct Workspace {
-    values: Vec<f64>,
-    pa: Vec<f64>,
-    pb: Vec<f64>,
+    /// The point of the last [`Tape::eval`], [`Tape::jacobian`] or [`Tape::hessian`].
+    point: TapePoint,
     adjoint: Vec<f64>,
     adjoint_lanes: Vec<Block>,
-    /// Second partials of every active operation, scaled by its adjoint.
+    /// Second partials of the active operations, scaled by their adjoints (only those the class of
+    /// each operation uses are written: `haa` for one operand, `hab` for a product, all three for
+    /// a quotient).
     haa: Vec<f64>,
     hab: Vec<f64>,
     hbb: Vec<f64>,
@@ -295,6 +310,28 @@ fn add_scaled<const FMA: bool>(acc: &mut Block, s: f64, x: &Block) {
     }
 }
 
+/// `v[i]` without a bounds check, for the sweeps' inner loops.
+///
+/// # Safety
+/// `i < v.len()`. The sweeps only pass indices of their tape's schedules, which
+/// [`TapeData::check_indices`] bounds by the tape's sizes once at compilation, into buffers they
+/// have just grown to (at least) those sizes.
+#[inline(always)]
+unsafe fn at<T>(v: &[T], i: usize) -> &T {
+    debug_assert!(i < v.len());
+    unsafe { v.get_unchecked(i) }
+}
+
+/// `&mut v[i]` without a bounds check.
+///
+/// # Safety
+/// As for [`at`].
+#[inline(always)]
+unsafe fn at_mut<T>(v: &mut [T], i: usize) -> &mut T {
+    debug_assert!(i < v.len());
+    unsafe { v.get_unchecked_mut(i) }
+}
+
 impl Tape {
     /// Records `f` at the point (x0, p0): `x` are the differentiable inputs, `p` parameters
     /// (values given at each evaluation, no derivatives). Panics inside `f` propagate and leave
@@ -346,32 +383,74 @@ impl Tape {
 
     /// Evaluates the outputs at (x, p) into `y`.
     pub fn eval(&self, ws: &mut Workspace, x: &[f64], p: &[f64], y: &mut [f64]) {
-        let d = &*self.data;
-        d.forward_values(&mut ws.values, x, p);
-        d.copy_outputs(&ws.values, y);
+        self.set_point(&mut ws.point, x, p);
+        self.point_outputs(&ws.point, y);
     }
 
     /// Outputs into `y` and Jacobian values in `jacobian_pattern` order into `jac`.
     pub fn jacobian(&self, ws: &mut Workspace, x: &[f64], p: &[f64], y: &mut [f64], jac: &mut [f64]) {
-        let d = &*self.data;
-        assert_eq!(jac.len(), d.jacobian_pattern.len(), "gaitopt::ad: jacobian buffer length");
-        d.forward_values(&mut ws.values, x, p);
-        d.copy_outputs(&ws.values, y);
-        d.store_partials(ws);
-        jacobian_dispatch(d, ws, jac);
+        let mut point = std::mem::take(&mut ws.point);
+        self.set_point(&mut point, x, p);
+        self.point_outputs(&point, y);
+        self.point_jacobian(ws, &mut point, jac);
+        ws.point = point;
     }
 
     /// sum_k w_k d^2 f_k / dx dx at (x, p), values in `hessian_pattern` order into `hess`.
     pub fn hessian(&self, ws: &mut Workspace, x: &[f64], p: &[f64], w: &[f64], hess: &mut [f64]) {
+        let mut point = std::mem::take(&mut ws.point);
+        // A tape without second derivatives needs no values (point_hessian only checks sizes).
+        if !self.data.hessian_blocks.is_empty() {
+            self.set_point(&mut point, x, p);
+        }
+        self.point_hessian(ws, &mut point, w, hess);
+        ws.point = point;
+    }
+
+    /// Moves `point` to (x, p) of this tape: one forward pass over the values.
+    pub fn set_point(&self, point: &mut TapePoint, x: &[f64], p: &[f64]) {
+        self.data.forward_values(&mut point.values, x, p);
+        point.owner = self.owner();
+        point.has_partials = false;
+    }
+
+    /// The outputs at `point` (set by [`Tape::set_point`] of this tape) into `y`.
+    pub fn point_outputs(&self, point: &TapePoint, y: &mut [f64]) {
+        self.check_point(point);
+        self.data.copy_outputs(&point.values, y);
+    }
+
+    /// Jacobian values at `point` in `jacobian_pattern` order into `jac`.
+    pub fn point_jacobian(&self, ws: &mut Workspace, point: &mut TapePoint, jac: &mut [f64]) {
+        let d = &*self.data;
+        assert_eq!(jac.len(), d.jacobian_pattern.len(), "gaitopt::ad: jacobian buffer length");
+        self.check_point(point);
+        d.ensure_partials(point);
+        jacobian_dispatch(d, ws, point, jac);
+    }
+
+    /// sum_k w_k d^2 f_k / dx dx at `point`, values in `hessian_pattern` order into `hess`.
+    pub fn point_hessian(&self, ws: &mut Workspace, point: &mut TapePoint, w: &[f64], hess: &mut [f64]) {
         let d = &*self.data;
         assert_eq!(w.len(), d.outputs.len(), "gaitopt::ad: one weight per output");
         assert_eq!(hess.len(), d.hessian_pattern.len(), "gaitopt::ad: hessian buffer length");
         if d.hessian_blocks.is_empty() {
             return;
         }
-        d.forward_values(&mut ws.values, x, p);
-        d.store_partials(ws);
-        second_order_dispatch(d, ws, w, hess);
+        self.check_point(point);
+        d.ensure_partials(point);
+        second_order_dispatch(d, ws, point, w, hess);
+    }
+
+    /// The identity a [`TapePoint`] of this tape carries.
+    fn owner(&self) -> usize {
+        Arc::as_ptr(&self.data) as usize
+    }
+
+    /// Panics unless `point` was set by this tape (the sweeps rely on its buffer sizes).
+    fn check_point(&self, point: &TapePoint) {
+        assert!(point.owner == self.owner(), "gaitopt::ad: a tape point used with another tape or before set_point");
+        assert!(point.values.len() >= self.data.first_op_slot + self.data.kinds.len());
     }
 }
 
@@ -388,26 +467,27 @@ fn has_avx2_fma() -> bool {
 }
 
 /// Runs [`jacobian_sweeps`], in AVX2 and FMA code when the processor has them.
-fn jacobian_dispatch(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
+fn jacobian_dispatch(d: &TapeData, ws: &mut Workspace, point: &TapePoint, jac: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA (checked just above).
-        return unsafe { jacobian_sweeps_avx2(d, ws, jac) };
+        return unsafe { jacobian_sweeps_avx2(d, ws, point, jac) };
     }
-    jacobian_sweeps::<false>(d, ws, jac);
+    jacobian_sweeps::<false>(d, ws, point, jac);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn jacobian_sweeps_avx2(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
-    jacobian_sweeps::<true>(d, ws, jac);
+fn jacobian_sweeps_avx2(d: &TapeData, ws: &mut Workspace, point: &TapePoint, jac: &mut [f64]) {
+    jacobian_sweeps::<true>(d, ws, point, jac);
 }
 
 /// The reverse passes of a Jacobian call (values and partials must be current).
 #[inline(always)]
-fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut [f64]) {
-    grow(&mut ws.adjoint_lanes, d.num_active());
-    let (pa, pb, adj) = (&ws.pa, &ws.pb, &mut ws.adjoint_lanes);
+fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, point: &TapePoint, jac: &mut [f64]) {
+    let (n_active, n_ops) = (d.num_active(), d.active.kinds.len());
+    grow(&mut ws.adjoint_lanes, n_active);
+    let (pa, pb, adj) = (&point.pa[..n_ops], &point.pb[..n_ops], &mut ws.adjoint_lanes[..n_active]);
     let base = 1 + d.num_inputs;
     let mut start = 0;
     for group in &d.jacobian_groups {
@@ -418,10 +498,13 @@ fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut 
         }
         for step in &d.jacobian_steps[start..group.steps_end] {
             let j = step.op as usize;
-            let r = base + j;
-            let g = std::mem::replace(&mut adj[r], ZERO);
-            add_scaled::<FMA>(&mut adj[step.a as usize], pa[j], &g);
-            add_scaled::<FMA>(&mut adj[step.b as usize], pb[j], &g);
+            // SAFETY: steps name operations below `n_ops` and active indices below `n_active`
+            // (check_indices), the lengths of `pa`, `pb` and `adj`.
+            unsafe {
+                let g = std::mem::replace(at_mut(adj, base + j), ZERO);
+                add_scaled::<FMA>(at_mut(adj, step.a as usize), *at(pa, j), &g);
+                add_scaled::<FMA>(at_mut(adj, step.b as usize), *at(pb, j), &g);
+            }
         }
         start = group.steps_end;
         for (lane, &k) in group.outputs.iter().enumerate() {
@@ -437,19 +520,19 @@ fn jacobian_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, jac: &mut 
 }
 
 /// Runs [`second_order_sweeps`], in AVX2 and FMA code when the processor has them.
-fn second_order_dispatch(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+fn second_order_dispatch(d: &TapeData, ws: &mut Workspace, point: &TapePoint, w: &[f64], hess: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     if has_avx2_fma() {
         // SAFETY: the processor supports AVX2 and FMA (checked just above).
-        return unsafe { second_order_sweeps_avx2(d, ws, w, hess) };
+        return unsafe { second_order_sweeps_avx2(d, ws, point, w, hess) };
     }
-    second_order_sweeps::<false>(d, ws, w, hess);
+    second_order_sweeps::<false>(d, ws, point, w, hess);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn second_order_sweeps_avx2(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
-    second_order_sweeps::<true>(d, ws, w, hess);
+fn second_order_sweeps_avx2(d: &TapeData, ws: &mut Workspace, point: &TapePoint, w: &[f64], hess: &mut [f64]) {
+    second_order_sweeps::<true>(d, ws, point, w, hess);
 }
 
 /// `c * x`, lane by lane.
@@ -480,7 +563,13 @@ fn add_to(acc: &mut Directions, x: &Directions) {
 /// handled by the same branch-free formula (unused coefficients are zero, an unused operand is
 /// the sink), which keeps the inner loops free of unpredictable branches.
 #[inline(always)]
-fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f64], hess: &mut [f64]) {
+fn second_order_sweeps<const FMA: bool>(
+    d: &TapeData,
+    ws: &mut Workspace,
+    point: &TapePoint,
+    w: &[f64],
+    hess: &mut [f64],
+) {
     let n_active = d.num_active();
     let n_ops = d.active.kinds.len();
     let base = 1 + d.num_inputs;
@@ -491,36 +580,52 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
     for h in [&mut ws.haa, &mut ws.hab, &mut ws.hbb] {
         grow(h, n_ops);
     }
-    let (pa, pb, vals) = (&ws.pa, &ws.pb, &ws.values);
+    let (pa, pb) = (&point.pa[..n_ops], &point.pb[..n_ops]);
+    let vals = &point.values[..d.first_op_slot + d.kinds.len()];
+    let (haa, hab, hbb) = (&mut ws.haa[..n_ops], &mut ws.hab[..n_ops], &mut ws.hbb[..n_ops]);
 
-    let u = &mut ws.adjoint;
+    let u = &mut ws.adjoint[..n_active];
     for (&out, &weight) in d.output_active.iter().zip(w) {
         if out != PASSIVE {
             u[out as usize] += weight;
         }
     }
     for j in (0..n_ops).rev() {
-        let ur = std::mem::replace(&mut u[base + j], 0.0);
-        u[act.da[j] as usize] += pa[j] * ur;
-        u[act.db[j] as usize] += pb[j] * ur;
-        let class = act.class[j];
-        let (haa, hab, hbb) = if class.is_linear() {
-            (0.0, 0.0, 0.0)
-        } else {
-            let (va, vb, vr) = (vals[act.va[j] as usize], vals[act.vb[j] as usize], vals[act.vr[j] as usize]);
-            let (haa, hab, hbb) = second_partials(act.kinds[j], va, vb, vr, pa[j]);
-            if class.has_one_operand() {
-                (pick(act.operand[j], haa, hbb, haa + 2.0 * hab + hbb), 0.0, 0.0)
-            } else {
-                (haa, hab, hbb)
+        // SAFETY: `j < n_ops`, the length of the per-operation arrays; operands are active
+        // indices below `n_active` and value slots below the number of slots (check_indices),
+        // the lengths of `u` and `vals`.
+        unsafe {
+            let ur = std::mem::replace(at_mut(u, base + j), 0.0);
+            *at_mut(u, *at(&act.da, j) as usize) += *at(pa, j) * ur;
+            *at_mut(u, *at(&act.db, j) as usize) += *at(pb, j) * ur;
+            // The scaled second partials, only those the second-order pass reads for the class.
+            let second = || {
+                let (va, vb, vr) = (
+                    *at(vals, *at(&act.va, j) as usize),
+                    *at(vals, *at(&act.vb, j) as usize),
+                    *at(vals, *at(&act.vr, j) as usize),
+                );
+                second_partials(*at(&act.kinds, j), va, vb, vr, *at(pa, j))
+            };
+            match *at(&act.class, j) {
+                Class::Linear1 | Class::Linear2 => {}
+                Class::Nonlinear1 => {
+                    let (a2, ab, b2) = second();
+                    *at_mut(haa, j) = ur * pick(*at(&act.operand, j), a2, b2, a2 + 2.0 * ab + b2);
+                }
+                // d2(a b)/da db = 1.
+                Class::Product => *at_mut(hab, j) = ur,
+                Class::Quotient => {
+                    let (a2, ab, b2) = second();
+                    (*at_mut(haa, j), *at_mut(hab, j), *at_mut(hbb, j)) = (ur * a2, ur * ab, ur * b2);
+                }
             }
-        };
-        (ws.haa[j], ws.hab[j], ws.hbb[j]) = (ur * haa, ur * hab, ur * hbb);
+        }
     }
     u[..base].fill(0.0);
 
-    let (tan, w2) = (&mut ws.tangent, &mut ws.adjoint2);
-    let (haa, hab, hbb) = (&ws.haa, &ws.hab, &ws.hbb);
+    let (tan, w2) = (&mut ws.tangent[..n_active], &mut ws.adjoint2[..n_active]);
+    let (haa, hab, hbb) = (&*haa, &*hab, &*hbb);
     let (mut forward_start, mut reverse_start, mut reads_start) = (0, 0, 0);
     tan[SINK] = NO_DIRECTIONS;
     let mut seeds = d.seeds.iter().peekable();
@@ -534,45 +639,51 @@ fn second_order_sweeps<const FMA: bool>(d: &TapeData, ws: &mut Workspace, w: &[f
             row[dir as usize % HESSIAN_LANES] = 1.0;
             seeds.next();
         }
+        // SAFETY (both passes): steps name operations below `n_ops` and active indices below
+        // `n_active` (check_indices), the lengths of the per-operation arrays, `tan` and `w2`.
         for step in &d.hessian_forward[forward_start..schedule.forward_end] {
             let j = step.op as usize;
-            let (ta, tb) = (tan[step.ta as usize], tan[step.tb as usize]);
-            let mut t = scaled(pa[j], &ta);
-            add_scaled_to::<FMA>(&mut t, pb[j], &tb);
-            tan[base + j] = t;
+            unsafe {
+                let (ta, tb) = (at(tan, step.ta as usize), at(tan, step.tb as usize));
+                let mut t = scaled(*at(pa, j), ta);
+                add_scaled_to::<FMA>(&mut t, *at(pb, j), tb);
+                *at_mut(tan, base + j) = t;
+            }
         }
         for step in &d.hessian_reverse[reverse_start..schedule.reverse_end] {
             let j = step.op as usize;
             let (a, b) = (step.a as usize, step.b as usize);
-            let (p, q) = (pa[j], pb[j]);
-            let s = std::mem::replace(&mut w2[base + j], NO_DIRECTIONS);
-            match step.class {
-                Class::Linear1 => add_scaled_to::<FMA>(&mut w2[a], p, &s),
-                Class::Linear2 => {
-                    add_scaled_to::<FMA>(&mut w2[a], p, &s);
-                    add_scaled_to::<FMA>(&mut w2[b], q, &s);
-                }
-                Class::Nonlinear1 => {
-                    let mut da = scaled(p, &s);
-                    add_scaled_to::<FMA>(&mut da, haa[j], &tan[step.ta as usize]);
-                    add_to(&mut w2[a], &da);
-                }
-                Class::Product => {
-                    let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
-                    add_scaled_to::<FMA>(&mut da, hab[j], &tan[step.tb as usize]);
-                    add_scaled_to::<FMA>(&mut db, hab[j], &tan[step.ta as usize]);
-                    add_to(&mut w2[a], &da);
-                    add_to(&mut w2[b], &db);
-                }
-                Class::Quotient => {
-                    let (ta, tb) = (tan[step.ta as usize], tan[step.tb as usize]);
-                    let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
-                    add_scaled_to::<FMA>(&mut da, haa[j], &ta);
-                    add_scaled_to::<FMA>(&mut da, hab[j], &tb);
-                    add_scaled_to::<FMA>(&mut db, hab[j], &ta);
-                    add_scaled_to::<FMA>(&mut db, hbb[j], &tb);
-                    add_to(&mut w2[a], &da);
-                    add_to(&mut w2[b], &db);
+            unsafe {
+                let (p, q) = (*at(pa, j), *at(pb, j));
+                let s = std::mem::replace(at_mut(w2, base + j), NO_DIRECTIONS);
+                match step.class {
+                    Class::Linear1 => add_scaled_to::<FMA>(at_mut(w2, a), p, &s),
+                    Class::Linear2 => {
+                        add_scaled_to::<FMA>(at_mut(w2, a), p, &s);
+                        add_scaled_to::<FMA>(at_mut(w2, b), q, &s);
+                    }
+                    Class::Nonlinear1 => {
+                        let mut da = scaled(p, &s);
+                        add_scaled_to::<FMA>(&mut da, *at(haa, j), at(tan, step.ta as usize));
+                        add_to(at_mut(w2, a), &da);
+                    }
+                    Class::Product => {
+                        let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
+                        add_scaled_to::<FMA>(&mut da, *at(hab, j), at(tan, step.tb as usize));
+                        add_scaled_to::<FMA>(&mut db, *at(hab, j), at(tan, step.ta as usize));
+                        add_to(at_mut(w2, a), &da);
+                        add_to(at_mut(w2, b), &db);
+                    }
+                    Class::Quotient => {
+                        let (ta, tb) = (at(tan, step.ta as usize), at(tan, step.tb as usize));
+                        let (mut da, mut db) = (scaled(p, &s), scaled(q, &s));
+                        add_scaled_to::<FMA>(&mut da, *at(haa, j), ta);
+                        add_scaled_to::<FMA>(&mut da, *at(hab, j), tb);
+                        add_scaled_to::<FMA>(&mut db, *at(hab, j), ta);
+                        add_scaled_to::<FMA>(&mut db, *at(hbb, j), tb);
+                        add_to(at_mut(w2, a), &da);
+                        add_to(at_mut(w2, b), &db);
+                    }
                 }
             }
         }
@@ -758,7 +869,7 @@ impl TapeData {
             })
             .collect();
 
-        TapeData {
+        let data = TapeData {
             num_inputs: nx,
             num_params: np,
             partial_rules: PartialRules::new(&active),
@@ -780,6 +891,55 @@ impl TapeData {
             hessian_forward,
             hessian_reverse,
             hessian_reads,
+        };
+        data.check_indices();
+        data
+    }
+
+    /// Asserts the bounds the sweeps' unchecked accesses rely on: every operation index is
+    /// below the number of active operations, every active index below the number of active
+    /// values, every value slot below the number of slots (and an operation's operands below
+    /// its own slot).
+    fn check_indices(&self) {
+        let (n_ops, n_active) = (self.active.kinds.len(), self.num_active());
+        let n_slots = self.first_op_slot + self.kinds.len();
+        let op = |j: u32| assert!((j as usize) < n_ops, "gaitopt::ad: operation index out of range");
+        let active = |i: u32| assert!((i as usize) < n_active, "gaitopt::ad: active index out of range");
+        let slot = |i: u32| assert!((i as usize) < n_slots, "gaitopt::ad: value slot out of range");
+        assert!(self.kinds.len() == self.lhs.len() && self.lhs.len() == self.rhs.len());
+        for (k, (&a, &b)) in self.lhs.iter().zip(&self.rhs).enumerate() {
+            assert!(((a.max(b)) as usize) < self.first_op_slot + k, "gaitopt::ad: operand after its operation");
+        }
+        let act = &self.active;
+        for len in [act.class.len(), act.operand.len(), act.va.len(), act.vb.len(), act.vr.len(), act.da.len()] {
+            assert_eq!(len, n_ops);
+        }
+        assert_eq!(act.db.len(), n_ops);
+        act.va.iter().chain(&act.vb).chain(&act.vr).for_each(|&i| slot(i));
+        act.da.iter().chain(&act.db).for_each(|&i| active(i));
+        let rules = &self.partial_rules;
+        assert!(rules.constant_pa.len() == n_ops && rules.constant_pb.len() == n_ops);
+        for &(j, v) in &rules.by_value {
+            op(j);
+            slot(v);
+        }
+        for &(j, a, b) in &rules.products {
+            op(j);
+            slot(a);
+            slot(b);
+        }
+        rules.general.iter().for_each(|&j| op(j));
+        for s in &self.jacobian_steps {
+            op(s.op);
+            [s.a, s.b].into_iter().for_each(active);
+        }
+        for s in &self.hessian_forward {
+            op(s.op);
+            [s.ta, s.tb].into_iter().for_each(active);
+        }
+        for s in &self.hessian_reverse {
+            op(s.op);
+            [s.a, s.b, s.ta, s.tb].into_iter().for_each(active);
         }
     }
 
@@ -792,8 +952,11 @@ impl TapeData {
         values[..nx].copy_from_slice(x);
         values[nx..nx + np].copy_from_slice(p);
         values[nx + np..first].copy_from_slice(&self.consts);
+        let values = &mut values[..first + self.kinds.len()];
         for (k, ((&kind, &a), &b)) in self.kinds.iter().zip(&self.lhs).zip(&self.rhs).enumerate() {
-            values[first + k] = apply(kind, values[a as usize], values[b as usize]);
+            // SAFETY: operands are value slots below the operation's own, `first + k`, which is
+            // in bounds (check_indices).
+            unsafe { *at_mut(values, first + k) = apply(kind, *at(values, a as usize), *at(values, b as usize)) };
         }
     }
 
@@ -804,29 +967,48 @@ impl TapeData {
         }
     }
 
-    /// Local partials of every active operation into `ws.pa`, `ws.pb` (values must be current).
-    fn store_partials(&self, ws: &mut Workspace) {
+    /// Local partials of every active operation at `point` (set by this tape) into its `pa`,
+    /// `pb`, unless they are there already.
+    fn ensure_partials(&self, point: &mut TapePoint) {
+        if point.has_partials {
+            return;
+        }
+        point.has_partials = true;
         let n = self.active.kinds.len();
-        grow(&mut ws.pa, n);
-        grow(&mut ws.pb, n);
+        grow(&mut point.pa, n);
+        grow(&mut point.pb, n);
         let rules = &self.partial_rules;
-        let (pa, pb, v) = (&mut ws.pa, &mut ws.pb, &ws.values);
-        pa[..n].copy_from_slice(&rules.constant_pa);
-        pb[..n].copy_from_slice(&rules.constant_pb);
+        let (pa, pb) = (&mut point.pa[..n], &mut point.pb[..n]);
+        let v = &point.values[..self.first_op_slot + self.kinds.len()];
+        pa.copy_from_slice(&rules.constant_pa);
+        pb.copy_from_slice(&rules.constant_pb);
+        // SAFETY (all three loops): operations are below `n` and value slots below the
+        // number of slots, the lengths of `pa`, `pb` and `v` (check_indices).
         for &(j, slot) in &rules.by_value {
-            pa[j as usize] = v[slot as usize];
+            unsafe { *at_mut(pa, j as usize) = *at(v, slot as usize) };
         }
         for &(j, sa, sb) in &rules.products {
-            pa[j as usize] = v[sb as usize];
-            pb[j as usize] = v[sa as usize];
+            unsafe {
+                *at_mut(pa, j as usize) = *at(v, sb as usize);
+                *at_mut(pb, j as usize) = *at(v, sa as usize);
+            }
         }
         let act = &self.active;
         for &j in &rules.general {
             let j = j as usize;
-            let (a, b, r) = (v[act.va[j] as usize], v[act.vb[j] as usize], v[act.vr[j] as usize]);
-            let (p, q) = partials(act.kinds[j], a, b, r);
-            (pa[j], pb[j]) =
-                if act.class[j].has_one_operand() { (pick(act.operand[j], p, q, p + q), 0.0) } else { (p, q) };
+            unsafe {
+                let (a, b, r) = (
+                    *at(v, *at(&act.va, j) as usize),
+                    *at(v, *at(&act.vb, j) as usize),
+                    *at(v, *at(&act.vr, j) as usize),
+                );
+                let (p, q) = partials(*at(&act.kinds, j), a, b, r);
+                (*at_mut(pa, j), *at_mut(pb, j)) = if at(&act.class, j).has_one_operand() {
+                    (pick(*at(&act.operand, j), p, q, p + q), 0.0)
+                } else {
+                    (p, q)
+                };
+            }
         }
     }
 }
@@ -1000,9 +1182,10 @@ mod tests {
         let n = tape.hessian_pattern().len();
         let (mut dispatched, mut portable) = (vec![0.0; n], vec![0.0; n]);
         tape.hessian(&mut ws, &x, &[], &w, &mut dispatched);
-        tape.data.forward_values(&mut ws.values, &x, &[]);
-        tape.data.store_partials(&mut ws);
-        second_order_sweeps::<false>(&tape.data, &mut ws, &w, &mut portable);
+        let mut point = TapePoint::default();
+        tape.set_point(&mut point, &x, &[]);
+        tape.data.ensure_partials(&mut point);
+        second_order_sweeps::<false>(&tape.data, &mut ws, &point, &w, &mut portable);
         for (a, b) in dispatched.iter().zip(&portable) {
             assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{a} vs {b}");
         }
@@ -1010,10 +1193,48 @@ mod tests {
         let (mut jd, mut jp) = (vec![0.0; m], vec![0.0; m]);
         let mut y = [0.0; 3];
         tape.jacobian(&mut ws, &x, &[], &mut y, &mut jd);
-        jacobian_sweeps::<false>(&tape.data, &mut ws, &mut jp);
+        let point = std::mem::take(&mut ws.point);
+        jacobian_sweeps::<false>(&tape.data, &mut ws, &point, &mut jp);
         for (a, b) in jd.iter().zip(&jp) {
             assert!((a - b).abs() <= 1e-14 * (1.0 + b.abs()), "{a} vs {b}");
         }
         assert!(n > 0 && dispatched.iter().any(|&v| v != 0.0), "the comparison must not be vacuous");
+    }
+
+    #[test]
+    fn a_kept_point_gives_what_the_one_shot_calls_give() {
+        let tape = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let (x1, x2, w) = ([0.7, 0.2, 1.9], [0.1, -0.6, 0.8], [0.5, -1.5, 2.0]);
+        let (n, m) = (tape.hessian_pattern().len(), tape.jacobian_pattern().len());
+        let mut ws = Workspace::default();
+        let one_shot = |ws: &mut Workspace, x: &[f64]| {
+            let (mut y, mut jac, mut hess) = ([0.0; 3], vec![0.0; m], vec![0.0; n]);
+            tape.jacobian(ws, x, &[], &mut y, &mut jac);
+            tape.hessian(ws, x, &[], &w, &mut hess);
+            (y, jac, hess)
+        };
+        let (expected1, expected2) = (one_shot(&mut ws, &x1), one_shot(&mut ws, &x2));
+        assert_ne!(expected1, expected2);
+        let mut point = TapePoint::default();
+        for (x, expected) in [(&x1, &expected1), (&x2, &expected2), (&x1, &expected1)] {
+            tape.set_point(&mut point, x, &[]);
+            // The workspace's own point is elsewhere; the kept one must not depend on it.
+            one_shot(&mut ws, &x2);
+            let (mut y, mut jac, mut hess) = ([0.0; 3], vec![0.0; m], vec![0.0; n]);
+            tape.point_hessian(&mut ws, &mut point, &w, &mut hess);
+            tape.point_jacobian(&mut ws, &mut point, &mut jac);
+            tape.point_outputs(&point, &mut y);
+            assert_eq!(&(y, jac, hess), expected);
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "another tape")]
+    fn a_point_of_another_tape_is_refused() {
+        let tape = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let other = Tape::record(&[0.3, -0.4, 1.2], &[], |x, _| mixed(x));
+        let mut point = TapePoint::default();
+        other.set_point(&mut point, &[0.7, 0.2, 1.9], &[]);
+        tape.point_outputs(&point, &mut [0.0; 3]);
     }
 }
