@@ -458,6 +458,7 @@ impl Figure for Fig4 {
                 .configure_mesh()
                 .disable_x_mesh()
                 .x_labels(0)
+                .y_label_formatter(&|v| format!("{:.1}", if v.abs() < 1e-9 { 0.0 } else { *v }))
                 .y_desc("work (J)")
                 .label_style((FONT, 12))
                 .axis_desc_style((FONT, 13))
