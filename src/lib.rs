@@ -11,6 +11,7 @@ pub mod coords;
 pub mod gait;
 pub mod guess;
 pub mod ipopt;
+pub mod kkt;
 pub mod model;
 pub mod problem;
 pub mod robot;
