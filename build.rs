@@ -48,6 +48,7 @@ fn main() {
         .allowlist_function("CreateIpoptProblem|FreeIpoptProblem|IpoptSolve")
         .allowlist_function("AddIpopt(Str|Num|Int)Option|SetIntermediateCallback|SetIpoptProblemScaling")
         .allowlist_function("gaitopt_.*")
+        .allowlist_function("LSL_setMA27")
         .allowlist_type("ApplicationReturnStatus|gaitopt_option_kind")
         .layout_tests(false)
         .parse_callbacks(Box::new(bindgen::CargoCallbacks::new()));

@@ -7,6 +7,9 @@
 
 #include <stddef.h>
 #include "IpStdCInterface.h"
+/* Ipopt's linear-solver loader: LSL_setMA27 hands Ipopt the MA27 entry points of gaitopt's own
+ * KKT solver (src/kkt/ma27.rs). */
+#include "HSLLoader.h"
 
 #ifdef __cplusplus
 extern "C" {

@@ -71,6 +71,20 @@ pub struct ProblemFile {
     /// variables (`nlp_scaling_method` `user-scaling`), otherwise with its own row scaling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variable_scaling: Option<VariableScalingSpec>,
+    /// Solver of Ipopt's KKT systems (default `mumps`).
+    #[serde(default)]
+    pub linear_solver: LinearSolverSpec,
+}
+
+/// Which sparse solver factorises Ipopt's KKT systems.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearSolverSpec {
+    /// Ipopt's MUMPS.
+    #[default]
+    Mumps,
+    /// gaitopt's own multifrontal LDL^T on faer (`crate::kkt`).
+    Faer,
 }
 
 /// Factors `s` by which Ipopt sees each kind of variable (`s * x`): a factor below 1 makes
@@ -309,6 +323,10 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         for (name, value) in options {
             if !(value.is_string() || value.is_number()) {
                 return Err((format!("{table}.{name}"), format!("must be a string or a number, got {value}")));
+            }
+            if name == "linear_solver" {
+                let reason = "choose the solver with the top-level `linear_solver` (\"mumps\" or \"faer\")";
+                return Err((format!("{table}.{name}"), reason.into()));
             }
         }
     }

@@ -7,8 +7,8 @@ use std::time::Instant;
 
 use crate::analysis;
 use crate::guess::{self, HeuristicGuess};
-use crate::ipopt::{IpoptError, IterationInfo, Nlp, Solver};
-use crate::problem::{InitialGuessSpec, Problem};
+use crate::ipopt::{IpoptError, IterationInfo, LinearSolver, Nlp, Solver};
+use crate::problem::{InitialGuessSpec, LinearSolverSpec, Problem};
 use crate::robot::Robot;
 use crate::solution::{RawSolution, SolutionError, SolutionFile, Summary};
 use crate::transcription::bezier;
@@ -124,7 +124,10 @@ pub fn solve(
     // The small barrier of a warm start only suits a start with multipliers (the same nodes);
     // a resampled start has none and begins like a cold one, from a better point.
     let warm = transcription.start_multipliers.is_some();
-    let mut solver = Solver::new();
+    let mut solver = Solver::new().linear_solver(match problem.file.linear_solver {
+        LinearSolverSpec::Mumps => LinearSolver::Mumps,
+        LinearSolverSpec::Faer => LinearSolver::Faer,
+    });
     let warm_options = if warm { problem.file.warm_start_ipopt.iter().collect() } else { Vec::new() };
     let overrides = options.ipopt_overrides.iter().map(|(n, v)| (n, v));
     for (name, value) in problem.file.ipopt.iter().chain(warm_options).chain(overrides) {

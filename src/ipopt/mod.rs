@@ -15,6 +15,7 @@
 
 mod derivative_check;
 mod error;
+mod linear_solver;
 mod nlp;
 mod options;
 mod solver;
@@ -26,6 +27,7 @@ pub use derivative_check::{
     check_derivatives, Derivative, DerivativeCheckOptions, DerivativeMismatch, DerivativeReport,
 };
 pub use error::IpoptError;
+pub use linear_solver::LinearSolver;
 pub use nlp::{EvalError, Nlp, Scaling};
 pub use solver::{IterationInfo, Solution, Solver};
 pub use status::Status;

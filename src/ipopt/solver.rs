@@ -14,10 +14,11 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Mutex, Once, PoisonError};
 use std::time::{Duration, Instant};
 
+use super::linear_solver::Registration;
 use super::options::{self, CheckedOption, CheckedValue, LockToken, OptionValue};
 use super::sys::{self, Bool, Index, Number, UserDataPtr};
 use super::validate::{ProblemData, Triplets};
-use super::{EvalError, IpoptError, Nlp, Scaling, Status};
+use super::{EvalError, IpoptError, LinearSolver, Nlp, Scaling, Status};
 
 /// Serialises all use of Ipopt within the process.
 static IPOPT_LOCK: Mutex<()> = Mutex::new(());
@@ -112,6 +113,7 @@ impl Solution {
 pub struct Solver<'a> {
     options: Vec<(String, OptionValue)>,
     on_iteration: Option<Box<IterationCallback<'a>>>,
+    linear_solver: LinearSolver,
 }
 
 impl<'a> Solver<'a> {
@@ -135,6 +137,13 @@ impl<'a> Solver<'a> {
     /// Sets an integer option (also sets a numeric option).
     pub fn option_int(mut self, name: &str, value: i64) -> Self {
         self.options.push((name.to_owned(), OptionValue::Int(value)));
+        self
+    }
+
+    /// Chooses the solver of the KKT systems (default MUMPS); an explicit `linear_solver` option
+    /// wins over it.
+    pub fn linear_solver(mut self, solver: LinearSolver) -> Self {
+        self.linear_solver = solver;
         self
     }
 
@@ -195,6 +204,7 @@ impl<'a> Solver<'a> {
             }
         }
 
+        let registration = (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock));
         let start = Instant::now();
         let mut state = CallbackState {
             nlp,
@@ -241,6 +251,7 @@ impl<'a> Solver<'a> {
         let total = start.elapsed();
         // Freeing the problem closes Ipopt's output file before the caller reads it.
         drop(problem);
+        drop(registration);
         drop(lock);
 
         if let Some(failure) = state.failure {
@@ -272,8 +283,10 @@ impl<'a> Solver<'a> {
     ) -> Result<Vec<CheckedOption>, IpoptError> {
         let warm = warm_start.then_some(("warm_start_init_point", "yes"));
         let scaling = user_scaling.then_some(("nlp_scaling_method", "user-scaling"));
+        let linear_solver = ("linear_solver", self.linear_solver.ipopt_name());
         let defaults = DEFAULT_OPTIONS
             .into_iter()
+            .chain([linear_solver])
             .chain(warm)
             .chain(scaling)
             .map(|(name, value)| (name.to_owned(), OptionValue::Str(value.to_owned())));

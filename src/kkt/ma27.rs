@@ -1,0 +1,300 @@
+//! The solver behind HSL MA27's calling convention (`ma27id`, `ma27ad`, `ma27bd`, `ma27cd`, as
+//! Ipopt 3.11's MA27 interface calls them), so that the Ipopt wrapper can register it with
+//! Ipopt's linear-solver loader and Ipopt factorises its KKT systems with it in-process.
+//!
+//! MA27 keeps its state in arrays its caller owns; so does this adapter, in a small way: `ma27ad`
+//! analyses the pattern into a session kept here and writes the session's key into the caller's
+//! IKEEP, `ma27bd` copies the key into IW (which it receives next to IKEEP) and factorises, and
+//! `ma27cd` finds the factors by the key in IW. Each of Ipopt's linear solvers (the restoration
+//! phase has its own) thus keeps its own session. The sessions live until [`end_sessions`],
+//! which the wrapper calls after every solve; the wrapper's process-wide lock serialises all use.
+//!
+//! What the adapter reports: INFO(1) = IFLAG (0 success, 3 singular with INFO(2) the rank, -1 bad
+//! order, -2 bad entry count, 1 an index out of range, -3 IW too short with INFO(2) the length
+//! needed, -99 an internal failure), INFO(15) the number of negative eigenvalues; INFO(5)/INFO(6)
+//! of `ma27ad` ask for the least storage (the factors live here, not in A and IW). The pivot
+//! tolerance CNTL(1), which Ipopt raises when it asks for more accuracy (ma27_pivtol up to
+//! ma27_pivtolmax), is the threshold of the pivot test; a raised tolerance also allows more
+//! refinement steps in the solves. No panic crosses into C: each entry point catches it and
+//! reports an error (a solve that cannot run returns NaN, which Ipopt rejects).
+//!
+//! Capture: with the environment variable `GAITOPT_KKT_CAPTURE` naming a directory, every
+//! factorised matrix is also written there (`kkt_NNNN.txt`: "N NZ", then NZ lines of 1-based
+//! "row col value"), for benchmarks.
+
+use std::ffi::c_int;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, PoisonError};
+
+use super::{FactorOptions, NumericLdl, SymbolicLdl};
+
+/// Marks an IKEEP/IW that carries a session key.
+const MAGIC: c_int = 0x6b6b_7427;
+/// IFLAG for a failure inside the adapter.
+const INTERNAL_ERROR: c_int = -99;
+/// Backward error at which refinement stops.
+const REFINE_TOLERANCE: f64 = 1e-15;
+/// Refinement steps per solve at the initial pivot tolerance, and once it has been raised.
+const REFINE_STEPS: [usize; 2] = [2, 6];
+
+/// One linear solver's state: the analysed pattern and the latest factors.
+struct Session {
+    symbolic: SymbolicLdl,
+    numeric: Option<NumericLdl>,
+    first_pivtol: Option<f64>,
+    refine_steps: usize,
+}
+
+static SESSIONS: Mutex<Vec<Session>> = Mutex::new(Vec::new());
+static CAPTURED: AtomicUsize = AtomicUsize::new(0);
+
+/// Drops every session (their factors); called by the wrapper after each solve.
+pub(crate) fn end_sessions() {
+    SESSIONS.lock().unwrap_or_else(PoisonError::into_inner).clear();
+}
+
+fn sessions() -> std::sync::MutexGuard<'static, Vec<Session>> {
+    SESSIONS.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// MA27ID: default controls (CNTL(1) = 0.1 as in MA27; Ipopt overwrites it).
+///
+/// # Safety
+/// `icntl` must point to 30 and `cntl` to 5 writable values.
+pub(crate) unsafe extern "C" fn ma27id(icntl: *mut c_int, cntl: *mut f64) {
+    // SAFETY: the caller's arrays have these lengths (MA27's specification).
+    unsafe {
+        std::slice::from_raw_parts_mut(icntl, 30).fill(0);
+        let cntl = std::slice::from_raw_parts_mut(cntl, 5);
+        cntl.fill(0.0);
+        cntl[0] = 0.1;
+    }
+}
+
+/// MA27AD: analyses the pattern and leaves the session key in IKEEP.
+///
+/// # Safety
+/// The pointers must be those of MA27's specification: `irn`, `icn` with `*nz` entries, `ikeep`
+/// with `3 * *n`, `info` with 20.
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe extern "C" fn ma27ad(
+    n: *mut c_int,
+    nz: *mut c_int,
+    irn: *const c_int,
+    icn: *const c_int,
+    _iw: *mut c_int,
+    _liw: *mut c_int,
+    ikeep: *mut c_int,
+    _iw1: *mut c_int,
+    nsteps: *mut c_int,
+    _iflag: *mut c_int,
+    _icntl: *mut c_int,
+    _cntl: *mut f64,
+    info: *mut c_int,
+    ops: *mut f64,
+) {
+    // SAFETY: as documented, the caller passes MA27's arrays.
+    let info = unsafe { std::slice::from_raw_parts_mut(info, 20) };
+    info.fill(0);
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as documented.
+        let (n, nz) = unsafe { (*n, *nz) };
+        if n < 1 {
+            return Err((-1, n));
+        }
+        if nz < 0 {
+            return Err((-2, nz));
+        }
+        let (n, nz) = (n as usize, nz as usize);
+        // SAFETY: irn and icn hold nz entries.
+        let (irn, icn) = unsafe { (triplets(irn, nz), triplets(icn, nz)) };
+        let (rows, cols) = one_based(n, irn, icn).ok_or((1, 0))?;
+        let symbolic = SymbolicLdl::analyse(n, &rows, &cols).map_err(|_| (INTERNAL_ERROR, 0))?;
+        let mut sessions = sessions();
+        sessions.push(Session { symbolic, numeric: None, first_pivtol: None, refine_steps: REFINE_STEPS[0] });
+        Ok(sessions.len() - 1)
+    }));
+    match result {
+        Ok(Ok(key)) => {
+            // SAFETY: IKEEP has 3n >= 3 entries; nsteps and ops are single values.
+            unsafe {
+                *ikeep = MAGIC;
+                *ikeep.add(1) = key as c_int;
+                *nsteps = 1;
+                *ops = 0.0;
+            }
+            info[4] = 1; // storage for A beyond the entries: none
+            info[5] = 2; // IW: the two words of the key
+        }
+        Ok(Err((flag, detail))) => {
+            info[0] = flag;
+            info[1] = detail;
+        }
+        Err(_) => info[0] = INTERNAL_ERROR,
+    }
+}
+
+/// MA27BD: factorises the values in `a` (the first NZ entries) for the session in IKEEP.
+///
+/// # Safety
+/// The pointers must be those of MA27's specification, after a successful [`ma27ad`] with the
+/// same IKEEP: `a` with `*nz` values, `iw` with `*liw`, `info` with 20.
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe extern "C" fn ma27bd(
+    n: *mut c_int,
+    nz: *mut c_int,
+    irn: *const c_int,
+    icn: *const c_int,
+    a: *mut f64,
+    _la: *mut c_int,
+    iw: *mut c_int,
+    liw: *mut c_int,
+    ikeep: *mut c_int,
+    _nsteps: *mut c_int,
+    maxfrt: *mut c_int,
+    _iw1: *mut c_int,
+    _icntl: *mut c_int,
+    cntl: *mut f64,
+    info: *mut c_int,
+) {
+    // SAFETY: as documented.
+    let info = unsafe { std::slice::from_raw_parts_mut(info, 20) };
+    info.fill(0);
+    let result = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: as documented.
+        let (n, nz, liw, pivtol) = unsafe { (*n, *nz, *liw, *cntl) };
+        if liw < 2 {
+            return Err((-3, 2));
+        }
+        // SAFETY: IKEEP was written by ma27ad.
+        let key = unsafe { session_key(ikeep) }.ok_or((INTERNAL_ERROR, 0))?;
+        let mut sessions = sessions();
+        let session = sessions.get_mut(key).ok_or((INTERNAL_ERROR, 0))?;
+        if n as usize != session.symbolic.order() || nz as usize != session.symbolic.triplets() {
+            return Err((INTERNAL_ERROR, 0));
+        }
+        // SAFETY: a holds nz values.
+        let values = unsafe { triplets(a, nz as usize) };
+        if let Ok(dir) = std::env::var("GAITOPT_KKT_CAPTURE") {
+            // SAFETY: irn and icn hold nz entries.
+            let (irn, icn) = unsafe { (triplets(irn, nz as usize), triplets(icn, nz as usize)) };
+            capture(&dir, n, irn, icn, values);
+        }
+        let first = *session.first_pivtol.get_or_insert(pivtol);
+        session.refine_steps = REFINE_STEPS[usize::from(pivtol > first)];
+        let numeric = session.symbolic.factor(values, FactorOptions { pivot_threshold: pivtol, ..Default::default() });
+        let outcome = (numeric.is_singular(), numeric.rank(), numeric.inertia().negative);
+        session.numeric = Some(numeric);
+        // SAFETY: IW has liw >= 2 entries.
+        unsafe {
+            *iw = MAGIC;
+            *iw.add(1) = key as c_int;
+            *maxfrt = 1;
+        }
+        Ok(outcome)
+    }));
+    match result {
+        Ok(Ok((singular, rank, negative))) => {
+            if singular {
+                info[0] = 3;
+                info[1] = rank as c_int;
+            }
+            info[14] = negative as c_int;
+        }
+        Ok(Err((flag, detail))) => {
+            info[0] = flag;
+            info[1] = detail;
+        }
+        Err(_) => info[0] = INTERNAL_ERROR,
+    }
+}
+
+/// MA27CD: solves with the factors of the session in IW, overwriting `rhs` with the solution.
+///
+/// # Safety
+/// The pointers must be those of MA27's specification, after a successful [`ma27bd`] with the
+/// same IW: `rhs` with `*n` values.
+#[allow(clippy::too_many_arguments)]
+pub(crate) unsafe extern "C" fn ma27cd(
+    n: *mut c_int,
+    _a: *mut f64,
+    _la: *mut c_int,
+    iw: *mut c_int,
+    _liw: *mut c_int,
+    _w: *mut f64,
+    _maxfrt: *mut c_int,
+    rhs: *mut f64,
+    _iw1: *mut c_int,
+    _nsteps: *mut c_int,
+    _icntl: *mut c_int,
+    _cntl: *mut f64,
+) {
+    // SAFETY: as documented.
+    let n = unsafe { *n }.max(0) as usize;
+    // SAFETY: rhs holds n values.
+    let rhs = unsafe { std::slice::from_raw_parts_mut(rhs, n) };
+    let solved = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: IW was written by ma27bd.
+        let key = unsafe { session_key(iw) }?;
+        let sessions = sessions();
+        let session = sessions.get(key)?;
+        let numeric = session.numeric.as_ref()?;
+        if session.symbolic.order() != n {
+            return None;
+        }
+        numeric.solve(&session.symbolic, rhs, session.refine_steps, REFINE_TOLERANCE);
+        Some(())
+    }));
+    if !matches!(solved, Ok(Some(()))) {
+        rhs.fill(f64::NAN);
+    }
+}
+
+/// The session key in a key-carrying array, if it carries one.
+///
+/// # Safety
+/// `array` must point to at least two readable values.
+unsafe fn session_key(array: *const c_int) -> Option<usize> {
+    // SAFETY: as documented.
+    let (magic, key) = unsafe { (*array, *array.add(1)) };
+    (magic == MAGIC && key >= 0).then_some(key as usize)
+}
+
+/// A caller's array of `len` values as a slice (empty for a null pointer or zero length).
+///
+/// # Safety
+/// A non-null `ptr` must point to `len` readable values.
+unsafe fn triplets<'a, T>(ptr: *const T, len: usize) -> &'a [T] {
+    if ptr.is_null() || len == 0 {
+        &[]
+    } else {
+        // SAFETY: as documented.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+}
+
+/// 0-based indices from MA27's 1-based ones, or None if one lies outside 1..=n.
+fn one_based(n: usize, irn: &[c_int], icn: &[c_int]) -> Option<(Vec<usize>, Vec<usize>)> {
+    let convert = |v: &[c_int]| {
+        v.iter()
+            .map(|&i| if i >= 1 && i as usize <= n { Some(i as usize - 1) } else { None })
+            .collect::<Option<Vec<_>>>()
+    };
+    Some((convert(irn)?, convert(icn)?))
+}
+
+/// Writes one matrix of the capture (best effort: a benchmark aid, never a failure of the solve).
+fn capture(dir: &str, n: c_int, irn: &[c_int], icn: &[c_int], values: &[f64]) {
+    use std::fmt::Write as _;
+    let index = CAPTURED.fetch_add(1, Ordering::Relaxed);
+    let mut text = format!("{n} {}\n", values.len());
+    for ((r, c), v) in irn.iter().zip(icn).zip(values) {
+        let _ = writeln!(text, "{r} {c} {v:e}");
+    }
+    let path = PathBuf::from(dir).join(format!("kkt_{index:04}.txt"));
+    if let Err(e) = std::fs::write(&path, text) {
+        eprintln!("GAITOPT_KKT_CAPTURE: cannot write {}: {e}", path.display());
+    }
+}

@@ -13,7 +13,8 @@ use super::symbolic::{SymbolicLdl, NONE};
 pub struct FactorOptions {
     /// Threshold u of the pivot test, in [0, 0.5]: a larger value pivots more for stability.
     pub pivot_threshold: f64,
-    /// A pivot at most this times the largest entry of the matrix counts as zero.
+    /// A pivot at most this counts as zero; the matrix is equilibrated first (every row's
+    /// largest entry near 1), so this is relative to the entries' scale.
     pub zero_pivot: f64,
 }
 
@@ -49,7 +50,9 @@ struct NodeFactor {
 #[derive(Debug, Clone)]
 pub struct NumericLdl {
     nodes: Vec<NodeFactor>,
-    /// The compressed lower triangle that was factorised (for refinement).
+    /// The symmetric scaling S of the factorised matrix S A S (caller's order).
+    scale: Vec<f64>,
+    /// The compressed lower triangle of S A S that was factorised (for refinement).
     values: Vec<f64>,
     /// Largest |entry| (for the backward error).
     norm: f64,
@@ -76,8 +79,9 @@ impl SymbolicLdl {
         assert_eq!(values.len(), self.nz, "one value per triplet");
         let mut compressed = Vec::new();
         self.compress_values(values, &mut compressed);
+        let scale = self.equilibrate(&mut compressed);
         let norm = compressed.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let zero_tol = options.zero_pivot * norm;
+        let zero_tol = options.zero_pivot;
         let threshold = options.pivot_threshold.clamp(0.0, 0.5);
 
         let nsn = self.supernodes();
@@ -128,11 +132,8 @@ impl SymbolicLdl {
 
             let root = self.sn_parent[s] == NONE;
             let mut pivots = Vec::new();
-            let stats: FrontStats = Front { m, nfs, a: &mut a }.factor(
-                PivotRule { threshold, zero_tol, root },
-                &mut vars,
-                &mut pivots,
-            );
+            let stats: FrontStats =
+                Front { m, nfs, a: &mut a }.factor(PivotRule { threshold, zero_tol, root }, &mut vars, &mut pivots);
             let p = stats.eliminated;
             inertia.negative += stats.negative;
             inertia.zero += stats.zero;
@@ -154,7 +155,38 @@ impl SymbolicLdl {
             a.truncate(p * m);
             nodes.push(NodeFactor { vars, l: a, pivots });
         }
-        NumericLdl { nodes, values: compressed, norm, inertia, delayed: delayed_total, factor_entries }
+        NumericLdl { nodes, scale, values: compressed, norm, inertia, delayed: delayed_total, factor_entries }
+    }
+
+    /// Scales the compressed lower triangle in place to S A S with every row's largest entry
+    /// close to 1 (a few sweeps of symmetric Ruiz equilibration) and returns S; an empty row
+    /// keeps the scale 1.
+    fn equilibrate(&self, values: &mut [f64]) -> Vec<f64> {
+        const SWEEPS: usize = 4;
+        let n = self.n;
+        let mut scale = vec![1.0; n];
+        let mut row_max = vec![0.0f64; n];
+        for _ in 0..SWEEPS {
+            row_max.fill(0.0);
+            for c in 0..n {
+                for s in self.col_ptr[c]..self.col_ptr[c + 1] {
+                    let (r, v) = (self.row_idx[s], values[s].abs());
+                    row_max[r] = row_max[r].max(v);
+                    row_max[c] = row_max[c].max(v);
+                }
+            }
+            let factor: Vec<f64> =
+                row_max.iter().map(|&m| if m > 0.0 && m.is_finite() { 1.0 / m.sqrt() } else { 1.0 }).collect();
+            for c in 0..n {
+                for s in self.col_ptr[c]..self.col_ptr[c + 1] {
+                    values[s] *= factor[self.row_idx[s]] * factor[c];
+                }
+            }
+            for (s, f) in scale.iter_mut().zip(&factor) {
+                *s *= f;
+            }
+        }
+        scale
     }
 }
 
@@ -184,8 +216,8 @@ impl NumericLdl {
         self.factor_entries
     }
 
-    /// Solves `A x = b` in place (`rhs` holds b on entry, x on return) with the factors alone.
-    pub fn solve_once(&self, symbolic: &SymbolicLdl, rhs: &mut [f64]) {
+    /// Solves `(S A S) y = c` in place with the factors alone.
+    fn solve_scaled(&self, symbolic: &SymbolicLdl, rhs: &mut [f64]) {
         let n = symbolic.n;
         let mut y: Vec<f64> = (0..n).map(|i| rhs[symbolic.perm[i]]).collect();
         let mut local = Vec::new();
@@ -239,9 +271,9 @@ impl NumericLdl {
         }
     }
 
-    /// Backward error `|b - A x|_inf / (|A|_max |x|_1 + |b|_inf)` of a solution, with the residual
-    /// left in `residual`.
-    pub fn backward_error(&self, symbolic: &SymbolicLdl, b: &[f64], x: &[f64], residual: &mut [f64]) -> f64 {
+    /// Backward error `|c - (S A S) y|_inf / (|S A S|_max |y|_1 + |c|_inf)` of a solution of the
+    /// scaled system, with the residual left in `residual`.
+    fn backward_error(&self, symbolic: &SymbolicLdl, b: &[f64], x: &[f64], residual: &mut [f64]) -> f64 {
         symbolic.multiply(&self.values, x, residual);
         let mut rmax = 0.0f64;
         for (r, &bi) in residual.iter_mut().zip(b) {
@@ -258,18 +290,39 @@ impl NumericLdl {
         }
     }
 
-    /// Solves `A x = b` in place with up to `max_refinement` steps of iterative refinement,
-    /// stopping once the backward error is at most `tolerance` or stops falling; returns the
-    /// final backward error and the steps taken.
-    pub fn solve(&self, symbolic: &SymbolicLdl, rhs: &mut [f64], max_refinement: usize, tolerance: f64) -> (f64, usize) {
+    /// Solves `A x = b` in place (`rhs` holds b on entry, x on return) with the factors alone.
+    pub fn solve_once(&self, symbolic: &SymbolicLdl, rhs: &mut [f64]) {
+        for (x, s) in rhs.iter_mut().zip(&self.scale) {
+            *x *= s;
+        }
+        self.solve_scaled(symbolic, rhs);
+        for (x, s) in rhs.iter_mut().zip(&self.scale) {
+            *x *= s;
+        }
+    }
+
+    /// Solves `A x = b` in place with up to `max_refinement` steps of iterative refinement (on
+    /// the equilibrated system), stopping once the backward error is at most `tolerance` or
+    /// stops falling; returns the final backward error (of the equilibrated system) and the
+    /// steps taken.
+    pub fn solve(
+        &self,
+        symbolic: &SymbolicLdl,
+        rhs: &mut [f64],
+        max_refinement: usize,
+        tolerance: f64,
+    ) -> (f64, usize) {
+        for (x, s) in rhs.iter_mut().zip(&self.scale) {
+            *x *= s;
+        }
         let b = rhs.to_vec();
-        self.solve_once(symbolic, rhs);
+        self.solve_scaled(symbolic, rhs);
         let mut residual = vec![0.0; b.len()];
         let mut error = self.backward_error(symbolic, &b, rhs, &mut residual);
         let mut steps = 0;
         let mut trial = vec![0.0; b.len()];
         while steps < max_refinement && error > tolerance {
-            self.solve_once(symbolic, &mut residual);
+            self.solve_scaled(symbolic, &mut residual);
             for ((t, x), d) in trial.iter_mut().zip(rhs.iter()).zip(&residual) {
                 *t = x + d;
             }
@@ -280,6 +333,9 @@ impl NumericLdl {
             }
             rhs.copy_from_slice(&trial);
             error = new_error;
+        }
+        for (x, s) in rhs.iter_mut().zip(&self.scale) {
+            *x *= s;
         }
         (error, steps)
     }

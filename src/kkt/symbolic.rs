@@ -98,8 +98,14 @@ impl SymbolicLdl {
             let pattern = SymbolicSparseColMatRef::new_unsorted_checked(n, n, &up_ptr, None, &up_idx);
             let req = amd::order_maybe_unsorted_scratch::<usize>(n, up_idx.len());
             let mut buffer = MemBuffer::new(req);
-            amd::order_maybe_unsorted(&mut perm, &mut perm_inv, pattern, amd::Control::default(), MemStack::new(&mut buffer))
-                .map_err(|e| KktError::Ordering(format!("{e:?}")))?;
+            amd::order_maybe_unsorted(
+                &mut perm,
+                &mut perm_inv,
+                pattern,
+                amd::Control::default(),
+                MemStack::new(&mut buffer),
+            )
+            .map_err(|e| KktError::Ordering(format!("{e:?}")))?;
         }
 
         // Elimination tree and column counts of the permuted matrix, then a postorder of the
