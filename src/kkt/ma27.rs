@@ -39,9 +39,13 @@ const REFINE_TOLERANCE: f64 = 1e-15;
 /// Refinement steps per solve at the initial pivot tolerance, and once it has been raised.
 const REFINE_STEPS: [usize; 2] = [2, 6];
 
-/// One linear solver's state: the analysed pattern and the latest factors.
+/// One linear solver's state: the pattern, its analysis (made at the first factorisation, when
+/// values are known, and again when Ipopt raises the pivot tolerance) and the latest factors.
 struct Session {
-    symbolic: SymbolicLdl,
+    n: usize,
+    rows: Vec<usize>,
+    cols: Vec<usize>,
+    symbolic: Option<SymbolicLdl>,
     numeric: Option<NumericLdl>,
     first_pivtol: Option<f64>,
     refine_steps: usize,
@@ -111,9 +115,16 @@ pub(crate) unsafe extern "C" fn ma27ad(
         // SAFETY: irn and icn hold nz entries.
         let (irn, icn) = unsafe { (triplets(irn, nz), triplets(icn, nz)) };
         let (rows, cols) = one_based(n, irn, icn).ok_or((1, 0))?;
-        let symbolic = SymbolicLdl::analyse(n, &rows, &cols).map_err(|_| (INTERNAL_ERROR, 0))?;
         let mut sessions = sessions();
-        sessions.push(Session { symbolic, numeric: None, first_pivtol: None, refine_steps: REFINE_STEPS[0] });
+        sessions.push(Session {
+            n,
+            rows,
+            cols,
+            symbolic: None,
+            numeric: None,
+            first_pivtol: None,
+            refine_steps: REFINE_STEPS[0],
+        });
         Ok(sessions.len() - 1)
     }));
     match result {
@@ -172,7 +183,7 @@ pub(crate) unsafe extern "C" fn ma27bd(
         let key = unsafe { session_key(ikeep) }.ok_or((INTERNAL_ERROR, 0))?;
         let mut sessions = sessions();
         let session = sessions.get_mut(key).ok_or((INTERNAL_ERROR, 0))?;
-        if n as usize != session.symbolic.order() || nz as usize != session.symbolic.triplets() {
+        if n as usize != session.n || nz as usize != session.rows.len() {
             return Err((INTERNAL_ERROR, 0));
         }
         // SAFETY: a holds nz values.
@@ -183,8 +194,15 @@ pub(crate) unsafe extern "C" fn ma27bd(
             capture(&dir, n, irn, icn, values);
         }
         let first = *session.first_pivtol.get_or_insert(pivtol);
-        session.refine_steps = REFINE_STEPS[usize::from(pivtol > first)];
-        let numeric = session.symbolic.factor(values, FactorOptions { pivot_threshold: pivtol, ..Default::default() });
+        let raised = pivtol > first;
+        if session.symbolic.is_none() || (raised && session.refine_steps != REFINE_STEPS[1]) {
+            let symbolic = SymbolicLdl::analyse(session.n, &session.rows, &session.cols, Some(values))
+                .map_err(|_| (INTERNAL_ERROR, 0))?;
+            session.symbolic = Some(symbolic);
+        }
+        session.refine_steps = REFINE_STEPS[usize::from(raised)];
+        let symbolic = session.symbolic.as_ref().ok_or((INTERNAL_ERROR, 0))?;
+        let numeric = symbolic.factor(values, FactorOptions { pivot_threshold: pivtol, ..Default::default() });
         let outcome = (numeric.is_singular(), numeric.rank(), numeric.inertia().negative);
         session.numeric = Some(numeric);
         // SAFETY: IW has liw >= 2 entries.
@@ -241,10 +259,11 @@ pub(crate) unsafe extern "C" fn ma27cd(
         let sessions = sessions();
         let session = sessions.get(key)?;
         let numeric = session.numeric.as_ref()?;
-        if session.symbolic.order() != n {
+        let symbolic = session.symbolic.as_ref()?;
+        if symbolic.order() != n {
             return None;
         }
-        numeric.solve(&session.symbolic, rhs, session.refine_steps, REFINE_TOLERANCE);
+        numeric.solve(symbolic, rhs, session.refine_steps, REFINE_TOLERANCE);
         Some(())
     }));
     if !matches!(solved, Ok(Some(()))) {

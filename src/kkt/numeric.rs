@@ -6,7 +6,7 @@
 //! use the stored factors, with iterative refinement against the original matrix.
 
 use super::front::{Front, FrontStats, Pivot, PivotRule};
-use super::symbolic::{SymbolicLdl, NONE};
+use super::symbolic::{equilibrate, SymbolicLdl, NONE};
 
 /// Options of one numeric factorisation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -79,7 +79,7 @@ impl SymbolicLdl {
         assert_eq!(values.len(), self.nz, "one value per triplet");
         let mut compressed = Vec::new();
         self.compress_values(values, &mut compressed);
-        let scale = self.equilibrate(&mut compressed);
+        let scale = equilibrate(self.n, &self.col_ptr, &self.row_idx, &mut compressed);
         let norm = compressed.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let zero_tol = options.zero_pivot;
         let threshold = options.pivot_threshold.clamp(0.0, 0.5);
@@ -156,37 +156,6 @@ impl SymbolicLdl {
             nodes.push(NodeFactor { vars, l: a, pivots });
         }
         NumericLdl { nodes, scale, values: compressed, norm, inertia, delayed: delayed_total, factor_entries }
-    }
-
-    /// Scales the compressed lower triangle in place to S A S with every row's largest entry
-    /// close to 1 (a few sweeps of symmetric Ruiz equilibration) and returns S; an empty row
-    /// keeps the scale 1.
-    fn equilibrate(&self, values: &mut [f64]) -> Vec<f64> {
-        const SWEEPS: usize = 4;
-        let n = self.n;
-        let mut scale = vec![1.0; n];
-        let mut row_max = vec![0.0f64; n];
-        for _ in 0..SWEEPS {
-            row_max.fill(0.0);
-            for c in 0..n {
-                for s in self.col_ptr[c]..self.col_ptr[c + 1] {
-                    let (r, v) = (self.row_idx[s], values[s].abs());
-                    row_max[r] = row_max[r].max(v);
-                    row_max[c] = row_max[c].max(v);
-                }
-            }
-            let factor: Vec<f64> =
-                row_max.iter().map(|&m| if m > 0.0 && m.is_finite() { 1.0 / m.sqrt() } else { 1.0 }).collect();
-            for c in 0..n {
-                for s in self.col_ptr[c]..self.col_ptr[c + 1] {
-                    values[s] *= factor[self.row_idx[s]] * factor[c];
-                }
-            }
-            for (s, f) in scale.iter_mut().zip(&factor) {
-                *s *= f;
-            }
-        }
-        scale
     }
 }
 

@@ -56,8 +56,6 @@ pub struct SymbolicLdl {
     pub(super) slot: Vec<usize>,
     /// `perm[new] = old`: the elimination order.
     pub(super) perm: Vec<usize>,
-    /// `perm_inv[old] = new`.
-    pub(super) perm_inv: Vec<usize>,
     /// Entries of the permuted lower triangle by permuted column: pointers ...
     pub(super) pcol_ptr: Vec<usize>,
     /// ... permuted row (>= column) and compressed slot of each.
@@ -79,7 +77,13 @@ pub struct SymbolicLdl {
 impl SymbolicLdl {
     /// Analyses the pattern of a symmetric matrix of order `n` given by 0-based triplets; an entry
     /// and its mirror image are the same entry, and duplicates are summed.
-    pub fn analyse(n: usize, rows: &[usize], cols: &[usize]) -> Result<Self, KktError> {
+    ///
+    /// With `values` (one per triplet), every variable whose diagonal is small against its row
+    /// after equilibration (the constraint rows of a KKT matrix) is paired with the variable of
+    /// its largest off-diagonal entry; a pair is ordered as one node and kept in one supernode,
+    /// so that it can become a 2x2 pivot without delaying either. Without values (or if
+    /// `values` has the wrong length) the order is AMD's on the pattern alone.
+    pub fn analyse(n: usize, rows: &[usize], cols: &[usize], values: Option<&[f64]>) -> Result<Self, KktError> {
         if rows.len() != cols.len() {
             return Err(KktError::LengthMismatch { rows: rows.len(), cols: cols.len() });
         }
@@ -89,27 +93,26 @@ impl SymbolicLdl {
             }
         }
         let (col_ptr, row_idx, slot) = compress_lower(n, rows, cols);
-
-        // AMD on the pattern of A + A^T, given as the strict upper triangle.
-        let (up_ptr, up_idx) = transpose_strict(n, &col_ptr, &row_idx, |i| i);
-        let mut perm = vec![0usize; n];
+        let (partner, weak) = match values {
+            Some(v) if v.len() == rows.len() => {
+                let mut compressed = vec![0.0; row_idx.len()];
+                for (&s, &x) in slot.iter().zip(v) {
+                    compressed[s] += x;
+                }
+                equilibrate(n, &col_ptr, &row_idx, &mut compressed);
+                weak_pairs(n, &col_ptr, &row_idx, &compressed)
+            }
+            _ => (vec![NONE; n], vec![false; n]),
+        };
+        let perm = paired_amd(n, &col_ptr, &row_idx, &partner, &weak)?;
         let mut perm_inv = vec![0usize; n];
-        if n > 0 {
-            let pattern = SymbolicSparseColMatRef::new_unsorted_checked(n, n, &up_ptr, None, &up_idx);
-            let req = amd::order_maybe_unsorted_scratch::<usize>(n, up_idx.len());
-            let mut buffer = MemBuffer::new(req);
-            amd::order_maybe_unsorted(
-                &mut perm,
-                &mut perm_inv,
-                pattern,
-                amd::Control::default(),
-                MemStack::new(&mut buffer),
-            )
-            .map_err(|e| KktError::Ordering(format!("{e:?}")))?;
+        for (new, &old) in perm.iter().enumerate() {
+            perm_inv[old] = new;
         }
 
         // Elimination tree and column counts of the permuted matrix, then a postorder of the
-        // tree composed into the permutation (the tree and counts relabelled alike).
+        // tree composed into the permutation (the tree and counts relabelled alike). A pair's
+        // first member has the second as parent, and the postorder keeps them adjacent.
         let (etree, counts) = etree_and_counts(n, &col_ptr, &row_idx, &perm_inv);
         let post = postorder(&etree);
         let perm: Vec<usize> = post.iter().map(|&p| perm[p]).collect();
@@ -145,75 +148,19 @@ impl SymbolicLdl {
             }
         }
 
-        // Supernodes: column j joins j-1's when j-1's only path up is j and its structure is j's
-        // plus j itself.
+        // Fundamental supernodes: column j joins j-1's when j is j-1's parent and j-1's structure
+        // is j's plus j itself; a pair always joins (its first member's structure is then held
+        // as explicit zeros).
         let mut sn_start = Vec::new();
-        let mut sn_of = vec![0usize; n];
         for j in 0..n {
-            let joins = j > 0 && parent[j - 1] == j && counts[j - 1] == counts[j] + 1;
+            let paired = j > 0 && partner[perm[j]] == perm[j - 1];
+            let joins = j > 0 && parent[j - 1] == j && (counts[j - 1] == counts[j] + 1 || paired);
             if !joins {
                 sn_start.push(j);
             }
-            sn_of[j] = sn_start.len() - 1;
         }
-        let nsn = sn_start.len();
         sn_start.push(n);
-        let sn_parent: Vec<usize> = (0..nsn)
-            .map(|s| {
-                let last = sn_start[s + 1] - 1;
-                if parent[last] == NONE {
-                    NONE
-                } else {
-                    sn_of[parent[last]]
-                }
-            })
-            .collect();
-        let mut sn_child_ptr = vec![0usize; nsn + 1];
-        for &p in &sn_parent {
-            if p != NONE {
-                sn_child_ptr[p + 1] += 1;
-            }
-        }
-        for s in 0..nsn {
-            sn_child_ptr[s + 1] += sn_child_ptr[s];
-        }
-        let mut fill = sn_child_ptr.clone();
-        let mut sn_children = vec![0usize; sn_child_ptr[nsn]];
-        for (s, &p) in sn_parent.iter().enumerate() {
-            if p != NONE {
-                sn_children[fill[p]] = s;
-                fill[p] += 1;
-            }
-        }
-
-        // Row structures, children before parents.
-        let mut sn_row_ptr = vec![0usize];
-        let mut sn_rows: Vec<usize> = Vec::new();
-        let mut mark = vec![NONE; n];
-        let mut rows_s = Vec::new();
-        for s in 0..nsn {
-            let last = sn_start[s + 1] - 1;
-            rows_s.clear();
-            for j in sn_start[s]..=last {
-                for &(i, _) in &pentries[pcol_ptr[j]..pcol_ptr[j + 1]] {
-                    if i > last && mark[i] != s {
-                        mark[i] = s;
-                        rows_s.push(i);
-                    }
-                }
-            }
-            for &c in &sn_children[sn_child_ptr[s]..sn_child_ptr[s + 1]] {
-                for &i in &sn_rows[sn_row_ptr[c]..sn_row_ptr[c + 1]] {
-                    if i > last && mark[i] != s {
-                        mark[i] = s;
-                        rows_s.push(i);
-                    }
-                }
-            }
-            rows_s.sort_unstable();
-            sn_rows.extend_from_slice(&rows_s);
-            sn_row_ptr.push(sn_rows.len());
-        }
+        let supernodes = Supernodes::fundamental(&sn_start, &parent, &pcol_ptr, &pentries).amalgamated();
 
         Ok(SymbolicLdl {
             n,
@@ -222,15 +169,14 @@ impl SymbolicLdl {
             row_idx,
             slot,
             perm,
-            perm_inv,
             pcol_ptr,
             pentries,
-            sn_start,
-            sn_parent,
-            sn_child_ptr,
-            sn_children,
-            sn_row_ptr,
-            sn_rows,
+            sn_start: supernodes.start,
+            sn_parent: supernodes.parent,
+            sn_child_ptr: supernodes.child_ptr,
+            sn_children: supernodes.children,
+            sn_row_ptr: supernodes.row_ptr,
+            sn_rows: supernodes.rows,
         })
     }
 
@@ -409,4 +355,301 @@ fn postorder(parent: &[usize]) -> Vec<usize> {
         }
     }
     post
+}
+
+/// Scales a compressed lower triangle in place to S A S with every row's largest entry close to
+/// 1 (a few sweeps of symmetric Ruiz equilibration) and returns S; an empty row keeps scale 1.
+pub(super) fn equilibrate(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &mut [f64]) -> Vec<f64> {
+    const SWEEPS: usize = 4;
+    let mut scale = vec![1.0; n];
+    let mut factor = vec![0.0f64; n];
+    for _ in 0..SWEEPS {
+        factor.fill(0.0);
+        for c in 0..n {
+            for s in col_ptr[c]..col_ptr[c + 1] {
+                let (r, v) = (row_idx[s], values[s].abs());
+                factor[r] = factor[r].max(v);
+                factor[c] = factor[c].max(v);
+            }
+        }
+        for f in factor.iter_mut() {
+            *f = if *f > 0.0 && f.is_finite() { 1.0 / f.sqrt() } else { 1.0 };
+        }
+        for c in 0..n {
+            for s in col_ptr[c]..col_ptr[c + 1] {
+                values[s] *= factor[row_idx[s]] * factor[c];
+            }
+        }
+        for (s, f) in scale.iter_mut().zip(&factor) {
+            *s *= f;
+        }
+    }
+    scale
+}
+
+/// Below this |diagonal| (of the equilibrated matrix, rows of size about 1) a variable is paired.
+const WEAK_DIAGONAL: f64 = 1e-3;
+
+/// Partners (or [`NONE`]) of the weak-diagonal variables of an equilibrated matrix, each in turn
+/// taking the unpaired variable of its largest off-diagonal entry; and which variables are weak.
+fn weak_pairs(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]) -> (Vec<usize>, Vec<bool>) {
+    let mut diag = vec![0.0f64; n];
+    let mut degree = vec![0usize; n + 1];
+    for c in 0..n {
+        for s in col_ptr[c]..col_ptr[c + 1] {
+            let r = row_idx[s];
+            if r == c {
+                diag[c] += values[s].abs();
+            } else {
+                degree[r + 1] += 1;
+                degree[c + 1] += 1;
+            }
+        }
+    }
+    for i in 0..n {
+        degree[i + 1] += degree[i];
+    }
+    let mut next = degree.clone();
+    let mut adj = vec![(0usize, 0.0f64); degree[n]];
+    for c in 0..n {
+        for s in col_ptr[c]..col_ptr[c + 1] {
+            let r = row_idx[s];
+            if r != c {
+                adj[next[r]] = (c, values[s].abs());
+                next[r] += 1;
+                adj[next[c]] = (r, values[s].abs());
+                next[c] += 1;
+            }
+        }
+    }
+    let weak: Vec<bool> = diag.iter().map(|&d| d < WEAK_DIAGONAL).collect();
+    let mut partner = vec![NONE; n];
+    for i in 0..n {
+        if partner[i] != NONE || !weak[i] {
+            continue;
+        }
+        // Among the unpaired neighbours with an entry within a factor 10 of the largest, the one
+        // of least degree (pairing with a dense column would make the pair dense).
+        let neighbours = &adj[degree[i]..degree[i + 1]];
+        let largest = neighbours.iter().filter(|(j, _)| partner[*j] == NONE).fold(0.0f64, |m, (_, v)| m.max(*v));
+        let deg = |j: usize| degree[j + 1] - degree[j];
+        let j = neighbours
+            .iter()
+            .filter(|(j, v)| partner[*j] == NONE && *v > 0.0 && *v >= 0.1 * largest)
+            .min_by_key(|(j, _)| (weak[*j], deg(*j)))
+            .map_or(NONE, |(j, _)| *j);
+        if j != NONE {
+            partner[i] = j;
+            partner[j] = i;
+        }
+    }
+    (partner, weak)
+}
+
+/// AMD (faer's) on the graph with every pair contracted to one node, expanded so that a pair's
+/// members are consecutive, the stronger diagonal first; `perm[new] = old`.
+fn paired_amd(
+    n: usize,
+    col_ptr: &[usize],
+    row_idx: &[usize],
+    partner: &[usize],
+    weak: &[bool],
+) -> Result<Vec<usize>, KktError> {
+    // Node of each variable: a pair is represented by its smaller index.
+    let mut node_of = vec![NONE; n];
+    let mut members: Vec<[usize; 2]> = Vec::new();
+    for i in 0..n {
+        if node_of[i] != NONE {
+            continue;
+        }
+        let j = partner[i];
+        node_of[i] = members.len();
+        if j != NONE {
+            node_of[j] = members.len();
+        }
+        members.push([i, j]);
+    }
+    let nn = members.len();
+    // The contracted graph's strict upper triangle, deduplicated.
+    let mut lists: Vec<Vec<usize>> = vec![Vec::new(); nn];
+    for c in 0..n {
+        for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
+            let (a, b) = (node_of[r], node_of[c]);
+            if a != b {
+                lists[a.max(b)].push(a.min(b));
+            }
+        }
+    }
+    let mut ptr = vec![0usize];
+    let mut idx = Vec::new();
+    for list in &mut lists {
+        list.sort_unstable();
+        list.dedup();
+        idx.extend_from_slice(list);
+        ptr.push(idx.len());
+    }
+    let mut order = vec![0usize; nn];
+    let mut order_inv = vec![0usize; nn];
+    if nn > 0 {
+        let pattern = SymbolicSparseColMatRef::new_checked(nn, nn, &ptr, None, &idx);
+        let req = amd::order_scratch::<usize>(nn, idx.len());
+        let mut buffer = MemBuffer::new(req);
+        amd::order(&mut order, &mut order_inv, pattern, amd::Control::default(), MemStack::new(&mut buffer))
+            .map_err(|e| KktError::Ordering(format!("{e:?}")))?;
+    }
+    let mut perm = Vec::with_capacity(n);
+    for &node in &order {
+        let [i, j] = members[node];
+        if j == NONE {
+            perm.push(i);
+        } else if weak[i] && !weak[j] {
+            perm.extend([j, i]);
+        } else {
+            perm.extend([i, j]);
+        }
+    }
+    Ok(perm)
+}
+
+/// Supernodes being built: first columns, parents, children, row structures.
+struct Supernodes {
+    start: Vec<usize>,
+    parent: Vec<usize>,
+    child_ptr: Vec<usize>,
+    children: Vec<usize>,
+    row_ptr: Vec<usize>,
+    rows: Vec<usize>,
+}
+
+impl Supernodes {
+    /// The supernodes with first columns `start` (and `n` at the end) of the elimination tree
+    /// `parent` (postordered), with their row structures from the permuted lower triangle.
+    fn fundamental(start: &[usize], parent: &[usize], pcol_ptr: &[usize], pentries: &[(usize, usize)]) -> Self {
+        let n = parent.len();
+        let nsn = start.len() - 1;
+        let mut sn_of = vec![0usize; n];
+        for s in 0..nsn {
+            sn_of[start[s]..start[s + 1]].fill(s);
+        }
+        let sn_parent: Vec<usize> = (0..nsn)
+            .map(|s| {
+                let up = parent[start[s + 1] - 1];
+                if up == NONE {
+                    NONE
+                } else {
+                    sn_of[up]
+                }
+            })
+            .collect();
+        let (child_ptr, children) = children_lists(&sn_parent);
+        let mut row_ptr = vec![0usize];
+        let mut rows: Vec<usize> = Vec::new();
+        let mut mark = vec![NONE; n];
+        let mut rows_s = Vec::new();
+        for s in 0..nsn {
+            let last = start[s + 1] - 1;
+            rows_s.clear();
+            for j in start[s]..=last {
+                for &(i, _) in &pentries[pcol_ptr[j]..pcol_ptr[j + 1]] {
+                    if i > last && mark[i] != s {
+                        mark[i] = s;
+                        rows_s.push(i);
+                    }
+                }
+            }
+            for &c in &children[child_ptr[s]..child_ptr[s + 1]] {
+                for &i in &rows[row_ptr[c]..row_ptr[c + 1]] {
+                    if i > last && mark[i] != s {
+                        mark[i] = s;
+                        rows_s.push(i);
+                    }
+                }
+            }
+            rows_s.sort_unstable();
+            rows.extend_from_slice(&rows_s);
+            row_ptr.push(rows.len());
+        }
+        Supernodes { start: start.to_vec(), parent: sn_parent, child_ptr, children, row_ptr, rows }
+    }
+
+    /// Relaxed amalgamation: a supernode merges into its parent when its columns directly
+    /// precede the parent's and the merged node is small or gains few explicit zeros (fewer,
+    /// larger fronts: less overhead per front and more pivot candidates in each).
+    fn amalgamated(self) -> Self {
+        let nsn = self.parent.len();
+        let mut start = self.start[..nsn].to_vec();
+        let end: Vec<usize> = self.start[1..].to_vec();
+        let width = |s: usize, start: &[usize]| end[s] - start[s];
+        let below = |s: usize| self.row_ptr[s + 1] - self.row_ptr[s];
+        let mut zeros = vec![0usize; nsn];
+        let mut merged_into = vec![NONE; nsn];
+        for s in 0..nsn {
+            let p = self.parent[s];
+            if p == NONE || end[s] != start[p] {
+                continue;
+            }
+            let (ws, wp) = (width(s, &start), width(p, &start));
+            let extra = ws * (wp + below(p)).saturating_sub(below(s));
+            let total = ws + wp;
+            let entries = total * (total + 1) / 2 + total * below(p);
+            let fraction = (zeros[s] + zeros[p] + extra) as f64 / entries as f64;
+            if total <= 4 || (total <= 16 && fraction < 0.5) || (total <= 48 && fraction < 0.1) {
+                merged_into[s] = p;
+                start[p] = start[s];
+                zeros[p] += zeros[s] + extra;
+            }
+        }
+        // Renumber the survivors (still children before parents).
+        let mut new_id = vec![NONE; nsn];
+        let mut kept = Vec::new();
+        for s in 0..nsn {
+            if merged_into[s] == NONE {
+                new_id[s] = kept.len();
+                kept.push(s);
+            }
+        }
+        let survivor = |mut s: usize| {
+            while merged_into[s] != NONE {
+                s = merged_into[s];
+            }
+            s
+        };
+        let parent: Vec<usize> = kept
+            .iter()
+            .map(|&s| if self.parent[s] == NONE { NONE } else { new_id[survivor(self.parent[s])] })
+            .collect();
+        let mut new_start: Vec<usize> = kept.iter().map(|&s| start[s]).collect();
+        new_start.push(*self.start.last().expect("n at the end"));
+        let mut row_ptr = vec![0usize];
+        let mut rows = Vec::new();
+        for &s in &kept {
+            rows.extend_from_slice(&self.rows[self.row_ptr[s]..self.row_ptr[s + 1]]);
+            row_ptr.push(rows.len());
+        }
+        let (child_ptr, children) = children_lists(&parent);
+        Supernodes { start: new_start, parent, child_ptr, children, row_ptr, rows }
+    }
+}
+
+/// Children lists (pointers, indices) of a forest given by parents.
+fn children_lists(parent: &[usize]) -> (Vec<usize>, Vec<usize>) {
+    let n = parent.len();
+    let mut ptr = vec![0usize; n + 1];
+    for &p in parent {
+        if p != NONE {
+            ptr[p + 1] += 1;
+        }
+    }
+    for s in 0..n {
+        ptr[s + 1] += ptr[s];
+    }
+    let mut fill = ptr.clone();
+    let mut children = vec![0usize; ptr[n]];
+    for (s, &p) in parent.iter().enumerate() {
+        if p != NONE {
+            children[fill[p]] = s;
+            fill[p] += 1;
+        }
+    }
+    (ptr, children)
 }
