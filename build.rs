@@ -1,6 +1,7 @@
 //! Build script: finds Debian's Ipopt 3.11 through pkg-config, compiles the small C++ shim under
 //! `ffi/` with `cc`, and runs bindgen over `ffi/ipopt_shim.h` (Ipopt's C interface plus the shim)
-//! into `$OUT_DIR/ipopt_bindings.rs`, which only `src/ipopt/sys.rs` includes.
+//! into `$OUT_DIR/ipopt_bindings.rs`, which only `src/ipopt/sys.rs` includes; and bindgen over
+//! MUMPS's C interface into `$OUT_DIR/mumps_bindings.rs` for `benches/kkt.rs` alone.
 //!
 //! Only `-lipopt` is linked: Debian's shared libipopt brings MUMPS, LAPACK, BLAS and gfortran
 //! with it, whereas the full `pkg-config --libs ipopt` line needs BLAS/LAPACK development links
@@ -61,4 +62,18 @@ fn main() {
         .expect("bindgen could not read ffi/ipopt_shim.h (is libclang-dev installed?)")
         .write_to_file(out.join("ipopt_bindings.rs"))
         .expect("could not write the Ipopt bindings into OUT_DIR");
+
+    // benches/kkt.rs times MUMPS itself (sequential build, its dummy MPI headers).
+    println!("cargo:rerun-if-changed=ffi/mumps_bench.h");
+    println!("cargo:rustc-link-arg-benches=-ldmumps_seq");
+    bindgen::Builder::default()
+        .header("ffi/mumps_bench.h")
+        .clang_arg("-I/usr/include/mumps_seq")
+        .allowlist_function("dmumps_c")
+        .allowlist_type("DMUMPS_STRUC_C")
+        .layout_tests(false)
+        .generate()
+        .expect("bindgen could not read ffi/mumps_bench.h (MUMPS's headers come with coinor-libipopt-dev)")
+        .write_to_file(out.join("mumps_bindings.rs"))
+        .expect("could not write the MUMPS bindings into OUT_DIR");
 }

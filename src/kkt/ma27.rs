@@ -35,7 +35,7 @@ const MAGIC: c_int = 0x6b6b_7427;
 /// IFLAG for a failure inside the adapter.
 const INTERNAL_ERROR: c_int = -99;
 /// Backward error at which refinement stops.
-const REFINE_TOLERANCE: f64 = 1e-15;
+const REFINE_TOLERANCE: f64 = 1e-12;
 /// Refinement steps per solve at the initial pivot tolerance, and once it has been raised.
 const REFINE_STEPS: [usize; 2] = [2, 6];
 
