@@ -69,3 +69,25 @@ fn the_four_gaits_reach_the_same_optima_with_faer_as_with_mumps() {
         assert!(relative < 2e-3, "{name}: COT {} with faer, {} with MUMPS", f.cost_of_transport, m.cost_of_transport);
     }
 }
+
+#[test]
+fn the_problem_file_names_the_solver_and_rejects_a_conflicting_or_unknown_one() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join("bg_2ms.json");
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let load = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut j = json.clone();
+        edit(&mut j);
+        Problem::from_json(&j.to_string(), &path)
+    };
+    use gaitopt::problem::LinearSolverSpec;
+    assert_eq!(load(&|j| j["linear_solver"] = "mumps".into()).unwrap().file.linear_solver, LinearSolverSpec::Mumps);
+    assert_eq!(load(&|j| j["linear_solver"] = "faer".into()).unwrap().file.linear_solver, LinearSolverSpec::Faer);
+    let without = load(&|j| {
+        j.as_object_mut().unwrap().remove("linear_solver");
+    });
+    assert_eq!(without.unwrap().file.linear_solver, LinearSolverSpec::Mumps, "the default is MUMPS");
+    let unknown = load(&|j| j["linear_solver"] = "ma57".into()).unwrap_err().to_string();
+    assert!(unknown.contains("linear_solver") && unknown.contains("ma57"), "{unknown}");
+    let conflict = load(&|j| j["ipopt"]["linear_solver"] = "mumps".into()).unwrap_err().to_string();
+    assert!(conflict.contains("ipopt.linear_solver"), "{conflict}");
+}

@@ -155,8 +155,8 @@ impl Front<'_> {
                     self.swap(k, c, order);
                     let d = self.a[k * m + k];
                     let inv = 1.0 / d;
-                    for i in k + 1..m {
-                        l[i] = self.a[k * m + i] * inv;
+                    for (li, ai) in l[k + 1..m].iter_mut().zip(&self.a[k * m + k + 1..(k + 1) * m]) {
+                        *li = ai * inv;
                     }
                     for j in k + 1..nfs {
                         let w = self.a[k * m + j];
@@ -209,10 +209,8 @@ impl Front<'_> {
                 }
                 None if rule.root => {
                     // Nothing left but (numerically) zero pivots: the matrix is singular.
-                    for _ in k..nfs {
-                        for i in k + 1..m {
-                            self.a[k * m + i] = 0.0;
-                        }
+                    while k < nfs {
+                        self.a[k * m + k + 1..(k + 1) * m].fill(0.0);
                         pivots.push(Pivot::One(0.0));
                         stats.zero += 1;
                         k += 1;

@@ -91,6 +91,9 @@ impl SymbolicLdl {
         let mut inertia = Inertia::default();
         let mut delayed_total = 0;
         let mut factor_entries = 0;
+        // One front buffer for all fronts (large fresh allocations would be mapped and faulted in
+        // anew for every front).
+        let mut a: Vec<f64> = Vec::new();
         for s in 0..nsn {
             let children = &self.sn_children[self.sn_child_ptr[s]..self.sn_child_ptr[s + 1]];
             let own = self.sn_start[s]..self.sn_start[s + 1];
@@ -108,7 +111,8 @@ impl SymbolicLdl {
                 pos[g] = p;
             }
 
-            let mut a = vec![0.0; m * m];
+            a.clear();
+            a.resize(m * m, 0.0);
             let add = |a: &mut [f64], i: usize, j: usize, v: f64| {
                 let (i, j) = (i.max(j), i.min(j));
                 a[j * m + i] += v;
@@ -152,8 +156,7 @@ impl SymbolicLdl {
                 }
                 pending[s] = Some(Contribution { vars: vars[p..].to_vec(), delayed: nfs - p, a: cb });
             }
-            a.truncate(p * m);
-            nodes.push(NodeFactor { vars, l: a, pivots });
+            nodes.push(NodeFactor { vars, l: a[..p * m].to_vec(), pivots });
         }
         NumericLdl { nodes, scale, values: compressed, norm, inertia, delayed: delayed_total, factor_entries }
     }
@@ -297,7 +300,7 @@ impl NumericLdl {
             }
             let new_error = self.backward_error(symbolic, &b, &trial, &mut residual);
             steps += 1;
-            if !(new_error < error) {
+            if new_error >= error || new_error.is_nan() {
                 break;
             }
             rhs.copy_from_slice(&trial);

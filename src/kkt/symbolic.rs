@@ -226,9 +226,8 @@ impl SymbolicLdl {
         for c in 0..self.n {
             let xc = x[c];
             let mut acc = 0.0;
-            for s in self.col_ptr[c]..self.col_ptr[c + 1] {
-                let r = self.row_idx[s];
-                let v = values[s];
+            let range = self.col_ptr[c]..self.col_ptr[c + 1];
+            for (&r, &v) in self.row_idx[range.clone()].iter().zip(&values[range]) {
                 y[r] += v * xc;
                 if r != c {
                     acc += v * x[r];
