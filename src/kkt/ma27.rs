@@ -3,9 +3,10 @@
 //! Ipopt's linear-solver loader and Ipopt factorises its KKT systems with it in-process.
 //!
 //! MA27 keeps its state in arrays its caller owns; so does this adapter, in a small way: `ma27ad`
-//! analyses the pattern into a session kept here and writes the session's key into the caller's
-//! IKEEP, `ma27bd` copies the key into IW (which it receives next to IKEEP) and factorises, and
-//! `ma27cd` finds the factors by the key in IW. Each of Ipopt's linear solvers (the restoration
+//! stores the pattern in a session kept here and writes the session's key into the caller's
+//! IKEEP, `ma27bd` copies the key into IW (which it receives next to IKEEP), analyses the pattern
+//! at its first call (with the values, which choose the 2x2 pairs; again once when Ipopt raises
+//! the pivot tolerance) and factorises, and `ma27cd` finds the factors by the key in IW. Each of Ipopt's linear solvers (the restoration
 //! phase has its own) thus keeps its own session. The sessions live until [`end_sessions`],
 //! which the wrapper calls after every solve; the wrapper's process-wide lock serialises all use.
 //!
@@ -127,23 +128,16 @@ pub(crate) unsafe extern "C" fn ma27ad(
         });
         Ok(sessions.len() - 1)
     }));
-    match result {
-        Ok(Ok(key)) => {
-            // SAFETY: IKEEP has 3n >= 3 entries; nsteps and ops are single values.
-            unsafe {
-                *ikeep = MAGIC;
-                *ikeep.add(1) = key as c_int;
-                *nsteps = 1;
-                *ops = 0.0;
-            }
-            info[4] = 1; // storage for A beyond the entries: none
-            info[5] = 2; // IW: the two words of the key
+    if let Some(key) = reported(info, result) {
+        // SAFETY: IKEEP has 3n >= 3 entries; nsteps and ops are single values.
+        unsafe {
+            *ikeep = MAGIC;
+            *ikeep.add(1) = key as c_int;
+            *nsteps = 1;
+            *ops = 0.0;
         }
-        Ok(Err((flag, detail))) => {
-            info[0] = flag;
-            info[1] = detail;
-        }
-        Err(_) => info[0] = INTERNAL_ERROR,
+        info[4] = 1; // storage for A beyond the entries: none
+        info[5] = 2; // IW: the two words of the key
     }
 }
 
@@ -213,19 +207,29 @@ pub(crate) unsafe extern "C" fn ma27bd(
         }
         Ok(outcome)
     }));
-    match result {
-        Ok(Ok((singular, rank, negative))) => {
-            if singular {
-                info[0] = 3;
-                info[1] = rank as c_int;
-            }
-            info[14] = negative as c_int;
+    if let Some((singular, rank, negative)) = reported(info, result) {
+        if singular {
+            info[0] = 3;
+            info[1] = rank as c_int;
         }
+        info[14] = negative as c_int;
+    }
+}
+
+/// The value of an entry point's work, or None with its failure written to INFO(1), INFO(2) (a
+/// panic as [`INTERNAL_ERROR`]).
+fn reported<T>(info: &mut [c_int], result: std::thread::Result<Result<T, (c_int, c_int)>>) -> Option<T> {
+    match result {
+        Ok(Ok(value)) => Some(value),
         Ok(Err((flag, detail))) => {
             info[0] = flag;
             info[1] = detail;
+            None
         }
-        Err(_) => info[0] = INTERNAL_ERROR,
+        Err(_) => {
+            info[0] = INTERNAL_ERROR;
+            None
+        }
     }
 }
 
