@@ -77,9 +77,18 @@ impl Front<'_> {
         best
     }
 
-    /// The first acceptable pivot among the fully summed variables `k..nfs`.
-    fn choose(&self, k: usize, u: f64, zero_tol: f64) -> Option<Choice> {
+    /// The first acceptable pivot among the fully summed variables `k..nfs`. With `failed`,
+    /// variables marked there are skipped and those that fail are marked (a variable's tests can
+    /// only change once an elimination updates its column; the caller clears its mark then).
+    fn choose(&self, k: usize, u: f64, zero_tol: f64, mut failed: Option<&mut [bool]>) -> Option<Choice> {
         for c in k..self.nfs {
+            if let Some(failed) = failed.as_deref_mut() {
+                if failed[c] {
+                    continue;
+                }
+                // Marked now; an accepted pivot is moved to k and its mark no longer read.
+                failed[c] = true;
+            }
             let dcc = self.at(c, c).abs();
             let gamma = self.col_max(k, c, usize::MAX);
             if dcc > zero_tol && dcc >= u * gamma {
@@ -145,14 +154,16 @@ impl Front<'_> {
         let mut stats = FrontStats::default();
         let mut k = 0;
         let mut l = vec![0.0; 2 * m];
+        let mut failed = vec![false; nfs];
         while k < nfs {
-            let mut choice = self.choose(k, rule.threshold, rule.zero_tol);
+            let mut choice = self.choose(k, rule.threshold, rule.zero_tol, Some(&mut failed));
             if choice.is_none() && rule.root {
-                choice = self.choose(k, 0.0, rule.zero_tol);
+                choice = self.choose(k, 0.0, rule.zero_tol, None);
             }
             match choice {
                 Some(Choice::One(c)) => {
                     self.swap(k, c, order);
+                    failed.swap(k, c);
                     let d = self.a[k * m + k];
                     let inv = 1.0 / d;
                     for (li, ai) in l[k + 1..m].iter_mut().zip(&self.a[k * m + k + 1..(k + 1) * m]) {
@@ -161,6 +172,7 @@ impl Front<'_> {
                     for j in k + 1..nfs {
                         let w = self.a[k * m + j];
                         if w != 0.0 {
+                            failed[j] = false;
                             let col = &mut self.a[j * m..(j + 1) * m];
                             for i in j..m {
                                 col[i] -= l[i] * w;
@@ -174,9 +186,11 @@ impl Front<'_> {
                 }
                 Some(Choice::Two(c, r)) => {
                     self.swap(k, c, order);
+                    failed.swap(k, c);
                     // r moved to c if it was at k.
                     let r = if r == k { c } else { r };
                     self.swap(k + 1, r, order);
+                    failed.swap(k + 1, r);
                     let (a, b, cc) = (self.a[k * m + k], self.a[k * m + k + 1], self.a[(k + 1) * m + k + 1]);
                     let det = a * cc - b * b;
                     let (p, q, rr) = (cc / det, -b / det, a / det);
@@ -187,6 +201,9 @@ impl Front<'_> {
                     }
                     for j in k + 2..nfs {
                         let (w0, w1) = (self.a[k * m + j], self.a[(k + 1) * m + j]);
+                        if w0 != 0.0 || w1 != 0.0 {
+                            failed[j] = false;
+                        }
                         let col = &mut self.a[j * m..(j + 1) * m];
                         for i in j..m {
                             col[i] -= l[i] * w0 + l[m + i] * w1;
