@@ -169,13 +169,13 @@ impl Front<'_> {
                     for (li, ai) in l[k + 1..m].iter_mut().zip(&self.a[k * m + k + 1..(k + 1) * m]) {
                         *li = ai * inv;
                     }
-                    for j in k + 1..nfs {
+                    for (j, stale) in failed.iter_mut().enumerate().skip(k + 1) {
                         let w = self.a[k * m + j];
                         if w != 0.0 {
-                            failed[j] = false;
+                            *stale = false;
                             let col = &mut self.a[j * m..(j + 1) * m];
-                            for i in j..m {
-                                col[i] -= l[i] * w;
+                            for (x, li) in col[j..].iter_mut().zip(&l[j..m]) {
+                                *x -= li * w;
                             }
                         }
                     }
@@ -199,10 +199,10 @@ impl Front<'_> {
                         l[i] = x * p + y * q;
                         l[m + i] = x * q + y * rr;
                     }
-                    for j in k + 2..nfs {
+                    for (j, stale) in failed.iter_mut().enumerate().skip(k + 2) {
                         let (w0, w1) = (self.a[k * m + j], self.a[(k + 1) * m + j]);
                         if w0 != 0.0 || w1 != 0.0 {
-                            failed[j] = false;
+                            *stale = false;
                         }
                         let col = &mut self.a[j * m..(j + 1) * m];
                         for i in j..m {
