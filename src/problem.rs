@@ -71,10 +71,24 @@ pub struct ProblemFile {
     /// variables (`nlp_scaling_method` `user-scaling`), otherwise with its own row scaling.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variable_scaling: Option<VariableScalingSpec>,
+    /// Solver of Ipopt's KKT systems (default `mumps`).
+    #[serde(default)]
+    pub linear_solver: LinearSolverSpec,
     /// Wall-clock limit of one solve, s (optional, [`DEFAULT_TIME_LIMIT`] by default); Ipopt
     /// stops at the first iteration past it and the iterate is written, marked not converged.
     #[serde(default = "default_time_limit")]
     pub time_limit: f64,
+}
+
+/// Which sparse solver factorises Ipopt's KKT systems.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearSolverSpec {
+    /// Ipopt's MUMPS.
+    #[default]
+    Mumps,
+    /// gaitopt's own multifrontal LDL^T on faer (`crate::kkt`).
+    Faer,
 }
 
 /// The time limit of a solve whose problem file gives none, s.
@@ -389,6 +403,10 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         for (name, value) in options {
             if !(value.is_string() || value.is_number()) {
                 return Err((format!("{table}.{name}"), format!("must be a string or a number, got {value}")));
+            }
+            if name == "linear_solver" {
+                let reason = "choose the solver with the top-level `linear_solver` (\"mumps\" or \"faer\")";
+                return Err((format!("{table}.{name}"), reason.into()));
             }
         }
     }
