@@ -77,6 +77,9 @@ pub struct ProblemFile {
     /// Optional: every equality constraint is met within +-this (default 0: exactly; the paper 1e-3).
     #[serde(default)]
     pub equality_tolerance: f64,
+    /// Solver of Ipopt's KKT systems (default `mumps`).
+    #[serde(default)]
+    pub linear_solver: LinearSolverSpec,
     /// Wall-clock limit of one solve, s (optional, [`DEFAULT_TIME_LIMIT`] by default); Ipopt
     /// stops at the first iteration past it and the iterate is written, marked not converged.
     #[serde(default = "default_time_limit")]
@@ -92,6 +95,17 @@ pub enum CostIntegral {
     Simpson,
     /// A left Riemann sum over the points, knots and midpoints alike (the paper's).
     LeftRiemann,
+}
+
+/// Which sparse solver factorises Ipopt's KKT systems.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LinearSolverSpec {
+    /// Ipopt's MUMPS.
+    #[default]
+    Mumps,
+    /// gaitopt's own multifrontal LDL^T on faer (`crate::kkt`).
+    Faer,
 }
 
 /// The time limit of a solve whose problem file gives none, s.
@@ -412,6 +426,10 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         for (name, value) in options {
             if !(value.is_string() || value.is_number()) {
                 return Err((format!("{table}.{name}"), format!("must be a string or a number, got {value}")));
+            }
+            if name == "linear_solver" {
+                let reason = "choose the solver with the top-level `linear_solver` (\"mumps\" or \"faer\")";
+                return Err((format!("{table}.{name}"), reason.into()));
             }
         }
     }
