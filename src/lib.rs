@@ -14,6 +14,7 @@ pub mod ipopt;
 pub mod kkt;
 pub mod model;
 pub mod problem;
+pub mod report;
 pub mod robot;
 pub mod solution;
 pub mod solve;

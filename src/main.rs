@@ -23,6 +23,10 @@ enum Command {
     Sweep(cli::sweep::SweepArgs),
     /// Re-check a solution's physics in the full model and simulate it; fails if it does not hold.
     Verify(cli::verify::VerifyArgs),
+    /// Draw the paper's figures and evaluate its claims from study directories.
+    Report(cli::report::ReportArgs),
+    /// Animate a solution (SVG or HTML, for any browser).
+    Animate(cli::animate::AnimateArgs),
 }
 
 fn main() {
@@ -39,6 +43,8 @@ fn main() {
         Command::Solve(args) => cli::solve::run(&args),
         Command::Sweep(args) => cli::sweep::run(&args).map(Outcome::from),
         Command::Verify(args) => cli::verify::run(&args).map(Outcome::from),
+        Command::Report(args) => cli::report::run(&args).map(Outcome::from),
+        Command::Animate(args) => cli::animate::run(&args).map(Outcome::from),
     };
     match result {
         Ok(Outcome::Reached) => {}
