@@ -18,6 +18,11 @@ enum Command {
     Model(cli::model::ModelArgs),
     /// Solve a gait problem file and write its solution.
     Solve(cli::solve::SolveArgs),
+    /// Run a study file: every gait over a grid of speeds, multi-start, parallel, resumable.
+    Study(cli::study::StudyArgs),
+    /// One start of a study (run by `gaitopt study` in a child process).
+    #[command(name = "study-worker", hide = true)]
+    StudyWorker(cli::study::WorkerArgs),
     /// Solve a problem at many speeds, each warm-started from the previous one.
     Sweep(cli::sweep::SweepArgs),
     /// Re-check a solution's physics in the full model and simulate it; fails if it does not hold.
@@ -29,6 +34,8 @@ fn main() {
     let result = match cli.command {
         Command::Model(args) => cli::model::run(&args).map(|()| true),
         Command::Solve(args) => cli::solve::run(&args),
+        Command::Study(args) => cli::study::run(&args),
+        Command::StudyWorker(args) => cli::study::run_worker(&args),
         Command::Sweep(args) => cli::sweep::run(&args),
         Command::Verify(args) => cli::verify::run(&args),
     };

@@ -2,5 +2,6 @@
 
 pub mod model;
 pub mod solve;
+pub mod study;
 pub mod sweep;
 pub mod verify;

@@ -1,0 +1,468 @@
+//! The study directory: what is finished, and the tables and library made from it.
+//!
+//! Layout (`DIR`):
+//! - `study.json`: the study file as run (verbatim); `run.json`: its fingerprint (hashes of the
+//!   study and problem files, the shard), written last when a directory is started, so that a
+//!   changed study is refused instead of mixed;
+//! - `<gait>/<speed>.problem.json`: the problem at that speed (the solutions' `problem`);
+//! - `<gait>/<speed>.<start>.solution.json`: each start's solution, then
+//!   `<gait>/<speed>.<start>.result.json`: its record, the ledger entry that marks it finished;
+//! - `<gait>/<speed>.solution.json`: the kept (best) start's solution (a hard link);
+//! - `starts.csv`, `library.csv`, `library.json`: made from the records.
+//!
+//! Every file is written atomically (a temporary file in the same folder, flushed to disk, then
+//! renamed over the target), so a file exists whole or not at all, whatever stops the study.
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::plan::{best, fnv1a, Outcome, Plan, Shard, StartId, StartKind};
+use super::spec::{speed_label, Study, StudyError};
+use crate::library::{GaitEntry, GaitLibrary, Lifter};
+use crate::problem::InitialGuessSpec;
+use crate::solution::SolutionFile;
+
+/// The record of one finished start (one row of `starts.csv`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StartRecord {
+    /// Gait name (as the study names it).
+    pub gait: String,
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Start name: `cold<k>`, `from_below`, `from_above`.
+    pub start: String,
+    /// The option set it ran with.
+    pub option_set: String,
+    /// What it started from (a guess, or the neighbour's solution file).
+    pub from: String,
+    /// Ipopt's status, or why the start did not run to the end.
+    pub status: String,
+    /// Ipopt converged.
+    pub converged: bool,
+    /// The solution passed `verify`.
+    pub verified: bool,
+    /// Ipopt iterations.
+    pub iterations: usize,
+    /// Cost of transport (absent when no solution came out).
+    pub cost_of_transport: Option<f64>,
+    /// Stride time, s.
+    pub stride_time: Option<f64>,
+    /// Mean duty factor over the contact groups.
+    pub duty_factor: Option<f64>,
+    /// Wall time of the start, s.
+    pub wall_s: f64,
+    /// Its solution file relative to the directory (empty when none was written).
+    pub solution: String,
+}
+
+impl StartRecord {
+    /// Converged and verified: a candidate for the library.
+    pub fn usable(&self) -> bool {
+        self.converged && self.verified && self.cost_of_transport.is_some()
+    }
+
+    /// What the plan needs of it.
+    pub fn outcome(&self) -> Outcome {
+        Outcome {
+            usable: self.usable(),
+            cost_of_transport: self.cost_of_transport.unwrap_or(f64::INFINITY),
+            solution: self.solution.clone(),
+        }
+    }
+}
+
+/// Where the files of a start and a speed are, relative to the directory.
+pub struct Names;
+
+impl Names {
+    /// `<gait>/<speed>.problem.json`.
+    pub fn problem(gait: &str, speed: f64) -> String {
+        format!("{gait}/{}.problem.json", speed_label(speed))
+    }
+    /// `<gait>/<speed>.solution.json`, the kept solution.
+    pub fn kept(gait: &str, speed: f64) -> String {
+        format!("{gait}/{}.solution.json", speed_label(speed))
+    }
+    /// `<gait>/<speed>.<start>.solution.json`.
+    pub fn start_solution(gait: &str, speed: f64, kind: StartKind) -> String {
+        format!("{gait}/{}.{}.solution.json", speed_label(speed), kind.name())
+    }
+    /// `<gait>/<speed>.<start>.result.json`.
+    pub fn record(gait: &str, speed: f64, kind: StartKind) -> String {
+        format!("{gait}/{}.{}.result.json", speed_label(speed), kind.name())
+    }
+}
+
+fn io_error(file: &Path, e: impl std::fmt::Display) -> StudyError {
+    StudyError::Io { file: file.to_path_buf(), reason: e.to_string() }
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file beside it, flushed to disk, renamed over
+/// `path`, and the folder flushed so that the rename survives a power cut.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let write = || -> std::io::Result<()> {
+        let mut file = std::fs::File::create(&temp)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        std::fs::rename(&temp, path)?;
+        std::fs::File::open(dir)?.sync_all()
+    };
+    write().map_err(|e| {
+        std::fs::remove_file(&temp).ok();
+        io_error(path, format!("cannot write: {e}"))
+    })
+}
+
+/// Points `link` at the same file as `target` atomically (a hard link renamed into place; a copy
+/// where the file system has no hard links).
+fn link_atomic(target: &Path, link: &Path) -> Result<(), StudyError> {
+    let temp = link.with_extension(format!("{}.tmp", std::process::id()));
+    std::fs::remove_file(&temp).ok();
+    if std::fs::hard_link(target, &temp).is_err() {
+        let bytes = std::fs::read(target).map_err(|e| io_error(target, format!("cannot read: {e}")))?;
+        return write_atomic(link, &bytes);
+    }
+    std::fs::rename(&temp, link).map_err(|e| io_error(link, format!("cannot write: {e}")))
+}
+
+/// The fingerprint of a study run, `DIR/run.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fingerprint {
+    /// The study file as given when the directory was started.
+    pub study_file: PathBuf,
+    /// FNV-1a hash of the study file's text.
+    pub study_hash: String,
+    /// FNV-1a hash of each gait's problem file text.
+    pub problem_hashes: BTreeMap<String, String>,
+    /// The shard (`K/N`), or `merged`.
+    pub shard: String,
+}
+
+impl Fingerprint {
+    /// The fingerprint of `study` run as `shard`.
+    pub fn of(study: &Study, shard: &str) -> Fingerprint {
+        let hash = |text: &str| format!("{:016x}", fnv1a(text.as_bytes()));
+        Fingerprint {
+            study_file: std::path::absolute(&study.path).unwrap_or_else(|_| study.path.clone()),
+            study_hash: hash(&study.text),
+            problem_hashes: study.gaits.iter().map(|g| (g.name.clone(), hash(&g.text))).collect(),
+            shard: shard.into(),
+        }
+    }
+
+    /// Why a directory with fingerprint `self` cannot go on as `other`, if it cannot.
+    fn conflict(&self, other: &Fingerprint) -> Option<String> {
+        if self.study_hash != other.study_hash {
+            return Some(format!(
+                "was started with a different study file (study.json there differs from {})",
+                other.study_file.display()
+            ));
+        }
+        if let Some((gait, _)) = other.problem_hashes.iter().find(|(g, h)| self.problem_hashes.get(*g) != Some(h)) {
+            return Some(format!("was started with a different problem file for gait {gait}"));
+        }
+        if self.shard != other.shard {
+            return Some(format!("was started as shard {}, not {}", self.shard, other.shard));
+        }
+        None
+    }
+}
+
+/// Opens (or starts) the study directory `dir` for `study` run as `shard`: refuses a directory of
+/// another study, shard or version of a problem file unless `restart`, which removes the earlier
+/// run's files first. Writes each planned speed's problem file where missing.
+pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) -> Result<(), StudyError> {
+    let refused = |reason: String| StudyError::Refused { dir: dir.to_path_buf(), reason };
+    let run_file = dir.join("run.json");
+    let mine = Fingerprint::of(study, shard);
+    if run_file.exists() {
+        let text = std::fs::read_to_string(&run_file).map_err(|e| io_error(&run_file, e))?;
+        let theirs: Fingerprint =
+            serde_json::from_str(&text).map_err(|e| io_error(&run_file, format!("not a study fingerprint: {e}")))?;
+        match theirs.conflict(&mine) {
+            Some(_) if restart => remove_run(dir, study)?,
+            Some(reason) => {
+                return Err(refused(format!(
+                    "{reason}; use --restart to discard it and start over, or another -o directory"
+                )))
+            }
+            None => {}
+        }
+    } else if dir.read_dir().is_ok_and(|mut entries| entries.next().is_some()) {
+        return Err(refused("is not empty and holds no study (no run.json): choose another -o directory".into()));
+    }
+    if !run_file.exists() {
+        std::fs::create_dir_all(dir).map_err(|e| io_error(dir, format!("cannot create: {e}")))?;
+        write_atomic(&dir.join("study.json"), study.text.as_bytes())?;
+        let json = serde_json::to_string_pretty(&mine).expect("a fingerprint serializes");
+        write_atomic(&run_file, json.as_bytes())?;
+    }
+    for gait in &study.gaits {
+        std::fs::create_dir_all(dir.join(&gait.name)).map_err(|e| io_error(dir, e))?;
+    }
+    let speeds: std::collections::BTreeSet<(usize, usize)> =
+        plan.starts.iter().map(|(id, _)| (id.gait, id.speed)).collect();
+    for (g, i) in speeds {
+        let gait = &study.gaits[g];
+        let path = dir.join(Names::problem(&gait.name, study.speeds[i]));
+        if !path.exists() {
+            let mut file = gait.problem.file.clone();
+            file.speed = study.speeds[i];
+            file.model = std::path::absolute(&file.model).unwrap_or(file.model);
+            if let InitialGuessSpec::WarmStart { solution } = &mut file.initial_guess {
+                *solution = std::path::absolute(&*solution).unwrap_or(solution.clone());
+            }
+            let json = serde_json::to_string_pretty(&file).expect("a problem file serializes");
+            write_atomic(&path, json.as_bytes())?;
+        }
+    }
+    Ok(())
+}
+
+/// Removes what a study run wrote into `dir` (its tables, fingerprint and gait folders).
+fn remove_run(dir: &Path, study: &Study) -> Result<(), StudyError> {
+    let mut gaits: Vec<String> = study.gaits.iter().map(|g| g.name.clone()).collect();
+    if let Ok(text) = std::fs::read_to_string(dir.join("study.json")) {
+        if let Ok(old) = serde_json::from_str::<super::spec::StudyFile>(&text) {
+            gaits.extend(old.gaits.into_keys());
+        }
+    }
+    for gait in gaits {
+        let folder = dir.join(gait);
+        if folder.is_dir() {
+            std::fs::remove_dir_all(&folder).map_err(|e| io_error(&folder, format!("cannot remove: {e}")))?;
+        }
+    }
+    for file in ["run.json", "study.json", "starts.csv", "library.csv", "library.json"] {
+        std::fs::remove_file(dir.join(file)).ok();
+    }
+    Ok(())
+}
+
+/// Reads the records of the planned starts that are finished.
+pub fn read_records(dir: &Path, study: &Study, plan: &Plan) -> Result<HashMap<StartId, StartRecord>, StudyError> {
+    let mut done = HashMap::new();
+    for &(id, _) in &plan.starts {
+        let path = dir.join(Names::record(&study.gaits[id.gait].name, study.speeds[id.speed], id.kind));
+        if let Some(record) = read_record(&path)? {
+            done.insert(id, record);
+        }
+    }
+    Ok(done)
+}
+
+/// One record, `None` when the start is not finished.
+pub fn read_record(path: &Path) -> Result<Option<StartRecord>, StudyError> {
+    match std::fs::read_to_string(path) {
+        Ok(text) => {
+            serde_json::from_str(&text).map(Some).map_err(|e| io_error(path, format!("not a start record: {e}")))
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+        Err(e) => Err(io_error(path, e)),
+    }
+}
+
+/// Writes a record (the ledger entry that marks its start finished).
+pub fn write_record(path: &Path, record: &StartRecord) -> Result<(), StudyError> {
+    write_atomic(path, serde_json::to_string_pretty(record).expect("a record serializes").as_bytes())
+}
+
+/// One row of `library.csv`: the kept start of a gait at a speed.
+#[derive(Clone, Debug)]
+pub struct SpeedResult {
+    /// Index of the gait.
+    pub gait: usize,
+    /// Index of the speed.
+    pub speed: usize,
+    /// The kept start's record, if any start was usable.
+    pub best: Option<StartRecord>,
+    /// Starts made.
+    pub starts: usize,
+    /// Their summed wall time, s.
+    pub wall_s: f64,
+}
+
+/// The kept start of every gait and speed that has records, in study and grid order.
+pub fn results(done: &HashMap<StartId, StartRecord>) -> Vec<SpeedResult> {
+    let mut by_speed: BTreeMap<(usize, usize), Vec<(StartId, &StartRecord)>> = BTreeMap::new();
+    for (id, r) in done {
+        by_speed.entry((id.gait, id.speed)).or_default().push((*id, r));
+    }
+    by_speed
+        .into_iter()
+        .map(|((gait, speed), starts)| {
+            let outcomes: Vec<(StartId, Outcome)> = starts.iter().map(|(id, r)| (*id, r.outcome())).collect();
+            let kept = best(outcomes.iter().map(|(id, o)| (*id, o))).map(|(id, _)| id);
+            SpeedResult {
+                gait,
+                speed,
+                best: kept.and_then(|id| starts.iter().find(|(i, _)| *i == id)).map(|(_, r)| (*r).clone()),
+                starts: starts.len(),
+                wall_s: starts.iter().map(|(_, r)| r.wall_s).sum(),
+            }
+        })
+        .collect()
+}
+
+/// The speeds (indices) of the run of usable speeds of `gait` that holds the seed.
+pub fn feasible_range(results: &[SpeedResult], gait: usize, seed: usize) -> Option<(usize, usize)> {
+    let usable = |i: usize| results.iter().any(|r| r.gait == gait && r.speed == i && r.best.is_some());
+    if !usable(seed) {
+        return None;
+    }
+    let (mut lo, mut hi) = (seed, seed);
+    while lo > 0 && usable(lo - 1) {
+        lo -= 1;
+    }
+    while usable(hi + 1) {
+        hi += 1;
+    }
+    Some((lo, hi))
+}
+
+/// Points `<gait>/<speed>.solution.json` at the kept start's solution of `result`.
+pub fn keep(dir: &Path, study: &Study, result: &SpeedResult) -> Result<(), StudyError> {
+    let Some(best) = &result.best else { return Ok(()) };
+    let kept = dir.join(Names::kept(&study.gaits[result.gait].name, study.speeds[result.speed]));
+    link_atomic(&dir.join(&best.solution), &kept)
+}
+
+fn csv_number(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.6}")).unwrap_or_default()
+}
+
+/// Writes `starts.csv` and `library.csv`.
+pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartRecord>) -> Result<(), StudyError> {
+    let mut ids: Vec<&StartId> = done.keys().collect();
+    ids.sort();
+    let mut starts = String::from(
+        "gait,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from\n",
+    );
+    for id in ids {
+        let r = &done[id];
+        starts.push_str(&format!(
+            "{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\"\n",
+            r.gait,
+            r.speed,
+            r.start,
+            r.option_set,
+            r.status.replace('"', "'"),
+            r.converged,
+            r.verified,
+            r.iterations,
+            csv_number(r.cost_of_transport),
+            r.wall_s,
+            r.from.replace('"', "'"),
+        ));
+    }
+    write_atomic(&dir.join("starts.csv"), starts.as_bytes())?;
+    let results = results(done);
+    let mut library = String::from(
+        "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range\n",
+    );
+    for r in &results {
+        let range = feasible_range(&results, r.gait, study.seed.min(study.speeds.len() - 1));
+        let inside = range.is_some_and(|(lo, hi)| (lo..=hi).contains(&r.speed));
+        let gait = &study.gaits[r.gait].name;
+        let speed = study.speeds[r.speed];
+        let b = r.best.as_ref();
+        library.push_str(&format!(
+            "{gait},{speed:.2},{},{},{},{},{},{},{},{:.3},{},{inside}\n",
+            b.is_some(),
+            csv_number(b.and_then(|b| b.cost_of_transport)),
+            csv_number(b.and_then(|b| b.stride_time)),
+            csv_number(b.and_then(|b| b.duty_factor)),
+            b.map(|b| b.iterations.to_string()).unwrap_or_default(),
+            r.starts,
+            b.map(|b| b.start.clone()).unwrap_or_default(),
+            r.wall_s,
+            if b.is_some() { Names::kept(gait, speed) } else { String::new() },
+        ));
+    }
+    write_atomic(&dir.join("library.csv"), library.as_bytes())
+}
+
+/// Writes `library.json` from the kept solutions.
+pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRecord>) -> Result<(), StudyError> {
+    let results = results(done);
+    let mut library = GaitLibrary { description: study.file.description.clone(), gaits: Vec::new() };
+    for (g, gait) in study.gaits.iter().enumerate() {
+        let lifter = Lifter::new(&gait.problem)
+            .map_err(|reason| io_error(&gait.problem.path, format!("cannot build the library: {reason}")))?;
+        let mut entry = GaitEntry {
+            gait: gait.name.clone(),
+            joints: lifter.joints().to_vec(),
+            feasible_range: feasible_range(&results, g, study.seed)
+                .map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]),
+            points: Vec::new(),
+        };
+        for r in results.iter().filter(|r| r.gait == g && r.best.is_some()) {
+            let name = Names::kept(&gait.name, study.speeds[r.speed]);
+            let path = dir.join(&name);
+            let solution = SolutionFile::load(&path).map_err(|e| io_error(&path, e))?;
+            entry.points.push(lifter.point(&solution, &name).map_err(|reason| io_error(&path, reason))?);
+        }
+        if !entry.points.is_empty() {
+            library.gaits.push(entry);
+        }
+    }
+    write_atomic(&dir.join("library.json"), library.to_json().as_bytes())
+}
+
+/// Reads the finished records of every study directory in `dirs` (each a shard or a whole run
+/// of `study`) and writes their union into `out` as one study directory: the files are linked
+/// (or copied), the tables and the library made anew.
+pub fn merge(study: &Study, dirs: &[PathBuf], out: &Path) -> Result<HashMap<StartId, StartRecord>, StudyError> {
+    let whole = Plan::new(super::plan::segments(study, Shard::WHOLE), study.file.cold_starts);
+    let all_kinds: Vec<StartKind> =
+        (0..study.file.cold_starts).map(StartKind::Cold).chain([StartKind::FromBelow, StartKind::FromAbove]).collect();
+    let mine = Fingerprint::of(study, "merged");
+    let mut done = HashMap::new();
+    for dir in dirs {
+        let run_file = dir.join("run.json");
+        let text = std::fs::read_to_string(&run_file)
+            .map_err(|e| io_error(&run_file, format!("not a study directory: {e}")))?;
+        let theirs: Fingerprint =
+            serde_json::from_str(&text).map_err(|e| io_error(&run_file, format!("not a study fingerprint: {e}")))?;
+        let theirs_as_merge = Fingerprint { shard: "merged".into(), ..theirs };
+        if let Some(reason) = theirs_as_merge.conflict(&mine) {
+            return Err(StudyError::Refused { dir: dir.clone(), reason: format!("{reason}: cannot merge it") });
+        }
+        for (g, gait) in study.gaits.iter().enumerate() {
+            for (i, &speed) in study.speeds.iter().enumerate() {
+                for &kind in &all_kinds {
+                    if let Some(record) = read_record(&dir.join(Names::record(&gait.name, speed, kind)))? {
+                        done.insert((StartId { gait: g, speed: i, kind }, dir.clone()), record);
+                    }
+                }
+            }
+        }
+    }
+    open(out, study, "merged", &whole, false)?;
+    let mut merged = HashMap::new();
+    for ((id, dir), record) in done {
+        let (gait, speed) = (&study.gaits[id.gait].name, study.speeds[id.speed]);
+        if !record.solution.is_empty() {
+            let target = out.join(&record.solution);
+            if std::fs::canonicalize(dir.join(&record.solution)).ok() != std::fs::canonicalize(&target).ok() {
+                link_atomic(&dir.join(&record.solution), &target)?;
+            }
+        }
+        write_record(&out.join(Names::record(gait, speed, id.kind)), &record)?;
+        merged.insert(id, record);
+    }
+    for r in results(&merged) {
+        keep(out, study, &r)?;
+    }
+    write_tables(out, study, &merged)?;
+    write_library(out, study, &merged)?;
+    Ok(merged)
+}

@@ -1,0 +1,171 @@
+//! The child processes: one `gaitopt` process per start (Ipopt is not thread-safe, and a process
+//! that dies takes only its start with it), with OpenBLAS on one thread.
+//!
+//! The parent describes a start as a [`Job`] (JSON on the child's command line); the child solves,
+//! verifies, writes the solution and then the record, each atomically, and exits. A child whose
+//! standard input closes (its parent died, even by `kill -9`) exits at once, so no orphan goes on
+//! writing into a directory that a new run may be using.
+
+use std::io::Read;
+use std::os::unix::process::ExitStatusExt;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+
+use super::ledger::{write_atomic, write_record, StartRecord};
+use super::plan::GuessVariation;
+use super::spec::StudyError;
+use crate::problem::{InitialGuessSpec, Problem};
+use crate::solve::{solve, SolveOptions};
+use crate::verify::{verify_against, Tolerances};
+
+/// The subcommand name of the worker (hidden from the help).
+pub const WORKER_COMMAND: &str = "study-worker";
+
+/// One start, as the parent hands it to a child.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Job {
+    /// The problem at the start's speed.
+    pub problem: PathBuf,
+    /// A heuristic guess other than the problem file's (cold starts after the first).
+    pub guess: Option<GuessVariation>,
+    /// The neighbour's solution to start from (warm starts).
+    pub warm_start: Option<PathBuf>,
+    /// Ipopt options on top of the problem file's: the option set and the budget.
+    pub ipopt: Vec<(String, serde_json::Value)>,
+    /// Where the solution goes.
+    pub solution: PathBuf,
+    /// Where the record goes.
+    pub record: PathBuf,
+    /// The record's fields known before the start runs (the rest are filled in).
+    pub template: StartRecord,
+}
+
+/// Applies a guess variation to a problem: durations scaled (within their bounds), heights set.
+fn apply_guess(problem: &mut Problem, guess: &GuessVariation) {
+    for ((domain, spec), scale) in
+        problem.gait.domains.iter_mut().zip(&mut problem.file.gait.domains).zip(&guess.duration_scale)
+    {
+        let (lo, hi) = domain.duration_bounds;
+        domain.duration_guess = (domain.duration_guess * scale).clamp(lo, hi);
+        spec.duration_guess = domain.duration_guess;
+    }
+    problem.file.initial_guess =
+        InitialGuessSpec::Heuristic { mean_height: guess.mean_height, swing_height: guess.swing_height };
+}
+
+/// Runs a job in this process: solve, verify, write the solution and the record.
+pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
+    let clock = Instant::now();
+    let mut record = job.template.clone();
+    let mut problem =
+        Problem::load(&job.problem).map_err(|e| StudyError::Io { file: job.problem.clone(), reason: e.to_string() })?;
+    if let Some(guess) = &job.guess {
+        apply_guess(&mut problem, guess);
+    }
+    let options = SolveOptions { warm_start: job.warm_start.clone(), ipopt_overrides: job.ipopt.clone() };
+    match solve(&problem, &options, |_| true) {
+        Err(e) => {
+            record.status = format!("error: {e}");
+            record.solution = String::new();
+        }
+        Ok(mut solution) => {
+            // The problem file sits beside the solution: name it relative to the solution's folder.
+            solution.problem = job.problem.file_name().map(PathBuf::from).unwrap_or_default();
+            let s = &solution.summary;
+            record.status = solution.status.clone();
+            record.converged = solution.converged;
+            record.iterations = s.iterations;
+            record.cost_of_transport = Some(s.cost_of_transport).filter(|c| c.is_finite());
+            record.stride_time = Some(s.stride_time).filter(|c| c.is_finite());
+            record.duty_factor = Some(s.mean_duty_factor).filter(|c| c.is_finite());
+            record.verified = match verify_against(&solution, &problem, &Tolerances::default()) {
+                Ok(report) => report.passed,
+                Err(e) => {
+                    record.status.push_str(&format!("; verify failed: {e}"));
+                    false
+                }
+            };
+            let json = serde_json::to_string(&solution).expect("a solution serializes");
+            write_atomic(&job.solution, json.as_bytes())?;
+        }
+    }
+    record.wall_s = clock.elapsed().as_secs_f64();
+    write_record(&job.record, &record)?;
+    Ok(record)
+}
+
+/// The child side: parse the job, exit when the parent goes away, run it.
+pub fn worker_main(job_json: &str) -> Result<StartRecord, StudyError> {
+    let job: Job = serde_json::from_str(job_json)
+        .map_err(|e| StudyError::Io { file: PathBuf::from("(job)"), reason: format!("not a study job: {e}") })?;
+    std::thread::spawn(|| {
+        let mut sink = Vec::new();
+        let _ = std::io::stdin().read_to_end(&mut sink);
+        std::process::exit(3);
+    });
+    run_job(&job)
+}
+
+/// A running child.
+pub struct Running {
+    /// The process.
+    pub child: Child,
+    /// The job it runs.
+    pub job: Job,
+    /// When it started.
+    pub started: Instant,
+    /// Wall-clock seconds after which the parent stops it.
+    pub deadline: f64,
+}
+
+/// Starts `exe study-worker JOB` with OpenBLAS on one thread; its standard error goes to `log`.
+pub fn spawn(exe: &std::path::Path, job: Job, deadline: f64, log: &std::path::Path) -> Result<Running, StudyError> {
+    let io =
+        |e: std::io::Error| StudyError::Io { file: exe.to_path_buf(), reason: format!("cannot start a worker: {e}") };
+    let log_file = std::fs::OpenOptions::new().create(true).append(true).open(log).map_err(io)?;
+    let child = Command::new(exe)
+        .arg(WORKER_COMMAND)
+        .arg(serde_json::to_string(&job).expect("a job serializes"))
+        .env("OPENBLAS_NUM_THREADS", "1")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::from(log_file))
+        .spawn()
+        .map_err(io)?;
+    Ok(Running { child, job, started: Instant::now(), deadline })
+}
+
+impl Running {
+    /// The record when the child has ended (its own, or one the parent writes when the child
+    /// died without one or overran its deadline and was stopped); `None` while it runs.
+    pub fn poll(&mut self) -> Result<Option<StartRecord>, StudyError> {
+        let wall = self.started.elapsed().as_secs_f64();
+        let status = match self.child.try_wait() {
+            Ok(Some(status)) if status.signal().is_some() && !self.job.record.exists() => {
+                // Killed from outside (Ctrl-C, kill): not a result of the start; a re-run redoes it.
+                return Err(StudyError::Io {
+                    file: self.job.record.clone(),
+                    reason: format!("the worker was stopped ({status}); run the study again to continue"),
+                });
+            }
+            Ok(Some(status)) => format!("the worker ended without a record ({status})"),
+            Ok(None) if wall > self.deadline => {
+                self.child.kill().ok();
+                self.child.wait().ok();
+                format!("stopped after {wall:.0} s on the wall clock (budget {:.0} s)", self.deadline)
+            }
+            Ok(None) => return Ok(None),
+            Err(e) => format!("the worker could not be waited for: {e}"),
+        };
+        if let Some(record) = super::ledger::read_record(&self.job.record)? {
+            return Ok(Some(record));
+        }
+        let record = StartRecord { status, wall_s: wall, solution: String::new(), ..self.job.template.clone() };
+        write_record(&self.job.record, &record)?;
+        Ok(Some(record))
+    }
+}
