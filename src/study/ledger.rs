@@ -312,9 +312,11 @@ pub fn results(done: &HashMap<StartId, StartRecord>) -> Vec<SpeedResult> {
         .collect()
 }
 
-/// The speeds (indices) of the run of usable speeds of `gait` that holds the seed.
+/// The speeds (indices) of the run of usable speeds of `gait` that holds the seed (or, in a
+/// shard without it, the speed of the results nearest the seed).
 pub fn feasible_range(results: &[SpeedResult], gait: usize, seed: usize) -> Option<(usize, usize)> {
     let usable = |i: usize| results.iter().any(|r| r.gait == gait && r.speed == i && r.best.is_some());
+    let seed = results.iter().filter(|r| r.gait == gait).map(|r| r.speed).min_by_key(|i| i.abs_diff(seed))?;
     if !usable(seed) {
         return None;
     }
@@ -369,7 +371,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
         "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range\n",
     );
     for r in &results {
-        let range = feasible_range(&results, r.gait, study.seed.min(study.speeds.len() - 1));
+        let range = feasible_range(&results, r.gait, study.seed);
         let inside = range.is_some_and(|(lo, hi)| (lo..=hi).contains(&r.speed));
         let gait = &study.gaits[r.gait].name;
         let speed = study.speeds[r.speed];

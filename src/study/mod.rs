@@ -87,7 +87,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
     let (option_set, budget, guess, from) = match id.kind {
         StartKind::Cold(k) => {
             let sets = &study.cold_option_sets;
-            let g = k / sets.len();
+            let g = k;
             let guess = plan::varied_guess(&gait.name, &speed_label(speed), g, gait.problem.gait.domains.len());
             let from = match &guess {
                 None => "guess 0 (the problem file's)".to_string(),

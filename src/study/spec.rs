@@ -60,7 +60,7 @@ pub struct StudyFile {
     pub speeds: SpeedGrid,
     /// The speed every gait's continuation starts from (a grid speed), m/s.
     pub seed_speed: f64,
-    /// Cold starts per speed, `K`. Cold start `k` uses heuristic guess `k / S` and option set
+    /// Cold starts per speed, `K`. Cold start `k` uses heuristic guess `k` and option set
     /// `cold_option_sets[k % S]` (`S` option sets); guess 0 is the problem file's own, the others
     /// vary its durations and heights with a deterministic seed.
     pub cold_starts: usize,

@@ -1,0 +1,274 @@
+//! `gaitopt study` end to end on a small pronking problem (7 + 4 intervals) over three speeds:
+//! a run killed with `kill -9` and resumed ends with the library of an uninterrupted run and
+//! leaves finished files untouched; a changed study file is refused; two shards run as separate
+//! processes merge into the whole grid; the library keeps the best start of each speed and loads
+//! through `gaitopt::library`.
+
+use std::collections::BTreeMap;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant, SystemTime};
+
+use gaitopt::library::GaitLibrary;
+use gaitopt::solution::SolutionFile;
+use gaitopt::transcription::bezier;
+
+const EXE: &str = env!("CARGO_BIN_EXE_gaitopt");
+
+/// A fresh folder with a small PF problem and a study of it over 1.9-2.1 m/s.
+fn setup(name: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("gaitopt-study-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root.join("problems/pf_2ms.json")).unwrap();
+    let mut problem: serde_json::Value = serde_json::from_str(&text).unwrap();
+    problem["model"] = root.join("models/a1.urdf").to_string_lossy().into_owned().into();
+    problem["gait"]["domains"][0]["intervals"] = 7.into();
+    problem["gait"]["domains"][1]["intervals"] = 4.into();
+    std::fs::write(dir.join("pf_small.json"), serde_json::to_string_pretty(&problem).unwrap()).unwrap();
+    write_study(&dir, "small study");
+    dir
+}
+
+fn write_study(dir: &Path, description: &str) {
+    let study = serde_json::json!({
+        "description": description,
+        "gaits": { "PF": "pf_small.json" },
+        "speeds": { "from": 1.9, "to": 2.1, "step": 0.1 },
+        "seed_speed": 2.0,
+        "cold_starts": 2,
+        "option_sets": { "shipped": {}, "tight": { "mu_oracle": "probing" } },
+        "cold_option_sets": ["shipped", "tight"],
+        "budget": { "warm": { "max_iterations": 150, "max_seconds": 60 },
+                    "cold": { "max_iterations": 300, "max_seconds": 120 } }
+    });
+    std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&study).unwrap()).unwrap();
+}
+
+fn study(dir: &Path, out: &str, extra: &[&str]) -> Output {
+    Command::new(EXE)
+        .arg("study")
+        .arg(dir.join("study.json"))
+        .arg("-o")
+        .arg(dir.join(out))
+        .args(["--jobs", "2"])
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+fn check_ok(output: &Output) {
+    assert!(
+        output.status.success(),
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
+
+/// `library.csv` without its wall-time column.
+fn library_rows(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("library.csv")).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    text.lines()
+        .map(|l| l.split(',').enumerate().filter(|(i, _)| *i != wall).map(|(_, f)| f).collect::<Vec<_>>().join(","))
+        .collect()
+}
+
+fn records(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> =
+        std::fs::read_dir(dir.join("PF")).map(|d| d.map(|e| e.unwrap().path()).collect()).unwrap_or_default();
+    files.retain(|p| p.to_string_lossy().ends_with(".result.json"));
+    files.sort();
+    files
+}
+
+/// Content and modification time of each finished start's record and solution.
+fn finished_files(dir: &Path) -> BTreeMap<PathBuf, (Vec<u8>, SystemTime)> {
+    let mut files = BTreeMap::new();
+    for record in records(dir) {
+        let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
+        let mut paths = vec![record.clone()];
+        if let Some(s) = r["solution"].as_str().filter(|s| !s.is_empty()) {
+            paths.push(dir.join(s));
+        }
+        for p in paths {
+            let meta = std::fs::metadata(&p).unwrap();
+            files.insert(p.clone(), (std::fs::read(&p).unwrap(), meta.modified().unwrap()));
+        }
+    }
+    files
+}
+
+#[test]
+fn a_killed_study_resumes_to_the_same_library_without_touching_finished_files() {
+    let dir = setup("resume");
+    let whole = study(&dir, "whole", &[]);
+    check_ok(&whole);
+    let whole_rows = library_rows(&dir.join("whole"));
+    assert_eq!(whole_rows.len(), 4, "{whole_rows:?}");
+
+    // The same study, killed (the parent and its workers, kill -9) once a few starts are done.
+    let out = dir.join("killed");
+    let mut child = Command::new(EXE)
+        .arg("study")
+        .arg(dir.join("study.json"))
+        .arg("-o")
+        .arg(&out)
+        .args(["--jobs", "2"])
+        .stdout(std::process::Stdio::null())
+        .process_group(0)
+        .spawn()
+        .unwrap();
+    let clock = Instant::now();
+    while records(&out).len() < 3 {
+        assert!(clock.elapsed() < Duration::from_secs(300), "no progress");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let killed = Command::new("kill").args(["-s", "KILL", "--", &format!("-{}", child.id())]).status().unwrap();
+    assert!(killed.success());
+    child.wait().unwrap();
+    std::thread::sleep(Duration::from_millis(200));
+    let before = finished_files(&out);
+    let finished_before = records(&out).len();
+    let total_starts = records(&dir.join("whole")).len();
+    assert!(finished_before < total_starts, "killed too late to test anything");
+    // Every file is whole: the JSON ones parse.
+    for entry in std::fs::read_dir(out.join("PF")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "json") {
+            serde_json::from_slice::<serde_json::Value>(&std::fs::read(&path).unwrap())
+                .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        }
+    }
+
+    let resumed = study(&dir, "killed", &[]);
+    check_ok(&resumed);
+    let stdout = String::from_utf8_lossy(&resumed.stdout);
+    assert!(stdout.contains(&format!("{finished_before} of {total_starts} starts finished before")), "{stdout}");
+    for (path, (bytes, mtime)) in &before {
+        let meta = std::fs::metadata(path).unwrap();
+        assert_eq!(&std::fs::read(path).unwrap(), bytes, "{} changed", path.display());
+        assert_eq!(meta.modified().unwrap(), *mtime, "{} was rewritten", path.display());
+    }
+    assert_eq!(library_rows(&out), whole_rows);
+    let a = GaitLibrary::load(&dir.join("whole/library.json")).unwrap();
+    let b = GaitLibrary::load(&out.join("library.json")).unwrap();
+    assert_eq!(a, b);
+    // A third run has nothing left to do.
+    let again = study(&dir, "killed", &[]);
+    check_ok(&again);
+    assert!(String::from_utf8_lossy(&again.stdout)
+        .contains(&format!("{total_starts} of {total_starts} starts finished before")));
+
+    // A changed study file is refused, naming the directory and the way out.
+    write_study(&dir, "small study, changed");
+    let refused = study(&dir, "whole", &[]);
+    assert_eq!(refused.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(
+        stderr.contains("different study file") && stderr.contains("--restart") && stderr.contains("whole"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn two_shards_merge_into_the_whole_grid_and_the_library_keeps_each_speeds_best_start() {
+    let dir = setup("shards");
+    let spawn = |k: &str| {
+        Command::new(EXE)
+            .arg("study")
+            .arg(dir.join("study.json"))
+            .arg("-o")
+            .arg(dir.join(format!("shard{}", &k[..1])))
+            .args(["--jobs", "1", "--shard", k])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let (a, b) = (spawn("1/2"), spawn("2/2"));
+    check_ok(&a.wait_with_output().unwrap());
+    check_ok(&b.wait_with_output().unwrap());
+    // Shard 1 holds 1.9 m/s, shard 2 holds 2.0 and 2.1 m/s, each continued from its own seed.
+    assert_eq!(library_rows(&dir.join("shard1")).len(), 2);
+    assert_eq!(library_rows(&dir.join("shard2")).len(), 3);
+    let wrong = study(&dir, "shard1", &["--shard", "2/2"]);
+    assert_eq!(wrong.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&wrong.stderr).contains("shard 1/2"));
+
+    let merged = dir.join("merged");
+    let output = Command::new(EXE)
+        .arg("study")
+        .arg(dir.join("study.json"))
+        .arg("-o")
+        .arg(&merged)
+        .arg("--merge")
+        .arg(dir.join("shard1"))
+        .arg(dir.join("shard2"))
+        .output()
+        .unwrap();
+    check_ok(&output);
+    let rows = library_rows(&merged);
+    assert_eq!(rows.len(), 4, "{rows:?}");
+    assert!(rows[1..].iter().all(|r| r.starts_with("PF,") && r.contains(",true,")), "{rows:?}");
+
+    // Every usable start's COT from starts.csv; the kept one is the least of them.
+    let starts = std::fs::read_to_string(merged.join("starts.csv")).unwrap();
+    let mut best: BTreeMap<String, f64> = BTreeMap::new();
+    let mut count: BTreeMap<String, usize> = BTreeMap::new();
+    for line in starts.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        *count.entry(f[1].to_string()).or_default() += 1;
+        if f[5] == "true" && f[6] == "true" {
+            let c: f64 = f[8].parse().unwrap();
+            let e = best.entry(f[1].to_string()).or_insert(c);
+            *e = e.min(c);
+        }
+    }
+    // 1.9 m/s is a segment of its own (two cold starts); 2.0 and 2.1 also start from each other.
+    assert_eq!(count["1.90"], 2, "{count:?}");
+    assert!(count["2.00"] == 3 && count["2.10"] == 3, "{count:?}");
+    let library = GaitLibrary::load(&merged.join("library.json")).unwrap();
+    let pf = library.gait("PF").unwrap();
+    assert_eq!(pf.points.len(), 3);
+    assert_eq!(pf.feasible_range, Some([1.9, 2.1]));
+    assert_eq!(pf.joints.len(), 12);
+    for point in &pf.points {
+        let kept = best[&format!("{:.2}", point.speed)];
+        assert!((point.cost_of_transport - kept).abs() < 1e-6, "{} vs {kept}", point.cost_of_transport);
+        // The kept solution verifies on its own, and the library's matrices are its polynomials.
+        let path = merged.join(&point.solution);
+        let verify = Command::new(EXE).arg("verify").arg(&path).output().unwrap();
+        check_ok(&verify);
+        let solution = SolutionFile::load(&path).unwrap();
+        assert_eq!(solution.summary.cost_of_transport, point.cost_of_transport);
+        let stride: f64 = point.domains.iter().map(|d| d.duration).sum();
+        assert!((stride - point.stride_time).abs() < 1e-12);
+        for (d, domain) in point.domains.iter().zip(&solution.domains) {
+            assert_eq!(d.bezier.len(), 12);
+            for (j, name) in pf.joints.iter().enumerate() {
+                assert_eq!(d.bezier[j].len(), 6);
+                if name.contains("hip") {
+                    assert!(d.bezier[j].iter().all(|c| *c == 0.0), "{name} is held at 0");
+                    continue;
+                }
+                // FR/FL thigh follow front_thigh, RR/RL calf rear_calf, ...
+                let group = if name.starts_with('F') { "front" } else { "rear" };
+                let kind = if name.contains("thigh") { "thigh" } else { "calf" };
+                let coord = solution.coordinates.iter().position(|c| *c == format!("{group}_{kind}")).unwrap();
+                for p in &domain.points {
+                    let b = bezier::evaluate(&d.bezier[j], p.s)[0];
+                    let r = p.r[coord];
+                    assert!((b - r).abs() < 0.05, "{name} at s = {}: Bezier {b} vs solution {r}", p.s);
+                }
+            }
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
