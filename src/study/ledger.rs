@@ -55,6 +55,9 @@ pub struct StartRecord {
     pub duty_factor: Option<f64>,
     /// Wall time of the start, s.
     pub wall_s: f64,
+    /// CPU time of its process (user and system), s: the machine's load does not inflate it.
+    #[serde(default)]
+    pub cpu_s: f64,
     /// Its solution file relative to the directory (empty when none was written).
     pub solution: String,
 }
@@ -129,7 +132,10 @@ fn link_atomic(target: &Path, link: &Path) -> Result<(), StudyError> {
         let bytes = std::fs::read(target).map_err(|e| io_error(target, format!("cannot read: {e}")))?;
         return write_atomic(link, &bytes);
     }
-    std::fs::rename(&temp, link).map_err(|e| io_error(link, format!("cannot write: {e}")))
+    let renamed = std::fs::rename(&temp, link).map_err(|e| io_error(link, format!("cannot write: {e}")));
+    // Renaming a link onto another link of the same file does nothing: drop the temporary one.
+    std::fs::remove_file(&temp).ok();
+    renamed
 }
 
 /// The fingerprint of a study run, `DIR/run.json`.
@@ -351,7 +357,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
     for id in ids {
         let r = &done[id];
         starts.push_str(&format!(
-            "{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\"\n",
+            "{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\",{:.3}\n",
             r.gait,
             r.speed,
             r.start,
@@ -363,6 +369,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
             csv_number(r.cost_of_transport),
             r.wall_s,
             r.from.replace('"', "'"),
+            r.cpu_s,
         ));
     }
     write_atomic(&dir.join("starts.csv"), starts.as_bytes())?;
@@ -423,7 +430,7 @@ pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRec
 /// of `study`) and writes their union into `out` as one study directory: the files are linked
 /// (or copied), the tables and the library made anew.
 pub fn merge(study: &Study, dirs: &[PathBuf], out: &Path) -> Result<HashMap<StartId, StartRecord>, StudyError> {
-    let whole = Plan::new(super::plan::segments(study, Shard::WHOLE), study.file.cold_starts);
+    let whole = Plan::new(super::plan::segments(study, Shard::WHOLE), study.file.cold_starts, study.file.give_up_after);
     let all_kinds: Vec<StartKind> =
         (0..study.file.cold_starts).map(StartKind::Cold).chain([StartKind::FromBelow, StartKind::FromAbove]).collect();
     let mine = Fingerprint::of(study, "merged");

@@ -123,6 +123,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         stride_time: None,
         duty_factor: None,
         wall_s: 0.0,
+        cpu_s: 0.0,
         solution: Names::start_solution(&gait.name, speed, id.kind),
     };
     let job = Job {
@@ -134,7 +135,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         record: dir.join(Names::record(&gait.name, speed, id.kind)),
         template,
     };
-    (job, 3.0 * budget.max_seconds + 30.0)
+    (job, 10.0 * budget.max_seconds + 60.0)
 }
 
 /// The progress numbers of a plan given the finished starts.
@@ -184,7 +185,7 @@ pub fn run(
     options: &RunOptions,
     observe: &mut dyn FnMut(Event),
 ) -> Result<HashMap<StartId, StartRecord>, StudyError> {
-    let plan = Plan::new(plan::segments(study, options.shard), study.file.cold_starts);
+    let plan = Plan::new(plan::segments(study, options.shard), study.file.cold_starts, study.file.give_up_after);
     ledger::open(dir, study, &options.shard.to_string(), &plan, options.restart)?;
     let mut done = ledger::read_records(dir, study, &plan)?;
     let log = dir.join("workers.log");

@@ -125,6 +125,8 @@ pub struct Plan {
     pub starts: Vec<(StartId, usize)>,
     /// Cold starts per speed.
     pub cold_starts: usize,
+    /// Speeds in a row without a usable start after which a direction gives up (0: never).
+    pub give_up_after: usize,
     segment_of: HashMap<(usize, usize), usize>,
 }
 
@@ -148,8 +150,9 @@ fn segments_of(gaits: usize, n: usize, seed: usize, shard: Shard) -> Vec<Segment
 }
 
 impl Plan {
-    /// The plan of the given segments with `cold_starts` cold starts per speed.
-    pub fn new(segments: Vec<Segment>, cold_starts: usize) -> Plan {
+    /// The plan of the given segments with `cold_starts` cold starts per speed, giving up a
+    /// direction after `give_up_after` speeds in a row without a usable start (0: never).
+    pub fn new(segments: Vec<Segment>, cold_starts: usize, give_up_after: usize) -> Plan {
         let mut starts = Vec::new();
         let mut segment_of = HashMap::new();
         for (u, seg) in segments.iter().enumerate() {
@@ -175,7 +178,7 @@ impl Plan {
                 }
             }
         }
-        Plan { segments, starts, cold_starts, segment_of }
+        Plan { segments, starts, cold_starts, give_up_after, segment_of }
     }
 
     /// The starts whose best a warm start from speed `from` towards `to` begins from: on the
@@ -217,24 +220,74 @@ impl Plan {
             Readiness::Done
         } else {
             match id.kind {
-                StartKind::Cold(_) => Readiness::Ready(None),
-                StartKind::FromBelow | StartKind::FromAbove => {
-                    let from = if id.kind == StartKind::FromBelow { id.speed - 1 } else { id.speed + 1 };
-                    let set = self.source_set(id.gait, from, id.speed);
-                    let settled = set
-                        .iter()
-                        .all(|&d| matches!(self.resolve(d, done, memo), Readiness::Done | Readiness::Skipped));
-                    if settled {
-                        best(set.iter().filter_map(|d| done.get(d).map(|o| (*d, o))))
-                            .map_or(Readiness::Skipped, |(_, o)| Readiness::Ready(Some(o.solution.clone())))
-                    } else {
-                        Readiness::Blocked
-                    }
-                }
+                _ if self.give_up_after > 0 => match self.given_up(id, done, memo) {
+                    Some(true) => Readiness::Skipped,
+                    Some(false) => self.source(id, done, memo),
+                    None => Readiness::Blocked,
+                },
+                _ => self.source(id, done, memo),
             }
         };
         memo.insert(id, r.clone());
         r
+    }
+}
+
+impl Plan {
+    /// The best usable outcome of a settled set of starts (`Some(None)` when none is usable),
+    /// `None` while one of them may still run.
+    fn settled_best(
+        &self,
+        set: &[StartId],
+        done: &HashMap<StartId, Outcome>,
+        memo: &mut HashMap<StartId, Readiness>,
+    ) -> Option<Option<StartId>> {
+        let settled = set.iter().all(|&d| matches!(self.resolve(d, done, memo), Readiness::Done | Readiness::Skipped));
+        settled.then(|| best(set.iter().filter_map(|d| done.get(d).map(|o| (*d, o)))).map(|(id, _)| id))
+    }
+
+    /// Whether a start is beyond `give_up_after` speeds in a row (towards the seed) where no
+    /// outward or cold start was usable; `None` while that is open.
+    fn given_up(
+        &self,
+        id: StartId,
+        done: &HashMap<StartId, Outcome>,
+        memo: &mut HashMap<StartId, Readiness>,
+    ) -> Option<bool> {
+        let seed = self.segments[self.segment_of[&(id.gait, id.speed)]].seed;
+        if id.speed.abs_diff(seed) <= self.give_up_after {
+            return Some(false);
+        }
+        for n in 1..=self.give_up_after {
+            let (from, to) =
+                if id.speed > seed { (id.speed - n, id.speed - n + 1) } else { (id.speed + n, id.speed + n - 1) };
+            if self.settled_best(&self.source_set(id.gait, from, to), done, memo)?.is_some() {
+                return Some(false);
+            }
+        }
+        Some(true)
+    }
+
+    /// A warm start's readiness from its neighbour's settled starts: skipped when none is usable,
+    /// or, on the pass back, when the neighbour's best is its outward start from this very speed
+    /// (it would start from where this speed's own outward best already led).
+    fn source(
+        &self,
+        id: StartId,
+        done: &HashMap<StartId, Outcome>,
+        memo: &mut HashMap<StartId, Readiness>,
+    ) -> Readiness {
+        let (from, echo) = match id.kind {
+            StartKind::Cold(_) => return Readiness::Ready(None),
+            StartKind::FromBelow => (id.speed - 1, StartKind::FromAbove),
+            StartKind::FromAbove => (id.speed + 1, StartKind::FromBelow),
+        };
+        match self.settled_best(&self.source_set(id.gait, from, id.speed), done, memo) {
+            None => Readiness::Blocked,
+            Some(None) => Readiness::Skipped,
+            Some(Some(b)) if b.kind == echo => Readiness::Skipped,
+            Some(Some(b)) => Readiness::Ready(Some(done[&b].solution.clone())),
+        }
     }
 }
 
@@ -297,7 +350,7 @@ mod tests {
     #[test]
     fn warm_starts_wait_for_their_neighbours_and_skip_when_none_is_usable() {
         // One gait, speeds 0..=3, seed 1, one cold start each.
-        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 3, seed: 1 }], 1);
+        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 3, seed: 1 }], 1, 0);
         let id = |speed, kind| StartId { gait: 0, speed, kind };
         let mut done = HashMap::new();
         let r = plan.readiness(&done);
@@ -319,8 +372,34 @@ mod tests {
         done.insert(id(3, StartKind::FromBelow), outcome(false, 0.3, "w3"));
         let r = plan.readiness(&done);
         assert_eq!(r[&id(2, StartKind::FromAbove)], Readiness::Skipped);
-        // Speed 2 is settled (its pass back skipped): the seed's pass back may start from it.
-        assert_eq!(r[&id(1, StartKind::FromAbove)], Readiness::Ready(Some("w2".into())));
+        // Speed 2 is settled (its pass back skipped), but its best came from the seed itself.
+        assert_eq!(r[&id(1, StartKind::FromAbove)], Readiness::Skipped);
+        // Below the seed: speed 0's best is its cold start, so the seed is tried from it.
+        done.insert(id(0, StartKind::Cold(0)), outcome(true, 0.3, "c0"));
+        done.insert(id(0, StartKind::FromAbove), outcome(true, 0.32, "w0"));
+        let r = plan.readiness(&done);
+        assert_eq!(r[&id(1, StartKind::FromBelow)], Readiness::Ready(Some("c0".into())));
+    }
+
+    #[test]
+    fn a_direction_gives_up_after_speeds_in_a_row_without_a_usable_start() {
+        // Speeds 0..=5, seed 0, give up after two failed speeds.
+        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 5, seed: 0 }], 1, 2);
+        let id = |speed, kind| StartId { gait: 0, speed, kind };
+        let mut done = HashMap::new();
+        let r = plan.readiness(&done);
+        assert_eq!(r[&id(2, StartKind::Cold(0))], Readiness::Ready(None));
+        assert_eq!(r[&id(3, StartKind::Cold(0))], Readiness::Blocked);
+        done.insert(id(0, StartKind::Cold(0)), outcome(true, 0.4, "c0"));
+        done.insert(id(1, StartKind::Cold(0)), outcome(false, 0.4, "c1"));
+        done.insert(id(1, StartKind::FromBelow), outcome(false, 0.4, "w1"));
+        assert_eq!(plan.readiness(&done)[&id(3, StartKind::Cold(0))], Readiness::Blocked);
+        done.insert(id(2, StartKind::Cold(0)), outcome(false, 0.4, "c2"));
+        let r = plan.readiness(&done);
+        // Speed 2 has no outward start (1 failed), so 1 and 2 failed in a row: 3 and beyond give up.
+        assert_eq!(r[&id(2, StartKind::FromBelow)], Readiness::Skipped);
+        assert!((3..=5).all(|i| r[&id(i, StartKind::Cold(0))] == Readiness::Skipped));
+        assert_eq!(r[&id(4, StartKind::FromBelow)], Readiness::Skipped);
     }
 
     #[test]

@@ -64,6 +64,11 @@ pub struct StudyFile {
     /// `cold_option_sets[k % S]` (`S` option sets); guess 0 is the problem file's own, the others
     /// vary its durations and heights with a deterministic seed.
     pub cold_starts: usize,
+    /// After this many speeds in a row where no cold or outward start was usable, the speeds
+    /// farther from the seed are not tried (they could not join the feasible range); 0 (the
+    /// default) tries every speed.
+    #[serde(default)]
+    pub give_up_after: usize,
     /// Named sets of Ipopt options applied on top of the problem file's.
     pub option_sets: BTreeMap<String, BTreeMap<String, serde_json::Value>>,
     /// The option set of the warm starts (default: the first name in `cold_option_sets`).
@@ -107,8 +112,8 @@ pub struct Budgets {
 pub struct Budget {
     /// Ipopt iterations.
     pub max_iterations: usize,
-    /// Seconds (Ipopt's CPU-time limit; the study also stops a start that takes three times
-    /// as long on the wall clock).
+    /// Seconds (Ipopt's CPU-time limit; the study also stops a start that takes ten times as
+    /// long, plus a minute, on the wall clock).
     pub max_seconds: f64,
 }
 

@@ -94,8 +94,20 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
         }
     }
     record.wall_s = clock.elapsed().as_secs_f64();
+    record.cpu_s = cpu_seconds().unwrap_or(0.0);
     write_record(&job.record, &record)?;
     Ok(record)
+}
+
+/// User and system CPU time of this process so far, s (Linux: `/proc/self/stat`, at the
+/// kernel's 100 ticks per second).
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // The fields after the command name (which may hold spaces) in parentheses; utime and stime
+    // are fields 14 and 15 of the line, 12 and 13 after the name.
+    let fields: Vec<&str> = stat.rsplit_once(')')?.1.split_whitespace().collect();
+    let ticks = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
 }
 
 /// The child side: parse the job, exit when the parent goes away, run it.
