@@ -84,15 +84,15 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<bool> {
 /// Prints each gait's feasible range and lowest cost of transport; whether every gait has one.
 fn print_summary(study: &Study, done: &HashMap<StartId, StartRecord>) -> bool {
     let mut all = true;
-    for (gait, range, best) in study::summary(study, done) {
-        let range = match range {
+    for study::GaitSummary { gait, feasible_range, min_cost_of_transport } in study::summary(study, done) {
+        let range = match feasible_range {
             Some([lo, hi]) => format!("{lo:.2}-{hi:.2} m/s"),
             None => {
                 all = false;
                 "none (no start converged at the seed speed)".into()
             }
         };
-        let best = best.map(|(c, v)| format!("min COT {c:.4} at {v:.2} m/s")).unwrap_or_default();
+        let best = min_cost_of_transport.map(|(c, v)| format!("min COT {c:.4} at {v:.2} m/s")).unwrap_or_default();
         println!("{gait:<4} feasible {range}  {best}");
     }
     all

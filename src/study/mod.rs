@@ -255,26 +255,34 @@ fn outcomes(done: &HashMap<StartId, StartRecord>) -> HashMap<StartId, plan::Outc
     done.iter().map(|(id, r)| (*id, r.outcome())).collect()
 }
 
-/// Per gait: the feasible range (m/s) around the seed and the lowest cost of transport with its
-/// speed, from finished records.
-pub fn summary(
-    study: &Study,
-    done: &HashMap<StartId, StartRecord>,
-) -> Vec<(String, Option<[f64; 2]>, Option<(f64, f64)>)> {
+/// The headline numbers of one gait of a study.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitSummary {
+    /// Gait name.
+    pub gait: String,
+    /// The connected run of speeds with a usable start around the seed, m/s.
+    pub feasible_range: Option<[f64; 2]>,
+    /// The lowest cost of transport and its speed (m/s).
+    pub min_cost_of_transport: Option<(f64, f64)>,
+}
+
+/// Per gait: the feasible range around the seed and the lowest cost of transport, from finished
+/// records.
+pub fn summary(study: &Study, done: &HashMap<StartId, StartRecord>) -> Vec<GaitSummary> {
     let results = ledger::results(done);
     study
         .gaits
         .iter()
         .enumerate()
-        .map(|(g, gait)| {
-            let range =
-                ledger::feasible_range(&results, g, study.seed).map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]);
-            let best = results
+        .map(|(g, gait)| GaitSummary {
+            gait: gait.name.clone(),
+            feasible_range: ledger::feasible_range(&results, g, study.seed)
+                .map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]),
+            min_cost_of_transport: results
                 .iter()
                 .filter(|r| r.gait == g)
                 .filter_map(|r| r.best.as_ref().and_then(|b| b.cost_of_transport.map(|c| (c, b.speed))))
-                .min_by(|a, b| a.0.total_cmp(&b.0));
-            (gait.name.clone(), range, best)
+                .min_by(|a, b| a.0.total_cmp(&b.0)),
         })
         .collect()
 }
