@@ -352,7 +352,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
     let mut ids: Vec<&StartId> = done.keys().collect();
     ids.sort();
     let mut starts = String::from(
-        "gait,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from\n",
+        "gait,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from,cpu_s\n",
     );
     for id in ids {
         let r = &done[id];
