@@ -149,7 +149,8 @@ fn a_killed_study_resumes_to_the_same_library_without_touching_finished_files() 
     let resumed = study(&dir, "killed", &[]);
     check_ok(&resumed);
     let stdout = String::from_utf8_lossy(&resumed.stdout);
-    assert!(stdout.contains(&format!("{finished_before} of {total_starts} starts finished before")), "{stdout}");
+    // (Of the starts that may still run: a pass-back start can turn out skipped.)
+    assert!(stdout.starts_with(&format!("{finished_before} of ")), "{stdout}");
     for (path, (bytes, mtime)) in &before {
         let meta = std::fs::metadata(path).unwrap();
         assert_eq!(&std::fs::read(path).unwrap(), bytes, "{} changed", path.display());

@@ -146,6 +146,7 @@ impl Display {
                     .progress_chars("=> ");
                     *overall = multi.add(ProgressBar::new(progress.total as u64).with_style(style));
                     overall.set_position(progress.resumed as u64);
+                    overall.enable_steady_tick(std::time::Duration::from_secs(1));
                     overall.reset_eta();
                 }
                 update(overall, gaits, progress);

@@ -4,7 +4,8 @@
 //! - `study.json`: the study file as run (verbatim); `run.json`: its fingerprint (hashes of the
 //!   study and problem files, the shard), written last when a directory is started, so that a
 //!   changed study is refused instead of mixed;
-//! - `<gait>/<speed>.problem.json`: the problem at that speed (the solutions' `problem`);
+//! - `<gait>/model.urdf` and `<gait>/<speed>.problem.json`: a copy of the gait's model and the
+//!   problem at each speed (the solutions' `problem`), so the directory can move;
 //! - `<gait>/<speed>.<start>.solution.json`: each start's solution, then
 //!   `<gait>/<speed>.<start>.result.json`: its record, the ledger entry that marks it finished;
 //! - `<gait>/<speed>.solution.json`: the kept (best) start's solution (a hard link);
@@ -24,6 +25,9 @@ use super::spec::{speed_label, Study, StudyError};
 use crate::library::{GaitEntry, GaitLibrary, Lifter};
 use crate::problem::InitialGuessSpec;
 use crate::solution::SolutionFile;
+
+/// The copy of a gait's model in its folder.
+const MODEL_FILE: &str = "model.urdf";
 
 /// The record of one finished start (one row of `starts.csv`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -211,8 +215,15 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         let json = serde_json::to_string_pretty(&mine).expect("a fingerprint serializes");
         write_atomic(&run_file, json.as_bytes())?;
     }
+    // Each gait folder holds a copy of its model, so that its problem files (and the solutions
+    // that name them) stay usable wherever the directory is moved.
     for gait in &study.gaits {
         std::fs::create_dir_all(dir.join(&gait.name)).map_err(|e| io_error(dir, e))?;
+        let model = dir.join(&gait.name).join(MODEL_FILE);
+        if !model.exists() {
+            let bytes = std::fs::read(&gait.problem.file.model).map_err(|e| io_error(&gait.problem.file.model, e))?;
+            write_atomic(&model, &bytes)?;
+        }
     }
     let speeds: std::collections::BTreeSet<(usize, usize)> =
         plan.starts.iter().map(|(id, _)| (id.gait, id.speed)).collect();
@@ -222,7 +233,7 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         if !path.exists() {
             let mut file = gait.problem.file.clone();
             file.speed = study.speeds[i];
-            file.model = std::path::absolute(&file.model).unwrap_or(file.model);
+            file.model = PathBuf::from(MODEL_FILE);
             if let InitialGuessSpec::WarmStart { solution } = &mut file.initial_guess {
                 *solution = std::path::absolute(&*solution).unwrap_or(solution.clone());
             }
