@@ -129,6 +129,10 @@ fn a_killed_study_resumes_to_the_same_library_without_touching_finished_files() 
         assert!(clock.elapsed() < Duration::from_secs(300), "no progress");
         std::thread::sleep(Duration::from_millis(20));
     }
+    // While it runs, a second study on the same directory is refused.
+    let second = study(&dir, "killed", &[]);
+    assert_eq!(second.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&second.stderr).contains("another gaitopt study"), "{second:?}");
     let killed = Command::new("kill").args(["-s", "KILL", "--", &format!("-{}", child.id())]).status().unwrap();
     assert!(killed.success());
     child.wait().unwrap();
@@ -160,7 +164,7 @@ fn a_killed_study_resumes_to_the_same_library_without_touching_finished_files() 
     let a = GaitLibrary::load(&dir.join("whole/library.json")).unwrap();
     let b = GaitLibrary::load(&out.join("library.json")).unwrap();
     assert_eq!(a, b);
-    // A third run has nothing left to do.
+    // A third run (its lock taken over from the killed one) has nothing left to do.
     let again = study(&dir, "killed", &[]);
     check_ok(&again);
     assert!(String::from_utf8_lossy(&again.stdout)

@@ -206,7 +206,7 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
             }
             None => {}
         }
-    } else if dir.read_dir().is_ok_and(|mut entries| entries.next().is_some()) {
+    } else if dir.read_dir().is_ok_and(|mut entries| entries.any(|e| e.is_ok_and(|e| e.file_name() != "lock"))) {
         return Err(refused("is not empty and holds no study (no run.json): choose another -o directory".into()));
     }
     if !run_file.exists() {
@@ -242,6 +242,50 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         }
     }
     Ok(())
+}
+
+/// The lock of a study directory (`DIR/lock`, holding the process id): while it is held, a
+/// second `gaitopt study` on the same directory is refused. A lock whose process is gone (killed)
+/// is taken over. Dropping it removes the file.
+pub struct Lock {
+    path: PathBuf,
+}
+
+impl Lock {
+    /// Takes the lock of `dir`.
+    pub fn take(dir: &Path) -> Result<Lock, StudyError> {
+        let path = dir.join("lock");
+        let alive = |pid: &str| {
+            std::fs::read(format!("/proc/{}/cmdline", pid.trim()))
+                .is_ok_and(|cmd| String::from_utf8_lossy(&cmd).contains("gaitopt"))
+        };
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new().write(true).create_new(true).open(&path) {
+                Ok(mut file) => {
+                    write!(file, "{}", std::process::id()).map_err(|e| io_error(&path, e))?;
+                    return Ok(Lock { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let pid = std::fs::read_to_string(&path).unwrap_or_default();
+                    if alive(&pid) && pid.trim() != std::process::id().to_string() {
+                        return Err(StudyError::Refused {
+                            dir: dir.to_path_buf(),
+                            reason: format!("another gaitopt study (process {}) is running in it", pid.trim()),
+                        });
+                    }
+                    std::fs::remove_file(&path).map_err(|e| io_error(&path, e))?;
+                }
+                Err(e) => return Err(io_error(&path, e)),
+            }
+        }
+        Err(io_error(&path, "cannot take the lock"))
+    }
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        std::fs::remove_file(&self.path).ok();
+    }
 }
 
 /// Removes what a study run wrote into `dir` (its tables, fingerprint and gait folders).

@@ -186,6 +186,9 @@ pub fn run(
     observe: &mut dyn FnMut(Event),
 ) -> Result<HashMap<StartId, StartRecord>, StudyError> {
     let plan = Plan::new(plan::segments(study, options.shard), study.file.cold_starts, study.file.give_up_after);
+    std::fs::create_dir_all(dir)
+        .map_err(|e| StudyError::Io { file: dir.to_path_buf(), reason: format!("cannot create: {e}") })?;
+    let _lock = ledger::Lock::take(dir)?;
     ledger::open(dir, study, &options.shard.to_string(), &plan, options.restart)?;
     let mut done = ledger::read_records(dir, study, &plan)?;
     let log = dir.join("workers.log");
