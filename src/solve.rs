@@ -1,16 +1,18 @@
 //! One solve, end to end: problem file -> robot -> transcription -> start point -> Ipopt ->
 //! solution file with its summary. This is the library's entry point for planners and scripts.
 
+use std::cell::Cell;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
 
 use crate::analysis;
 use crate::guess::{self, HeuristicGuess};
-use crate::ipopt::{IpoptError, IterationInfo, Nlp, Solver};
-use crate::problem::{InitialGuessSpec, Problem};
+use crate::ipopt::{IpoptError, IterationInfo, LinearSolver, Nlp, Solver};
+use crate::problem::{self, InitialGuessSpec, LinearSolverSpec, Problem};
 use crate::robot::Robot;
-use crate::solution::{RawSolution, SolutionError, SolutionFile, Summary};
+use crate::solution::{RawSolution, SolutionError, SolutionFile, Stop, Summary};
 use crate::transcription::bezier;
 use crate::transcription::Transcription;
 
@@ -41,6 +43,16 @@ pub enum SolveError {
         /// Why.
         reason: String,
     },
+    /// A problem that no motion of its model can satisfy (known before solving).
+    #[error("{file}: field `{field}`: {reason}")]
+    Infeasible {
+        /// The problem file.
+        file: PathBuf,
+        /// The field that makes it impossible.
+        field: String,
+        /// Which bound makes it impossible.
+        reason: String,
+    },
     /// The warm-start solution could not be used.
     #[error(transparent)]
     WarmStart(#[from] SolutionError),
@@ -61,6 +73,12 @@ pub struct SolveOptions {
     pub warm_start: Option<PathBuf>,
     /// Extra Ipopt options, applied after the problem file's.
     pub ipopt_overrides: Vec<(String, serde_json::Value)>,
+    /// Wall-clock limit in seconds, instead of the problem file's `time_limit`.
+    pub time_limit: Option<f64>,
+    /// Set (from any thread, e.g. a signal handler) to stop the solve at Ipopt's next iteration;
+    /// the iterate is returned marked [`Stop::Interrupted`]. Nothing is installed globally: the
+    /// caller decides what sets it.
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 /// The transcription and start point of a problem, ready for Ipopt.
@@ -68,6 +86,20 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
     let file = &problem.file;
     let robot = Robot::sagittal(&file.model, &problem.gait.groups)
         .map_err(|reason| SolveError::Robot { file: problem.path.clone(), reason })?;
+    if let Some(bound) = speed_bound(&robot, problem) {
+        if file.speed > bound {
+            return Err(SolveError::Infeasible {
+                file: problem.path.clone(),
+                field: "speed".into(),
+                reason: format!(
+                    "{} m/s cannot be reached: with the stance foot fixed the model's legs and the domains' \
+                     shortest stance duration, and with the friction coefficient the longest stride, allow at \
+                     most {bound:.1} m/s (a loose necessary bound, see the README)",
+                    file.speed
+                ),
+            });
+        }
+    }
     let mut transcription = Transcription::new(file, &problem.gait, Arc::new(robot));
     let warm = options.warm_start.clone().or(match &file.initial_guess {
         InitialGuessSpec::WarmStart { solution } => Some(solution.clone()),
@@ -99,6 +131,45 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
     Ok(transcription)
 }
 
+/// An upper bound on the average speed any motion of the problem can have (`None` for a gait
+/// without stance). Loose but safe; every step only overestimates:
+///
+/// - A stance foot is fixed, the trunk frame's origin stays within `R_f` of it (the joint offsets
+///   along the foot's chain) and the centre of mass within `R_c` of the origin (the mass-weighted
+///   mean of the bodies' chain lengths), so in a stance domain of `t_d` seconds the centre of mass
+///   moves at most `2 (R_f + R_c)` forward: at some instant its forward velocity is at most
+///   `2 (R_f + R_c) / t_d`.
+/// - Only the ground pushes forward, inside the friction cone (forces and impulses alike), and
+///   over a stride of `T` seconds its vertical impulse is exactly `M g T` (the vertical velocity
+///   is periodic), so the forward velocity, periodic too, varies by at most `mu g T / 2`.
+///
+/// The average speed is at most the largest forward velocity:
+/// `2 (R_f + R_c) / t_d + mu g T / 2`, with the longest shortest stance duration for `t_d` and
+/// the sum of the domains' longest durations for `T`.
+pub fn speed_bound(robot: &Robot, problem: &Problem) -> Option<f64> {
+    use crate::model::BASE_DOF;
+    let model = &robot.model;
+    let norm = |v: &[f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    // The sum of the joint offsets from the trunk frame to each joint.
+    let mut chain = vec![0.0; model.joints.len()];
+    for (j, joint) in model.joints.iter().enumerate().skip(BASE_DOF) {
+        chain[j] = joint.parent.and_then(|p| chain.get(p).copied()).unwrap_or(0.0) + norm(&joint.origin_pos);
+    }
+    let foot_reach = model
+        .contacts
+        .iter()
+        .filter_map(|&c| model.frames.get(c))
+        .map(|f| chain.get(f.body).copied().unwrap_or(0.0) + norm(&f.pos))
+        .fold(0.0, f64::max);
+    let mass = model.total_mass();
+    let com_reach = model.inertias.iter().zip(&chain).map(|(i, r)| i.mass * (r + norm(&i.com))).sum::<f64>() / mass;
+    let domains = &problem.gait.domains;
+    let stance = domains.iter().filter(|d| !d.is_flight()).map(|d| d.duration_bounds.0).reduce(f64::max)?;
+    let stride: f64 = domains.iter().map(|d| d.duration_bounds.1).sum();
+    let bound = 2.0 * (foot_reach + com_reach) / stance + problem.file.friction * crate::model::GRAVITY * stride / 2.0;
+    (bound.is_finite() && mass > 0.0).then_some(bound)
+}
+
 /// Applies one option from JSON: strings as string options, integers as integer options (the
 /// wrapper converts them where Ipopt wants a number), other numbers as number options.
 fn apply_option<'a>(solver: Solver<'a>, name: &str, value: &serde_json::Value) -> Result<Solver<'a>, String> {
@@ -113,18 +184,42 @@ fn apply_option<'a>(solver: Solver<'a>, name: &str, value: &serde_json::Value) -
     }
 }
 
-/// Solves a problem; `progress` sees every Ipopt iteration.
+/// Solves a problem; `progress` sees every Ipopt iteration (returning false stops the solve).
+/// The solve also stops at the first iteration past the time limit or after `options.cancel` is
+/// set; the solution then carries the iterate, `converged: false` and the [`Stop`] reason.
 pub fn solve(
     problem: &Problem,
     options: &SolveOptions,
     progress: impl FnMut(&IterationInfo) -> bool,
 ) -> Result<SolutionFile, SolveError> {
     let setup_start = Instant::now();
-    let mut transcription = prepare(problem, options)?;
+    let transcription = prepare(problem, options)?;
+    solve_prepared(problem, options, transcription, setup_start, progress)
+}
+
+/// Solves a prepared transcription of `problem` (its start point as the caller left it); the
+/// set-up time counts from `setup_start`. See [`solve`].
+pub fn solve_prepared(
+    problem: &Problem,
+    options: &SolveOptions,
+    mut transcription: Transcription,
+    setup_start: Instant,
+    mut progress: impl FnMut(&IterationInfo) -> bool,
+) -> Result<SolutionFile, SolveError> {
+    let time_limit = match options.time_limit {
+        Some(t) => problem::check_time_limit(t).map_err(|reason| SolveError::Option {
+            file: problem.path.clone(),
+            reason: format!("time limit {reason}"),
+        })?,
+        None => problem.file.time_limit,
+    };
     // The small barrier of a warm start only suits a start with multipliers (the same nodes);
     // a resampled start has none and begins like a cold one, from a better point.
     let warm = transcription.start_multipliers.is_some();
-    let mut solver = Solver::new();
+    let mut solver = Solver::new().linear_solver(match problem.file.linear_solver {
+        LinearSolverSpec::Mumps => LinearSolver::Mumps,
+        LinearSolverSpec::Faer => LinearSolver::Faer,
+    });
     let warm_options = if warm { problem.file.warm_start_ipopt.iter().collect() } else { Vec::new() };
     let overrides = options.ipopt_overrides.iter().map(|(n, v)| (n, v));
     for (name, value) in problem.file.ipopt.iter().chain(warm_options).chain(overrides) {
@@ -132,10 +227,30 @@ pub fn solve(
             .map_err(|reason| SolveError::Option { file: problem.path.clone(), reason })?;
     }
     let setup_seconds = setup_start.elapsed().as_secs_f64();
+    let stop = Cell::new(None);
+    let watch = |info: &IterationInfo| {
+        if options.cancel.as_ref().is_some_and(|c| c.load(Ordering::SeqCst)) {
+            stop.set(Some(Stop::Interrupted));
+        } else if info.elapsed_seconds > time_limit {
+            stop.set(Some(Stop::TimeLimit));
+        }
+        stop.get().is_none() && progress(info)
+    };
     let result = solver
-        .on_iteration(progress)
+        .on_iteration(watch)
         .solve(&mut transcription)
         .map_err(|source| SolveError::Ipopt { file: problem.path.clone(), source })?;
+    let stop = stop.get().filter(|_| result.status == crate::ipopt::Status::UserRequestedStop);
+    let stopped_at = |what: String| {
+        format!("{what} at iteration {} (Ipopt stopped by the iteration callback, status {})", result.iterations, {
+            result.status.code()
+        })
+    };
+    let status = match stop {
+        Some(Stop::TimeLimit) => stopped_at(format!("time limit of {time_limit} s reached")),
+        Some(Stop::Interrupted) => stopped_at("interrupted".into()),
+        None => result.status.to_string(),
+    };
     let raw = RawSolution { x: result.x, z_lower: result.z_lower, z_upper: result.z_upper, lambda: result.lambda };
     let mut solution = SolutionFile::from_vectors(
         &problem.path,
@@ -145,9 +260,10 @@ pub fn solve(
         &transcription.layout,
         &transcription.bezier_joints,
         raw,
-        result.status.to_string(),
+        status,
         result.status.is_success(),
     );
+    solution.stopped = stop;
     solution.summary = summarize(&transcription, &solution, result.objective);
     solution.analysis = analysis::analyze(&transcription.robot, &problem.gait, &solution);
     solution.summary.iterations = result.iterations;

@@ -108,23 +108,14 @@ fn io_error(file: &Path, e: impl std::fmt::Display) -> StudyError {
     StudyError::Io { file: file.to_path_buf(), reason: e.to_string() }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file beside it, flushed to disk, renamed over
-/// `path`, and the folder flushed so that the rename survives a power cut.
+/// Writes `bytes` to `path` atomically (`solution::write_atomically`: a temporary file beside it,
+/// flushed to disk, renamed over `path`), then flushes the folder so that the rename survives a
+/// power cut.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let temp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let write = || -> std::io::Result<()> {
-        let mut file = std::fs::File::create(&temp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&temp, path)?;
-        std::fs::File::open(dir)?.sync_all()
-    };
-    write().map_err(|e| {
-        std::fs::remove_file(&temp).ok();
-        io_error(path, format!("cannot write: {e}"))
-    })
+    crate::solution::write_atomically(path, bytes)
+        .and_then(|()| std::fs::File::open(dir)?.sync_all())
+        .map_err(|e| io_error(path, format!("cannot write: {e}")))
 }
 
 /// Points `link` at the same file as `target` atomically (a hard link renamed into place; a copy

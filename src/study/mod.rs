@@ -108,7 +108,6 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         study.file.option_sets[&option_set].iter().map(|(k, v)| (k.clone(), v.clone())).collect();
     ipopt.push(("print_level".into(), 0.into()));
     ipopt.push(("max_iter".into(), budget.max_iterations.into()));
-    ipopt.push(("max_cpu_time".into(), budget.max_seconds.into()));
     let template = StartRecord {
         gait: gait.name.clone(),
         speed,
@@ -131,11 +130,12 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         guess,
         warm_start: source.map(|s| dir.join(s)),
         ipopt,
+        time_limit: budget.max_seconds,
         solution: dir.join(&template.solution),
         record: dir.join(Names::record(&gait.name, speed, id.kind)),
         template,
     };
-    (job, 10.0 * budget.max_seconds + 60.0)
+    (job, 3.0 * budget.max_seconds + 60.0)
 }
 
 /// The progress numbers of a plan given the finished starts.

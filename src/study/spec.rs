@@ -112,8 +112,8 @@ pub struct Budgets {
 pub struct Budget {
     /// Ipopt iterations.
     pub max_iterations: usize,
-    /// Seconds (Ipopt's CPU-time limit; the study also stops a start that takes ten times as
-    /// long, plus a minute, on the wall clock).
+    /// Wall-clock seconds of the solve (`SolveOptions::time_limit`; the study also stops a
+    /// worker that takes three times as long, plus a minute).
     pub max_seconds: f64,
 }
 

@@ -34,8 +34,10 @@ pub struct Job {
     pub guess: Option<GuessVariation>,
     /// The neighbour's solution to start from (warm starts).
     pub warm_start: Option<PathBuf>,
-    /// Ipopt options on top of the problem file's: the option set and the budget.
+    /// Ipopt options on top of the problem file's: the option set and the iteration budget.
     pub ipopt: Vec<(String, serde_json::Value)>,
+    /// Wall-clock limit of the solve, s.
+    pub time_limit: f64,
     /// Where the solution goes.
     pub solution: PathBuf,
     /// Where the record goes.
@@ -66,7 +68,12 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
     if let Some(guess) = &job.guess {
         apply_guess(&mut problem, guess);
     }
-    let options = SolveOptions { warm_start: job.warm_start.clone(), ipopt_overrides: job.ipopt.clone() };
+    let options = SolveOptions {
+        warm_start: job.warm_start.clone(),
+        ipopt_overrides: job.ipopt.clone(),
+        time_limit: Some(job.time_limit),
+        ..SolveOptions::default()
+    };
     match solve(&problem, &options, |_| true) {
         Err(e) => {
             record.status = format!("error: {e}");
