@@ -4,6 +4,7 @@ pub mod animate;
 pub mod model;
 pub mod report;
 pub mod solve;
+pub mod study;
 pub mod sweep;
 pub mod verify;
 
