@@ -136,6 +136,9 @@ impl Study {
         let mut candidates: Vec<PathBuf> = Vec::new();
         for dir in &self.dirs {
             candidates.push(dir.join(name));
+            if let Some(file_name) = name.file_name() {
+                candidates.push(dir.join(file_name));
+            }
             if let Some(parent) = dir.parent() {
                 candidates.push(parent.join(name));
             }

@@ -9,6 +9,7 @@
 //! - `<gait>/<speed>.<start>.solution.json`: each start's solution, then
 //!   `<gait>/<speed>.<start>.result.json`: its record, the ledger entry that marks it finished;
 //! - `<gait>/<speed>.solution.json`: the kept (best) start's solution (a hard link);
+//! - a copy of the study's `reference_library` (the authors' CSV), under its file name;
 //! - `starts.csv`, `library.csv`, `library.json`: made from the records.
 //!
 //! Every file is written atomically (a temporary file in the same folder, flushed to disk, then
@@ -214,6 +215,18 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         if !model.exists() {
             let bytes = std::fs::read(&gait.problem.file.model).map_err(|e| io_error(&gait.problem.file.model, e))?;
             write_atomic(&model, &bytes)?;
+        }
+    }
+    // The authors' library the study names goes along too, so a report finds it from anywhere.
+    if let Some(reference) = &study.file.reference_library {
+        let source = study.path.parent().unwrap_or(Path::new(".")).join(reference);
+        let name = reference.file_name().unwrap_or(reference.as_os_str());
+        let copy = dir.join(name);
+        if !copy.exists() {
+            let bytes = std::fs::read(&source).map_err(|e| {
+                io_error(&study.path, format!("field `reference_library`: cannot read {}: {e}", source.display()))
+            })?;
+            write_atomic(&copy, &bytes)?;
         }
     }
     let speeds: std::collections::BTreeSet<(usize, usize)> =
