@@ -141,8 +141,7 @@ pub struct Running {
     pub deadline: f64,
 }
 
-/// Starts `exe study-worker JOB` with OpenBLAS and rayon on one thread each (the study is
-/// parallel in processes, one per core); its standard error goes to `log`.
+/// Starts `exe study-worker JOB` with OpenBLAS on one thread; its standard error goes to `log`.
 pub fn spawn(exe: &std::path::Path, job: Job, deadline: f64, log: &std::path::Path) -> Result<Running, StudyError> {
     let io =
         |e: std::io::Error| StudyError::Io { file: exe.to_path_buf(), reason: format!("cannot start a worker: {e}") };
@@ -151,7 +150,6 @@ pub fn spawn(exe: &std::path::Path, job: Job, deadline: f64, log: &std::path::Pa
         .arg(WORKER_COMMAND)
         .arg(serde_json::to_string(&job).expect("a job serializes"))
         .env("OPENBLAS_NUM_THREADS", "1")
-        .env("RAYON_NUM_THREADS", "1")
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::from(log_file))
