@@ -286,17 +286,44 @@ fn claim6(study: &Study) -> Claim {
     let speeds: Vec<f64> =
         study.library.speeds().into_iter().filter(|s| (1.3 - 1e-6..=4.5 + 1e-6).contains(s)).collect();
     let (yes, total, not) = share(study, "B2", &speeds, false);
-    let fraction = (total > 0).then(|| yes as f64 / total as f64);
-    claim(
+    share_claim(
         6,
         "From 1.3 to 4.5 m/s B2 is the most efficient gait.",
+        format!("B2 the most efficient at {yes} of {total} speeds in 1.3-4.5 m/s (all)"),
+        (yes, total, &not),
+        1.0,
+    )
+}
+
+fn claim7(study: &Study) -> Claim {
+    // Where BE exists: outside its range it cannot be the costliest.
+    let speeds: Vec<f64> = study.library.converged("BE").iter().map(|r| r.speed).collect();
+    let (yes, total, not) = share(study, "BE", &speeds, true);
+    share_claim(
+        7,
+        "BE is almost always the most energy-intensive gait.",
+        format!("BE the least efficient at {yes} of the {total} speeds of its range where another gait converged (at least 80 %)"),
+        (yes, total, &not),
+        0.8,
+    )
+}
+
+/// A claim that one gait is the extreme at (nearly) every speed: its core check needs the share
+/// `required`, the list of exceptions 80 %; it is `partly` when the gait is the extreme at half of them.
+fn share_claim(
+    id: usize,
+    text: &'static str,
+    core: String,
+    (yes, total, not): (usize, usize, &[String]),
+    required: f64,
+) -> Claim {
+    let fraction = (total > 0).then(|| yes as f64 / total as f64);
+    claim(
+        id,
+        text,
         vec![
-            check(
-                format!("B2 the most efficient at {yes} of {total} speeds in 1.3-4.5 m/s (all)"),
-                fraction.map(|f| f >= 1.0),
-                true,
-            ),
-            check(format!("speeds where another gait is (gait): {}", list(&not)), fraction.map(|f| f >= 0.8), false),
+            check(core, fraction.map(|f| f >= required), true),
+            check(format!("speeds where another gait is (gait): {}", list(not)), fraction.map(|f| f >= 0.8), false),
         ],
     )
     .with_partial_core(fraction.is_some_and(|f| f >= 0.5))
@@ -310,26 +337,6 @@ impl Claim {
         }
         self
     }
-}
-
-fn claim7(study: &Study) -> Claim {
-    // Where BE exists: outside its range it cannot be the costliest.
-    let speeds: Vec<f64> = study.library.converged("BE").iter().map(|r| r.speed).collect();
-    let (yes, total, not) = share(study, "BE", &speeds, true);
-    let fraction = (total > 0).then(|| yes as f64 / total as f64);
-    claim(
-        7,
-        "BE is almost always the most energy-intensive gait.",
-        vec![
-            check(
-                format!("BE the least efficient at {yes} of the {total} speeds of its range where another gait converged (at least 80 %)"),
-                fraction.map(|f| f >= 0.8),
-                true,
-            ),
-            check(format!("speeds where another gait is (gait): {}", list(&not)), fraction.map(|f| f >= 0.8), false),
-        ],
-    )
-    .with_partial_core(fraction.is_some_and(|f| f >= 0.5))
 }
 
 /// (min, max, mean) of values.
