@@ -21,9 +21,10 @@ mod mumps_sys {
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use gaitopt::kkt::{FactorOptions, SymbolicLdl};
+use gaitopt::ipopt::Nlp;
+use gaitopt::kkt::{FactorOptions, Pairing, SymbolicLdl};
 use gaitopt::problem::Problem;
-use gaitopt::solve::{solve, SolveOptions};
+use gaitopt::solve::{prepare, solve, SolveOptions};
 
 /// One captured matrix: order, 0-based triplets, values.
 struct Matrix {
@@ -49,8 +50,9 @@ fn read_matrix(path: &Path) -> Matrix {
     m
 }
 
-/// Solves the problem with the faer solver while capturing, and returns the matrices in order.
-fn capture(name: &str) -> (Vec<Matrix>, f64) {
+/// Solves the problem with the faer solver while capturing, and returns the matrices in order,
+/// MUMPS's pivot tolerance of the problem file and the NLP's number of constraints.
+fn capture(name: &str) -> (Vec<Matrix>, f64, usize) {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target").join("kkt-capture");
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
@@ -61,12 +63,13 @@ fn capture(name: &str) -> (Vec<Matrix>, f64) {
     let pivtol = json["ipopt"]["mumps_pivtol"].as_f64().unwrap_or(1e-6);
     let problem = Problem::from_json(&json.to_string(), &path).unwrap_or_else(|e| panic!("{e}"));
     std::env::set_var("GAITOPT_KKT_CAPTURE", &dir);
+    let constraints = prepare(&problem, &SolveOptions::default()).unwrap_or_else(|e| panic!("{e}")).num_constraints();
     let solution = solve(&problem, &SolveOptions::default(), |_| true).unwrap_or_else(|e| panic!("{e}"));
     std::env::remove_var("GAITOPT_KKT_CAPTURE");
     println!("{name}: {} iterations with the faer solver ({})", solution.summary.iterations, solution.status);
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
     files.sort();
-    (files.iter().map(|f| read_matrix(f)).collect(), pivtol)
+    (files.iter().map(|f| read_matrix(f)).collect(), pivtol, constraints)
 }
 
 /// Normwise backward error |A x - b|_inf / (|A|_inf |x|_inf + |b|_inf) from the triplets.
@@ -173,16 +176,23 @@ fn summary(label: &str, mut seconds: Vec<f64>) {
 
 fn main() {
     let name = std::env::args().skip(1).find(|a| !a.starts_with('-')).unwrap_or_else(|| "bg_2ms".into());
-    let (matrices, pivtol) = capture(&name);
+    let (matrices, pivtol, constraints) = capture(&name);
     let first = &matrices[0];
-    let nz_lower = SymbolicLdl::analyse(first.n, &first.rows, &first.cols, None).unwrap().lower_entries();
+    let nz_lower = SymbolicLdl::analyse(first.n, &first.rows, &first.cols, Pairing::None).unwrap().lower_entries();
     println!("{} matrices of order {}, {} lower-triangle entries", matrices.len(), first.n, nz_lower);
 
     // The adapter's settings: analysis with the first matrix's values, Ipopt's ma27_pivtol 1e-8,
     // refinement to a backward error of 1e-12 in at most 2 steps.
     let start = Instant::now();
-    let symbolic = SymbolicLdl::analyse(first.n, &first.rows, &first.cols, Some(&first.values)).unwrap();
+    let symbolic = SymbolicLdl::analyse(
+        first.n,
+        &first.rows,
+        &first.cols,
+        Pairing::Constraints { values: &first.values, rows: constraints },
+    )
+    .unwrap();
     let faer_analysis = start.elapsed().as_secs_f64();
+    println!("  predicted L entries {}, supernodes {}", symbolic.predicted_factor_entries(), symbolic.supernodes());
     let start = Instant::now();
     let mut mumps = Mumps::new(first, pivtol);
     let mumps_analysis = start.elapsed().as_secs_f64();
@@ -190,13 +200,14 @@ fn main() {
 
     let options = FactorOptions { pivot_threshold: 1e-8, ..Default::default() };
     let (mut ff, mut fs, mut mf, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let (mut inertia_agree, mut faer_worst, mut mumps_worst, mut entries) = (0, 0.0f64, 0.0f64, 0);
+    let (mut inertia_agree, mut faer_worst, mut mumps_worst, mut entries, mut delays) = (0, 0.0f64, 0.0f64, 0, 0);
     for m in &matrices {
         let rhs: Vec<f64> = (0..m.n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
         let mut numeric = None;
         ff.push(best_of(3, || numeric = Some(symbolic.factor(&m.values, options))));
         let numeric = numeric.unwrap();
         entries += numeric.factor_entries();
+        delays += numeric.delayed_pivots();
         let mut x = rhs.clone();
         fs.push(best_of(3, || {
             x.copy_from_slice(&rhs);
@@ -219,8 +230,9 @@ fn main() {
     summary("faer solve (with refinement)", fs);
     summary("MUMPS solve", ms);
     println!(
-        "  faer factor entries (mean) {}; MUMPS INFOG(9) real space {}",
+        "  faer factor entries (mean) {}, delayed pivots (mean) {}; MUMPS INFOG(9) real space {}",
         entries / matrices.len(),
+        delays / matrices.len(),
         mumps.id.infog[8]
     );
     println!(

@@ -3,7 +3,7 @@
 //! indefinite matrices, KKT-structured ones with an empty or regularised (2,2) block, and singular
 //! and nearly singular ones. Triplets come in either triangle, shuffled, with split duplicates.
 
-use gaitopt::kkt::{FactorOptions, Inertia, KktError, SymbolicLdl};
+use gaitopt::kkt::{FactorOptions, Inertia, KktError, Pairing, SymbolicLdl};
 use nalgebra::{DMatrix, SymmetricEigen};
 use rand::rngs::StdRng;
 use rand::seq::SliceRandom;
@@ -108,10 +108,15 @@ fn random_kkt(n: usize, m: usize, delta: f64, rng: &mut StdRng) -> DMatrix<f64> 
     k
 }
 
+/// Every way of analysing a KKT matrix with `m` trailing constraint rows.
+fn kkt_pairings(t: &Triplets, m: usize) -> [Pairing<'_>; 3] {
+    [Pairing::None, Pairing::WeakDiagonal(&t.values), Pairing::Constraints { values: &t.values, rows: m }]
+}
+
 /// The inertia, and the normwise backward error |A x - b| / (|A| |x| + |b|) (infinity norms) of
 /// the solver's solution of a random right-hand side.
-fn check_solution(a: &DMatrix<f64>, t: &Triplets, values_in_analysis: bool, rng: &mut StdRng) -> (Inertia, f64) {
-    let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, values_in_analysis.then_some(&t.values[..])).unwrap();
+fn check_solution(a: &DMatrix<f64>, t: &Triplets, pairing: Pairing<'_>, rng: &mut StdRng) -> (Inertia, f64) {
+    let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, pairing).unwrap();
     let numeric = symbolic.factor(&t.values, FactorOptions::default());
     let b: Vec<f64> = (0..t.n).map(|_| rng.random_range(-1.0..1.0)).collect();
     let mut x = b.clone();
@@ -134,9 +139,9 @@ fn inertia_and_solutions_of_random_symmetric_indefinite_matrices_match_the_dense
         }
         let t = Triplets::from_dense(&a, case % 2 == 0, &mut rng);
         let expected = dense_inertia(&a, 1e-12);
-        for paired in [false, true] {
-            let (inertia, residual) = check_solution(&a, &t, paired, &mut rng);
-            assert_eq!(inertia, expected, "case {case} (n = {n}, paired {paired})");
+        for pairing in [Pairing::None, Pairing::WeakDiagonal(&t.values)] {
+            let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
+            assert_eq!(inertia, expected, "case {case} (n = {n}, {pairing:?})");
             assert!(residual < 1e-14, "case {case}: backward error {residual:e}");
         }
         checked += 1;
@@ -157,9 +162,9 @@ fn kkt_matrices_with_an_empty_or_regularised_constraint_block_have_the_reference
         }
         let t = Triplets::from_dense(&a, true, &mut rng);
         let expected = dense_inertia(&a, 1e-13);
-        for paired in [false, true] {
-            let (inertia, residual) = check_solution(&a, &t, paired, &mut rng);
-            assert_eq!(inertia, expected, "case {case} (n = {n}, m = {m}, delta {delta}, paired {paired})");
+        for pairing in kkt_pairings(&t, m) {
+            let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
+            assert_eq!(inertia, expected, "case {case} (n = {n}, m = {m}, delta {delta}, {pairing:?})");
             assert!(residual < 1e-14, "case {case}: backward error {residual:e}");
         }
     }
@@ -190,8 +195,8 @@ fn a_kkt_matrix_with_dependent_constraints_is_reported_singular_with_its_rank() 
         }
         checked += 1;
         let t = Triplets::from_dense(&a, true, &mut rng);
-        for values in [None, Some(&t.values[..])] {
-            let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, values).unwrap();
+        for pairing in kkt_pairings(&t, m) {
+            let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, pairing).unwrap();
             let numeric = symbolic.factor(&t.values, FactorOptions::default());
             assert!(numeric.is_singular(), "case {case}: inertia {:?}", numeric.inertia());
             assert_eq!(numeric.rank(), n + m - 1, "case {case}: inertia {:?}", numeric.inertia());
@@ -221,13 +226,15 @@ fn a_nearly_singular_kkt_matrix_keeps_its_inertia_and_a_small_backward_error() {
         }
         let expected = dense_inertia(&a, 1e-15);
         let t = Triplets::from_dense(&a, true, &mut rng);
-        let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, Some(&t.values)).unwrap();
-        let numeric = symbolic.factor(&t.values, FactorOptions::default());
-        assert_eq!(numeric.inertia(), expected, "case {case}");
-        let b: Vec<f64> = (0..t.n).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let mut x = b.clone();
-        let (backward_error, _) = numeric.solve(&symbolic, &mut x, 10, 1e-16);
-        assert!(backward_error < 1e-14, "case {case}: backward error {backward_error:e}");
+        for pairing in kkt_pairings(&t, m) {
+            let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, pairing).unwrap();
+            let numeric = symbolic.factor(&t.values, FactorOptions::default());
+            assert_eq!(numeric.inertia(), expected, "case {case}, {pairing:?}");
+            let b: Vec<f64> = (0..t.n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let mut x = b.clone();
+            let (backward_error, _) = numeric.solve(&symbolic, &mut x, 10, 1e-16);
+            assert!(backward_error < 1e-14, "case {case}, {pairing:?}: backward error {backward_error:e}");
+        }
     }
 }
 
@@ -237,7 +244,8 @@ fn a_raised_pivot_threshold_keeps_inertia_and_accuracy() {
     let a = random_kkt(40, 25, 0.0, &mut rng);
     let t = Triplets::from_dense(&a, true, &mut rng);
     let expected = dense_inertia(&a, 1e-13);
-    let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, Some(&t.values)).unwrap();
+    let symbolic =
+        SymbolicLdl::analyse(t.n, &t.rows, &t.cols, Pairing::Constraints { values: &t.values, rows: 25 }).unwrap();
     for threshold in [1e-8, 1e-4, 0.01, 0.1, 0.5] {
         let numeric = symbolic.factor(&t.values, FactorOptions { pivot_threshold: threshold, ..Default::default() });
         assert_eq!(numeric.inertia(), expected, "threshold {threshold}");
@@ -249,8 +257,8 @@ fn a_raised_pivot_threshold_keeps_inertia_and_accuracy() {
 
 #[test]
 fn a_pattern_with_an_index_outside_the_matrix_is_an_error() {
-    let err = SymbolicLdl::analyse(3, &[0, 1, 3], &[0, 1, 2], None).unwrap_err();
+    let err = SymbolicLdl::analyse(3, &[0, 1, 3], &[0, 1, 2], Pairing::None).unwrap_err();
     assert_eq!(err, KktError::IndexOutOfRange { entry: 2, row: 3, col: 2, n: 3 });
-    let err = SymbolicLdl::analyse(3, &[0, 1], &[0], None).unwrap_err();
+    let err = SymbolicLdl::analyse(3, &[0, 1], &[0], Pairing::None).unwrap_err();
     assert_eq!(err, KktError::LengthMismatch { rows: 2, cols: 1 });
 }

@@ -204,7 +204,7 @@ impl<'a> Solver<'a> {
             }
         }
 
-        let registration = (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock));
+        let registration = (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock, m));
         let start = Instant::now();
         let mut state = CallbackState {
             nlp,

@@ -5,8 +5,9 @@
 //! MA27 keeps its state in arrays its caller owns; so does this adapter, in a small way: `ma27ad`
 //! stores the pattern in a session kept here and writes the session's key into the caller's
 //! IKEEP, `ma27bd` copies the key into IW (which it receives next to IKEEP), analyses the pattern
-//! at its first call (with the values, which choose the 2x2 pairs; again once when Ipopt raises
-//! the pivot tolerance) and factorises, and `ma27cd` finds the factors by the key in IW. Each of Ipopt's linear solvers (the restoration
+//! at its first call (pairing the trailing constraint rows, whose number the wrapper gives before
+//! the solve, with variables chosen by the values; again once when Ipopt raises the pivot
+//! tolerance) and factorises, and `ma27cd` finds the factors by the key in IW. Each of Ipopt's linear solvers (the restoration
 //! phase has its own) thus keeps its own session. The sessions live until [`end_sessions`],
 //! which the wrapper calls after every solve; the wrapper's process-wide lock serialises all use.
 //!
@@ -29,7 +30,7 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
-use super::{FactorOptions, NumericLdl, SymbolicLdl};
+use super::{FactorOptions, NumericLdl, Pairing, SymbolicLdl};
 
 /// Marks an IKEEP/IW that carries a session key.
 const MAGIC: c_int = 0x6b6b_7427;
@@ -54,10 +55,20 @@ struct Session {
 
 static SESSIONS: Mutex<Vec<Session>> = Mutex::new(Vec::new());
 static CAPTURED: AtomicUsize = AtomicUsize::new(0);
+/// The NLP's number of constraints during a solve ([`UNKNOWN`] otherwise): the trailing rows of
+/// every KKT matrix Ipopt hands over, the ones the ordering pairs.
+static CONSTRAINT_ROWS: AtomicUsize = AtomicUsize::new(UNKNOWN);
+const UNKNOWN: usize = usize::MAX;
+
+/// Tells the coming sessions how many constraints the NLP has (the wrapper, before a solve).
+pub(crate) fn begin_sessions(constraints: usize) {
+    CONSTRAINT_ROWS.store(constraints, Ordering::SeqCst);
+}
 
 /// Drops every session (their factors); called by the wrapper after each solve.
 pub(crate) fn end_sessions() {
     SESSIONS.lock().unwrap_or_else(PoisonError::into_inner).clear();
+    CONSTRAINT_ROWS.store(UNKNOWN, Ordering::SeqCst);
 }
 
 fn sessions() -> std::sync::MutexGuard<'static, Vec<Session>> {
@@ -190,7 +201,11 @@ pub(crate) unsafe extern "C" fn ma27bd(
         let first = *session.first_pivtol.get_or_insert(pivtol);
         let raised = pivtol > first;
         if session.symbolic.is_none() || (raised && session.refine_steps != REFINE_STEPS[1]) {
-            let symbolic = SymbolicLdl::analyse(session.n, &session.rows, &session.cols, Some(values))
+            let pairing = match CONSTRAINT_ROWS.load(Ordering::SeqCst) {
+                UNKNOWN => Pairing::WeakDiagonal(values),
+                rows => Pairing::Constraints { values, rows },
+            };
+            let symbolic = SymbolicLdl::analyse(session.n, &session.rows, &session.cols, pairing)
                 .map_err(|_| (INTERNAL_ERROR, 0))?;
             session.symbolic = Some(symbolic);
         }

@@ -14,4 +14,4 @@ mod numeric;
 mod symbolic;
 
 pub use numeric::{FactorOptions, Inertia, NumericLdl};
-pub use symbolic::{KktError, SymbolicLdl};
+pub use symbolic::{KktError, Pairing, SymbolicLdl};

@@ -13,6 +13,26 @@ use thiserror::Error;
 /// Marks "no such node" (a root's parent).
 pub(super) const NONE: usize = usize::MAX;
 
+/// Which variables the ordering pairs (so that each can be a 2x2 pivot with its partner).
+#[derive(Debug, Clone, Copy)]
+pub enum Pairing<'a> {
+    /// None: AMD on the pattern alone.
+    None,
+    /// Those whose diagonal, with these values (one per triplet) and after equilibration, is
+    /// small against their row (the constraint rows of a KKT matrix, but at an iterate near the
+    /// optimum also the variables without curvature). Values of the wrong length pair none.
+    WeakDiagonal(&'a [f64]),
+    /// The last `rows` variables: the constraint rows of a KKT matrix of Ipopt, whose augmented
+    /// system orders the primal variables and slacks first and the multipliers last. Partners
+    /// are chosen by these values (one per triplet; of the wrong length, no pairs).
+    Constraints {
+        /// The matrix whose entries choose the partners.
+        values: &'a [f64],
+        /// How many trailing rows are constraint rows (capped at the order).
+        rows: usize,
+    },
+}
+
 /// Why a pattern cannot be analysed.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 pub enum KktError {
@@ -76,14 +96,11 @@ pub struct SymbolicLdl {
 
 impl SymbolicLdl {
     /// Analyses the pattern of a symmetric matrix of order `n` given by 0-based triplets; an entry
-    /// and its mirror image are the same entry, and duplicates are summed.
-    ///
-    /// With `values` (one per triplet), every variable whose diagonal is small against its row
-    /// after equilibration (the constraint rows of a KKT matrix) is paired with the variable of
-    /// its largest off-diagonal entry; a pair is ordered as one node and kept in one supernode,
-    /// so that it can become a 2x2 pivot without delaying either. Without values (or if
-    /// `values` has the wrong length) the order is AMD's on the pattern alone.
-    pub fn analyse(n: usize, rows: &[usize], cols: &[usize], values: Option<&[f64]>) -> Result<Self, KktError> {
+    /// and its mirror image are the same entry, and duplicates are summed. `pairing` says which
+    /// variables need a partner (see [`Pairing`]); each is paired with a variable of one of its
+    /// largest off-diagonal entries (after equilibration), a pair is ordered as one node and kept
+    /// in one supernode, so that it can become a 2x2 pivot without delaying either.
+    pub fn analyse(n: usize, rows: &[usize], cols: &[usize], pairing: Pairing<'_>) -> Result<Self, KktError> {
         if rows.len() != cols.len() {
             return Err(KktError::LengthMismatch { rows: rows.len(), cols: cols.len() });
         }
@@ -93,6 +110,11 @@ impl SymbolicLdl {
             }
         }
         let (col_ptr, row_idx, slot) = compress_lower(n, rows, cols);
+        let (values, constraints) = match pairing {
+            Pairing::None => (None, None),
+            Pairing::WeakDiagonal(v) => (Some(v), None),
+            Pairing::Constraints { values, rows } => (Some(values), Some(rows.min(n))),
+        };
         let (partner, weak) = match values {
             Some(v) if v.len() == rows.len() => {
                 let mut compressed = vec![0.0; row_idx.len()];
@@ -100,7 +122,11 @@ impl SymbolicLdl {
                     compressed[s] += x;
                 }
                 equilibrate(n, &col_ptr, &row_idx, &mut compressed);
-                weak_pairs(n, &col_ptr, &row_idx, &compressed)
+                let weak: Vec<bool> = match constraints {
+                    Some(m) => (0..n).map(|i| i >= n - m).collect(),
+                    None => weak_diagonals(n, &col_ptr, &row_idx, &compressed),
+                };
+                (weak_pairs(n, &col_ptr, &row_idx, &compressed, &weak), weak)
             }
             _ => (vec![NONE; n], vec![false; n]),
         };
@@ -389,17 +415,28 @@ pub(super) fn equilibrate(n: usize, col_ptr: &[usize], row_idx: &[usize], values
 /// Below this |diagonal| (of the equilibrated matrix, rows of size about 1) a variable is paired.
 const WEAK_DIAGONAL: f64 = 1e-3;
 
-/// Partners (or [`NONE`]) of the weak-diagonal variables of an equilibrated matrix, each in turn
-/// taking the unpaired variable of its largest off-diagonal entry; and which variables are weak.
-fn weak_pairs(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]) -> (Vec<usize>, Vec<bool>) {
+/// The variables whose diagonal in an equilibrated matrix is below [`WEAK_DIAGONAL`].
+fn weak_diagonals(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]) -> Vec<bool> {
     let mut diag = vec![0.0f64; n];
+    for c in 0..n {
+        let range = col_ptr[c]..col_ptr[c + 1];
+        for (&r, v) in row_idx[range.clone()].iter().zip(&values[range]) {
+            if r == c {
+                diag[c] += v.abs();
+            }
+        }
+    }
+    diag.iter().map(|&d| d < WEAK_DIAGONAL).collect()
+}
+
+/// Partners (or [`NONE`]) of the `weak` variables of an equilibrated matrix, each in turn taking
+/// an unpaired variable of one of its largest off-diagonal entries.
+fn weak_pairs(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64], weak: &[bool]) -> Vec<usize> {
     let mut degree = vec![0usize; n + 1];
     for c in 0..n {
         for s in col_ptr[c]..col_ptr[c + 1] {
             let r = row_idx[s];
-            if r == c {
-                diag[c] += values[s].abs();
-            } else {
+            if r != c {
                 degree[r + 1] += 1;
                 degree[c + 1] += 1;
             }
@@ -421,7 +458,6 @@ fn weak_pairs(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]) ->
             }
         }
     }
-    let weak: Vec<bool> = diag.iter().map(|&d| d < WEAK_DIAGONAL).collect();
     let mut partner = vec![NONE; n];
     for i in 0..n {
         if partner[i] != NONE || !weak[i] {
@@ -442,7 +478,7 @@ fn weak_pairs(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]) ->
             partner[j] = i;
         }
     }
-    (partner, weak)
+    partner
 }
 
 /// AMD (faer's) on the graph with every pair contracted to one node, expanded so that a pair's
