@@ -434,8 +434,7 @@ fn weak_diagonals(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64]
 fn weak_pairs(n: usize, col_ptr: &[usize], row_idx: &[usize], values: &[f64], weak: &[bool]) -> Vec<usize> {
     let mut degree = vec![0usize; n + 1];
     for c in 0..n {
-        for s in col_ptr[c]..col_ptr[c + 1] {
-            let r = row_idx[s];
+        for &r in &row_idx[col_ptr[c]..col_ptr[c + 1]] {
             if r != c {
                 degree[r + 1] += 1;
                 degree[c + 1] += 1;
