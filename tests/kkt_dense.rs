@@ -108,6 +108,44 @@ fn random_kkt(n: usize, m: usize, delta: f64, rng: &mut StdRng) -> DMatrix<f64> 
     k
 }
 
+/// A KKT matrix shaped like a periodic collocation problem: `stages` stages of `vars`
+/// variables, each with `cons` constraints on its own and the next stage's variables (the last
+/// on the first's), H coupling neighbouring stages; variables first, constraints last.
+fn chain_kkt(stages: usize, vars: usize, cons: usize, rng: &mut StdRng) -> DMatrix<f64> {
+    let n = stages * vars;
+    let m = stages * cons;
+    let mut k = DMatrix::zeros(n + m, n + m);
+    let var = |stage: usize, i: usize| (stage % stages) * vars + i;
+    for s in 0..stages {
+        for i in 0..vars {
+            for j in 0..=i {
+                if i == j || rng.random_bool(0.3) {
+                    let v = rng.random_range(-1.0..1.0) * if i == j { 4.0 } else { 1.0 };
+                    k[(var(s, i), var(s, j))] = v;
+                    k[(var(s, j), var(s, i))] = v;
+                }
+            }
+            let (a, b) = (var(s, i), var(s + 1, rng.random_range(0..vars)));
+            let v = rng.random_range(-0.5..0.5);
+            k[(a, b)] = v;
+            k[(b, a)] = v;
+        }
+        for c in 0..cons {
+            let row = n + s * cons + c;
+            for j in 0..vars {
+                for stage in [s, s + 1] {
+                    if (stage == s && j == c) || rng.random_bool(0.25) {
+                        let v = rng.random_range(-2.0..2.0);
+                        k[(row, var(stage, j))] = v;
+                        k[(var(stage, j), row)] = v;
+                    }
+                }
+            }
+        }
+    }
+    k
+}
+
 /// Every way of analysing a KKT matrix with `m` trailing constraint rows.
 fn kkt_pairings(t: &Triplets, m: usize) -> [Pairing<'_>; 3] {
     [Pairing::None, Pairing::WeakDiagonal(&t.values), Pairing::Constraints { values: &t.values, rows: m }]
@@ -167,6 +205,23 @@ fn kkt_matrices_with_an_empty_or_regularised_constraint_block_have_the_reference
             assert_eq!(inertia, expected, "case {case} (n = {n}, m = {m}, delta {delta}, {pairing:?})");
             assert!(residual < 1e-14, "case {case}: backward error {residual:e}");
         }
+    }
+}
+
+#[test]
+fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_inertia_and_solution() {
+    let mut rng = StdRng::seed_from_u64(41);
+    for case in 0..2 {
+        let (stages, vars, cons) = (48, 12, 8);
+        let a = chain_kkt(stages, vars, cons, &mut rng);
+        let t = Triplets::from_dense(&a, true, &mut rng);
+        let expected = dense_inertia(&a, 1e-13);
+        let pairing = Pairing::Constraints { values: &t.values, rows: stages * cons };
+        let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, pairing).unwrap();
+        assert!(symbolic.parallel_subtrees() >= 2, "case {case}: {} subtrees", symbolic.parallel_subtrees());
+        let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
+        assert_eq!(inertia, expected, "case {case}");
+        assert!(residual < 1e-14, "case {case}: backward error {residual:e}");
     }
 }
 

@@ -33,6 +33,10 @@ thread_local! {
 /// working directory.
 const DEFAULT_OPTIONS: [(&str, &str); 2] = [("sb", "yes"), ("option_file_name", "")];
 
+/// The threshold of the faer solver's pivot test unless the caller sets `ma27_pivtol` (which
+/// Ipopt raises towards `ma27_pivtolmax` when it asks for more accuracy).
+const FAER_PIVOT_THRESHOLD: f64 = 1e-6;
+
 /// The iteration callback's type: progress in, "keep going" out.
 type IterationCallback<'a> = dyn FnMut(&IterationInfo) -> bool + 'a;
 
@@ -290,7 +294,12 @@ impl<'a> Solver<'a> {
             .chain(warm)
             .chain(scaling)
             .map(|(name, value)| (name.to_owned(), OptionValue::Str(value.to_owned())));
+        // gaitopt's solver reads its pivot threshold from ma27_pivtol; Ipopt's default for MA27
+        // (1e-8) lets its solves lose up to 1e-8 of backward error, 1e-6 keeps them near 1e-11.
+        let pivot_threshold = (self.linear_solver == LinearSolver::Faer)
+            .then(|| ("ma27_pivtol".to_owned(), OptionValue::Num(FAER_PIVOT_THRESHOLD)));
         defaults
+            .chain(pivot_threshold)
             .collect::<Vec<_>>()
             .iter()
             .chain(&self.options)

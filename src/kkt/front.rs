@@ -46,13 +46,42 @@ pub(super) struct PivotRule {
     pub root: bool,
 }
 
+/// Buffers a front's factorisation reuses from one front to the next.
+#[derive(Debug, Default)]
+pub(super) struct FrontScratch {
+    /// The new L column(s) of a pivot.
+    l: Vec<f64>,
+    /// Which 1x1 and 2x2 pivot tests have failed since the variable's column last changed.
+    failed: Vec<(bool, bool)>,
+    /// L21 D of the contribution-block update.
+    w: Vec<f64>,
+}
+
+/// The largest |x| of a slice (0 for none), in independent lanes so that it vectorises.
+#[inline(always)]
+fn abs_max(xs: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 8];
+    let mut chunks = xs.chunks_exact(8);
+    for chunk in &mut chunks {
+        for (m, x) in lanes.iter_mut().zip(chunk) {
+            let v = x.abs();
+            *m = if v > *m { v } else { *m };
+        }
+    }
+    let mut best = chunks.remainder().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for m in lanes {
+        best = best.max(m);
+    }
+    best
+}
+
 enum Choice {
     One(usize),
     Two(usize, usize),
 }
 
 impl Front<'_> {
-    #[inline]
+    #[inline(always)]
     fn at(&self, i: usize, j: usize) -> f64 {
         if i >= j {
             self.a[j * self.m + i]
@@ -62,6 +91,7 @@ impl Front<'_> {
     }
 
     /// Largest |a(i, c)| over live rows `i >= k`, skipping `c` and `skip`.
+    #[inline(always)]
     fn col_max(&self, k: usize, c: usize, skip: usize) -> f64 {
         let mut best = 0.0f64;
         for i in k..c {
@@ -69,30 +99,42 @@ impl Front<'_> {
                 best = best.max(self.a[i * self.m + c].abs());
             }
         }
-        for i in c + 1..self.m {
-            if i != skip {
-                best = best.max(self.a[c * self.m + i].abs());
-            }
+        let below = &self.a[c * self.m + c + 1..(c + 1) * self.m];
+        if skip > c && skip < self.m {
+            let cut = skip - c - 1;
+            best.max(abs_max(&below[..cut])).max(abs_max(&below[cut + 1..]))
+        } else {
+            best.max(abs_max(below))
         }
-        best
     }
 
-    /// The first acceptable pivot among the fully summed variables `k..nfs`. With `failed`,
-    /// variables marked there are skipped and those that fail are marked (a variable's tests can
-    /// only change once an elimination updates its column; the caller clears its mark then).
-    fn choose(&self, k: usize, u: f64, zero_tol: f64, mut failed: Option<&mut [bool]>) -> Option<Choice> {
+    /// An acceptable pivot among the fully summed variables `k..nfs`: the first 1x1 pivot that
+    /// passes the threshold test, else the first 2x2 pivot (a variable with its largest fully
+    /// summed off-diagonal entry) that passes the Duff-Reid test. With `failed`, variables whose
+    /// 1x1 (`failed[c].0`) or 2x2 (`.1`) test has failed are skipped and those that fail are
+    /// marked (a test can only change once an elimination updates the variable's column; the
+    /// caller clears the marks then). A (numerically) zero diagonal fails without a scan.
+    #[inline(always)]
+    fn choose(&self, k: usize, u: f64, zero_tol: f64, mut failed: Option<&mut [(bool, bool)]>) -> Option<Choice> {
         for c in k..self.nfs {
             if let Some(failed) = failed.as_deref_mut() {
-                if failed[c] {
+                if failed[c].0 {
                     continue;
                 }
                 // Marked now; an accepted pivot is moved to k and its mark no longer read.
-                failed[c] = true;
+                failed[c].0 = true;
             }
             let dcc = self.at(c, c).abs();
-            let gamma = self.col_max(k, c, usize::MAX);
-            if dcc > zero_tol && dcc >= u * gamma {
+            if dcc > zero_tol && dcc >= u * self.col_max(k, c, usize::MAX) {
                 return Some(Choice::One(c));
+            }
+        }
+        for c in k..self.nfs {
+            if let Some(failed) = failed.as_deref_mut() {
+                if failed[c].1 {
+                    continue;
+                }
+                failed[c].1 = true;
             }
             // The partner: the largest entry of column c among the fully summed rows.
             let mut r = usize::MAX;
@@ -125,6 +167,7 @@ impl Front<'_> {
 
     /// Symmetric exchange of variables p and q in the lower triangle (also the rows of the
     /// columns already eliminated).
+    #[inline(always)]
     fn swap(&mut self, p: usize, q: usize, order: &mut [usize]) {
         if p == q {
             return;
@@ -148,15 +191,54 @@ impl Front<'_> {
     /// front's variables) alike, and appends the pivots. On return columns `0..eliminated` hold
     /// L (unit diagonal implied, zero inside 2x2 blocks) and the trailing block holds the
     /// Schur complement, delayed variables first.
-    pub fn factor(&mut self, rule: PivotRule, order: &mut [usize], pivots: &mut Vec<Pivot>) -> FrontStats {
+    pub fn factor(
+        &mut self,
+        rule: PivotRule,
+        order: &mut [usize],
+        pivots: &mut Vec<Pivot>,
+        scratch: &mut FrontScratch,
+    ) -> FrontStats {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to support AVX2.
+            return unsafe { self.factor_avx2(rule, order, pivots, scratch) };
+        }
+        self.factor_any_cpu(rule, order, pivots, scratch)
+    }
+
+    /// [`Self::factor`] compiled for AVX2 (its loops then run four lanes wide).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn factor_avx2(
+        &mut self,
+        rule: PivotRule,
+        order: &mut [usize],
+        pivots: &mut Vec<Pivot>,
+        scratch: &mut FrontScratch,
+    ) -> FrontStats {
+        self.factor_any_cpu(rule, order, pivots, scratch)
+    }
+
+    /// [`Self::factor`] for whatever CPU the caller is compiled for.
+    #[inline(always)]
+    fn factor_any_cpu(
+        &mut self,
+        rule: PivotRule,
+        order: &mut [usize],
+        pivots: &mut Vec<Pivot>,
+        scratch: &mut FrontScratch,
+    ) -> FrontStats {
         let m = self.m;
         let nfs = self.nfs;
         let mut stats = FrontStats::default();
         let mut k = 0;
-        let mut l = vec![0.0; 2 * m];
-        let mut failed = vec![false; nfs];
+        let FrontScratch { l, failed, w } = scratch;
+        l.clear();
+        l.resize(2 * m, 0.0);
+        failed.clear();
+        failed.resize(nfs, (false, false));
         while k < nfs {
-            let mut choice = self.choose(k, rule.threshold, rule.zero_tol, Some(&mut failed));
+            let mut choice = self.choose(k, rule.threshold, rule.zero_tol, Some(failed));
             if choice.is_none() && rule.root {
                 choice = self.choose(k, 0.0, rule.zero_tol, None);
             }
@@ -172,7 +254,7 @@ impl Front<'_> {
                     for (j, stale) in failed.iter_mut().enumerate().skip(k + 1) {
                         let w = self.a[k * m + j];
                         if w != 0.0 {
-                            *stale = false;
+                            *stale = (false, false);
                             let col = &mut self.a[j * m..(j + 1) * m];
                             for (x, li) in col[j..].iter_mut().zip(&l[j..m]) {
                                 *x -= li * w;
@@ -202,7 +284,7 @@ impl Front<'_> {
                     for (j, stale) in failed.iter_mut().enumerate().skip(k + 2) {
                         let (w0, w1) = (self.a[k * m + j], self.a[(k + 1) * m + j]);
                         if w0 != 0.0 || w1 != 0.0 {
-                            *stale = false;
+                            *stale = (false, false);
                         }
                         let col = &mut self.a[j * m..(j + 1) * m];
                         for i in j..m {
@@ -237,12 +319,12 @@ impl Front<'_> {
             }
         }
         stats.eliminated = k;
-        self.update_contribution(k, pivots);
+        self.update_contribution(k, pivots, w);
         stats
     }
 
     /// Contribution block (variables `nfs..m`) -= L21 D L21^T over the `p` eliminated pivots.
-    fn update_contribution(&mut self, p: usize, pivots: &[Pivot]) {
+    fn update_contribution(&mut self, p: usize, pivots: &[Pivot], w: &mut Vec<f64>) {
         let m = self.m;
         let nfs = self.nfs;
         let mc = m - nfs;
@@ -251,7 +333,8 @@ impl Front<'_> {
         }
         let first = pivots.len() - p;
         // W = L21 D, from L21 and the inverted pivots (D = inverse of the stored block).
-        let mut w = vec![0.0; mc * p];
+        w.clear();
+        w.resize(mc * p, 0.0);
         let mut t = 0;
         while t < p {
             match pivots[first + t] {
@@ -276,7 +359,7 @@ impl Front<'_> {
         }
         let (left, right) = self.a.split_at_mut(nfs * m);
         let l21 = MatRef::from_column_major_slice_with_stride(&left[nfs..], mc, p, m);
-        let w = MatRef::from_column_major_slice_with_stride(&w, mc, p, mc);
+        let w = MatRef::from_column_major_slice_with_stride(w, mc, p, mc);
         let cb = MatMut::from_column_major_slice_with_stride_mut(&mut right[nfs..], mc, mc, m);
         matmul(
             cb,

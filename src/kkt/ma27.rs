@@ -39,7 +39,7 @@ const INTERNAL_ERROR: c_int = -99;
 /// Backward error at which refinement stops.
 const REFINE_TOLERANCE: f64 = 1e-12;
 /// Refinement steps per solve at the initial pivot tolerance, and once it has been raised.
-const REFINE_STEPS: [usize; 2] = [2, 6];
+const REFINE_STEPS: [usize; 2] = [0, 6];
 
 /// One linear solver's state: the pattern, its analysis (made at the first factorisation, when
 /// values are known, and again when Ipopt raises the pivot tolerance) and the latest factors.

@@ -5,7 +5,7 @@
 //! pivot there makes the matrix singular). The inertia is counted from the pivot blocks. Solves
 //! use the stored factors, with iterative refinement against the original matrix.
 
-use super::front::{Front, FrontStats, Pivot, PivotRule};
+use super::front::{Front, FrontScratch, FrontStats, Pivot, PivotRule};
 use super::symbolic::{equilibrate, SymbolicLdl, NONE};
 
 /// Options of one numeric factorisation.
@@ -61,12 +61,159 @@ pub struct NumericLdl {
     factor_entries: usize,
 }
 
-/// A contribution block waiting for its parent: variables (delayed ones first) and the lower
-/// triangle, column-major.
+/// A contribution block waiting for its parent: variables (delayed ones first) and where its
+/// lower triangle (column-major, square) starts in the stack of block values.
 struct Contribution {
     vars: Vec<usize>,
     delayed: usize,
+    offset: usize,
+}
+
+/// A contribution block with its own values, handed from one thread to another.
+struct OwnedContribution {
+    vars: Vec<usize>,
+    delayed: usize,
+    values: Vec<f64>,
+}
+
+/// What one thread needs to factorise fronts in postorder, and what it has found.
+struct FrontWorker {
+    /// The contribution blocks waiting for their parents, as a stack: in postorder the
+    /// children of a supernode are exactly the blocks on top when it is reached.
+    stack: Vec<Contribution>,
+    /// The stacked blocks' values.
+    stack_values: Vec<f64>,
+    /// Position of each variable in the current front ([`NONE`] outside it).
+    pos: Vec<usize>,
+    scratch: FrontScratch,
+    /// One front buffer for all fronts (large fresh allocations would be mapped and faulted
+    /// in anew for every front).
     a: Vec<f64>,
+    /// The factors, by supernode.
+    nodes: Vec<(usize, NodeFactor)>,
+    inertia: Inertia,
+    delayed: usize,
+    entries: usize,
+}
+
+impl FrontWorker {
+    fn new(n: usize) -> Self {
+        FrontWorker {
+            stack: Vec::new(),
+            stack_values: Vec::new(),
+            pos: vec![NONE; n],
+            scratch: FrontScratch::default(),
+            a: Vec::new(),
+            nodes: Vec::new(),
+            inertia: Inertia::default(),
+            delayed: 0,
+            entries: 0,
+        }
+    }
+
+    /// Assembles and partially factorises the front of supernode `s`, whose children's blocks
+    /// are on top of the stack, and leaves its own block there (unless it is a root).
+    fn front(&mut self, symbolic: &SymbolicLdl, s: usize, compressed: &[f64], rule: impl Fn(bool) -> PivotRule) {
+        let nchildren = symbolic.sn_child_ptr[s + 1] - symbolic.sn_child_ptr[s];
+        let children = self.stack.len() - nchildren..self.stack.len();
+        let own = symbolic.sn_start[s]..symbolic.sn_start[s + 1];
+        let below = &symbolic.sn_rows[symbolic.sn_row_ptr[s]..symbolic.sn_row_ptr[s + 1]];
+        let mut vars = Vec::new();
+        for cb in &self.stack[children.clone()] {
+            vars.extend_from_slice(&cb.vars[..cb.delayed]);
+        }
+        let nfs = vars.len() + own.len();
+        vars.extend(own.clone());
+        vars.extend_from_slice(below);
+        let m = vars.len();
+        let pos = &mut self.pos;
+        for (p, &g) in vars.iter().enumerate() {
+            pos[g] = p;
+        }
+
+        // Only the lower triangle is read: zero it alone. Front positions grow with the
+        // permuted index within the own columns and the rows below, and a child's variables
+        // (its delayed ones, then its rows) land in increasing positions, so every entry
+        // assembled below has its row position at least its column position.
+        let a = &mut self.a;
+        a.resize(m * m, 0.0);
+        for j in 0..m {
+            a[j * m + j..(j + 1) * m].fill(0.0);
+        }
+        for j in own.clone() {
+            let col = &mut a[pos[j] * m..(pos[j] + 1) * m];
+            for &(i, slot) in &symbolic.pentries[symbolic.pcol_ptr[j]..symbolic.pcol_ptr[j + 1]] {
+                col[pos[i]] += compressed[slot];
+            }
+        }
+        let children_values = self.stack.get(children.start).map_or(self.stack_values.len(), |cb| cb.offset);
+        for cb in self.stack.drain(children) {
+            let mc = cb.vars.len();
+            let block = &self.stack_values[cb.offset..cb.offset + mc * mc];
+            let map: Vec<usize> = cb.vars.iter().map(|&g| pos[g]).collect();
+            for jb in 0..mc {
+                let col = &mut a[map[jb] * m..(map[jb] + 1) * m];
+                for (&target, &v) in map[jb..].iter().zip(&block[jb * mc + jb..(jb + 1) * mc]) {
+                    col[target] += v;
+                }
+            }
+        }
+        self.stack_values.truncate(children_values);
+
+        let root = symbolic.sn_parent[s] == NONE;
+        let mut pivots = Vec::new();
+        let stats: FrontStats =
+            Front { m, nfs, a: &mut a[..m * m] }.factor(rule(root), &mut vars, &mut pivots, &mut self.scratch);
+        let p = stats.eliminated;
+        self.inertia.negative += stats.negative;
+        self.inertia.zero += stats.zero;
+        self.inertia.positive += p - stats.negative - stats.zero;
+        self.delayed += nfs - p;
+        self.entries += p * m - p * (p.saturating_sub(1)) / 2;
+
+        for &g in &vars {
+            pos[g] = NONE;
+        }
+        if !root {
+            let mc = m - p;
+            let offset = self.stack_values.len();
+            self.stack_values.resize(offset + mc * mc, 0.0);
+            for j in 0..mc {
+                self.stack_values[offset + j * mc + j..offset + (j + 1) * mc]
+                    .copy_from_slice(&a[(p + j) * m + p + j..(p + j + 1) * m]);
+            }
+            self.stack.push(Contribution { vars: vars[p..].to_vec(), delayed: nfs - p, offset });
+        }
+        self.nodes.push((s, NodeFactor { vars, l: a[..p * m].to_vec(), pivots }));
+    }
+
+    /// The block on top of the stack, taken off with its values, if the supernode whose block
+    /// it would be has a parent (`parent` not [`NONE`]).
+    fn pop_owned(&mut self, parent: usize) -> Option<OwnedContribution> {
+        if parent == NONE {
+            return None;
+        }
+        let cb = self.stack.pop()?;
+        let values = self.stack_values.split_off(cb.offset);
+        Some(OwnedContribution { vars: cb.vars, delayed: cb.delayed, values })
+    }
+
+    /// Puts a block from another thread on top of the stack.
+    fn push_owned(&mut self, block: OwnedContribution) {
+        let offset = self.stack_values.len();
+        self.stack_values.extend_from_slice(&block.values);
+        self.stack.push(Contribution { vars: block.vars, delayed: block.delayed, offset });
+    }
+
+    /// Takes over another worker's factors and counts.
+    fn absorb(&mut self, other: FrontWorker) {
+        self.nodes.extend(other.nodes);
+        self.inertia.positive += other.inertia.positive;
+        self.inertia.negative += other.inertia.negative;
+        self.inertia.zero += other.inertia.zero;
+        self.delayed += other.delayed;
+        self.entries += other.entries;
+    }
 }
 
 impl SymbolicLdl {
@@ -84,82 +231,65 @@ impl SymbolicLdl {
         let zero_tol = options.zero_pivot;
         let threshold = options.pivot_threshold.clamp(0.0, 0.5);
 
-        let nsn = self.supernodes();
-        let mut pending: Vec<Option<Contribution>> = (0..nsn).map(|_| None).collect();
-        let mut pos = vec![NONE; self.n];
-        let mut nodes = Vec::with_capacity(nsn);
-        let mut inertia = Inertia::default();
-        let mut delayed_total = 0;
-        let mut factor_entries = 0;
-        // One front buffer for all fronts (large fresh allocations would be mapped and faulted in
-        // anew for every front).
-        let mut a: Vec<f64> = Vec::new();
-        for s in 0..nsn {
-            let children = &self.sn_children[self.sn_child_ptr[s]..self.sn_child_ptr[s + 1]];
-            let own = self.sn_start[s]..self.sn_start[s + 1];
-            let below = &self.sn_rows[self.sn_row_ptr[s]..self.sn_row_ptr[s + 1]];
-            let mut vars = Vec::new();
-            for &c in children {
-                let cb = pending[c].as_ref().expect("children come first");
-                vars.extend_from_slice(&cb.vars[..cb.delayed]);
-            }
-            let nfs = vars.len() + own.len();
-            vars.extend(own.clone());
-            vars.extend_from_slice(below);
-            let m = vars.len();
-            for (p, &g) in vars.iter().enumerate() {
-                pos[g] = p;
-            }
-
-            a.clear();
-            a.resize(m * m, 0.0);
-            let add = |a: &mut [f64], i: usize, j: usize, v: f64| {
-                let (i, j) = (i.max(j), i.min(j));
-                a[j * m + i] += v;
-            };
-            for j in own.clone() {
-                for &(i, slot) in &self.pentries[self.pcol_ptr[j]..self.pcol_ptr[j + 1]] {
-                    add(&mut a, pos[i], pos[j], compressed[slot]);
+        let rule = |root| PivotRule { threshold, zero_tol, root };
+        let schedule = &self.schedule;
+        let mut main = FrontWorker::new(self.n);
+        // The independent subtrees of the schedule are factorised by two threads, each subtree's
+        // contribution block kept for the rest of the tree, which is factorised here and meets
+        // each block when it reaches the subtree's root (where the sequential order has it).
+        let mut blocks: Vec<Option<OwnedContribution>> = (0..schedule.root_of.len()).map(|_| None).collect();
+        if !schedule.root_of.is_empty() {
+            let bin = |b: usize| {
+                let mut worker = FrontWorker::new(self.n);
+                let mut found = Vec::new();
+                for &t in &schedule.bins[b] {
+                    let root = schedule.root_of[t];
+                    for s in schedule.first_of[t]..=root {
+                        worker.front(self, s, &compressed, rule);
+                    }
+                    found.push((t, worker.pop_owned(self.sn_parent[root])));
                 }
+                (worker, found)
+            };
+            let (first, second) = rayon::join(|| bin(0), || bin(1));
+            for (worker, found) in [first, second] {
+                for (t, block) in found {
+                    blocks[t] = block;
+                }
+                main.absorb(worker);
             }
-            for &c in children {
-                let cb = pending[c].take().expect("children come first");
-                let mc = cb.vars.len();
-                let map: Vec<usize> = cb.vars.iter().map(|&g| pos[g]).collect();
-                for jb in 0..mc {
-                    let col = &cb.a[jb * mc..(jb + 1) * mc];
-                    for ib in jb..mc {
-                        add(&mut a, map[ib], map[jb], col[ib]);
+        }
+        for s in 0..self.supernodes() {
+            match schedule.subtree_of.get(s).copied().unwrap_or(NONE) {
+                NONE => main.front(self, s, &compressed, rule),
+                t if schedule.root_of[t] == s => {
+                    if let Some(block) = blocks[t].take() {
+                        main.push_owned(block);
                     }
                 }
+                _ => {}
             }
-
-            let root = self.sn_parent[s] == NONE;
-            let mut pivots = Vec::new();
-            let stats: FrontStats =
-                Front { m, nfs, a: &mut a }.factor(PivotRule { threshold, zero_tol, root }, &mut vars, &mut pivots);
-            let p = stats.eliminated;
-            inertia.negative += stats.negative;
-            inertia.zero += stats.zero;
-            inertia.positive += p - stats.negative - stats.zero;
-            delayed_total += nfs - p;
-            factor_entries += p * m - p * (p.saturating_sub(1)) / 2;
-
-            for &g in &vars {
-                pos[g] = NONE;
-            }
-            if !root {
-                let mc = m - p;
-                let mut cb = vec![0.0; mc * mc];
-                for j in 0..mc {
-                    cb[j * mc + j..(j + 1) * mc].copy_from_slice(&a[(p + j) * m + p + j..(p + j + 1) * m]);
-                }
-                pending[s] = Some(Contribution { vars: vars[p..].to_vec(), delayed: nfs - p, a: cb });
-            }
-            nodes.push(NodeFactor { vars, l: a[..p * m].to_vec(), pivots });
         }
+        let FrontWorker { mut nodes, inertia, delayed: delayed_total, entries: factor_entries, .. } = main;
+        nodes.sort_unstable_by_key(|(s, _)| *s);
+        let nodes = nodes.into_iter().map(|(_, node)| node).collect();
         NumericLdl { nodes, scale, values: compressed, norm, inertia, delayed: delayed_total, factor_entries }
     }
+}
+
+/// The dot product of two slices of one length, summed in independent lanes (so that it
+/// vectorises).
+#[inline(always)]
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut lanes = [0.0f64; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f64 = ca.remainder().iter().zip(cb.remainder()).map(|(x, y)| x * y).sum();
+    for (x, y) in ca.zip(cb) {
+        for ((s, x), y) in lanes.iter_mut().zip(x).zip(y) {
+            *s += x * y;
+        }
+    }
+    lanes.iter().sum::<f64>() + tail
 }
 
 impl NumericLdl {
@@ -190,6 +320,24 @@ impl NumericLdl {
 
     /// Solves `(S A S) y = c` in place with the factors alone.
     fn solve_scaled(&self, symbolic: &SymbolicLdl, rhs: &mut [f64]) {
+        #[cfg(target_arch = "x86_64")]
+        if std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has just been found to support AVX2.
+            return unsafe { self.solve_scaled_avx2(symbolic, rhs) };
+        }
+        self.solve_scaled_any_cpu(symbolic, rhs)
+    }
+
+    /// [`Self::solve_scaled`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn solve_scaled_avx2(&self, symbolic: &SymbolicLdl, rhs: &mut [f64]) {
+        self.solve_scaled_any_cpu(symbolic, rhs)
+    }
+
+    /// [`Self::solve_scaled`] for whatever CPU the caller is compiled for.
+    #[inline(always)]
+    fn solve_scaled_any_cpu(&self, symbolic: &SymbolicLdl, rhs: &mut [f64]) {
         let n = symbolic.n;
         let mut y: Vec<f64> = (0..n).map(|i| rhs[symbolic.perm[i]]).collect();
         let mut local = Vec::new();
@@ -201,8 +349,8 @@ impl NumericLdl {
                 let v = local[t];
                 if v != 0.0 {
                     let col = &node.l[t * m..(t + 1) * m];
-                    for i in t + 1..m {
-                        local[i] -= col[i] * v;
+                    for (x, l) in local[t + 1..].iter_mut().zip(&col[t + 1..]) {
+                        *x -= l * v;
                     }
                 }
             }
@@ -231,8 +379,7 @@ impl NumericLdl {
             local.extend(node.vars.iter().map(|&g| y[g]));
             for t in (0..node.pivots.len()).rev() {
                 let col = &node.l[t * m..(t + 1) * m];
-                let s: f64 = col[t + 1..m].iter().zip(&local[t + 1..m]).map(|(l, x)| l * x).sum();
-                local[t] -= s;
+                local[t] -= dot(&col[t + 1..m], &local[t + 1..m]);
             }
             for (&g, &v) in node.vars.iter().zip(&local).take(node.pivots.len()) {
                 y[g] = v;
@@ -284,6 +431,10 @@ impl NumericLdl {
         max_refinement: usize,
         tolerance: f64,
     ) -> (f64, usize) {
+        if max_refinement == 0 {
+            self.solve_once(symbolic, rhs);
+            return (f64::NAN, 0);
+        }
         for (x, s) in rhs.iter_mut().zip(&self.scale) {
             *x *= s;
         }

@@ -84,10 +84,10 @@ pub struct SymbolicLdl {
     pub(super) sn_start: Vec<usize>,
     /// Parent supernode ([`NONE`] for a root); children come before parents.
     pub(super) sn_parent: Vec<usize>,
-    /// Children of each supernode: pointers ...
+    /// Children of each supernode: pointers into a list of them (only the counts are needed).
     pub(super) sn_child_ptr: Vec<usize>,
-    /// ... and indices.
-    pub(super) sn_children: Vec<usize>,
+    /// Which subtrees two threads can factorise side by side.
+    pub(super) schedule: Schedule,
     /// Row structure below each supernode's columns (permuted, ascending): pointers ...
     pub(super) sn_row_ptr: Vec<usize>,
     /// ... and rows.
@@ -187,6 +187,7 @@ impl SymbolicLdl {
         }
         sn_start.push(n);
         let supernodes = Supernodes::fundamental(&sn_start, &parent, &pcol_ptr, &pentries).amalgamated();
+        let schedule = Schedule::two_threads(&supernodes);
 
         Ok(SymbolicLdl {
             n,
@@ -200,7 +201,7 @@ impl SymbolicLdl {
             sn_start: supernodes.start,
             sn_parent: supernodes.parent,
             sn_child_ptr: supernodes.child_ptr,
-            sn_children: supernodes.children,
+            schedule,
             sn_row_ptr: supernodes.row_ptr,
             sn_rows: supernodes.rows,
         })
@@ -224,6 +225,12 @@ impl SymbolicLdl {
     /// Number of supernodes.
     pub fn supernodes(&self) -> usize {
         self.sn_parent.len()
+    }
+
+    /// Number of subtrees of the supernodal tree the factorisation hands to two threads (0 for a
+    /// factorisation on one thread: a small or thin tree).
+    pub fn parallel_subtrees(&self) -> usize {
+        self.schedule.root_of.len()
     }
 
     /// Entries of the factor L (diagonal included) if no pivot is delayed.
@@ -388,26 +395,32 @@ pub(super) fn equilibrate(n: usize, col_ptr: &[usize], row_idx: &[usize], values
     const SWEEPS: usize = 4;
     let mut scale = vec![1.0; n];
     let mut factor = vec![0.0f64; n];
-    for _ in 0..SWEEPS {
-        factor.fill(0.0);
+    let mut largest = vec![0.0f64; n];
+    // Each pass applies the previous sweep's factors and finds the next sweep's maxima.
+    let mut apply = false;
+    for sweep in 0..=SWEEPS {
+        largest.fill(0.0);
         for c in 0..n {
-            for s in col_ptr[c]..col_ptr[c + 1] {
-                let (r, v) = (row_idx[s], values[s].abs());
-                factor[r] = factor[r].max(v);
-                factor[c] = factor[c].max(v);
+            let range = col_ptr[c]..col_ptr[c + 1];
+            for (&r, value) in row_idx[range.clone()].iter().zip(&mut values[range]) {
+                if apply {
+                    *value *= factor[r] * factor[c];
+                }
+                let v = value.abs();
+                largest[r] = if v > largest[r] { v } else { largest[r] };
+                largest[c] = if v > largest[c] { v } else { largest[c] };
             }
         }
-        for f in factor.iter_mut() {
-            *f = if *f > 0.0 && f.is_finite() { 1.0 / f.sqrt() } else { 1.0 };
+        if sweep == SWEEPS {
+            break;
         }
-        for c in 0..n {
-            for s in col_ptr[c]..col_ptr[c + 1] {
-                values[s] *= factor[row_idx[s]] * factor[c];
-            }
+        for (f, &l) in factor.iter_mut().zip(&largest) {
+            *f = if l > 0.0 && l.is_finite() { 1.0 / l.sqrt() } else { 1.0 };
         }
         for (s, f) in scale.iter_mut().zip(&factor) {
             *s *= f;
         }
+        apply = true;
     }
     scale
 }
@@ -662,6 +675,92 @@ impl Supernodes {
         }
         let (child_ptr, children) = children_lists(&parent);
         Supernodes { start: new_start, parent, child_ptr, children, row_ptr, rows }
+    }
+}
+
+/// Below this much work (the sum over supernodes of width times front order squared) a
+/// factorisation stays on one thread.
+const PARALLEL_WORK: f64 = 5e5;
+
+/// Disjoint subtrees of the supernodal tree (each contiguous in postorder) for two threads, the
+/// rest of the tree left to the caller. Empty when the tree is too small or too thin to gain.
+#[derive(Debug, Clone, Default)]
+pub(super) struct Schedule {
+    /// For each supernode, the subtree holding it ([`NONE`] above them all); empty if none.
+    pub(super) subtree_of: Vec<usize>,
+    /// Each subtree's root ...
+    pub(super) root_of: Vec<usize>,
+    /// ... and first supernode.
+    pub(super) first_of: Vec<usize>,
+    /// The subtrees each thread factorises.
+    pub(super) bins: [Vec<usize>; 2],
+}
+
+impl Schedule {
+    /// Splits the largest subtree into its children's, root by root, keeping the split whose
+    /// estimated time (the work above the subtrees plus the larger of two bins filled largest
+    /// first) is least; worthwhile only if that saves a fifth of the work.
+    fn two_threads(sn: &Supernodes) -> Self {
+        let nsn = sn.parent.len();
+        let work: Vec<f64> = (0..nsn)
+            .map(|s| {
+                let w = (sn.start[s + 1] - sn.start[s]) as f64;
+                let m = w + (sn.row_ptr[s + 1] - sn.row_ptr[s]) as f64;
+                w * m * m
+            })
+            .collect();
+        let mut subtree = work.clone();
+        let mut first: Vec<usize> = (0..nsn).collect();
+        for s in 0..nsn {
+            let p = sn.parent[s];
+            if p != NONE {
+                subtree[p] += subtree[s];
+                first[p] = first[p].min(first[s]);
+            }
+        }
+        let total: f64 = work.iter().sum();
+        if total < PARALLEL_WORK {
+            return Schedule::default();
+        }
+        let bins_of = |roots: &mut Vec<usize>| {
+            roots.sort_unstable_by(|a, b| subtree[*b].total_cmp(&subtree[*a]).then(a.cmp(b)));
+            let mut bins: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+            let mut load = [0.0f64; 2];
+            for &r in roots.iter() {
+                let b = usize::from(load[1] < load[0]);
+                bins[b].push(r);
+                load[b] += subtree[r];
+            }
+            let above = total - load[0] - load[1];
+            (above + load[0].max(load[1]), bins)
+        };
+        let mut roots: Vec<usize> = (0..nsn).filter(|&s| sn.parent[s] == NONE).collect();
+        let (mut best, mut best_bins) = bins_of(&mut roots);
+        for _ in 0..64 {
+            let Some(i) = roots.iter().position(|&r| sn.child_ptr[r + 1] > sn.child_ptr[r]) else {
+                break;
+            };
+            let r = roots.remove(i);
+            roots.extend_from_slice(&sn.children[sn.child_ptr[r]..sn.child_ptr[r + 1]]);
+            let (estimate, bins) = bins_of(&mut roots);
+            if estimate < best {
+                (best, best_bins) = (estimate, bins);
+            }
+        }
+        if best > 0.8 * total {
+            return Schedule::default();
+        }
+        let mut schedule = Schedule { subtree_of: vec![NONE; nsn], ..Schedule::default() };
+        for (b, bin) in best_bins.iter().enumerate() {
+            for &r in bin {
+                let t = schedule.root_of.len();
+                schedule.subtree_of[first[r]..=r].fill(t);
+                schedule.root_of.push(r);
+                schedule.first_of.push(first[r]);
+                schedule.bins[b].push(t);
+            }
+        }
+        schedule
     }
 }
 
