@@ -39,6 +39,7 @@ extern "C" int gaitopt_option_info(const char *name, struct gaitopt_option_info 
       info->kind = GAITOPT_OPTION_UNKNOWN;
       return 1;
     }
+    info->unsupported = option->ShortDescription().find("Unsupported") != std::string::npos ? 1 : 0;
     switch (option->Type()) {
       case Ipopt::OT_Number:
         info->kind = GAITOPT_OPTION_NUMBER;

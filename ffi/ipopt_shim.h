@@ -33,6 +33,8 @@ struct gaitopt_option_info {
   int has_upper;
   int upper_strict;
   double upper;
+  /* 1 if Ipopt's own description marks the option "Unsupported" (some crash Ipopt 3.11). */
+  int unsupported;
 };
 
 /* Fills *info for the option `name`. Returns 1 on success, 0 if the registry could not be read

@@ -133,6 +133,11 @@ fn bad_problem_files_name_the_field_and_the_limit() {
         ("huge_max_iter", Box::new(|p| p["ipopt"]["max_iter"] = json!(1_000_000_000_000i64)), &["ipopt.max_iter"]),
         ("negative_tol", Box::new(|p| p["ipopt"]["tol"] = json!(-1.0)), &["tol"]),
         ("unknown_option", Box::new(|p| p["ipopt"]["no_such_option"] = json!(1)), &["no_such_option"]),
+        (
+            "unsupported_option",
+            Box::new(|p| p["ipopt"]["warm_start_target_mu"] = json!(1e-4)),
+            &["warm_start_target_mu", "unsupported"],
+        ),
         ("no_groups", Box::new(|p| p["contact_groups"] = json!([])), &["contact_groups"]),
         (
             "unknown_stance",

@@ -62,11 +62,15 @@ pub(super) fn check(name: &str, value: &OptionValue, _lock: &LockToken<'_>) -> R
         has_upper: 0,
         upper_strict: 0,
         upper: 0.0,
+        unsupported: 0,
     };
     // SAFETY: c_name is a valid NUL-terminated string and info a valid out-pointer; the shim
     // catches every C++ exception; the caller holds the Ipopt lock.
     if unsafe { sys::gaitopt_option_info(c_name.as_ptr(), &mut info) } != 1 {
         return Err(invalid("Ipopt's option registry could not be read".into()));
+    }
+    if info.unsupported != 0 {
+        return Err(invalid("Ipopt 3.11 marks this option unsupported (it can crash the solver)".into()));
     }
     let range = Range::from(&info);
     let checked = match info.kind as u32 {
