@@ -192,6 +192,15 @@ impl<'a> Solver<'a> {
         }
         let lock = lock_ipopt();
         let options = self.checked_options(warm_start, scaling.is_some(), &lock)?;
+        if let Some(s) = scaling.as_ref().filter(|_| warm_start && user_scaling_in_effect(&options)) {
+            // Ipopt 3.11 scales the bound multipliers of a start by the variable scaling instead
+            // of its inverse (OrigIpoptNLP::GetStartingPoint; the multipliers it returns are
+            // right): dividing by the factor squared first makes its product the intended one.
+            for ((zl, zu), d) in z_lower.iter_mut().zip(z_upper.iter_mut()).zip(&s.x) {
+                *zl /= d * d;
+                *zu /= d * d;
+            }
+        }
         let problem = Problem::create::<P>(n, m, &x_lower, &x_upper, &g_lower, &g_upper, &jacobian, &hessian)?;
         for option in &options {
             problem.set(option)?;
@@ -306,6 +315,15 @@ impl<'a> Solver<'a> {
             .map(|(name, value)| options::check(name, value, lock))
             .collect()
     }
+}
+
+/// Whether the options, the last setting winning, leave Ipopt on the user's scaling.
+fn user_scaling_in_effect(options: &[CheckedOption]) -> bool {
+    options
+        .iter()
+        .rev()
+        .find(|o| o.name.as_bytes() == b"nlp_scaling_method")
+        .is_some_and(|o| matches!(&o.value, CheckedValue::Str(v) if v.as_bytes() == b"user-scaling"))
 }
 
 /// A user scaling has one positive finite factor per variable and per constraint.
