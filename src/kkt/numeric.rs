@@ -251,7 +251,13 @@ impl SymbolicLdl {
                 }
                 (worker, found)
             };
-            let (first, second) = rayon::join(|| bin(0), || bin(1));
+            // A thread of its own for the second bin (rayon's pool would keep spinning on the
+            // other core while Ipopt carries on alone).
+            let (first, second) = std::thread::scope(|scope| {
+                let second = scope.spawn(|| bin(1));
+                let first = bin(0);
+                (first, second.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+            });
             for (worker, found) in [first, second] {
                 for (t, block) in found {
                     blocks[t] = block;
