@@ -2,7 +2,7 @@
 //! during a solve: the bench first solves a shipped problem (default `bg_2ms`) with the faer
 //! solver and `GAITOPT_KKT_CAPTURE` set, so every matrix Ipopt hands over is written to
 //! `target/kkt-capture/`; then it times, per matrix, the numeric factorisation and one solve
-//! (faer: with the adapter's refinement; MUMPS: its plain solve, as Ipopt calls it) and prints the
+//! (both plain solves, as Ipopt calls them) and prints the
 //! minimum and median over the matrices, with the inertia agreement and the backward errors.
 //!
 //! MUMPS is called through its C interface with the settings of Ipopt 3.11's defaults: symmetric
@@ -181,8 +181,8 @@ fn main() {
     let nz_lower = SymbolicLdl::analyse(first.n, &first.rows, &first.cols, Pairing::None).unwrap().lower_entries();
     println!("{} matrices of order {}, {} lower-triangle entries", matrices.len(), first.n, nz_lower);
 
-    // The adapter's settings: analysis with the first matrix's values, Ipopt's ma27_pivtol 1e-8,
-    // refinement to a backward error of 1e-12 in at most 2 steps.
+    // The adapter's settings: analysis with the first matrix's values, gaitopt's ma27_pivtol 1e-6,
+    // no refinement inside the solver (Ipopt refines the full system; MUMPS has none either).
     let start = Instant::now();
     let symbolic = SymbolicLdl::analyse(
         first.n,
@@ -198,7 +198,7 @@ fn main() {
     let mumps_analysis = start.elapsed().as_secs_f64();
     println!("  analysis: faer {:.1} ms, MUMPS {:.1} ms", faer_analysis * 1e3, mumps_analysis * 1e3);
 
-    let options = FactorOptions { pivot_threshold: 1e-8, ..Default::default() };
+    let options = FactorOptions { pivot_threshold: 1e-6, ..Default::default() };
     let (mut ff, mut fs, mut mf, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut inertia_agree, mut faer_worst, mut mumps_worst, mut entries, mut delays) = (0, 0.0f64, 0.0f64, 0, 0);
     for m in &matrices {
@@ -211,7 +211,7 @@ fn main() {
         let mut x = rhs.clone();
         fs.push(best_of(3, || {
             x.copy_from_slice(&rhs);
-            numeric.solve(&symbolic, &mut x, 2, 1e-12);
+            numeric.solve(&symbolic, &mut x, 0, 0.0);
         }));
         faer_worst = faer_worst.max(backward_error(m, &x, &rhs));
 
@@ -227,7 +227,7 @@ fn main() {
     }
     summary("faer factorisation", ff);
     summary("MUMPS factorisation", mf);
-    summary("faer solve (with refinement)", fs);
+    summary("faer solve", fs);
     summary("MUMPS solve", ms);
     println!(
         "  faer factor entries (mean) {}, delayed pivots (mean) {}; MUMPS INFOG(9) real space {}",
