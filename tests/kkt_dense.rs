@@ -226,6 +226,28 @@ fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_i
 }
 
 #[test]
+fn kkt_matrices_with_fronts_of_several_panels_have_the_reference_inertia_and_solution() {
+    // Dense enough that the last fronts hold about 100 fully summed variables (panels of 32),
+    // with zero-diagonal constraint rows that fail in one panel and pivot in a later one.
+    let mut rng = StdRng::seed_from_u64(53);
+    for case in 0..6 {
+        let n = rng.random_range(60..90);
+        let m = rng.random_range(30..=50);
+        let a = random_kkt(n, m, 0.0, &mut rng);
+        if reciprocal_condition(&a) < 1e-10 {
+            continue;
+        }
+        let t = Triplets::from_dense(&a, true, &mut rng);
+        let expected = dense_inertia(&a, 1e-13);
+        for pairing in kkt_pairings(&t, m) {
+            let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
+            assert_eq!(inertia, expected, "case {case} (n = {n}, m = {m}, {pairing:?})");
+            assert!(residual < 1e-14, "case {case}, {pairing:?}: backward error {residual:e}");
+        }
+    }
+}
+
+#[test]
 fn a_kkt_matrix_with_dependent_constraints_is_reported_singular_with_its_rank() {
     let mut rng = StdRng::seed_from_u64(3);
     let mut checked = 0;

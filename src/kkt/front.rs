@@ -1,8 +1,9 @@
 //! The dense kernel of the multifrontal factorisation: a partial LDL^T of one frontal matrix with
 //! symmetric threshold pivoting among its fully summed variables (1x1 pivots, or 2x2 pivots by
 //! the Duff-Reid test), delaying the variables no acceptable pivot can be found for. Only the
-//! lower triangle of the front (column-major, square) is stored and kept up to date; the update
-//! of the contribution block is one rank-`p` product by faer at the end.
+//! lower triangle of the front (column-major, square) is stored. The fully summed columns are
+//! taken in panels: pivots are searched and applied within a panel, and the rest of the front
+//! (later panels and the contribution block) is updated by one product by faer per panel.
 
 use faer::linalg::matmul::triangular::{matmul, BlockStructure};
 use faer::{Accum, MatMut, MatRef, Par};
@@ -45,6 +46,9 @@ pub(super) struct PivotRule {
     /// Whether every fully summed variable must be eliminated here (a root front).
     pub root: bool,
 }
+
+/// Fully summed columns per panel of the blocked factorisation.
+const PANEL: usize = 32;
 
 /// Buffers a front's factorisation reuses from one front to the next.
 #[derive(Debug, Default)]
@@ -108,15 +112,22 @@ impl Front<'_> {
         }
     }
 
-    /// An acceptable pivot among the fully summed variables `k..nfs`: the first 1x1 pivot that
+    /// An acceptable pivot among the fully summed variables `k..end`: the first 1x1 pivot that
     /// passes the threshold test, else the first 2x2 pivot (a variable with its largest fully
     /// summed off-diagonal entry) that passes the Duff-Reid test. With `failed`, variables whose
     /// 1x1 (`failed[c].0`) or 2x2 (`.1`) test has failed are skipped and those that fail are
     /// marked (a test can only change once an elimination updates the variable's column; the
     /// caller clears the marks then). A (numerically) zero diagonal fails without a scan.
     #[inline(always)]
-    fn choose(&self, k: usize, u: f64, zero_tol: f64, mut failed: Option<&mut [(bool, bool)]>) -> Option<Choice> {
-        for c in k..self.nfs {
+    fn choose(
+        &self,
+        k: usize,
+        end: usize,
+        u: f64,
+        zero_tol: f64,
+        mut failed: Option<&mut [(bool, bool)]>,
+    ) -> Option<Choice> {
+        for c in k..end {
             if let Some(failed) = failed.as_deref_mut() {
                 if failed[c].0 {
                     continue;
@@ -129,17 +140,17 @@ impl Front<'_> {
                 return Some(Choice::One(c));
             }
         }
-        for c in k..self.nfs {
+        for c in k..end {
             if let Some(failed) = failed.as_deref_mut() {
                 if failed[c].1 {
                     continue;
                 }
                 failed[c].1 = true;
             }
-            // The partner: the largest entry of column c among the fully summed rows.
+            // The partner: the largest entry of column c among the panel's rows.
             let mut r = usize::MAX;
             let mut arc = 0.0f64;
-            for i in k..self.nfs {
+            for i in k..end {
                 if i != c && self.at(i, c).abs() > arc {
                     arc = self.at(i, c).abs();
                     r = i;
@@ -231,103 +242,117 @@ impl Front<'_> {
         let m = self.m;
         let nfs = self.nfs;
         let mut stats = FrontStats::default();
-        let mut k = 0;
         let FrontScratch { l, failed, w } = scratch;
         l.clear();
         l.resize(2 * m, 0.0);
         failed.clear();
         failed.resize(nfs, (false, false));
-        while k < nfs {
-            let mut choice = self.choose(k, rule.threshold, rule.zero_tol, Some(failed));
-            if choice.is_none() && rule.root {
-                choice = self.choose(k, 0.0, rule.zero_tol, None);
-            }
-            match choice {
-                Some(Choice::One(c)) => {
-                    self.swap(k, c, order);
-                    failed.swap(k, c);
-                    let d = self.a[k * m + k];
-                    let inv = 1.0 / d;
-                    for (li, ai) in l[k + 1..m].iter_mut().zip(&self.a[k * m + k + 1..(k + 1) * m]) {
-                        *li = ai * inv;
-                    }
-                    for (j, stale) in failed.iter_mut().enumerate().skip(k + 1) {
-                        let w = self.a[k * m + j];
-                        if w != 0.0 {
-                            *stale = (false, false);
-                            let col = &mut self.a[j * m..(j + 1) * m];
-                            for (x, li) in col[j..].iter_mut().zip(&l[j..m]) {
-                                *x -= li * w;
+        // Panels of fully summed columns: pivots are sought and rank-1 (2) updates applied within
+        // the panel only; the rest of the front is brought up to date once per panel by one
+        // matrix product. A panel whose remaining columns all fail grows by the next ones.
+        let mut k = 0;
+        let mut start = 0;
+        let mut end = nfs.min(PANEL);
+        loop {
+            while k < end {
+                let mut choice = self.choose(k, end, rule.threshold, rule.zero_tol, Some(failed));
+                if choice.is_none() && rule.root && end == nfs {
+                    choice = self.choose(k, end, 0.0, rule.zero_tol, None);
+                }
+                match choice {
+                    Some(Choice::One(c)) => {
+                        self.swap(k, c, order);
+                        failed.swap(k, c);
+                        let d = self.a[k * m + k];
+                        let inv = 1.0 / d;
+                        for (li, ai) in l[k + 1..m].iter_mut().zip(&self.a[k * m + k + 1..(k + 1) * m]) {
+                            *li = ai * inv;
+                        }
+                        for j in k + 1..end {
+                            let w = self.a[k * m + j];
+                            if w != 0.0 {
+                                failed[j] = (false, false);
+                                let col = &mut self.a[j * m..(j + 1) * m];
+                                for (x, li) in col[j..].iter_mut().zip(&l[j..m]) {
+                                    *x -= li * w;
+                                }
                             }
                         }
-                    }
-                    self.a[k * m + k + 1..(k + 1) * m].copy_from_slice(&l[k + 1..m]);
-                    pivots.push(Pivot::One(inv));
-                    stats.negative += usize::from(d < 0.0);
-                    k += 1;
-                }
-                Some(Choice::Two(c, r)) => {
-                    self.swap(k, c, order);
-                    failed.swap(k, c);
-                    // r moved to c if it was at k.
-                    let r = if r == k { c } else { r };
-                    self.swap(k + 1, r, order);
-                    failed.swap(k + 1, r);
-                    let (a, b, cc) = (self.a[k * m + k], self.a[k * m + k + 1], self.a[(k + 1) * m + k + 1]);
-                    let det = a * cc - b * b;
-                    let (p, q, rr) = (cc / det, -b / det, a / det);
-                    for i in k + 2..m {
-                        let (x, y) = (self.a[k * m + i], self.a[(k + 1) * m + i]);
-                        l[i] = x * p + y * q;
-                        l[m + i] = x * q + y * rr;
-                    }
-                    for (j, stale) in failed.iter_mut().enumerate().skip(k + 2) {
-                        let (w0, w1) = (self.a[k * m + j], self.a[(k + 1) * m + j]);
-                        if w0 != 0.0 || w1 != 0.0 {
-                            *stale = (false, false);
-                        }
-                        let col = &mut self.a[j * m..(j + 1) * m];
-                        for i in j..m {
-                            col[i] -= l[i] * w0 + l[m + i] * w1;
-                        }
-                    }
-                    self.a[k * m + k + 1] = 0.0;
-                    self.a[k * m + k + 2..(k + 1) * m].copy_from_slice(&l[k + 2..m]);
-                    self.a[(k + 1) * m + k + 2..(k + 2) * m].copy_from_slice(&l[m + k + 2..2 * m]);
-                    pivots.push(Pivot::Two { p, q, r: rr });
-                    pivots.push(Pivot::Two { p, q, r: rr });
-                    // Eigenvalue signs of [a b; b c]: det < 0 one of each; else both the trace's.
-                    stats.negative += if det < 0.0 {
-                        1
-                    } else if a + cc < 0.0 {
-                        2
-                    } else {
-                        0
-                    };
-                    k += 2;
-                }
-                None if rule.root => {
-                    // Nothing left but (numerically) zero pivots: the matrix is singular.
-                    while k < nfs {
-                        self.a[k * m + k + 1..(k + 1) * m].fill(0.0);
-                        pivots.push(Pivot::One(0.0));
-                        stats.zero += 1;
+                        self.a[k * m + k + 1..(k + 1) * m].copy_from_slice(&l[k + 1..m]);
+                        pivots.push(Pivot::One(inv));
+                        stats.negative += usize::from(d < 0.0);
                         k += 1;
                     }
+                    Some(Choice::Two(c, r)) => {
+                        self.swap(k, c, order);
+                        failed.swap(k, c);
+                        // r moved to c if it was at k.
+                        let r = if r == k { c } else { r };
+                        self.swap(k + 1, r, order);
+                        failed.swap(k + 1, r);
+                        let (a, b, cc) = (self.a[k * m + k], self.a[k * m + k + 1], self.a[(k + 1) * m + k + 1]);
+                        let det = a * cc - b * b;
+                        let (p, q, rr) = (cc / det, -b / det, a / det);
+                        for i in k + 2..m {
+                            let (x, y) = (self.a[k * m + i], self.a[(k + 1) * m + i]);
+                            l[i] = x * p + y * q;
+                            l[m + i] = x * q + y * rr;
+                        }
+                        for j in k + 2..end {
+                            let (w0, w1) = (self.a[k * m + j], self.a[(k + 1) * m + j]);
+                            if w0 != 0.0 || w1 != 0.0 {
+                                failed[j] = (false, false);
+                            }
+                            let col = &mut self.a[j * m..(j + 1) * m];
+                            for i in j..m {
+                                col[i] -= l[i] * w0 + l[m + i] * w1;
+                            }
+                        }
+                        self.a[k * m + k + 1] = 0.0;
+                        self.a[k * m + k + 2..(k + 1) * m].copy_from_slice(&l[k + 2..m]);
+                        self.a[(k + 1) * m + k + 2..(k + 2) * m].copy_from_slice(&l[m + k + 2..2 * m]);
+                        pivots.push(Pivot::Two { p, q, r: rr });
+                        pivots.push(Pivot::Two { p, q, r: rr });
+                        // Eigenvalue signs of [a b; b c]: det < 0 one of each; else both the trace's.
+                        stats.negative += if det < 0.0 {
+                            1
+                        } else if a + cc < 0.0 {
+                            2
+                        } else {
+                            0
+                        };
+                        k += 2;
+                    }
+                    None => break,
                 }
-                None => break,
+            }
+            self.update_trailing(start, k, end, pivots, w);
+            start = k;
+            if end == nfs {
+                break;
+            }
+            end = (end + PANEL).min(nfs);
+        }
+        if rule.root {
+            // Nothing left but (numerically) zero pivots: the matrix is singular.
+            while k < nfs {
+                self.a[k * m + k + 1..(k + 1) * m].fill(0.0);
+                pivots.push(Pivot::One(0.0));
+                stats.zero += 1;
+                k += 1;
             }
         }
         stats.eliminated = k;
-        self.update_contribution(k, pivots, w);
         stats
     }
 
-    /// Contribution block (variables `nfs..m`) -= L21 D L21^T over the `p` eliminated pivots.
-    fn update_contribution(&mut self, p: usize, pivots: &[Pivot], w: &mut Vec<f64>) {
+    /// The trailing block (variables `end..m`) -= L21 D L21^T over the pivots `start..k` (the
+    /// last `k - start` of `pivots`).
+    #[inline(always)]
+    fn update_trailing(&mut self, start: usize, k: usize, end: usize, pivots: &[Pivot], w: &mut Vec<f64>) {
         let m = self.m;
-        let nfs = self.nfs;
-        let mc = m - nfs;
+        let p = k - start;
+        let mc = m - end;
         if p == 0 || mc == 0 {
             return;
         }
@@ -341,7 +366,7 @@ impl Front<'_> {
                 Pivot::One(inv) => {
                     let d = if inv == 0.0 { 0.0 } else { 1.0 / inv };
                     for i in 0..mc {
-                        w[t * mc + i] = self.a[t * m + nfs + i] * d;
+                        w[t * mc + i] = self.a[(start + t) * m + end + i] * d;
                     }
                     t += 1;
                 }
@@ -349,7 +374,7 @@ impl Front<'_> {
                     let det = ip * ir - iq * iq;
                     let (a, b, c) = (ir / det, -iq / det, ip / det);
                     for i in 0..mc {
-                        let (x, y) = (self.a[t * m + nfs + i], self.a[(t + 1) * m + nfs + i]);
+                        let (x, y) = (self.a[(start + t) * m + end + i], self.a[(start + t + 1) * m + end + i]);
                         w[t * mc + i] = x * a + y * b;
                         w[(t + 1) * mc + i] = x * b + y * c;
                     }
@@ -357,10 +382,10 @@ impl Front<'_> {
                 }
             }
         }
-        let (left, right) = self.a.split_at_mut(nfs * m);
-        let l21 = MatRef::from_column_major_slice_with_stride(&left[nfs..], mc, p, m);
+        let (left, right) = self.a.split_at_mut(end * m);
+        let l21 = MatRef::from_column_major_slice_with_stride(&left[start * m + end..], mc, p, m);
         let w = MatRef::from_column_major_slice_with_stride(w, mc, p, mc);
-        let cb = MatMut::from_column_major_slice_with_stride_mut(&mut right[nfs..], mc, mc, m);
+        let cb = MatMut::from_column_major_slice_with_stride_mut(&mut right[end..], mc, mc, m);
         matmul(
             cb,
             BlockStructure::TriangularLower,
