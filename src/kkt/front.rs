@@ -268,10 +268,10 @@ impl Front<'_> {
                         for (li, ai) in l[k + 1..m].iter_mut().zip(&self.a[k * m + k + 1..(k + 1) * m]) {
                             *li = ai * inv;
                         }
-                        for j in k + 1..end {
+                        for (j, stale) in failed.iter_mut().enumerate().take(end).skip(k + 1) {
                             let w = self.a[k * m + j];
                             if w != 0.0 {
-                                failed[j] = (false, false);
+                                *stale = (false, false);
                                 let col = &mut self.a[j * m..(j + 1) * m];
                                 for (x, li) in col[j..].iter_mut().zip(&l[j..m]) {
                                     *x -= li * w;
@@ -298,10 +298,10 @@ impl Front<'_> {
                             l[i] = x * p + y * q;
                             l[m + i] = x * q + y * rr;
                         }
-                        for j in k + 2..end {
+                        for (j, stale) in failed.iter_mut().enumerate().take(end).skip(k + 2) {
                             let (w0, w1) = (self.a[k * m + j], self.a[(k + 1) * m + j]);
                             if w0 != 0.0 || w1 != 0.0 {
-                                failed[j] = (false, false);
+                                *stale = (false, false);
                             }
                             let col = &mut self.a[j * m..(j + 1) * m];
                             for i in j..m {
