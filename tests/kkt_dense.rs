@@ -151,6 +151,17 @@ fn kkt_pairings(t: &Triplets, m: usize) -> [Pairing<'_>; 3] {
     [Pairing::None, Pairing::WeakDiagonal(&t.values), Pairing::Constraints { values: &t.values, rows: m }]
 }
 
+/// Asserts, for every way of analysing the KKT matrix `a` (as `t`, `m` constraint rows), the
+/// dense reference's inertia and a backward error below 1e-14.
+fn check_every_pairing(a: &DMatrix<f64>, t: &Triplets, m: usize, label: &str, rng: &mut StdRng) {
+    let expected = dense_inertia(a, 1e-13);
+    for pairing in kkt_pairings(t, m) {
+        let (inertia, residual) = check_solution(a, t, pairing, rng);
+        assert_eq!(inertia, expected, "{label}, {pairing:?}");
+        assert!(residual < 1e-14, "{label}, {pairing:?}: backward error {residual:e}");
+    }
+}
+
 /// The inertia, and the normwise backward error |A x - b| / (|A| |x| + |b|) (infinity norms) of
 /// the solver's solution of a random right-hand side.
 fn check_solution(a: &DMatrix<f64>, t: &Triplets, pairing: Pairing<'_>, rng: &mut StdRng) -> (Inertia, f64) {
@@ -199,12 +210,7 @@ fn kkt_matrices_with_an_empty_or_regularised_constraint_block_have_the_reference
             continue;
         }
         let t = Triplets::from_dense(&a, true, &mut rng);
-        let expected = dense_inertia(&a, 1e-13);
-        for pairing in kkt_pairings(&t, m) {
-            let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
-            assert_eq!(inertia, expected, "case {case} (n = {n}, m = {m}, delta {delta}, {pairing:?})");
-            assert!(residual < 1e-14, "case {case}: backward error {residual:e}");
-        }
+        check_every_pairing(&a, &t, m, &format!("case {case} (n = {n}, m = {m}, delta {delta})"), &mut rng);
     }
 }
 
@@ -238,12 +244,7 @@ fn kkt_matrices_with_fronts_of_several_panels_have_the_reference_inertia_and_sol
             continue;
         }
         let t = Triplets::from_dense(&a, true, &mut rng);
-        let expected = dense_inertia(&a, 1e-13);
-        for pairing in kkt_pairings(&t, m) {
-            let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
-            assert_eq!(inertia, expected, "case {case} (n = {n}, m = {m}, {pairing:?})");
-            assert!(residual < 1e-14, "case {case}, {pairing:?}: backward error {residual:e}");
-        }
+        check_every_pairing(&a, &t, m, &format!("case {case} (n = {n}, m = {m})"), &mut rng);
     }
 }
 

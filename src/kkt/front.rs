@@ -47,6 +47,15 @@ pub(super) struct PivotRule {
     pub root: bool,
 }
 
+/// What one partial factorisation works with: the pivoting rule, the front's variables (permuted
+/// with its rows), the pivots found (appended), and reusable buffers.
+pub(super) struct FrontJob<'a> {
+    pub rule: PivotRule,
+    pub order: &'a mut [usize],
+    pub pivots: &'a mut Vec<Pivot>,
+    pub scratch: &'a mut FrontScratch,
+}
+
 /// Fully summed columns per panel of the blocked factorisation.
 const PANEL: usize = 32;
 
@@ -198,47 +207,30 @@ impl Front<'_> {
         }
     }
 
-    /// Factorises as many fully summed variables as the rule allows, permuting `order` (the
-    /// front's variables) alike, and appends the pivots. On return columns `0..eliminated` hold
+    /// Factorises as many fully summed variables as the rule allows, permuting the job's `order`
+    /// (the front's variables) alike, and appends the pivots. On return columns `0..eliminated` hold
     /// L (unit diagonal implied, zero inside 2x2 blocks) and the trailing block holds the
     /// Schur complement, delayed variables first.
-    pub fn factor(
-        &mut self,
-        rule: PivotRule,
-        order: &mut [usize],
-        pivots: &mut Vec<Pivot>,
-        scratch: &mut FrontScratch,
-    ) -> FrontStats {
+    pub fn factor(&mut self, job: FrontJob<'_>) -> FrontStats {
         #[cfg(target_arch = "x86_64")]
         if std::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has just been found to support AVX2.
-            return unsafe { self.factor_avx2(rule, order, pivots, scratch) };
+            return unsafe { self.factor_avx2(job) };
         }
-        self.factor_any_cpu(rule, order, pivots, scratch)
+        self.factor_any_cpu(job)
     }
 
     /// [`Self::factor`] compiled for AVX2 (its loops then run four lanes wide).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn factor_avx2(
-        &mut self,
-        rule: PivotRule,
-        order: &mut [usize],
-        pivots: &mut Vec<Pivot>,
-        scratch: &mut FrontScratch,
-    ) -> FrontStats {
-        self.factor_any_cpu(rule, order, pivots, scratch)
+    unsafe fn factor_avx2(&mut self, job: FrontJob<'_>) -> FrontStats {
+        self.factor_any_cpu(job)
     }
 
     /// [`Self::factor`] for whatever CPU the caller is compiled for.
     #[inline(always)]
-    fn factor_any_cpu(
-        &mut self,
-        rule: PivotRule,
-        order: &mut [usize],
-        pivots: &mut Vec<Pivot>,
-        scratch: &mut FrontScratch,
-    ) -> FrontStats {
+    fn factor_any_cpu(&mut self, job: FrontJob<'_>) -> FrontStats {
+        let FrontJob { rule, order, pivots, scratch } = job;
         let m = self.m;
         let nfs = self.nfs;
         let mut stats = FrontStats::default();

@@ -5,7 +5,7 @@
 //! pivot there makes the matrix singular). The inertia is counted from the pivot blocks. Solves
 //! use the stored factors, with iterative refinement against the original matrix.
 
-use super::front::{Front, FrontScratch, FrontStats, Pivot, PivotRule};
+use super::front::{Front, FrontJob, FrontScratch, FrontStats, Pivot, PivotRule};
 use super::symbolic::{equilibrate, SymbolicLdl, NONE};
 
 /// Options of one numeric factorisation.
@@ -162,8 +162,8 @@ impl FrontWorker {
 
         let root = symbolic.sn_parent[s] == NONE;
         let mut pivots = Vec::new();
-        let stats: FrontStats =
-            Front { m, nfs, a: &mut a[..m * m] }.factor(rule(root), &mut vars, &mut pivots, &mut self.scratch);
+        let job = FrontJob { rule: rule(root), order: &mut vars, pivots: &mut pivots, scratch: &mut self.scratch };
+        let stats: FrontStats = Front { m, nfs, a: &mut a[..m * m] }.factor(job);
         let p = stats.eliminated;
         self.inertia.negative += stats.negative;
         self.inertia.zero += stats.zero;
