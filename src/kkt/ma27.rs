@@ -16,8 +16,8 @@
 //! needed, -99 an internal failure), INFO(15) the number of negative eigenvalues; INFO(5)/INFO(6)
 //! of `ma27ad` ask for the least storage (the factors live here, not in A and IW). The pivot
 //! tolerance CNTL(1), which Ipopt raises when it asks for more accuracy (ma27_pivtol up to
-//! ma27_pivtolmax), is the threshold of the pivot test; a raised tolerance also allows more
-//! refinement steps in the solves. No panic crosses into C: each entry point catches it and
+//! ma27_pivtolmax), is the threshold of the pivot test; the solves refine only once it has been
+//! raised (up to 6 steps; before, Ipopt's own refinement of the full system suffices). No panic crosses into C: each entry point catches it and
 //! reports an error (a solve that cannot run returns NaN, which Ipopt rejects).
 //!
 //! Capture: with the environment variable `GAITOPT_KKT_CAPTURE` naming a directory, every
