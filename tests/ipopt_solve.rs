@@ -134,6 +134,40 @@ fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
 }
 
 #[test]
+fn a_scaled_warm_start_from_the_optimum_starts_dual_feasible() {
+    // x1 sits on its lower bound with a multiplier near 1.09; with a variable scale of 10 Ipopt
+    // 3.11 would start it 100 times too large unless the wrapper compensates.
+    let scaling = Scaling { objective: 1.0, x: vec![10.0, 0.5, 2.0, 0.25], g: vec![1.0, 1.0] };
+    let mut cold_problem = Hs071 { scaling: Some(scaling.clone()), ..Hs071::default() };
+    let cold = Solver::new().option_int("print_level", 0).solve(&mut cold_problem).unwrap();
+    assert_eq!(cold.status, Status::SolveSucceeded);
+    let mut warm_problem = Hs071 {
+        start: cold.x.clone().try_into().unwrap(),
+        multipliers: Some((
+            cold.z_lower.clone().try_into().unwrap(),
+            cold.z_upper.clone().try_into().unwrap(),
+            cold.lambda.clone().try_into().unwrap(),
+        )),
+        scaling: Some(scaling),
+    };
+    let mut first_dual_infeasibility = f64::NAN;
+    let warm = Solver::new()
+        .option_int("print_level", 0)
+        .option_num("warm_start_bound_push", 1e-9)
+        .option_num("warm_start_mult_bound_push", 1e-9)
+        .on_iteration(|info| {
+            if info.iteration == 0 {
+                first_dual_infeasibility = info.dual_infeasibility;
+            }
+            true
+        })
+        .solve(&mut warm_problem)
+        .unwrap();
+    assert_eq!(warm.status, Status::SolveSucceeded);
+    assert!(first_dual_infeasibility < 1e-5, "dual infeasibility at the start {first_dual_infeasibility:e}");
+}
+
+#[test]
 fn check_derivatives_finds_hs071_and_the_full_ring_clean() {
     let options = DerivativeCheckOptions::default();
     let report = check_derivatives(&mut Hs071::default(), &options).unwrap();
