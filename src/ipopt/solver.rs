@@ -304,20 +304,11 @@ impl<'a> Solver<'a> {
             .chain(scaling)
             .map(|(name, value)| (name.to_owned(), OptionValue::Str(value.to_owned())));
         // gaitopt's solver reads its pivot threshold from ma27_pivtol; Ipopt's default for MA27
-        // (1e-8) lets its solves lose up to 1e-8 of backward error, 1e-6 keeps them near 1e-11,
-        // accurate enough that Ipopt need not refine every solve (it still does when its
-        // residual test asks).
-        let faer_defaults = (self.linear_solver == LinearSolver::Faer)
-            .then(|| {
-                [
-                    ("ma27_pivtol".to_owned(), OptionValue::Num(FAER_PIVOT_THRESHOLD)),
-                    ("min_refinement_steps".to_owned(), OptionValue::Int(0)),
-                ]
-            })
-            .into_iter()
-            .flatten();
+        // (1e-8) lets its solves lose up to 1e-8 of backward error, 1e-6 keeps them near 1e-11.
+        let pivot_threshold = (self.linear_solver == LinearSolver::Faer)
+            .then(|| ("ma27_pivtol".to_owned(), OptionValue::Num(FAER_PIVOT_THRESHOLD)));
         defaults
-            .chain(faer_defaults)
+            .chain(pivot_threshold)
             .collect::<Vec<_>>()
             .iter()
             .chain(&self.options)
