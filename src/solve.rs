@@ -220,6 +220,19 @@ pub fn solve_prepared(
         LinearSolverSpec::Mumps => LinearSolver::Mumps,
         LinearSolverSpec::Faer => LinearSolver::Faer,
     });
+    if !warm {
+        // The warm-start block is checked even by a start that does not use it, so that a bad
+        // entry is reported by the file's first solve rather than by a later warm start.
+        let invalid = |reason: String| SolveError::Option {
+            file: problem.path.clone(),
+            reason: format!("field warm_start_ipopt: {reason}"),
+        };
+        let mut check = Solver::new();
+        for (name, value) in &problem.file.warm_start_ipopt {
+            check = apply_option(check, name, value).map_err(invalid)?;
+        }
+        check.check_options().map_err(|e| invalid(e.to_string()))?;
+    }
     let warm_options = if warm { problem.file.warm_start_ipopt.iter().collect() } else { Vec::new() };
     let overrides = options.ipopt_overrides.iter().map(|(n, v)| (n, v));
     for (name, value) in problem.file.ipopt.iter().chain(warm_options).chain(overrides) {

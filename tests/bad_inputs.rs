@@ -138,6 +138,11 @@ fn bad_problem_files_name_the_field_and_the_limit() {
             Box::new(|p| p["ipopt"]["warm_start_target_mu"] = json!(1e-4)),
             &["warm_start_target_mu", "unsupported"],
         ),
+        (
+            "bad_warm_start_option",
+            Box::new(|p| p["warm_start_ipopt"]["warm_start_bound_push"] = json!(-1.0)),
+            &["warm_start_ipopt", "warm_start_bound_push"],
+        ),
         ("no_groups", Box::new(|p| p["contact_groups"] = json!([])), &["contact_groups"]),
         (
             "unknown_stance",
