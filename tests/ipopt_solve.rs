@@ -106,15 +106,7 @@ fn warm_start_from_the_optimum_takes_fewer_iterations_than_the_cold_start() {
     let cold = Solver::new().option_int("print_level", 0).solve(&mut cold_problem).unwrap();
     assert_eq!(cold.status, Status::SolveSucceeded);
 
-    let mut warm_problem = Hs071 {
-        start: cold.x.clone().try_into().unwrap(),
-        multipliers: Some((
-            cold.z_lower.clone().try_into().unwrap(),
-            cold.z_upper.clone().try_into().unwrap(),
-            cold.lambda.clone().try_into().unwrap(),
-        )),
-        scaling: None,
-    };
+    let mut warm_problem = Hs071::warm_from(&cold, None);
     let warm = Solver::new()
         .option_int("print_level", 0)
         .option_num("mu_init", 1e-9)
@@ -141,15 +133,7 @@ fn a_scaled_warm_start_from_the_optimum_starts_dual_feasible() {
     let mut cold_problem = Hs071 { scaling: Some(scaling.clone()), ..Hs071::default() };
     let cold = Solver::new().option_int("print_level", 0).solve(&mut cold_problem).unwrap();
     assert_eq!(cold.status, Status::SolveSucceeded);
-    let mut warm_problem = Hs071 {
-        start: cold.x.clone().try_into().unwrap(),
-        multipliers: Some((
-            cold.z_lower.clone().try_into().unwrap(),
-            cold.z_upper.clone().try_into().unwrap(),
-            cold.lambda.clone().try_into().unwrap(),
-        )),
-        scaling: Some(scaling),
-    };
+    let mut warm_problem = Hs071::warm_from(&cold, Some(scaling));
     let mut first_dual_infeasibility = f64::NAN;
     let warm = Solver::new()
         .option_int("print_level", 0)

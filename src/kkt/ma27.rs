@@ -55,10 +55,10 @@ struct Session {
 
 static SESSIONS: Mutex<Vec<Session>> = Mutex::new(Vec::new());
 static CAPTURED: AtomicUsize = AtomicUsize::new(0);
-/// The NLP's number of constraints during a solve ([`UNKNOWN`] otherwise): the trailing rows of
-/// every KKT matrix Ipopt hands over, the ones the ordering pairs.
-static CONSTRAINT_ROWS: AtomicUsize = AtomicUsize::new(UNKNOWN);
-const UNKNOWN: usize = usize::MAX;
+/// The NLP's number of constraints during a solve: the trailing rows of every KKT matrix Ipopt
+/// hands over, the ones the ordering pairs (the adapter is registered only by a solve, which
+/// sets it first).
+static CONSTRAINT_ROWS: AtomicUsize = AtomicUsize::new(0);
 
 /// Tells the coming sessions how many constraints the NLP has (the wrapper, before a solve).
 pub(crate) fn begin_sessions(constraints: usize) {
@@ -68,7 +68,7 @@ pub(crate) fn begin_sessions(constraints: usize) {
 /// Drops every session (their factors); called by the wrapper after each solve.
 pub(crate) fn end_sessions() {
     SESSIONS.lock().unwrap_or_else(PoisonError::into_inner).clear();
-    CONSTRAINT_ROWS.store(UNKNOWN, Ordering::SeqCst);
+    CONSTRAINT_ROWS.store(0, Ordering::SeqCst);
 }
 
 fn sessions() -> std::sync::MutexGuard<'static, Vec<Session>> {
@@ -201,10 +201,7 @@ pub(crate) unsafe extern "C" fn ma27bd(
         let first = *session.first_pivtol.get_or_insert(pivtol);
         let raised = pivtol > first;
         if session.symbolic.is_none() || (raised && session.refine_steps != REFINE_STEPS[1]) {
-            let pairing = match CONSTRAINT_ROWS.load(Ordering::SeqCst) {
-                UNKNOWN => Pairing::WeakDiagonal(values),
-                rows => Pairing::Constraints { values, rows },
-            };
+            let pairing = Pairing::Constraints { values, rows: CONSTRAINT_ROWS.load(Ordering::SeqCst) };
             let symbolic = SymbolicLdl::analyse(session.n, &session.rows, &session.cols, pairing)
                 .map_err(|_| (INTERNAL_ERROR, 0))?;
             session.symbolic = Some(symbolic);

@@ -29,6 +29,21 @@ impl Default for Hs071 {
     }
 }
 
+impl Hs071 {
+    /// A warm start from a solution of HS071: its point and multipliers, with `scaling`.
+    pub fn warm_from(solution: &Solution, scaling: Option<Scaling>) -> Self {
+        Hs071 {
+            start: solution.x.clone().try_into().unwrap(),
+            multipliers: Some((
+                solution.z_lower.clone().try_into().unwrap(),
+                solution.z_upper.clone().try_into().unwrap(),
+                solution.lambda.clone().try_into().unwrap(),
+            )),
+            scaling,
+        }
+    }
+}
+
 impl Nlp for Hs071 {
     fn scaling(&self) -> Option<Scaling> {
         self.scaling.clone()
