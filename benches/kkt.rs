@@ -22,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use gaitopt::ipopt::Nlp;
-use gaitopt::kkt::{FactorOptions, Pairing, SymbolicLdl};
+use gaitopt::kkt::{FactorOptions, NumericLdl, Pairing, SymbolicLdl};
 use gaitopt::problem::Problem;
 use gaitopt::solve::{prepare, solve, SolveOptions};
 
@@ -201,11 +201,11 @@ fn main() {
     let options = FactorOptions { pivot_threshold: 1e-6, ..Default::default() };
     let (mut ff, mut fs, mut mf, mut ms) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut inertia_agree, mut faer_worst, mut mumps_worst, mut entries, mut delays) = (0, 0.0f64, 0.0f64, 0, 0);
+    // Each factorisation reuses the previous one's storage, as the solver does inside Ipopt.
+    let mut numeric = NumericLdl::default();
     for m in &matrices {
         let rhs: Vec<f64> = (0..m.n).map(|i| ((i * 7919) % 13) as f64 - 6.0).collect();
-        let mut numeric = None;
-        ff.push(best_of(3, || numeric = Some(symbolic.factor(&m.values, options))));
-        let numeric = numeric.unwrap();
+        ff.push(best_of(3, || numeric = symbolic.refactor(&m.values, options, std::mem::take(&mut numeric))));
         entries += numeric.factor_entries();
         delays += numeric.delayed_pivots();
         let mut x = rhs.clone();

@@ -340,3 +340,37 @@ fn a_pattern_with_an_index_outside_the_matrix_is_an_error() {
     let err = SymbolicLdl::analyse(3, &[0, 1], &[0], Pairing::None).unwrap_err();
     assert_eq!(err, KktError::LengthMismatch { rows: 2, cols: 1 });
 }
+
+#[test]
+fn a_refactorisation_in_reused_storage_equals_a_fresh_factorisation() {
+    // Storage left by a larger matrix of another pattern (fronts, stacks and positions of other
+    // sizes), then by the same pattern with other values: neither may leak into the factors.
+    let mut rng = StdRng::seed_from_u64(67);
+    let big = random_kkt(85, 45, 0.0, &mut rng);
+    let big = Triplets::from_dense(&big, true, &mut rng);
+    let (stages, vars, cons) = (48, 12, 8);
+    let a = chain_kkt(stages, vars, cons, &mut rng);
+    let t = Triplets::from_dense(&a, true, &mut rng);
+    let other: Vec<f64> = t.values.iter().map(|v| v * rng.random_range(0.5..2.0)).collect();
+    let symbolic_big = SymbolicLdl::analyse(big.n, &big.rows, &big.cols, Pairing::None).unwrap();
+    let pairing = Pairing::Constraints { values: &t.values, rows: stages * cons };
+    let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, pairing).unwrap();
+    assert!(symbolic.parallel_subtrees() >= 2, "{} subtrees", symbolic.parallel_subtrees());
+
+    let b: Vec<f64> = (0..t.n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let solve = |numeric: &gaitopt::kkt::NumericLdl| {
+        let mut x = b.clone();
+        numeric.solve_once(&symbolic, &mut x);
+        x
+    };
+    let options = FactorOptions::default();
+    let fresh = symbolic.factor(&t.values, options);
+    let after_big = symbolic.refactor(&t.values, options, symbolic_big.factor(&big.values, options));
+    let after_other = symbolic.refactor(&t.values, options, symbolic.factor(&other, options));
+    for (label, numeric) in [("after another pattern", &after_big), ("after other values", &after_other)] {
+        assert_eq!(numeric.inertia(), fresh.inertia(), "{label}");
+        assert_eq!(numeric.factor_entries(), fresh.factor_entries(), "{label}");
+        assert_eq!(solve(numeric), solve(&fresh), "{label}");
+    }
+    assert_eq!(fresh.inertia(), dense_inertia(&a, 1e-13));
+}

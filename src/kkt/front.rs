@@ -60,7 +60,7 @@ pub(super) struct FrontJob<'a> {
 const PANEL: usize = 32;
 
 /// Buffers a front's factorisation reuses from one front to the next.
-#[derive(Debug, Default)]
+#[derive(Debug, Clone, Default)]
 pub(super) struct FrontScratch {
     /// The new L column(s) of a pivot.
     l: Vec<f64>,

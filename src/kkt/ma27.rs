@@ -208,7 +208,9 @@ pub(crate) unsafe extern "C" fn ma27bd(
         }
         session.refine_steps = REFINE_STEPS[usize::from(raised)];
         let symbolic = session.symbolic.as_ref().ok_or((INTERNAL_ERROR, 0))?;
-        let numeric = symbolic.factor(values, FactorOptions { pivot_threshold: pivtol, ..Default::default() });
+        let options = FactorOptions { pivot_threshold: pivtol, ..Default::default() };
+        // The previous factors' storage is reused (their values are no longer needed).
+        let numeric = symbolic.refactor(values, options, session.numeric.take().unwrap_or_default());
         let outcome = (numeric.is_singular(), numeric.rank(), numeric.inertia().negative);
         session.numeric = Some(numeric);
         // SAFETY: IW has liw >= 2 entries.

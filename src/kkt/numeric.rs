@@ -35,21 +35,50 @@ pub struct Inertia {
     pub zero: usize,
 }
 
-/// The factors of one supernode's front.
-#[derive(Debug, Clone)]
-struct NodeFactor {
-    /// The front's variables (permuted numbering), pivots first in pivot order.
+/// The factors one thread produced, front after front: the fronts' variables (permuted
+/// numbering, pivots first in pivot order), their L columns (column-major, as many rows as the
+/// front has variables) and the inverted D blocks (one entry per pivot, a 2x2 block twice).
+/// Kept from one factorisation to the next, so that a refactorisation allocates nothing.
+#[derive(Debug, Clone, Default)]
+struct FactorPart {
     vars: Vec<usize>,
-    /// L columns of the pivots, `vars.len()` rows each, column-major.
+    /// L columns; `l_used` entries are in use (the rest is space a front was assembled in).
     l: Vec<f64>,
-    /// The inverted D blocks, one entry per pivot (a 2x2 block twice).
+    l_used: usize,
     pivots: Vec<Pivot>,
 }
 
+impl FactorPart {
+    fn clear(&mut self) {
+        self.vars.clear();
+        self.l_used = 0;
+        self.pivots.clear();
+    }
+}
+
+/// Where one supernode's factors are in the parts.
+#[derive(Debug, Clone, Copy, Default)]
+struct NodeFactor {
+    /// Which part holds them.
+    part: usize,
+    /// First of the front's variables in the part, and their number.
+    vars: usize,
+    m: usize,
+    /// First L entry (the pivots' columns, `m` entries each).
+    l: usize,
+    /// First pivot, and the number of pivots.
+    pivots: usize,
+    eliminated: usize,
+}
+
 /// A numeric LDL^T factorisation with its inertia.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct NumericLdl {
+    /// The factors, by supernode.
     nodes: Vec<NodeFactor>,
+    parts: Vec<FactorPart>,
+    /// The working buffers of the threads that made them, for the next factorisation.
+    buffers: Vec<WorkerBuffers>,
     /// The symmetric scaling S of the factorised matrix S A S (caller's order).
     scale: Vec<f64>,
     /// The compressed lower triangle of S A S that was factorised (for refinement).
@@ -61,35 +90,47 @@ pub struct NumericLdl {
     factor_entries: usize,
 }
 
-/// A contribution block waiting for its parent: variables (delayed ones first) and where its
-/// lower triangle (column-major, square) starts in the stack of block values.
+/// A contribution block waiting for its parent: where its variables (delayed ones first) start
+/// in the stack of block variables, how many there are, and where its lower triangle
+/// (column-major, square) starts in the stack of block values.
+#[derive(Debug, Clone, Copy)]
 struct Contribution {
-    vars: Vec<usize>,
+    vars: usize,
+    len: usize,
     delayed: usize,
     offset: usize,
 }
 
-/// A contribution block with its own values, handed from one thread to another.
+/// A contribution block with its own variables and values, handed from one thread to another.
 struct OwnedContribution {
     vars: Vec<usize>,
     delayed: usize,
     values: Vec<f64>,
 }
 
-/// What one thread needs to factorise fronts in postorder, and what it has found.
-struct FrontWorker {
+/// What a thread works with while it factorises fronts, kept for the next factorisation.
+#[derive(Debug, Clone, Default)]
+struct WorkerBuffers {
     /// The contribution blocks waiting for their parents, as a stack: in postorder the
     /// children of a supernode are exactly the blocks on top when it is reached.
     stack: Vec<Contribution>,
-    /// The stacked blocks' values.
+    /// The stacked blocks' variables and values.
+    stack_vars: Vec<usize>,
     stack_values: Vec<f64>,
     /// Position of each variable in the current front ([`NONE`] outside it).
     pos: Vec<usize>,
+    /// A child block's positions in the current front.
+    map: Vec<usize>,
     scratch: FrontScratch,
-    /// One front buffer for all fronts (large fresh allocations would be mapped and faulted
-    /// in anew for every front).
-    a: Vec<f64>,
-    /// The factors, by supernode.
+}
+
+/// One thread's factorisation of fronts in postorder, and what it has found.
+struct FrontWorker {
+    /// Which part of the factorisation this thread fills.
+    id: usize,
+    part: FactorPart,
+    buffers: WorkerBuffers,
+    /// Where the factors of each supernode factorised here are.
     nodes: Vec<(usize, NodeFactor)>,
     inertia: Inertia,
     delayed: usize,
@@ -97,36 +138,38 @@ struct FrontWorker {
 }
 
 impl FrontWorker {
-    fn new(n: usize) -> Self {
-        FrontWorker {
-            stack: Vec::new(),
-            stack_values: Vec::new(),
-            pos: vec![NONE; n],
-            scratch: FrontScratch::default(),
-            a: Vec::new(),
-            nodes: Vec::new(),
-            inertia: Inertia::default(),
-            delayed: 0,
-            entries: 0,
+    /// A worker for part `id` of a matrix of order `n`, with the storage of an earlier one.
+    fn new(id: usize, n: usize, mut part: FactorPart, mut buffers: WorkerBuffers) -> Self {
+        part.clear();
+        buffers.stack.clear();
+        buffers.stack_vars.clear();
+        buffers.stack_values.clear();
+        if buffers.pos.len() != n {
+            buffers.pos.clear();
+            buffers.pos.resize(n, NONE);
         }
+        FrontWorker { id, part, buffers, nodes: Vec::new(), inertia: Inertia::default(), delayed: 0, entries: 0 }
     }
 
     /// Assembles and partially factorises the front of supernode `s`, whose children's blocks
-    /// are on top of the stack, and leaves its own block there (unless it is a root).
+    /// are on top of the stack, and leaves its own block there (unless it is a root). The front
+    /// is assembled where its L columns are to stay, after the part's earlier factors.
     fn front(&mut self, symbolic: &SymbolicLdl, s: usize, compressed: &[f64], rule: impl Fn(bool) -> PivotRule) {
+        let FrontWorker { part, buffers, .. } = self;
+        let WorkerBuffers { stack, stack_vars, stack_values, pos, map, scratch } = buffers;
         let nchildren = symbolic.sn_child_ptr[s + 1] - symbolic.sn_child_ptr[s];
-        let children = self.stack.len() - nchildren..self.stack.len();
+        let children = stack.len() - nchildren..stack.len();
         let own = symbolic.sn_start[s]..symbolic.sn_start[s + 1];
         let below = &symbolic.sn_rows[symbolic.sn_row_ptr[s]..symbolic.sn_row_ptr[s + 1]];
-        let mut vars = Vec::new();
-        for cb in &self.stack[children.clone()] {
-            vars.extend_from_slice(&cb.vars[..cb.delayed]);
+        let first_var = part.vars.len();
+        for cb in &stack[children.clone()] {
+            part.vars.extend_from_slice(&stack_vars[cb.vars..cb.vars + cb.delayed]);
         }
-        let nfs = vars.len() + own.len();
-        vars.extend(own.clone());
-        vars.extend_from_slice(below);
+        let nfs = part.vars.len() - first_var + own.len();
+        part.vars.extend(own.clone());
+        part.vars.extend_from_slice(below);
+        let vars = &mut part.vars[first_var..];
         let m = vars.len();
-        let pos = &mut self.pos;
         for (p, &g) in vars.iter().enumerate() {
             pos[g] = p;
         }
@@ -135,8 +178,11 @@ impl FrontWorker {
         // permuted index within the own columns and the rows below, and a child's variables
         // (its delayed ones, then its rows) land in increasing positions, so every entry
         // assembled below has its row position at least its column position.
-        let a = &mut self.a;
-        a.resize(m * m, 0.0);
+        let first_l = part.l_used;
+        if part.l.len() < first_l + m * m {
+            part.l.resize(first_l + m * m, 0.0);
+        }
+        let a = &mut part.l[first_l..first_l + m * m];
         for j in 0..m {
             a[j * m + j..(j + 1) * m].fill(0.0);
         }
@@ -146,11 +192,13 @@ impl FrontWorker {
                 col[pos[i]] += compressed[slot];
             }
         }
-        let children_values = self.stack.get(children.start).map_or(self.stack_values.len(), |cb| cb.offset);
-        for cb in self.stack.drain(children) {
-            let mc = cb.vars.len();
-            let block = &self.stack_values[cb.offset..cb.offset + mc * mc];
-            let map: Vec<usize> = cb.vars.iter().map(|&g| pos[g]).collect();
+        let (children_vars, children_values) =
+            stack.get(children.start).map_or((stack_vars.len(), stack_values.len()), |cb| (cb.vars, cb.offset));
+        for cb in stack.drain(children) {
+            let mc = cb.len;
+            let block = &stack_values[cb.offset..cb.offset + mc * mc];
+            map.clear();
+            map.extend(stack_vars[cb.vars..cb.vars + mc].iter().map(|&g| pos[g]));
             for jb in 0..mc {
                 let col = &mut a[map[jb] * m..(map[jb] + 1) * m];
                 for (&target, &v) in map[jb..].iter().zip(&block[jb * mc + jb..(jb + 1) * mc]) {
@@ -158,12 +206,13 @@ impl FrontWorker {
                 }
             }
         }
-        self.stack_values.truncate(children_values);
+        stack_vars.truncate(children_vars);
+        stack_values.truncate(children_values);
 
         let root = symbolic.sn_parent[s] == NONE;
-        let mut pivots = Vec::new();
-        let job = FrontJob { rule: rule(root), order: &mut vars, pivots: &mut pivots, scratch: &mut self.scratch };
-        let stats: FrontStats = Front { m, nfs, a: &mut a[..m * m] }.factor(job);
+        let first_pivot = part.pivots.len();
+        let job = FrontJob { rule: rule(root), order: vars, pivots: &mut part.pivots, scratch };
+        let stats: FrontStats = Front { m, nfs, a }.factor(job);
         let p = stats.eliminated;
         self.inertia.negative += stats.negative;
         self.inertia.zero += stats.zero;
@@ -171,43 +220,51 @@ impl FrontWorker {
         self.delayed += nfs - p;
         self.entries += p * m - p * (p.saturating_sub(1)) / 2;
 
-        for &g in &vars {
+        let vars = &part.vars[first_var..];
+        for &g in vars {
             pos[g] = NONE;
         }
         if !root {
             let mc = m - p;
-            let offset = self.stack_values.len();
-            self.stack_values.resize(offset + mc * mc, 0.0);
+            let a = &part.l[first_l..first_l + m * m];
+            let offset = stack_values.len();
+            stack_values.resize(offset + mc * mc, 0.0);
             for j in 0..mc {
-                self.stack_values[offset + j * mc + j..offset + (j + 1) * mc]
+                stack_values[offset + j * mc + j..offset + (j + 1) * mc]
                     .copy_from_slice(&a[(p + j) * m + p + j..(p + j + 1) * m]);
             }
-            self.stack.push(Contribution { vars: vars[p..].to_vec(), delayed: nfs - p, offset });
+            stack.push(Contribution { vars: stack_vars.len(), len: mc, delayed: nfs - p, offset });
+            stack_vars.extend_from_slice(&vars[p..]);
         }
-        self.nodes.push((s, NodeFactor { vars, l: a[..p * m].to_vec(), pivots }));
+        part.l_used = first_l + p * m;
+        let node = NodeFactor { part: self.id, vars: first_var, m, l: first_l, pivots: first_pivot, eliminated: p };
+        self.nodes.push((s, node));
     }
 
-    /// The block on top of the stack, taken off with its values, if the supernode whose block
-    /// it would be has a parent (`parent` not [`NONE`]).
+    /// The block on top of the stack, taken off with its variables and values, if the supernode
+    /// whose block it would be has a parent (`parent` not [`NONE`]).
     fn pop_owned(&mut self, parent: usize) -> Option<OwnedContribution> {
         if parent == NONE {
             return None;
         }
-        let cb = self.stack.pop()?;
-        let values = self.stack_values.split_off(cb.offset);
-        Some(OwnedContribution { vars: cb.vars, delayed: cb.delayed, values })
+        let b = &mut self.buffers;
+        let cb = b.stack.pop()?;
+        let vars = b.stack_vars.split_off(cb.vars);
+        let values = b.stack_values.split_off(cb.offset);
+        Some(OwnedContribution { vars, delayed: cb.delayed, values })
     }
 
     /// Puts a block from another thread on top of the stack.
     fn push_owned(&mut self, block: OwnedContribution) {
-        let offset = self.stack_values.len();
-        self.stack_values.extend_from_slice(&block.values);
-        self.stack.push(Contribution { vars: block.vars, delayed: block.delayed, offset });
+        let b = &mut self.buffers;
+        let (vars, offset) = (b.stack_vars.len(), b.stack_values.len());
+        b.stack_vars.extend_from_slice(&block.vars);
+        b.stack_values.extend_from_slice(&block.values);
+        b.stack.push(Contribution { vars, len: block.vars.len(), delayed: block.delayed, offset });
     }
 
-    /// Takes over another worker's factors and counts.
-    fn absorb(&mut self, other: FrontWorker) {
-        self.nodes.extend(other.nodes);
+    /// Adds another worker's counts to this one's.
+    fn add_counts(&mut self, other: &FrontWorker) {
         self.inertia.positive += other.inertia.positive;
         self.inertia.negative += other.inertia.negative;
         self.inertia.zero += other.inertia.zero;
@@ -223,8 +280,18 @@ impl SymbolicLdl {
     /// # Panics
     /// If `values` does not have one entry per triplet.
     pub fn factor(&self, values: &[f64], options: FactorOptions) -> NumericLdl {
+        self.refactor(values, options, NumericLdl::default())
+    }
+
+    /// Like [`Self::factor`], in the storage of an earlier factorisation (of any matrix), which
+    /// it consumes: once the storage has grown to the factors' size, factorising again
+    /// allocates nothing.
+    ///
+    /// # Panics
+    /// If `values` does not have one entry per triplet.
+    pub fn refactor(&self, values: &[f64], options: FactorOptions, reuse: NumericLdl) -> NumericLdl {
         assert_eq!(values.len(), self.nz, "one value per triplet");
-        let mut compressed = Vec::new();
+        let NumericLdl { mut nodes, parts, buffers, values: mut compressed, .. } = reuse;
         self.compress_values(values, &mut compressed);
         let scale = equilibrate(self.n, &self.col_ptr, &self.row_idx, &mut compressed);
         let norm = compressed.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -233,14 +300,18 @@ impl SymbolicLdl {
 
         let rule = |root| PivotRule { threshold, zero_tol, root };
         let schedule = &self.schedule;
-        let mut main = FrontWorker::new(self.n);
+        let (mut parts, mut buffers) = (parts.into_iter(), buffers.into_iter());
+        let mut worker =
+            |id| FrontWorker::new(id, self.n, parts.next().unwrap_or_default(), buffers.next().unwrap_or_default());
+        let mut main = worker(0);
+        let mut workers = Vec::with_capacity(2);
         // The independent subtrees of the schedule are factorised by two threads, each subtree's
-        // contribution block kept for the rest of the tree, which is factorised here and meets
-        // each block when it reaches the subtree's root (where the sequential order has it).
+        // contribution block kept for the rest of the tree, which the first thread factorises
+        // after its subtrees and which meets each block when it reaches the subtree's root
+        // (where the sequential order has it).
         let mut blocks: Vec<Option<OwnedContribution>> = (0..schedule.root_of.len()).map(|_| None).collect();
         if !schedule.root_of.is_empty() {
-            let bin = |b: usize| {
-                let mut worker = FrontWorker::new(self.n);
+            let bin = |worker: &mut FrontWorker, b: usize| {
                 let mut found = Vec::new();
                 for &t in &schedule.bins[b] {
                     let root = schedule.root_of[t];
@@ -249,21 +320,21 @@ impl SymbolicLdl {
                     }
                     found.push((t, worker.pop_owned(self.sn_parent[root])));
                 }
-                (worker, found)
+                found
             };
+            let mut second = worker(1);
             // A thread of its own for the second bin (rayon's pool would keep spinning on the
             // other core while Ipopt carries on alone).
-            let (first, second) = std::thread::scope(|scope| {
-                let second = scope.spawn(|| bin(1));
-                let first = bin(0);
-                (first, second.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+            let (first_found, second_found) = std::thread::scope(|scope| {
+                let handle = scope.spawn(|| bin(&mut second, 1));
+                let first = bin(&mut main, 0);
+                (first, handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
             });
-            for (worker, found) in [first, second] {
-                for (t, block) in found {
-                    blocks[t] = block;
-                }
-                main.absorb(worker);
+            for (t, block) in first_found.into_iter().chain(second_found) {
+                blocks[t] = block;
             }
+            main.add_counts(&second);
+            workers.push(second);
         }
         for s in 0..self.supernodes() {
             match schedule.subtree_of.get(s).copied().unwrap_or(NONE) {
@@ -276,10 +347,19 @@ impl SymbolicLdl {
                 _ => {}
             }
         }
-        let FrontWorker { mut nodes, inertia, delayed: delayed_total, entries: factor_entries, .. } = main;
-        nodes.sort_unstable_by_key(|(s, _)| *s);
-        let nodes = nodes.into_iter().map(|(_, node)| node).collect();
-        NumericLdl { nodes, scale, values: compressed, norm, inertia, delayed: delayed_total, factor_entries }
+        let (inertia, delayed, factor_entries) = (main.inertia, main.delayed, main.entries);
+        workers.insert(0, main);
+        nodes.clear();
+        nodes.resize(self.supernodes(), NodeFactor::default());
+        let (mut parts, mut buffers) = (Vec::with_capacity(2), Vec::with_capacity(2));
+        for w in workers {
+            for (s, node) in w.nodes {
+                nodes[s] = node;
+            }
+            parts.push(w.part);
+            buffers.push(w.buffers);
+        }
+        NumericLdl { nodes, parts, buffers, scale, values: compressed, norm, inertia, delayed, factor_entries }
     }
 }
 
@@ -348,21 +428,22 @@ impl NumericLdl {
         let mut y: Vec<f64> = (0..n).map(|i| rhs[symbolic.perm[i]]).collect();
         let mut local = Vec::new();
         for node in &self.nodes {
-            let m = node.vars.len();
+            let (vars, l, pivots) = self.factors(node);
+            let m = node.m;
             local.clear();
-            local.extend(node.vars.iter().map(|&g| y[g]));
-            for t in 0..node.pivots.len() {
+            local.extend(vars.iter().map(|&g| y[g]));
+            for t in 0..pivots.len() {
                 let v = local[t];
                 if v != 0.0 {
-                    let col = &node.l[t * m..(t + 1) * m];
+                    let col = &l[t * m..(t + 1) * m];
                     for (x, l) in local[t + 1..].iter_mut().zip(&col[t + 1..]) {
                         *x -= l * v;
                     }
                 }
             }
             let mut t = 0;
-            while t < node.pivots.len() {
-                match node.pivots[t] {
+            while t < pivots.len() {
+                match pivots[t] {
                     Pivot::One(inv) => {
                         local[t] *= inv;
                         t += 1;
@@ -375,25 +456,37 @@ impl NumericLdl {
                     }
                 }
             }
-            for (&g, &v) in node.vars.iter().zip(&local) {
+            for (&g, &v) in vars.iter().zip(&local) {
                 y[g] = v;
             }
         }
         for node in self.nodes.iter().rev() {
-            let m = node.vars.len();
+            let (vars, l, pivots) = self.factors(node);
+            let m = node.m;
             local.clear();
-            local.extend(node.vars.iter().map(|&g| y[g]));
-            for t in (0..node.pivots.len()).rev() {
-                let col = &node.l[t * m..(t + 1) * m];
+            local.extend(vars.iter().map(|&g| y[g]));
+            for t in (0..pivots.len()).rev() {
+                let col = &l[t * m..(t + 1) * m];
                 local[t] -= dot(&col[t + 1..m], &local[t + 1..m]);
             }
-            for (&g, &v) in node.vars.iter().zip(&local).take(node.pivots.len()) {
+            for (&g, &v) in vars.iter().zip(&local).take(pivots.len()) {
                 y[g] = v;
             }
         }
         for (i, &v) in y.iter().enumerate() {
             rhs[symbolic.perm[i]] = v;
         }
+    }
+
+    /// A node's variables, L columns and pivots.
+    #[inline(always)]
+    fn factors(&self, node: &NodeFactor) -> (&[usize], &[f64], &[Pivot]) {
+        let part = &self.parts[node.part];
+        (
+            &part.vars[node.vars..node.vars + node.m],
+            &part.l[node.l..node.l + node.eliminated * node.m],
+            &part.pivots[node.pivots..node.pivots + node.eliminated],
+        )
     }
 
     /// Backward error `|c - (S A S) y|_inf / (|S A S|_max |y|_1 + |c|_inf)` of a solution of the

@@ -402,14 +402,26 @@ pub(super) fn equilibrate(n: usize, col_ptr: &[usize], row_idx: &[usize], values
         largest.fill(0.0);
         for c in 0..n {
             let range = col_ptr[c]..col_ptr[c + 1];
-            for (&r, value) in row_idx[range.clone()].iter().zip(&mut values[range]) {
-                if apply {
-                    *value *= factor[r] * factor[c];
-                }
-                let v = value.abs();
+            let entries = row_idx[range.clone()].iter().zip(&mut values[range]);
+            // Rows are at least the column, so no later column reaches row c: its maximum can
+            // be kept in a register and stored once.
+            let mut column_max = 0.0f64;
+            let mut visit = |r: usize, v: f64| {
                 largest[r] = if v > largest[r] { v } else { largest[r] };
-                largest[c] = if v > largest[c] { v } else { largest[c] };
+                column_max = if v > column_max { v } else { column_max };
+            };
+            if apply {
+                let fc = factor[c];
+                for (&r, value) in entries {
+                    *value *= factor[r] * fc;
+                    visit(r, value.abs());
+                }
+            } else {
+                for (&r, value) in entries {
+                    visit(r, value.abs());
+                }
             }
+            largest[c] = largest[c].max(column_max);
         }
         if sweep == SWEEPS {
             break;
