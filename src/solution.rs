@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::Analysis;
 use crate::gait::{EventKind, Gait};
+use crate::ipopt::CentralIterate;
 use crate::robot::Robot;
 use crate::transcription::bezier;
 use crate::transcription::layout::{Layout, PointVars};
@@ -152,6 +153,10 @@ pub struct RawSolution {
     pub z_upper: Vec<f64>,
     /// Constraint multipliers.
     pub lambda: Vec<f64>,
+    /// An iterate of the solve from before the end, strictly inside the bounds: the start
+    /// of a warm start (absent in files of older versions, and when the solve ended first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub central: Option<CentralIterate>,
 }
 
 /// A solution file that could not be used.
@@ -444,7 +449,11 @@ impl SolutionFile {
     }
 
     /// A start point for a problem of the same gait, resampled by phase where the node counts
-    /// differ; multipliers come along only when the variable vectors line up exactly.
+    /// differ; multipliers come along only when the variable vectors line up exactly, and then
+    /// the solve's central iterate is the start if it kept one: at the optimum the active
+    /// variables sit on their bounds, and Ipopt's push off them breaks the equality constraints
+    /// (BG 2.0 -> 2.05 m/s: constraint violation 63 at the start against 0.016 from the central
+    /// iterate).
     pub fn warm_start(
         &self,
         file: &Path,
@@ -498,7 +507,21 @@ impl SolutionFile {
             && self.raw.z_lower.len() == layout.len
             && self.raw.z_upper.len() == layout.len;
         if raw_fits && self.same_nodes(gait) {
-            return Ok((self.raw.x.clone(), Some(self.raw.clone())));
+            let raw = &self.raw;
+            let (x, z_lower, z_upper, lambda) = match &raw.central {
+                Some(c) if c.x.len() == raw.x.len() && c.lambda.len() == raw.lambda.len() => {
+                    (&c.x, &c.z_lower, &c.z_upper, &c.lambda)
+                }
+                _ => (&raw.x, &raw.z_lower, &raw.z_upper, &raw.lambda),
+            };
+            let start = RawSolution {
+                x: x.clone(),
+                z_lower: z_lower.clone(),
+                z_upper: z_upper.clone(),
+                lambda: lambda.clone(),
+                central: None,
+            };
+            return Ok((x.clone(), Some(start)));
         }
         let mut x = vec![0.0; layout.len];
         for (d, old) in self.domains.iter().enumerate() {

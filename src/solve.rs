@@ -16,6 +16,12 @@ use crate::solution::{RawSolution, SolutionError, SolutionFile, Stop, Summary};
 use crate::transcription::bezier;
 use crate::transcription::Transcription;
 
+/// The barrier parameter and constraint violation at which a solve keeps its iterate for later
+/// warm starts (Ipopt's scaled mu, which reaches about 1e-11 at the end of a solve). Chosen on
+/// 16 neighbours (the four gaits at 2 m/s to 1.9, 1.95, 2.05, 2.1): 330 iterations from the
+/// optima, 271 from iterates kept at 1e-3 (284 at 1e-4, 282 at 1e-5); BG 2.0 -> 2.05 m/s 19 -> 12.
+const WARM_START_ITERATE: (f64, f64) = (1e-3, 1e-2);
+
 /// Why a solve could not run (a solve that ran but did not converge is not an error).
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
@@ -250,6 +256,7 @@ pub fn solve_prepared(
         stop.get().is_none() && progress(info)
     };
     let result = solver
+        .keep_central_iterate(WARM_START_ITERATE.0, WARM_START_ITERATE.1)
         .on_iteration(watch)
         .solve(&mut transcription)
         .map_err(|source| SolveError::Ipopt { file: problem.path.clone(), source })?;
@@ -264,7 +271,13 @@ pub fn solve_prepared(
         Some(Stop::Interrupted) => stopped_at("interrupted".into()),
         None => result.status.to_string(),
     };
-    let raw = RawSolution { x: result.x, z_lower: result.z_lower, z_upper: result.z_upper, lambda: result.lambda };
+    let raw = RawSolution {
+        x: result.x,
+        z_lower: result.z_lower,
+        z_upper: result.z_upper,
+        lambda: result.lambda,
+        central: result.central,
+    };
     let mut solution = SolutionFile::from_vectors(
         &problem.path,
         problem.file.speed,

@@ -239,3 +239,52 @@ fn a_user_scaling_of_the_wrong_size_or_sign_is_an_error() {
         assert!(matches!(err, gaitopt::ipopt::IpoptError::InvalidScaling { .. }), "{err}");
     }
 }
+
+#[test]
+fn a_kept_central_iterate_has_the_solution_units_and_the_central_path_multipliers() {
+    // A scaled problem (objective 3, variables 10, 0.5, 2, 0.25): the iterate's multipliers
+    // must be in the units of the final ones. x1 sits on its lower bound (multiplier about
+    // 1.09), so near the end its central-path multiplier approaches the final one.
+    let scaling = Scaling { objective: 3.0, x: vec![10.0, 0.5, 2.0, 0.25], g: vec![1.0, 1.0] };
+    let mut problem = Hs071 { scaling: Some(scaling.clone()), ..Hs071::default() };
+    let mut path = Vec::new();
+    let solution = Solver::new()
+        .option_int("print_level", 0)
+        .keep_central_iterate(1e-3, 1e-6)
+        .on_iteration(|info| {
+            path.push((info.iteration, info.mu, info.primal_infeasibility));
+            true
+        })
+        .solve(&mut problem)
+        .unwrap();
+    assert_eq!(solution.status, Status::SolveSucceeded);
+    let central = solution.central.as_ref().expect("the solve passes mu 1e-3");
+    // Ipopt reports at each iteration the barrier parameter of the step it is about to take.
+    let first = path.windows(2).find(|w| w[0].1 <= 1e-3 && w[1].2 <= 1e-6).unwrap();
+    assert_eq!(central.iteration, first[1].0, "{path:?}");
+    assert_eq!(central.mu, first[0].1);
+    assert!(central.iteration < solution.iterations);
+    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol * b.abs().max(1.0);
+    for (c, x) in central.x.iter().zip(&solution.x) {
+        assert!(close(*c, *x, 1e-3), "x {c} vs {x}");
+    }
+    for (c, l) in central.lambda.iter().zip(&solution.lambda) {
+        assert!(close(*c, *l, 1e-2), "lambda {c} vs {l}");
+    }
+    let (z, z_final) = (central.z_lower[0], solution.z_lower[0]);
+    assert!(close(z, z_final, 0.2), "z {z} vs {z_final}");
+    // Every bounded variable has the complementarity mu / (objective scaling) with its bound.
+    for (x, z) in central.x.iter().zip(&central.z_lower) {
+        assert!(close((x - 1.0) * z * scaling.objective, central.mu, 1e-9), "(x - 1) z = {}", (x - 1.0) * z);
+    }
+
+    // As a warm start it converges to the same optimum in fewer iterations than the cold start.
+    let mut cold_problem = Hs071 { scaling: Some(scaling.clone()), ..Hs071::default() };
+    let cold = Solver::new().option_int("print_level", 0).solve(&mut cold_problem).unwrap();
+    let vectors = [&central.x, &central.z_lower, &central.z_upper, &central.lambda];
+    let mut warm_problem = Hs071::warm_from_vectors(vectors, Some(scaling));
+    let warm = Solver::new().option_int("print_level", 0).solve(&mut warm_problem).unwrap();
+    assert_eq!(warm.status, Status::SolveSucceeded);
+    assert!(warm.iterations < cold.iterations, "warm {} vs cold {}", warm.iterations, cold.iterations);
+    assert!(close(warm.objective, cold.objective, 1e-8));
+}

@@ -195,7 +195,7 @@ fn solution(gait: &str, speed: f64, work: [(f64, f64); 4], momentum: &[[Vec<f64>
             .iter()
             .map(|_| EventSolution { kind: "lift_off".into(), groups: Vec::new(), impulses: Vec::new() })
             .collect(),
-        raw: RawSolution { x: Vec::new(), z_lower: Vec::new(), z_upper: Vec::new(), lambda: Vec::new() },
+        raw: RawSolution { x: Vec::new(), z_lower: Vec::new(), z_upper: Vec::new(), lambda: Vec::new(), central: None },
     }
 }
 

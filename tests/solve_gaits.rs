@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use gaitopt::problem::Problem;
-use gaitopt::solve::{solve, SolveOptions};
+use gaitopt::solve::{prepare, solve, SolveOptions};
 use gaitopt::verify::{verify_against, Tolerances};
 
 fn problem_with(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Problem {
@@ -99,6 +99,21 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
         j["ipopt"]["print_level"] = 0.into();
         j["speed"] = 2.05.into();
     });
+    // The start is the iterate the solve kept from before its end, strictly inside the bounds.
+    let central = solution.raw.central.as_ref().expect("the solve keeps an iterate for warm starts");
+    assert!(
+        central.iteration < solution.summary.iterations && central.mu <= 1e-3,
+        "{} {}",
+        central.iteration,
+        central.mu
+    );
+    let prepared = prepare(&faster, &options).unwrap();
+    let largest_difference = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+    let lambda = &prepared.start_multipliers.as_ref().expect("the multipliers come along").2;
+    // (to the last digits JSON keeps)
+    assert!(largest_difference(&prepared.start, &central.x) < 1e-9);
+    assert!(largest_difference(lambda, &central.lambda) < 1e-9);
+    assert!(largest_difference(&prepared.start, &solution.raw.x) > 1e-6, "the start is the optimum itself");
     let warm = solve(&faster, &options, |_| true).unwrap();
     let cold = solve(&faster, &SolveOptions::default(), |_| true).unwrap();
     assert!(warm.converged && cold.converged, "warm start: {}, cold start: {}", warm.status, cold.status);

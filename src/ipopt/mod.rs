@@ -29,5 +29,5 @@ pub use derivative_check::{
 pub use error::IpoptError;
 pub use linear_solver::LinearSolver;
 pub use nlp::{EvalError, Nlp, Scaling};
-pub use solver::{IterationInfo, Solution, Solver};
+pub use solver::{CentralIterate, IterationInfo, Solution, Solver};
 pub use status::Status;

@@ -14,6 +14,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::{Mutex, Once, PoisonError};
 use std::time::{Duration, Instant};
 
+use serde::{Deserialize, Serialize};
+
 use super::linear_solver::Registration;
 use super::options::{self, CheckedOption, CheckedValue, LockToken, OptionValue};
 use super::sys::{self, Bool, Index, Number, UserDataPtr};
@@ -96,12 +98,69 @@ pub struct Solution {
     /// Part of `total_seconds` spent in the caller's callbacks (evaluations and the iteration
     /// callback).
     pub callback_seconds: f64,
+    /// The iterate kept by [`Solver::keep_central_iterate`], if one was reached.
+    pub central: Option<CentralIterate>,
 }
 
 impl Solution {
     /// Wall time spent in Ipopt itself: `total_seconds - callback_seconds`.
     pub fn ipopt_seconds(&self) -> f64 {
         (self.total_seconds - self.callback_seconds).max(0.0)
+    }
+}
+
+/// An iterate from the middle of a solve, on (near) the central path of barrier parameter `mu`:
+/// strictly inside the bounds and nearly feasible, a better start for a neighbouring problem
+/// than the optimum, whose active variables sit on their bounds (see
+/// [`Solver::keep_central_iterate`]). Same units and signs as [`Solution`]'s vectors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CentralIterate {
+    /// Ipopt's iteration number.
+    pub iteration: usize,
+    /// The barrier parameter the iterate was computed for (of the scaled problem; Ipopt reports
+    /// it at the iteration before, with the iterate the step started from).
+    pub mu: f64,
+    /// Variables.
+    pub x: Vec<f64>,
+    /// Lower-bound multipliers, those of the central path: `mu / (x - x_lower)` in the
+    /// problem's units (0 without a bound).
+    pub z_lower: Vec<f64>,
+    /// Upper-bound multipliers, likewise `mu / (x_upper - x)`.
+    pub z_upper: Vec<f64>,
+    /// Constraint multipliers of the iterate.
+    pub lambda: Vec<f64>,
+}
+
+/// The Hessian callback's latest point while a central iterate is sought: the iterate of the
+/// iteration Ipopt reports next (it evaluates the Hessian at each new iterate first).
+#[derive(Default)]
+struct HessianPoint {
+    x: Vec<f64>,
+    /// The Hessian's constraint weights; divided by `objective_factor` they are the multipliers.
+    weights: Vec<f64>,
+    /// Ipopt's objective factor: its objective scaling outside the restoration phase.
+    objective_factor: f64,
+    /// Whether it was evaluated since the last iteration callback.
+    fresh: bool,
+}
+
+impl HessianPoint {
+    /// The central iterate of this point at barrier parameter `mu`, for bounds `lower`, `upper`.
+    /// A gap below Ipopt's default bound relaxation (1e-8 relative) counts as that relaxation.
+    fn central(&self, iteration: usize, mu: f64, lower: &[f64], upper: &[f64]) -> CentralIterate {
+        let scaled_mu = mu / self.objective_factor;
+        let multiplier = |bound: f64, gap: f64| {
+            if bound.is_finite() {
+                scaled_mu / gap.max(1e-8 * bound.abs().max(1.0))
+            } else {
+                0.0
+            }
+        };
+        let z_lower = self.x.iter().zip(lower).map(|(&x, &l)| multiplier(l, x - l)).collect();
+        let z_upper = self.x.iter().zip(upper).map(|(&x, &u)| multiplier(u, u - x)).collect();
+        let lambda = self.weights.iter().map(|w| w / self.objective_factor).collect();
+        CentralIterate { iteration, mu, x: self.x.clone(), z_lower, z_upper, lambda }
     }
 }
 
@@ -118,6 +177,7 @@ pub struct Solver<'a> {
     options: Vec<(String, OptionValue)>,
     on_iteration: Option<Box<IterationCallback<'a>>>,
     linear_solver: LinearSolver,
+    central_target: Option<(f64, f64)>,
 }
 
 impl<'a> Solver<'a> {
@@ -148,6 +208,18 @@ impl<'a> Solver<'a> {
     /// wins over it.
     pub fn linear_solver(mut self, solver: LinearSolver) -> Self {
         self.linear_solver = solver;
+        self
+    }
+
+    /// Keeps the first iterate (outside the restoration phase) computed for a barrier parameter
+    /// of at most `mu` and whose constraint violation (as the iteration callback reports it) is at
+    /// most `infeasibility`, as [`Solution::central`]: its variables and constraint
+    /// multipliers, with the bound multipliers of the central path (Ipopt's C interface does not
+    /// hand over its own during a solve). The adaptive barrier strategy may lower mu early, far
+    /// from feasibility, hence the second test. It costs a copy of the variables and
+    /// multipliers per iteration until then.
+    pub fn keep_central_iterate(mut self, mu: f64, infeasibility: f64) -> Self {
+        self.central_target = Some((mu, infeasibility));
         self
     }
 
@@ -233,6 +305,12 @@ impl<'a> Solver<'a> {
             callback_time: Duration::ZERO,
             iterations: 0,
             start,
+            central_target: self.central_target,
+            x_lower: &x_lower,
+            x_upper: &x_upper,
+            hessian_point: HessianPoint::default(),
+            previous_mu: None,
+            central: None,
         };
         let mut constraints = vec![0.0; m];
         let mut objective = f64::NAN;
@@ -281,6 +359,7 @@ impl<'a> Solver<'a> {
             iterations: state.iterations,
             total_seconds: total.as_secs_f64(),
             callback_seconds: state.callback_time.as_secs_f64(),
+            central: state.central,
         })
     }
 
@@ -462,6 +541,15 @@ struct CallbackState<'s, P: ?Sized> {
     callback_time: Duration,
     iterations: usize,
     start: Instant,
+    /// The barrier parameter and violation at which to keep a central iterate, the bounds it
+    /// needs, the latest Hessian point and the iterate once kept.
+    central_target: Option<(f64, f64)>,
+    x_lower: &'s [f64],
+    x_upper: &'s [f64],
+    hessian_point: HessianPoint,
+    /// The barrier parameter reported at the previous iteration (none after a restoration one).
+    previous_mu: Option<f64>,
+    central: Option<CentralIterate>,
 }
 
 /// Runs `f`, turning a panic into [`IpoptError::CallbackPanicked`].
@@ -650,6 +738,15 @@ unsafe extern "C" fn eval_h<P: Nlp + ?Sized>(
     }
     let (x, lambda, values) =
         unsafe { (numbers(x, state.n), numbers(lambda, state.m), numbers_mut(values, state.hessian.len())) };
+    if state.central_target.is_some() && state.central.is_none() && obj_factor > 0.0 {
+        let point = &mut state.hessian_point;
+        point.x.clear();
+        point.x.extend_from_slice(x);
+        point.weights.clear();
+        point.weights.extend_from_slice(lambda);
+        point.objective_factor = obj_factor;
+        point.fresh = true;
+    }
     state.evaluate("Hessian values", |nlp| nlp.hessian_values(x, obj_factor, lambda, values))
 }
 
@@ -673,6 +770,19 @@ unsafe extern "C" fn intermediate<P: Nlp + ?Sized>(
         return 0; // stop: a callback failed since the last iteration
     }
     state.iterations = iter_count.max(0) as usize;
+    if let Some((target, infeasibility)) = state.central_target.filter(|_| state.central.is_none()) {
+        // Ipopt reports the barrier parameter of the coming step: this iterate was computed for
+        // the one reported at the iteration before.
+        let computed_for = state.previous_mu.filter(|_| alg_mod == 0);
+        if let Some(step_mu) = computed_for.filter(|&m| m <= target && inf_pr <= infeasibility) {
+            if state.hessian_point.fresh {
+                let central = state.hessian_point.central(state.iterations, step_mu, state.x_lower, state.x_upper);
+                state.central = Some(central);
+            }
+        }
+        state.hessian_point.fresh = false;
+        state.previous_mu = (alg_mod == 0).then_some(mu);
+    }
     let Some(callback) = state.on_iteration.as_deref_mut() else {
         return 1;
     };

@@ -32,13 +32,15 @@ impl Default for Hs071 {
 impl Hs071 {
     /// A warm start from a solution of HS071: its point and multipliers, with `scaling`.
     pub fn warm_from(solution: &Solution, scaling: Option<Scaling>) -> Self {
+        Self::warm_from_vectors([&solution.x, &solution.z_lower, &solution.z_upper, &solution.lambda], scaling)
+    }
+
+    /// A warm start from a point `[x, z_lower, z_upper, lambda]`, with `scaling`.
+    pub fn warm_from_vectors([x, z_lower, z_upper, lambda]: [&Vec<f64>; 4], scaling: Option<Scaling>) -> Self {
+        let array = |v: &Vec<f64>| v.as_slice().try_into().unwrap();
         Hs071 {
-            start: solution.x.clone().try_into().unwrap(),
-            multipliers: Some((
-                solution.z_lower.clone().try_into().unwrap(),
-                solution.z_upper.clone().try_into().unwrap(),
-                solution.lambda.clone().try_into().unwrap(),
-            )),
+            start: array(x),
+            multipliers: Some((array(z_lower), array(z_upper), lambda.as_slice().try_into().unwrap())),
             scaling,
         }
     }
