@@ -141,6 +141,26 @@ pub struct EventSolution {
     pub impulses: Vec<Vec<f64>>,
 }
 
+/// Which iterate of an earlier solve a warm start begins from, when its variable vector fits.
+///
+/// Measured on the shipped problems (BENCHMARKS.md): for one neighbouring speed the kept iterate
+/// saves about a fifth of the iterations (16 neighbours of the four gaits at 2 m/s: 259 against
+/// 321; BG 2.0 -> 2.05 m/s 12 against 19) at the same optima; along the paper's study, where each
+/// speed starts from the last, it saved 4.5 % of the warm iterations, lost two of 258 warm starts
+/// and ended at a higher cost of transport on 11 of 181 gait-speed pairs, so continuations start
+/// from the optimum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum WarmStartPoint {
+    /// The iterate the solve kept before its end (barrier parameter 1e-3, strictly inside the
+    /// bounds), or the optimum when it kept none. At the optimum the active variables sit on
+    /// their bounds, and Ipopt's push off them breaks the equality constraints (BG 2.0 -> 2.05
+    /// m/s: constraint violation 63 at the start against 0.016 from the kept iterate).
+    #[default]
+    KeptIterate,
+    /// The solve's optimum, with its multipliers.
+    Optimum,
+}
+
 /// The NLP's own vectors.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -450,15 +470,13 @@ impl SolutionFile {
 
     /// A start point for a problem of the same gait, resampled by phase where the node counts
     /// differ; multipliers come along only when the variable vectors line up exactly, and then
-    /// the solve's central iterate is the start if it kept one: at the optimum the active
-    /// variables sit on their bounds, and Ipopt's push off them breaks the equality constraints
-    /// (BG 2.0 -> 2.05 m/s: constraint violation 63 at the start against 0.016 from the central
-    /// iterate).
+    /// `point` says which iterate of the earlier solve is the start.
     pub fn warm_start(
         &self,
         file: &Path,
         gait: &Gait,
         layout: &Layout,
+        point: WarmStartPoint,
     ) -> Result<(Vec<f64>, Option<RawSolution>), SolutionError> {
         let mismatch = |reason: String| SolutionError::Mismatch { file: file.to_path_buf(), reason };
         if self.domains.len() != gait.domains.len() {
@@ -508,7 +526,8 @@ impl SolutionFile {
             && self.raw.z_upper.len() == layout.len;
         if raw_fits && self.same_nodes(gait) {
             let raw = &self.raw;
-            let (x, z_lower, z_upper, lambda) = match &raw.central {
+            let kept = raw.central.as_ref().filter(|_| point == WarmStartPoint::KeptIterate);
+            let (x, z_lower, z_upper, lambda) = match kept {
                 Some(c) if c.x.len() == raw.x.len() && c.lambda.len() == raw.lambda.len() => {
                     (&c.x, &c.z_lower, &c.z_upper, &c.lambda)
                 }

@@ -12,14 +12,14 @@ use crate::guess::{self, HeuristicGuess};
 use crate::ipopt::{IpoptError, IterationInfo, LinearSolver, Nlp, Solver};
 use crate::problem::{self, InitialGuessSpec, LinearSolverSpec, Problem};
 use crate::robot::Robot;
-use crate::solution::{RawSolution, SolutionError, SolutionFile, Stop, Summary};
+use crate::solution::{RawSolution, SolutionError, SolutionFile, Stop, Summary, WarmStartPoint};
 use crate::transcription::bezier;
 use crate::transcription::Transcription;
 
 /// The barrier parameter and constraint violation at which a solve keeps its iterate for later
 /// warm starts (Ipopt's scaled mu, which reaches about 1e-11 at the end of a solve). Chosen on
-/// 16 neighbours (the four gaits at 2 m/s to 1.9, 1.95, 2.05, 2.1): 330 iterations from the
-/// optima, 271 from iterates kept at 1e-3 (284 at 1e-4, 282 at 1e-5); BG 2.0 -> 2.05 m/s 19 -> 12.
+/// 16 neighbours (the four gaits at 2 m/s to 1.9, 1.95, 2.05, 2.1): 321 iterations from the
+/// optima, 259 from iterates kept at 1e-3, 298 at 1e-6 (violation 1e-4); BG 2.0 -> 2.05 m/s 19 -> 12.
 const WARM_START_ITERATE: (f64, f64) = (1e-3, 1e-2);
 
 /// Why a solve could not run (a solve that ran but did not converge is not an error).
@@ -77,6 +77,8 @@ pub enum SolveError {
 pub struct SolveOptions {
     /// Start from this solution file instead of the problem's initial guess.
     pub warm_start: Option<PathBuf>,
+    /// Which of its iterates a warm start begins from.
+    pub warm_start_point: WarmStartPoint,
     /// Extra Ipopt options, applied after the problem file's.
     pub ipopt_overrides: Vec<(String, serde_json::Value)>,
     /// Wall-clock limit in seconds, instead of the problem file's `time_limit`.
@@ -114,7 +116,7 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
     match (warm, &file.initial_guess) {
         (Some(path), _) => {
             let old = SolutionFile::load(&path)?;
-            let (mut x, raw) = old.warm_start(&path, &problem.gait, &transcription.layout)?;
+            let (mut x, raw) = old.warm_start(&path, &problem.gait, &transcription.layout, options.warm_start_point)?;
             if raw.is_none() {
                 guess::fill_power_slacks(&transcription.robot, &transcription.layout, &mut x);
             }

@@ -1,9 +1,10 @@
 //! Parameter studies over the average speed: one problem solved at many speeds, each solve
 //! warm-started from the nearest converged neighbour and retried cold when that fails.
 //!
-//! A warm start pays for small steps in speed (2.0 -> 2.05 m/s: 45 iterations against 148 cold)
-//! but not for large ones (BG, 0.5 m/s steps: 261 to 1,845 against about 100 cold), so it gets
-//! [`WARM_ITERATION_LIMIT`] iterations before the cold retry.
+//! A warm start pays for small steps in speed (BG 2.0 -> 2.05 m/s: 19 iterations against 46
+//! cold) but not always for large ones (BG from 2.0 m/s: to 2.5 46 against 103 cold, to 1.5 73
+//! against 54), so it gets [`WARM_ITERATION_LIMIT`] iterations before the cold retry. It starts
+//! from the previous speed's optimum ([`WarmStartPoint::Optimum`]), as studies do.
 //!
 //! It owns the order of the solves and the table of results; each solve is `solve::solve`.
 
@@ -12,7 +13,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::problem::Problem;
-use crate::solution::SolutionFile;
+use crate::solution::{SolutionFile, WarmStartPoint};
 use crate::solve::{solve, SolveError, SolveOptions};
 
 /// Iterations a warm start may take before the sweep retries the speed from a cold start.
@@ -58,7 +59,11 @@ pub fn sweep(
         at_speed.file.speed = speed;
         let path = out_dir.join(format!("{stem}_{speed:.2}ms.solution.json"));
         let warm = previous.as_ref().map(|p| {
-            let mut options = SolveOptions { warm_start: Some(p.clone()), ..quiet.clone() };
+            let mut options = SolveOptions {
+                warm_start: Some(p.clone()),
+                warm_start_point: WarmStartPoint::Optimum,
+                ..quiet.clone()
+            };
             options.ipopt_overrides.push(("max_iter".into(), WARM_ITERATION_LIMIT.into()));
             options
         });

@@ -327,6 +327,8 @@ fn bad_command_line_values_are_refused_by_the_parser() {
         (vec!["solve", &pf, "--print-level", "99"], &["--print-level", "99"]),
         (vec!["solve", &pf, "--print-level", "-1"], &["--print-level"]),
         (vec!["solve", &pf, "--ipopt", "tol"], &["--ipopt", "NAME=VALUE"]),
+        (vec!["solve", &pf, "--warm-start-from", "optimum"], &["--warm-start"]),
+        (vec!["solve", &pf, "--warm-start", &pf, "--warm-start-from", "end"], &["--warm-start-from", "end"]),
         (vec!["solve", &pf, "--ipopt", "tol=-5"], &["tol"]),
         (vec!["solve", &pf, "-o", "/no/such/folder/x.json"], &["/no/such/folder/x.json", "cannot write"]),
         (vec!["solve", &pf, "-o", "/"], &["cannot write", "folder"]),

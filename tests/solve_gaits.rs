@@ -5,6 +5,7 @@
 use std::path::Path;
 
 use gaitopt::problem::Problem;
+use gaitopt::solution::WarmStartPoint;
 use gaitopt::solve::{prepare, solve, SolveOptions};
 use gaitopt::verify::{verify_against, Tolerances};
 
@@ -114,6 +115,12 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
     assert!(largest_difference(&prepared.start, &central.x) < 1e-9);
     assert!(largest_difference(lambda, &central.lambda) < 1e-9);
     assert!(largest_difference(&prepared.start, &solution.raw.x) > 1e-6, "the start is the optimum itself");
+    // Asked for the optimum (as studies and sweeps do), the start is the optimum.
+    let from_optimum = SolveOptions { warm_start_point: WarmStartPoint::Optimum, ..options.clone() };
+    let prepared = prepare(&faster, &from_optimum).unwrap();
+    let lambda = &prepared.start_multipliers.as_ref().expect("the multipliers come along").2;
+    assert!(largest_difference(&prepared.start, &solution.raw.x) < 1e-9);
+    assert!(largest_difference(lambda, &solution.raw.lambda) < 1e-9);
     let warm = solve(&faster, &options, |_| true).unwrap();
     let cold = solve(&faster, &SolveOptions::default(), |_| true).unwrap();
     assert!(warm.converged && cold.converged, "warm start: {}, cold start: {}", warm.status, cold.status);

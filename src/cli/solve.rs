@@ -11,7 +11,7 @@ use clap::Args;
 
 use super::Outcome;
 use gaitopt::problem::Problem;
-use gaitopt::solution::{SolutionFile, Stop};
+use gaitopt::solution::{SolutionFile, Stop, WarmStartPoint};
 use gaitopt::solve::{self, SolveOptions};
 use gaitopt::verify::{self, Tolerances};
 
@@ -26,6 +26,11 @@ pub struct SolveArgs {
     /// Start from this earlier solution (also one of another speed or node count).
     #[arg(long)]
     pub warm_start: Option<PathBuf>,
+    /// Which iterate of the earlier solution to start from: the one its solve kept before the
+    /// end (`kept`, fewer iterations for one neighbouring problem) or its optimum (`optimum`,
+    /// what studies and sweeps continue from).
+    #[arg(long, value_enum, default_value_t = StartPoint::Kept, requires = "warm_start")]
+    pub warm_start_from: StartPoint,
     /// Ipopt's print level, 0 to 12 (overrides the problem file's).
     #[arg(long, allow_hyphen_values = true, value_parser = clap::value_parser!(i64).range(0..=12))]
     pub print_level: Option<i64>,
@@ -35,6 +40,15 @@ pub struct SolveArgs {
     /// Any Ipopt option, as NAME=VALUE (repeatable; overrides the problem file's).
     #[arg(long = "ipopt", value_name = "NAME=VALUE", value_parser = parse_ipopt_option)]
     pub ipopt: Vec<(String, serde_json::Value)>,
+}
+
+/// `--warm-start-from`: [`WarmStartPoint`] on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum StartPoint {
+    /// The iterate the earlier solve kept before its end (its optimum if it kept none).
+    Kept,
+    /// The earlier solve's optimum.
+    Optimum,
 }
 
 /// Parses `--ipopt NAME=VALUE`: a value that reads as a JSON number is passed as a number,
@@ -71,6 +85,10 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<Outcome> {
     let cancel = interrupt_flag()?;
     let mut options = SolveOptions {
         warm_start: args.warm_start.clone(),
+        warm_start_point: match args.warm_start_from {
+            StartPoint::Kept => WarmStartPoint::KeptIterate,
+            StartPoint::Optimum => WarmStartPoint::Optimum,
+        },
         time_limit: args.time_limit,
         cancel: Some(Arc::clone(&cancel)),
         ..SolveOptions::default()

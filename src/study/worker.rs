@@ -18,6 +18,7 @@ use super::ledger::{write_atomic, write_record, StartRecord};
 use super::plan::GuessVariation;
 use super::spec::StudyError;
 use crate::problem::{InitialGuessSpec, Problem};
+use crate::solution::WarmStartPoint;
 use crate::solve::{solve, SolveOptions};
 use crate::verify::{verify_against, Tolerances};
 
@@ -70,6 +71,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
     }
     let options = SolveOptions {
         warm_start: job.warm_start.clone(),
+        warm_start_point: WarmStartPoint::Optimum,
         ipopt_overrides: job.ipopt.clone(),
         time_limit: Some(job.time_limit),
         ..SolveOptions::default()
