@@ -277,3 +277,56 @@ fn two_shards_merge_into_the_whole_grid_and_the_library_keeps_each_speeds_best_s
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A start whose solve converges but fails verification is solved again on a finer grid: PF at
+/// 0.1 m/s on the shipped 10 intervals per domain lets its stance feet drift past `verify`'s
+/// tolerances after the impact (the worker's `REFINEMENT` says by how much); on twice as many
+/// intervals it passes, and that solution, with its own problem file beside it, is the start's.
+#[test]
+fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("gaitopt-study-refine-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = std::fs::read_to_string(root.join("problems/pf_2ms.json")).unwrap();
+    let mut problem: serde_json::Value = serde_json::from_str(&text).unwrap();
+    problem["model"] = root.join("models/a1.urdf").to_string_lossy().into_owned().into();
+    std::fs::write(dir.join("pf.json"), serde_json::to_string_pretty(&problem).unwrap()).unwrap();
+    let spec = serde_json::json!({
+        "description": "PF at 0.1 m/s, one cold start",
+        "gaits": { "PF": "pf.json" },
+        "speeds": { "from": 0.1, "to": 0.1, "step": 0.1 },
+        "seed_speed": 0.1,
+        "cold_starts": 1,
+        "option_sets": { "shipped": {} },
+        "cold_option_sets": ["shipped"],
+        "budget": { "warm": { "max_iterations": 150, "max_seconds": 60 },
+                    "cold": { "max_iterations": 300, "max_seconds": 120 } }
+    });
+    std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    check_ok(&study(&dir, "out", &[]));
+    let out = dir.join("out");
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("PF/0.10.cold0.result.json")).unwrap()).unwrap();
+    let status = record["status"].as_str().unwrap();
+    assert!(status.contains("verification failed (stance foot"), "{status}");
+    assert!(status.ends_with("2x intervals: passed"), "{status}");
+    assert_eq!(record["verified"], true);
+    let refined: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("PF/0.10.cold0.refined.problem.json")).unwrap())
+            .unwrap();
+    for (fine, coarse) in
+        refined["gait"]["domains"].as_array().unwrap().iter().zip(problem["gait"]["domains"].as_array().unwrap())
+    {
+        assert_eq!(fine["intervals"].as_u64().unwrap(), 2 * coarse["intervals"].as_u64().unwrap());
+    }
+    let kept = out.join("PF/0.10.solution.json");
+    let solution = SolutionFile::load(&kept).unwrap();
+    assert_eq!(solution.problem, Path::new("0.10.cold0.refined.problem.json"));
+    assert_eq!(solution.domains[0].points.len(), 2 * 20 + 1);
+    let verify = Command::new(EXE).arg("verify").arg(&kept).output().unwrap();
+    check_ok(&verify);
+    let library = std::fs::read_to_string(out.join("library.csv")).unwrap();
+    assert!(library.lines().nth(1).unwrap().starts_with("PF,0.10,true,"), "{library}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -99,6 +99,11 @@ impl Names {
     pub fn start_solution(gait: &str, speed: f64, kind: StartKind) -> String {
         format!("{gait}/{}.{}.solution.json", speed_label(speed), kind.name())
     }
+    /// `<gait>/<speed>.<start>.refined.problem.json`: the problem on the finer grid of a start
+    /// whose first solve converged but failed verification.
+    pub fn refined_problem(gait: &str, speed: f64, kind: StartKind) -> String {
+        format!("{gait}/{}.{}.refined.problem.json", speed_label(speed), kind.name())
+    }
     /// `<gait>/<speed>.<start>.result.json`.
     pub fn record(gait: &str, speed: f64, kind: StartKind) -> String {
         format!("{gait}/{}.{}.result.json", speed_label(speed), kind.name())

@@ -41,6 +41,9 @@ pub struct Job {
     pub time_limit: f64,
     /// Where the solution goes.
     pub solution: PathBuf,
+    /// Where the problem on a finer grid goes, if the first solve converges but fails
+    /// verification (see [`REFINEMENT`]).
+    pub refined_problem: PathBuf,
     /// Where the record goes.
     pub record: PathBuf,
     /// The record's fields known before the start runs (the rest are filled in).
@@ -60,7 +63,61 @@ fn apply_guess(problem: &mut Problem, guess: &GuessVariation) {
         InitialGuessSpec::Heuristic { mean_height: guess.mean_height, swing_height: guess.swing_height };
 }
 
-/// Runs a job in this process: solve, verify, write the solution and the record.
+/// How many times finer the grid of a start's second solve is when its first solve converged
+/// but failed verification. Such failures come from the grid: the stance feet are held at the
+/// acceleration level at the points, and between an impact and the next point they drift (PF at
+/// 0.1 m/s on 10 intervals per domain: foot velocity 1.6e-3 m/s against the tolerance 1e-3, slip
+/// 1.4e-4 m against 1e-4; on 20 it passes).
+pub const REFINEMENT: usize = 2;
+
+/// One solve of a start and what `verify` said of it.
+struct Attempt {
+    solution: crate::solution::SolutionFile,
+    /// `Ok(None)` when it passed, `Ok(Some(failures))` when not, `Err` when it could not be checked.
+    verdict: Result<Option<String>, String>,
+}
+
+impl Attempt {
+    fn run(problem: &Problem, options: &SolveOptions, problem_file: &std::path::Path) -> Result<Attempt, String> {
+        let mut solution = solve(problem, options, |_| true).map_err(|e| e.to_string())?;
+        // The problem file sits beside the solution: name it relative to the solution's folder.
+        solution.problem = problem_file.file_name().map(PathBuf::from).unwrap_or_default();
+        let verdict = verify_against(&solution, problem, &Tolerances::default())
+            .map(|report| {
+                let failures: Vec<String> = report
+                    .failures()
+                    .iter()
+                    .map(|c| format!("{} {:.3e} > {:.0e}", c.name, c.value, c.tolerance.unwrap_or(f64::NAN)))
+                    .collect();
+                (!report.passed).then(|| failures.join(", "))
+            })
+            .map_err(|e| e.to_string());
+        Ok(Attempt { solution, verdict })
+    }
+
+    fn usable(&self) -> bool {
+        self.solution.converged && matches!(self.verdict, Ok(None))
+    }
+}
+
+/// The problem file with every domain's intervals multiplied by [`REFINEMENT`], written to `to`
+/// (beside the original, so its relative paths still hold), and loaded.
+fn refined_problem(from: &std::path::Path, to: &std::path::Path) -> Result<Problem, String> {
+    let text = std::fs::read_to_string(from).map_err(|e| format!("{}: {e}", from.display()))?;
+    let mut json: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", from.display()))?;
+    for domain in json["gait"]["domains"].as_array_mut().into_iter().flatten() {
+        if let Some(n) = domain["intervals"].as_u64() {
+            domain["intervals"] = (n * REFINEMENT as u64).into();
+        }
+    }
+    let text = serde_json::to_string_pretty(&json).expect("a problem serializes");
+    write_atomic(to, text.as_bytes()).map_err(|e| e.to_string())?;
+    Problem::from_json(&text, to).map_err(|e| e.to_string())
+}
+
+/// Runs a job in this process: solve and verify; when the solve converged but failed
+/// verification, solve again on a grid [`REFINEMENT`] times finer, from the first solution
+/// (resampled), and keep that one if it passes; write the solution and the record.
 pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
     let clock = Instant::now();
     let mut record = job.template.clone();
@@ -76,30 +133,57 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
         time_limit: Some(job.time_limit),
         ..SolveOptions::default()
     };
-    match solve(&problem, &options, |_| true) {
+    let write = |attempt: &Attempt| {
+        let json = serde_json::to_string(&attempt.solution).expect("a solution serializes");
+        write_atomic(&job.solution, json.as_bytes())
+    };
+    match Attempt::run(&problem, &options, &job.problem) {
         Err(e) => {
             record.status = format!("error: {e}");
             record.solution = String::new();
         }
-        Ok(mut solution) => {
-            // The problem file sits beside the solution: name it relative to the solution's folder.
-            solution.problem = job.problem.file_name().map(PathBuf::from).unwrap_or_default();
-            let s = &solution.summary;
-            record.status = solution.status.clone();
-            record.converged = solution.converged;
-            record.iterations = s.iterations;
+        Ok(first) => {
+            write(&first)?;
+            let mut kept = first;
+            let mut iterations = kept.solution.summary.iterations;
+            let mut note = String::new();
+            if kept.solution.converged && !kept.usable() {
+                let failed = match &kept.verdict {
+                    Ok(failures) => failures.clone().unwrap_or_default(),
+                    Err(e) => e.clone(),
+                };
+                let finer = SolveOptions { warm_start: Some(job.solution.clone()), ..options.clone() };
+                let second = refined_problem(&job.problem, &job.refined_problem)
+                    .and_then(|refined| Attempt::run(&refined, &finer, &job.refined_problem));
+                note = match second {
+                    Ok(second) => {
+                        iterations += second.solution.summary.iterations;
+                        let outcome = if second.usable() {
+                            "passed".to_string()
+                        } else {
+                            format!("{}, kept the first", second.solution.status)
+                        };
+                        if second.usable() {
+                            kept = second;
+                            write(&kept)?;
+                        }
+                        format!("; verification failed ({failed}), {REFINEMENT}x intervals: {outcome}")
+                    }
+                    Err(e) => format!("; verification failed ({failed}), {REFINEMENT}x intervals: error: {e}"),
+                };
+            }
+            let s = &kept.solution.summary;
+            record.status = kept.solution.status.clone();
+            if let Err(e) = &kept.verdict {
+                record.status.push_str(&format!("; verify failed: {e}"));
+            }
+            record.status.push_str(&note);
+            record.converged = kept.solution.converged;
+            record.verified = matches!(kept.verdict, Ok(None));
+            record.iterations = iterations;
             record.cost_of_transport = Some(s.cost_of_transport).filter(|c| c.is_finite());
             record.stride_time = Some(s.stride_time).filter(|c| c.is_finite());
             record.duty_factor = Some(s.mean_duty_factor).filter(|c| c.is_finite());
-            record.verified = match verify_against(&solution, &problem, &Tolerances::default()) {
-                Ok(report) => report.passed,
-                Err(e) => {
-                    record.status.push_str(&format!("; verify failed: {e}"));
-                    false
-                }
-            };
-            let json = serde_json::to_string(&solution).expect("a solution serializes");
-            write_atomic(&job.solution, json.as_bytes())?;
         }
     }
     record.wall_s = clock.elapsed().as_secs_f64();
