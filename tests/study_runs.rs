@@ -328,5 +328,18 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
     check_ok(&verify);
     let library = std::fs::read_to_string(out.join("library.csv")).unwrap();
     assert!(library.lines().nth(1).unwrap().starts_with("PF,0.10,true,"), "{library}");
+
+    // With `refine_unverified` false the start stays on the problem's grid, unverified.
+    let mut coarse_only = spec.clone();
+    coarse_only["refine_unverified"] = false.into();
+    std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&coarse_only).unwrap()).unwrap();
+    // (no usable start at the seed speed: the study says so with exit status 2)
+    assert_eq!(study(&dir, "coarse", &[]).status.code(), Some(2));
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("coarse/PF/0.10.cold0.result.json")).unwrap()).unwrap();
+    assert_eq!(record["converged"], true);
+    assert_eq!(record["verified"], false);
+    assert!(!record["status"].as_str().unwrap().contains("intervals"), "{}", record["status"]);
+    assert!(!dir.join("coarse/PF/0.10.cold0.refined.problem.json").exists());
     std::fs::remove_dir_all(&dir).ok();
 }

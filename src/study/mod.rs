@@ -132,7 +132,10 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         ipopt,
         time_limit: budget.max_seconds,
         solution: dir.join(&template.solution),
-        refined_problem: dir.join(Names::refined_problem(&gait.name, speed, id.kind)),
+        refined_problem: study
+            .file
+            .refine_unverified
+            .then(|| dir.join(Names::refined_problem(&gait.name, speed, id.kind))),
         record: dir.join(Names::record(&gait.name, speed, id.kind)),
         template,
     };

@@ -79,9 +79,18 @@ pub struct StudyFile {
     pub cold_option_sets: Vec<String>,
     /// Limits per start.
     pub budget: Budgets,
+    /// Whether a start that converges but fails verification is solved once more on a grid
+    /// twice as fine (default true; false keeps every start on its problem file's grid, as a
+    /// study of given numerical settings needs).
+    #[serde(default = "refine_by_default")]
+    pub refine_unverified: bool,
     /// The authors' library for comparison (read by the report, not by the study).
     #[serde(default)]
     pub reference_library: Option<PathBuf>,
+}
+
+fn refine_by_default() -> bool {
+    true
 }
 
 /// `from`, `to`, `step` in m/s.

@@ -42,8 +42,8 @@ pub struct Job {
     /// Where the solution goes.
     pub solution: PathBuf,
     /// Where the problem on a finer grid goes, if the first solve converges but fails
-    /// verification (see [`REFINEMENT`]).
-    pub refined_problem: PathBuf,
+    /// verification (see [`REFINEMENT`]); `None`: no second solve.
+    pub refined_problem: Option<PathBuf>,
     /// Where the record goes.
     pub record: PathBuf,
     /// The record's fields known before the start runs (the rest are filled in).
@@ -147,14 +147,16 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
             let mut kept = first;
             let mut iterations = kept.solution.summary.iterations;
             let mut note = String::new();
-            if kept.solution.converged && !kept.usable() {
+            if let Some(refined_path) =
+                job.refined_problem.as_ref().filter(|_| kept.solution.converged && !kept.usable())
+            {
                 let failed = match &kept.verdict {
                     Ok(failures) => failures.clone().unwrap_or_default(),
                     Err(e) => e.clone(),
                 };
                 let finer = SolveOptions { warm_start: Some(job.solution.clone()), ..options.clone() };
-                let second = refined_problem(&job.problem, &job.refined_problem)
-                    .and_then(|refined| Attempt::run(&refined, &finer, &job.refined_problem));
+                let second = refined_problem(&job.problem, refined_path)
+                    .and_then(|refined| Attempt::run(&refined, &finer, refined_path));
                 note = match second {
                     Ok(second) => {
                         iterations += second.solution.summary.iterations;
