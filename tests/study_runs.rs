@@ -16,15 +16,27 @@ use gaitopt::transcription::bezier;
 
 const EXE: &str = env!("CARGO_BIN_EXE_gaitopt");
 
-/// A fresh folder with a small PF problem and a study of it over 1.9-2.1 m/s.
-fn setup(name: &str) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+/// A fresh, empty folder for test `name`.
+fn fresh_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitopt-study-{name}-{}", std::process::id()));
     std::fs::remove_dir_all(&dir).ok();
     std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The shipped PF problem, its model named by an absolute path (so that it can be written anywhere).
+fn shipped_pf() -> serde_json::Value {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("problems/pf_2ms.json")).unwrap();
     let mut problem: serde_json::Value = serde_json::from_str(&text).unwrap();
     problem["model"] = root.join("models/a1.urdf").to_string_lossy().into_owned().into();
+    problem
+}
+
+/// A fresh folder with a small PF problem and a study of it over 1.9-2.1 m/s.
+fn setup(name: &str) -> PathBuf {
+    let dir = fresh_dir(name);
+    let mut problem = shipped_pf();
     problem["gait"]["domains"][0]["intervals"] = 7.into();
     problem["gait"]["domains"][1]["intervals"] = 4.into();
     std::fs::write(dir.join("pf_small.json"), serde_json::to_string_pretty(&problem).unwrap()).unwrap();
@@ -284,13 +296,8 @@ fn two_shards_merge_into_the_whole_grid_and_the_library_keeps_each_speeds_best_s
 /// intervals it passes, and that solution, with its own problem file beside it, is the start's.
 #[test]
 fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("gaitopt-study-refine-{}", std::process::id()));
-    std::fs::remove_dir_all(&dir).ok();
-    std::fs::create_dir_all(&dir).unwrap();
-    let text = std::fs::read_to_string(root.join("problems/pf_2ms.json")).unwrap();
-    let mut problem: serde_json::Value = serde_json::from_str(&text).unwrap();
-    problem["model"] = root.join("models/a1.urdf").to_string_lossy().into_owned().into();
+    let dir = fresh_dir("refine");
+    let problem = shipped_pf();
     std::fs::write(dir.join("pf.json"), serde_json::to_string_pretty(&problem).unwrap()).unwrap();
     let spec = serde_json::json!({
         "description": "PF at 0.1 m/s, one cold start",
