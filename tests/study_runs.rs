@@ -334,7 +334,8 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
     let verify = Command::new(EXE).arg("verify").arg(&kept).output().unwrap();
     check_ok(&verify);
     let library = std::fs::read_to_string(out.join("library.csv")).unwrap();
-    assert!(library.lines().nth(1).unwrap().starts_with("PF,0.10,true,"), "{library}");
+    let row = library.lines().nth(1).unwrap();
+    assert!(row.starts_with("PF,0.10,true,") && row.ends_with(",20/20"), "{library}");
 
     // With `refine_unverified` false the start stays on the problem's grid, unverified.
     let mut coarse_only = spec.clone();

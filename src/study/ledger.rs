@@ -65,6 +65,10 @@ pub struct StartRecord {
     pub cpu_s: f64,
     /// Its solution file relative to the directory (empty when none was written).
     pub solution: String,
+    /// Collocation intervals of each domain of that solution: the problem file's, or twice as
+    /// many when the start was refined (empty when no solution was written).
+    #[serde(default)]
+    pub intervals: Vec<usize>,
 }
 
 impl StartRecord {
@@ -411,17 +415,22 @@ fn csv_number(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.6}")).unwrap_or_default()
 }
 
+/// Intervals per domain as `10/10/10/10`.
+fn intervals_label(intervals: &[usize]) -> String {
+    intervals.iter().map(|n| n.to_string()).collect::<Vec<_>>().join("/")
+}
+
 /// Writes `starts.csv` and `library.csv`.
 pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartRecord>) -> Result<(), StudyError> {
     let mut ids: Vec<&StartId> = done.keys().collect();
     ids.sort();
     let mut starts = String::from(
-        "gait,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from,cpu_s\n",
+        "gait,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from,cpu_s,intervals\n",
     );
     for id in ids {
         let r = &done[id];
         starts.push_str(&format!(
-            "{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\",{:.3}\n",
+            "{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\",{:.3},{}\n",
             r.gait,
             r.speed,
             r.start,
@@ -434,12 +443,13 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
             r.wall_s,
             r.from.replace('"', "'"),
             r.cpu_s,
+            intervals_label(&r.intervals),
         ));
     }
     write_atomic(&dir.join("starts.csv"), starts.as_bytes())?;
     let results = results(done);
     let mut library = String::from(
-        "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range\n",
+        "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range,intervals\n",
     );
     for r in &results {
         let range = feasible_range(&results, r.gait, study.seed);
@@ -448,7 +458,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
         let speed = study.speeds[r.speed];
         let b = r.best.as_ref();
         library.push_str(&format!(
-            "{gait},{speed:.2},{},{},{},{},{},{},{},{:.3},{},{inside}\n",
+            "{gait},{speed:.2},{},{},{},{},{},{},{},{:.3},{},{inside},{}\n",
             b.is_some(),
             csv_number(b.and_then(|b| b.cost_of_transport)),
             csv_number(b.and_then(|b| b.stride_time)),
@@ -458,6 +468,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
             b.map(|b| b.start.clone()).unwrap_or_default(),
             r.wall_s,
             if b.is_some() { Names::kept(gait, speed) } else { String::new() },
+            b.map(|b| intervals_label(&b.intervals)).unwrap_or_default(),
         ));
     }
     write_atomic(&dir.join("library.csv"), library.as_bytes())

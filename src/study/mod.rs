@@ -124,6 +124,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         wall_s: 0.0,
         cpu_s: 0.0,
         solution: Names::start_solution(&gait.name, speed, id.kind),
+        intervals: Vec::new(),
     };
     let job = Job {
         problem: dir.join(Names::problem(&gait.name, speed)),

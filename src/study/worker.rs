@@ -186,6 +186,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
             record.cost_of_transport = Some(s.cost_of_transport).filter(|c| c.is_finite());
             record.stride_time = Some(s.stride_time).filter(|c| c.is_finite());
             record.duty_factor = Some(s.mean_duty_factor).filter(|c| c.is_finite());
+            record.intervals = kept.solution.domains.iter().map(|d| d.points.len() / 2).collect();
         }
     }
     record.wall_s = clock.elapsed().as_secs_f64();
