@@ -161,14 +161,12 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
                     Ok(second) => {
                         iterations += second.solution.summary.iterations;
                         let outcome = if second.usable() {
+                            kept = second;
+                            write(&kept)?;
                             "passed".to_string()
                         } else {
                             format!("{}, kept the first", second.solution.status)
                         };
-                        if second.usable() {
-                            kept = second;
-                            write(&kept)?;
-                        }
                         format!("; verification failed ({failed}), {REFINEMENT}x intervals: {outcome}")
                     }
                     Err(e) => format!("; verification failed ({failed}), {REFINEMENT}x intervals: error: {e}"),
