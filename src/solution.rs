@@ -281,7 +281,8 @@ impl SolutionFile {
     }
 
     /// The file's own consistency: every point's vectors as long as the coordinate and joint
-    /// lists, a force per stance group, impulses of the force's size, positive durations.
+    /// lists, a force per stance group, impulses of the force's size, positive durations, the
+    /// multipliers (and those of a kept iterate) as long as their vectors.
     fn check(&self) -> Result<(), (String, String)> {
         let err = |field: String, reason: String| Err((field, reason));
         if !(self.speed.is_finite() && self.speed > 0.0) {
@@ -354,6 +355,18 @@ impl SolutionFile {
         for (name, v) in [("raw.z_lower", &raw.z_lower), ("raw.z_upper", &raw.z_upper)] {
             if v.len() != raw.x.len() {
                 return err(name.into(), format!("has {} entries, raw.x has {}", v.len(), raw.x.len()));
+            }
+        }
+        if let Some(c) = &raw.central {
+            for (name, v, like, len) in [
+                ("raw.central.x", &c.x, "raw.x", raw.x.len()),
+                ("raw.central.z_lower", &c.z_lower, "raw.x", raw.x.len()),
+                ("raw.central.z_upper", &c.z_upper, "raw.x", raw.x.len()),
+                ("raw.central.lambda", &c.lambda, "raw.lambda", raw.lambda.len()),
+            ] {
+                if v.len() != len {
+                    return err(name.into(), format!("has {} entries, {like} has {len}", v.len()));
+                }
             }
         }
         Ok(())
@@ -526,21 +539,18 @@ impl SolutionFile {
             && self.raw.z_upper.len() == layout.len;
         if raw_fits && self.same_nodes(gait) {
             let raw = &self.raw;
-            let kept = raw.central.as_ref().filter(|_| point == WarmStartPoint::KeptIterate);
-            let (x, z_lower, z_upper, lambda) = match kept {
-                Some(c) if c.x.len() == raw.x.len() && c.lambda.len() == raw.lambda.len() => {
-                    (&c.x, &c.z_lower, &c.z_upper, &c.lambda)
-                }
-                _ => (&raw.x, &raw.z_lower, &raw.z_upper, &raw.lambda),
+            // (a kept iterate has the optimum's lengths: `load` checks them)
+            let start = match raw.central.as_ref().filter(|_| point == WarmStartPoint::KeptIterate) {
+                Some(c) => RawSolution {
+                    x: c.x.clone(),
+                    z_lower: c.z_lower.clone(),
+                    z_upper: c.z_upper.clone(),
+                    lambda: c.lambda.clone(),
+                    central: None,
+                },
+                None => RawSolution { central: None, ..raw.clone() },
             };
-            let start = RawSolution {
-                x: x.clone(),
-                z_lower: z_lower.clone(),
-                z_upper: z_upper.clone(),
-                lambda: lambda.clone(),
-                central: None,
-            };
-            return Ok((x.clone(), Some(start)));
+            return Ok((start.x.clone(), Some(start)));
         }
         let mut x = vec![0.0; layout.len];
         for (d, old) in self.domains.iter().enumerate() {

@@ -285,6 +285,17 @@ fn bad_solution_files_are_refused_by_verify_and_warm_start() {
         ("negative_speed", edited(&|s| s["speed"] = json!(-2.0)), &["speed"]),
         ("short_multipliers", edited(&|s| drop(s["raw"]["z_lower"].as_array_mut().unwrap().pop())), &["raw.z_lower"]),
         ("no_events", edited(&|s| s["events"] = json!([])), &["events"]),
+        (
+            "short_kept_multipliers",
+            edited(&|s| {
+                let raw = s["raw"].clone();
+                let mut lambda = raw["lambda"].as_array().unwrap().clone();
+                lambda.pop();
+                s["raw"]["central"] = json!({"iteration": 1, "mu": 1e-3, "x": raw["x"], "z_lower": raw["z_lower"],
+                                             "z_upper": raw["z_upper"], "lambda": lambda});
+            }),
+            &["raw.central.lambda", "entries"],
+        ),
     ];
     let pf = repo("problems/pf_2ms.json").display().to_string();
     for (name, text, words) in cases {

@@ -17,8 +17,9 @@
 //! of `ma27ad` ask for the least storage (the factors live here, not in A and IW). The pivot
 //! tolerance CNTL(1), which Ipopt raises when it asks for more accuracy (ma27_pivtol up to
 //! ma27_pivtolmax), is the threshold of the pivot test; the solves refine only once it has been
-//! raised (up to 6 steps; before, Ipopt's own refinement of the full system suffices). No panic crosses into C: each entry point catches it and
-//! reports an error (a solve that cannot run returns NaN, which Ipopt rejects).
+//! raised (up to 6 steps; before, Ipopt's own refinement of the full system suffices). No panic
+//! crosses into C: each entry point catches it and reports an error (a solve that cannot run
+//! returns NaN, which Ipopt rejects).
 //!
 //! Capture: with the environment variable `GAITOPT_KKT_CAPTURE` naming a directory, every
 //! factorised matrix is also written there (`kkt_NNNN.txt`: "N NZ", then NZ lines of 1-based

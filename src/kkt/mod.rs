@@ -5,10 +5,11 @@
 //! second thread); [`SymbolicLdl::factor`] computes a multifrontal LDL^T with 1x1 and 2x2 pivots
 //! chosen by a threshold test inside each front and delayed to the parent front when none is
 //! stable enough, on two threads when the tree allows, and counts the exact inertia from the
-//! pivot blocks ([`SymbolicLdl::refactor`] does so in an earlier factorisation's storage, which
-//! it then allocates nothing); [`NumericLdl::solve`] solves, with iterative refinement if asked. `ma27` (crate-private) speaks HSL MA27's calling convention
-//! so that Ipopt can use the solver in-process; the Ipopt wrapper registers it. This module knows
-//! nothing of Ipopt's options or of the problem.
+//! pivot blocks ([`SymbolicLdl::refactor`] does the same in an earlier factorisation's storage
+//! and then allocates nothing); [`NumericLdl::solve`] solves, with iterative refinement if asked.
+//! `ma27` (crate-private) speaks HSL MA27's calling convention so that Ipopt can use the solver
+//! in-process; the Ipopt wrapper registers it. This module knows nothing of Ipopt's options or
+//! of the problem.
 
 mod front;
 pub(crate) mod ma27;

@@ -157,7 +157,7 @@ impl FrontWorker {
     fn front(&mut self, symbolic: &SymbolicLdl, s: usize, compressed: &[f64], rule: impl Fn(bool) -> PivotRule) {
         let FrontWorker { part, buffers, .. } = self;
         let WorkerBuffers { stack, stack_vars, stack_values, pos, map, scratch } = buffers;
-        let nchildren = symbolic.sn_child_ptr[s + 1] - symbolic.sn_child_ptr[s];
+        let nchildren = symbolic.sn_child_count[s];
         let children = stack.len() - nchildren..stack.len();
         let own = symbolic.sn_start[s]..symbolic.sn_start[s + 1];
         let below = &symbolic.sn_rows[symbolic.sn_row_ptr[s]..symbolic.sn_row_ptr[s + 1]];
@@ -521,8 +521,8 @@ impl NumericLdl {
 
     /// Solves `A x = b` in place with up to `max_refinement` steps of iterative refinement (on
     /// the equilibrated system), stopping once the backward error is at most `tolerance` or
-    /// stops falling; returns the final backward error (of the equilibrated system) and the
-    /// steps taken.
+    /// stops falling; returns the final backward error (of the equilibrated system; NaN when
+    /// `max_refinement` is 0, which computes no residual) and the steps taken.
     pub fn solve(
         &self,
         symbolic: &SymbolicLdl,

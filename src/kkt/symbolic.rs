@@ -84,8 +84,8 @@ pub struct SymbolicLdl {
     pub(super) sn_start: Vec<usize>,
     /// Parent supernode ([`NONE`] for a root); children come before parents.
     pub(super) sn_parent: Vec<usize>,
-    /// Children of each supernode: pointers into a list of them (only the counts are needed).
-    pub(super) sn_child_ptr: Vec<usize>,
+    /// Number of children of each supernode.
+    pub(super) sn_child_count: Vec<usize>,
     /// Which subtrees two threads can factorise side by side.
     pub(super) schedule: Schedule,
     /// Row structure below each supernode's columns (permuted, ascending): pointers ...
@@ -200,7 +200,7 @@ impl SymbolicLdl {
             pentries,
             sn_start: supernodes.start,
             sn_parent: supernodes.parent,
-            sn_child_ptr: supernodes.child_ptr,
+            sn_child_count: supernodes.child_ptr.windows(2).map(|w| w[1] - w[0]).collect(),
             schedule,
             sn_row_ptr: supernodes.row_ptr,
             sn_rows: supernodes.rows,
