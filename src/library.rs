@@ -116,10 +116,8 @@ impl GaitLibrary {
 impl Lifter {
     /// The lifter of `problem`'s solutions (loads its model).
     pub fn new(problem: &Problem) -> Result<Lifter, String> {
-        let groups = problem.gait.groups.clone();
-        let frames: Vec<&str> = groups.iter().flat_map(|g| g.frames.iter().map(String::as_str)).collect();
-        let model = Model::from_urdf_file(&problem.file.model, &frames).map_err(|e| e.to_string())?;
-        Ok(Lifter { model, groups })
+        let model = problem.contact_model().map_err(|e| e.to_string())?;
+        Ok(Lifter { model, groups: problem.gait.groups.clone() })
     }
 
     /// The rows of the Bezier matrices: the model's actuated joints, in URDF order.

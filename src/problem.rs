@@ -11,6 +11,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::gait::{ContactGroup, Domain, Gait};
+use crate::model::{Model, ModelChange, ModelError};
+use crate::robot::Robot;
 
 /// A problem file that could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -44,6 +46,10 @@ pub struct ProblemFile {
     pub description: String,
     /// URDF of the robot, relative to the problem file.
     pub model: PathBuf,
+    /// Optional: changes of the model's inertials, applied in order to the URDF as read (the
+    /// file is untouched), e.g. a shifted trunk centre of mass or a payload (default: none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub model_changes: Vec<ModelChange>,
     /// Coordinates of the problem: `sagittal` (7 reduced coordinates, the paper's gaits).
     pub coordinates: Coordinates,
     /// Groups of feet that land and lift together.
@@ -317,7 +323,46 @@ impl Problem {
             return Err(schema("model".into(), format!("{what}: {}", file.model.display())));
         }
         let gait = build_gait(&file).map_err(|(field, reason)| schema(field, reason))?;
-        Ok(Problem { path: path.to_path_buf(), file, gait })
+        let problem = Problem { path: path.to_path_buf(), file, gait };
+        if !problem.file.model_changes.is_empty() {
+            // The changes' links exist and their results are inertials: checked once, here.
+            problem.model(&[])?;
+        }
+        Ok(problem)
+    }
+
+    /// The problem's model: its URDF with its `model_changes` applied, `contact_frames` as its
+    /// contacts. Every consumer of a problem's model (solve, verify, the guess, reports, the
+    /// library) builds it here. A change that cannot be applied is an error of this problem file,
+    /// field `model_changes[i]....`.
+    pub fn model(&self, contact_frames: &[&str]) -> Result<Model, ProblemError> {
+        Model::from_urdf_file_with_changes(&self.file.model, contact_frames, &self.file.model_changes).map_err(|e| {
+            match e {
+                ModelError::BadChange { index, field, reason, .. } => ProblemError::Schema {
+                    file: self.path.clone(),
+                    field: format!("model_changes[{index}].{field}"),
+                    reason: format!("{reason} (model {})", self.file.model.display()),
+                },
+                other => {
+                    ProblemError::Schema { file: self.path.clone(), field: "model".into(), reason: other.to_string() }
+                }
+            }
+        })
+    }
+
+    /// The problem's model with every contact group's frames as its contacts, in group order.
+    pub fn contact_model(&self) -> Result<Model, ProblemError> {
+        let frames: Vec<&str> = self.gait.groups.iter().flat_map(|g| g.frames.iter().map(String::as_str)).collect();
+        self.model(&frames)
+    }
+
+    /// The problem's robot ([`Robot::sagittal`] of its [`Problem::contact_model`]).
+    pub fn robot(&self) -> Result<Robot, ProblemError> {
+        Robot::sagittal(self.contact_model()?, &self.gait.groups).map_err(|reason| ProblemError::Schema {
+            file: self.path.clone(),
+            field: "contact_groups".into(),
+            reason,
+        })
     }
 }
 

@@ -25,11 +25,13 @@ pub struct Robot {
 }
 
 impl Robot {
-    /// Builds the sagittal robot of a problem: the model loaded with every group's frames as its
-    /// contacts, in group order.
-    pub fn sagittal(model_path: &std::path::Path, groups: &[ContactGroup]) -> Result<Robot, String> {
-        let frames: Vec<&str> = groups.iter().flat_map(|g| g.frames.iter().map(|f| f.as_str())).collect();
-        let model = Model::from_urdf_file(model_path, &frames).map_err(|e| e.to_string())?;
+    /// Builds the sagittal robot of a model whose contacts are every group's frames, in group
+    /// order (`Problem::contact_model`).
+    pub fn sagittal(model: Model, groups: &[ContactGroup]) -> Result<Robot, String> {
+        let frames = groups.iter().flat_map(|g| g.frames.iter());
+        if !frames.clone().eq(model.contact_names().iter()) {
+            return Err("the model's contacts are not the contact groups' frames, in group order".into());
+        }
         let pairs: Vec<(&str, &[String])> = groups.iter().map(|g| (g.name.as_str(), g.legs.as_slice())).collect();
         let map = CoordinateMap::sagittal(&model, &pairs)?;
         let mut next = 0;

@@ -25,14 +25,9 @@ const WARM_START_ITERATE: (f64, f64) = (1e-3, 1e-2);
 /// Why a solve could not run (a solve that ran but did not converge is not an error).
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
-    /// The robot could not be built from the problem's model.
-    #[error("{file}: field `model`: {reason}")]
-    Robot {
-        /// The problem file.
-        file: PathBuf,
-        /// What went wrong.
-        reason: String,
-    },
+    /// The robot could not be built from the problem's model (and its changes).
+    #[error(transparent)]
+    Robot(#[from] crate::problem::ProblemError),
     /// An Ipopt option has a value of the wrong type.
     #[error("{file}: {reason}")]
     Option {
@@ -92,8 +87,7 @@ pub struct SolveOptions {
 /// The transcription and start point of a problem, ready for Ipopt.
 pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcription, SolveError> {
     let file = &problem.file;
-    let robot = Robot::sagittal(&file.model, &problem.gait.groups)
-        .map_err(|reason| SolveError::Robot { file: problem.path.clone(), reason })?;
+    let robot = problem.robot()?;
     if let Some(bound) = speed_bound(&robot, problem) {
         if file.speed > bound {
             return Err(SolveError::Infeasible {

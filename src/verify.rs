@@ -183,8 +183,7 @@ pub fn verify_against(
 impl<'a> Verifier<'a> {
     fn new(solution: &'a SolutionFile, problem: &'a Problem, tol: Tolerances) -> Result<Self, VerifyError> {
         let groups = &problem.gait.groups;
-        let frames: Vec<&str> = groups.iter().flat_map(|g| g.frames.iter().map(String::as_str)).collect();
-        let model = Model::from_urdf_file(&problem.file.model, &frames)?;
+        let model = problem.contact_model()?;
         let lift = SagittalLift::new(&model, &solution.coordinates, &solution.joints, groups)?;
         let feet = groups
             .iter()

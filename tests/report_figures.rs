@@ -11,7 +11,6 @@ use gaitopt::report::animate::{frames, svg, AnimationOptions};
 use gaitopt::report::library::AuthorsLibrary;
 use gaitopt::report::stick::{poses, StickModel};
 use gaitopt::report::{write_report, ReportInput, Study};
-use gaitopt::robot::Robot;
 use gaitopt::solution::SolutionFile;
 use gaitopt::solve::{solve, SolveOptions};
 
@@ -229,7 +228,7 @@ fn key_frames_and_animation_show_the_solved_positions() {
     let (file, solution) = solved();
     let model = StickModel::of(file, solution).unwrap();
     let problem = Problem::load(&solution.problem).unwrap();
-    let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups).unwrap();
+    let robot = problem.robot().unwrap();
     let x = robot.map.index_of("x").unwrap();
     let stride: f64 = solution.domains.iter().map(|d| d.duration).sum();
     let length = solution.domains.last().unwrap().points.last().unwrap().r[x] - solution.domains[0].points[0].r[x];

@@ -12,6 +12,7 @@
 //! As with any Euler angles, `M(q)` is singular at pitch = +-pi/2.
 //! This module does not own derivatives (see `derivatives`) or anything about gaits.
 
+pub mod changes;
 pub mod derivatives;
 mod dynamics;
 mod kinematics;
@@ -19,6 +20,7 @@ mod momentum;
 mod spatial;
 mod urdf;
 
+pub use changes::{Inertia, ModelChange, Payload};
 pub use dynamics::{inverse_dynamics, inverse_dynamics_with_gravity, kinetic_energy, mass_matrix, potential_energy};
 pub use kinematics::{
     contact_acceleration, contact_jacobian, contact_position, contact_velocity, frame_jacobian, frame_position,

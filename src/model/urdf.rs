@@ -7,6 +7,7 @@ use std::path::Path;
 
 use quick_xml::events::{BytesStart, Event};
 
+use super::changes::ModelChange;
 use super::spatial::{mat_mul, mat_vec, rpy_matrix, transpose, Axis, ConstRotation, Mat3, IDENTITY};
 use super::{BodyInertia, Frame, Joint, JointKind, JointLimits, Model, BASE_DOF};
 
@@ -142,6 +143,18 @@ pub enum ModelError {
         /// The link or joint, e.g. "link `trunk`".
         element: String,
         /// The path of the attribute below it, e.g. `inertial.mass.value`.
+        field: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A change of the model ([`ModelChange`]) cannot be applied.
+    #[error("{file}: model change {index}, field `{field}`: {reason}")]
+    BadChange {
+        /// The URDF.
+        file: String,
+        /// Index of the change in its list.
+        index: usize,
+        /// The field of the change, e.g. `link` or `payload.mass`.
         field: String,
         /// What is wrong.
         reason: String,
@@ -406,19 +419,105 @@ struct LinkSite {
 impl Model {
     /// Loads a URDF file; `contact_frames` name links whose origins are the contact points.
     pub fn from_urdf_file(path: &Path, contact_frames: &[&str]) -> Result<Model, ModelError> {
+        Model::from_urdf_file_with_changes(path, contact_frames, &[])
+    }
+
+    /// Loads a URDF file with `changes` applied, in order, to its inertials (the file itself is
+    /// only read).
+    pub fn from_urdf_file_with_changes(
+        path: &Path,
+        contact_frames: &[&str],
+        changes: &[ModelChange],
+    ) -> Result<Model, ModelError> {
         let file = path.display().to_string();
         let xml = std::fs::read_to_string(path).map_err(|source| ModelError::Io { file: file.clone(), source })?;
-        Model::from_urdf_str(&xml, &file, contact_frames)
+        Model::from_urdf_str_with_changes(&xml, &file, contact_frames, changes)
     }
 
     /// Loads URDF text; `source_name` names it in errors.
     pub fn from_urdf_str(xml: &str, source_name: &str, contact_frames: &[&str]) -> Result<Model, ModelError> {
+        Model::from_urdf_str_with_changes(xml, source_name, contact_frames, &[])
+    }
+
+    /// Loads URDF text with `changes` applied, in order, to its inertials.
+    pub fn from_urdf_str_with_changes(
+        xml: &str,
+        source_name: &str,
+        contact_frames: &[&str],
+        changes: &[ModelChange],
+    ) -> Result<Model, ModelError> {
         let file = source_name.to_string();
         let facts = scan_raw(xml, &file)?;
-        let robot = urdf_rs::read_from_string(xml)
+        let mut robot = urdf_rs::read_from_string(xml)
             .map_err(|e| ModelError::Parse { file: file.clone(), message: e.to_string() })?;
-        build(&robot, &facts, &file, contact_frames)
+        let payloads = apply_changes(&mut robot, &facts, changes, &file)?;
+        build(&robot, &facts, &file, contact_frames, &payloads)
     }
+}
+
+/// A payload fixed to a link: the link's index and the payload in the link's frame.
+struct LinkPayload {
+    link: usize,
+    part: LumpedInertia,
+}
+
+/// Applies `changes` in order to the links' inertials of `robot`; returns the payloads. Each
+/// change's numbers are checked ([`ModelChange::check`]), its link must exist, and an edited
+/// inertial must still be one ([`link_inertia`]'s checks).
+fn apply_changes(
+    robot: &mut urdf_rs::Robot,
+    facts: &RawFacts,
+    changes: &[ModelChange],
+    file: &str,
+) -> Result<Vec<LinkPayload>, ModelError> {
+    let mut payloads = Vec::new();
+    for (index, change) in changes.iter().enumerate() {
+        let bad = |field: &str, reason: String| ModelError::BadChange {
+            file: file.to_string(),
+            index,
+            field: field.to_string(),
+            reason,
+        };
+        change.check().map_err(|(field, reason)| bad(&field, reason))?;
+        let link = robot
+            .links
+            .iter()
+            .position(|l| l.name == change.link)
+            .ok_or_else(|| bad("link", format!("the model has no link `{}`", change.link)))?;
+        if let Some(payload) = &change.payload {
+            let inertia = payload.inertia.map(|i| i.matrix()).unwrap_or([[0.0; 3]; 3]);
+            payloads
+                .push(LinkPayload { link, part: LumpedInertia { mass: payload.mass, com: payload.position, inertia } });
+            continue;
+        }
+        if !facts.links_with_inertial.contains(&change.link) {
+            return Err(bad(
+                "link",
+                format!("link `{}` has no <inertial> to change (fix a payload to it instead)", change.link),
+            ));
+        }
+        let inertial = &mut robot.links[link].inertial;
+        if let Some(shift) = change.com_shift {
+            for (x, d) in inertial.origin.xyz.0.iter_mut().zip(shift) {
+                *x += d;
+            }
+        }
+        if let Some(com) = change.com {
+            inertial.origin.xyz.0 = com;
+        }
+        if let Some(mass) = change.mass {
+            inertial.mass.value = mass;
+        }
+        if let Some(i) = change.inertia {
+            inertial.inertia =
+                urdf_rs::Inertia { ixx: i.ixx, ixy: i.ixy, ixz: i.ixz, iyy: i.iyy, iyz: i.iyz, izz: i.izz };
+        }
+        link_inertia(&robot.links[link], &Placement::IDENTITY, file).map_err(|e| match e {
+            ModelError::BadInertia { reason, .. } => bad(change.inertial_field(), reason),
+            other => other,
+        })?;
+    }
+    Ok(payloads)
 }
 
 /// The type of a joint as URDF spells it.
@@ -541,7 +640,7 @@ fn link_inertia(link: &urdf_rs::Link, site: &Placement, file: &str) -> Result<Lu
 /// A link's rotational inertia about its centre of mass: all zero (a point mass, or a link with
 /// no mass), or positive definite with principal moments that satisfy the triangle inequality
 /// (`I_a + I_b >= I_c`, which every real mass distribution does); a massless link has none.
-fn check_inertia_tensor(tensor: &Mat3, mass: f64) -> Result<(), String> {
+pub(super) fn check_inertia_tensor(tensor: &Mat3, mass: f64) -> Result<(), String> {
     if tensor.iter().flatten().all(|v| *v == 0.0) {
         return Ok(());
     }
@@ -611,7 +710,13 @@ fn floating_base_joints() -> Vec<Joint> {
         .collect()
 }
 
-fn build(robot: &urdf_rs::Robot, facts: &RawFacts, file: &str, contact_frames: &[&str]) -> Result<Model, ModelError> {
+fn build(
+    robot: &urdf_rs::Robot,
+    facts: &RawFacts,
+    file: &str,
+    contact_frames: &[&str],
+    payloads: &[LinkPayload],
+) -> Result<Model, ModelError> {
     let err_file = || file.to_string();
     if robot.links.is_empty() {
         return Err(ModelError::Parse { file: err_file(), message: "the robot has no links".into() });
@@ -741,6 +846,13 @@ fn build(robot: &urdf_rs::Robot, facts: &RawFacts, file: &str, contact_frames: &
         if facts.links_with_inertial.contains(&link.name) {
             parts[sites[l].body].push(link_inertia(link, &sites[l].placement, file)?);
         }
+    }
+    for payload in payloads {
+        let site = &sites[payload.link];
+        let p = &payload.part;
+        let com = site.placement.then(&Placement { rot: IDENTITY, pos: p.com }).pos;
+        let inertia = mat_mul(&mat_mul(&site.placement.rot, &p.inertia), &transpose(&site.placement.rot));
+        parts[site.body].push(LumpedInertia { mass: p.mass, com, inertia });
     }
     for (b, p) in parts.iter().enumerate() {
         if p.is_empty() {

@@ -108,8 +108,8 @@ impl Study {
         let Some(solution) = self.solution(gait, speed)? else { return Ok(None) };
         let path = self.library.at(gait, speed).and_then(|r| r.solution.clone()).expect("a loaded solution has a path");
         let problem = stick::problem_of(&path, &solution)?;
-        let model = crate::model::Model::from_urdf_file(&problem.file.model, &[])
-            .map_err(|e| ReportError::Input { file: problem.file.model.clone(), reason: e.to_string() })?;
+        let model =
+            problem.model(&[]).map_err(|e| ReportError::Input { file: problem.path.clone(), reason: e.to_string() })?;
         let x = solution.coordinates.iter().position(|c| c == "x");
         let first = solution.domains.first().and_then(|d| d.points.first());
         let last = solution.domains.last().and_then(|d| d.points.last());

@@ -87,7 +87,7 @@ impl StickModel {
         let problem = problem_of(solution_path, solution)?;
         let file = problem.path.clone();
         let bad = |reason: String| ReportError::Input { file: file.clone(), reason };
-        let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups).map_err(bad)?;
+        let robot = problem.robot().map_err(|e| bad(e.to_string()))?;
         let mut legs = Vec::new();
         for group in &problem.gait.groups {
             let leg = group.legs.first().ok_or_else(|| bad(format!("contact group `{}` has no leg", group.name)))?;
