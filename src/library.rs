@@ -20,6 +20,7 @@ use serde::{Deserialize, Serialize};
 use crate::model::{Model, BASE_DOF};
 use crate::problem::Problem;
 use crate::solution::SolutionFile;
+use crate::study::spec::NOMINAL;
 use crate::verify::SagittalLift;
 
 /// A gait library.
@@ -32,12 +33,16 @@ pub struct GaitLibrary {
     pub gaits: Vec<GaitEntry>,
 }
 
-/// The library of one gait.
+/// The library of one gait on one design variant.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GaitEntry {
     /// Gait name, e.g. `BG`.
     pub gait: String,
+    /// The study's design variant (`nominal` for the unchanged robot, and in files of earlier
+    /// versions).
+    #[serde(default = "nominal")]
+    pub variant: String,
     /// The rows of every Bezier matrix: the model's actuated joints, in URDF order.
     pub joints: Vec<String>,
     /// The connected run of speeds around the study's seed where a solution was found, m/s.
@@ -102,15 +107,24 @@ impl GaitLibrary {
         serde_json::to_string_pretty(self).expect("a library serializes")
     }
 
-    /// The entry of a gait.
+    /// The entry of a gait on the unchanged robot (variant `nominal`).
     pub fn gait(&self, name: &str) -> Option<&GaitEntry> {
-        self.gaits.iter().find(|g| g.gait == name)
+        self.entry(name, NOMINAL)
     }
 
-    /// The point of a gait nearest a speed.
+    /// The entry of a gait on a design variant of the study.
+    pub fn entry(&self, gait: &str, variant: &str) -> Option<&GaitEntry> {
+        self.gaits.iter().find(|g| g.gait == gait && g.variant == variant)
+    }
+
+    /// The point of a gait on the unchanged robot nearest a speed.
     pub fn nearest(&self, gait: &str, speed: f64) -> Option<&LibraryPoint> {
         self.gait(gait)?.points.iter().min_by(|a, b| (a.speed - speed).abs().total_cmp(&(b.speed - speed).abs()))
     }
+}
+
+fn nominal() -> String {
+    NOMINAL.to_string()
 }
 
 impl Lifter {

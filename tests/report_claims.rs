@@ -17,6 +17,7 @@ fn speeds(from: f64, to: f64) -> Vec<f64> {
 fn row(gait: &str, speed: f64, cot: f64, stride: f64, duty: f64) -> Row {
     Row {
         gait: gait.into(),
+        variant: "nominal".into(),
         speed,
         converged: true,
         cost_of_transport: cot,

@@ -11,6 +11,7 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant, SystemTime};
 
 use gaitopt::library::GaitLibrary;
+use gaitopt::report::library::split_csv_line;
 use gaitopt::solution::SolutionFile;
 use gaitopt::transcription::bezier;
 
@@ -53,8 +54,8 @@ fn write_study(dir: &Path, description: &str) {
         "cold_starts": 2,
         "option_sets": { "shipped": {}, "tight": { "mu_oracle": "probing" } },
         "cold_option_sets": ["shipped", "tight"],
-        "budget": { "warm": { "max_iterations": 150, "max_seconds": 60 },
-                    "cold": { "max_iterations": 300, "max_seconds": 120 } }
+        "budget": { "warm": { "max_iterations": 150 }, "cold": { "max_iterations": 300 },
+                    "hang_guard_seconds": 600 }
     });
     std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&study).unwrap()).unwrap();
 }
@@ -83,11 +84,18 @@ fn check_ok(output: &Output) {
 
 /// `library.csv` without its wall-time column.
 fn library_rows(dir: &Path) -> Vec<String> {
-    let text = std::fs::read_to_string(dir.join("library.csv")).unwrap();
-    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    let wall = header.iter().position(|h| *h == "wall_s").unwrap();
+    rows_without(&dir.join("library.csv"), &["wall_s"]).iter().map(|fields| fields.join(",")).collect()
+}
+
+/// The lines of a CSV file of the study as fields, without the named columns.
+fn rows_without(file: &Path, columns: &[&str]) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(file).unwrap();
+    let header = split_csv_line(text.lines().next().unwrap());
+    let dropped: Vec<usize> = columns.iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
     text.lines()
-        .map(|l| l.split(',').enumerate().filter(|(i, _)| *i != wall).map(|(_, f)| f).collect::<Vec<_>>().join(","))
+        .map(|l| {
+            split_csv_line(l).into_iter().enumerate().filter(|(i, _)| !dropped.contains(i)).map(|(_, f)| f).collect()
+        })
         .collect()
 }
 
@@ -241,10 +249,11 @@ fn two_shards_merge_into_the_whole_grid_and_the_library_keeps_each_speeds_best_s
     let mut count: BTreeMap<String, usize> = BTreeMap::new();
     for line in starts.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        *count.entry(f[1].to_string()).or_default() += 1;
-        if f[5] == "true" && f[6] == "true" {
-            let c: f64 = f[8].parse().unwrap();
-            let e = best.entry(f[1].to_string()).or_insert(c);
+        assert_eq!(f[1], "nominal", "{line}");
+        *count.entry(f[2].to_string()).or_default() += 1;
+        if f[6] == "true" && f[7] == "true" {
+            let c: f64 = f[9].parse().unwrap();
+            let e = best.entry(f[2].to_string()).or_insert(c);
             *e = e.min(c);
         }
     }
@@ -307,8 +316,8 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
         "cold_starts": 1,
         "option_sets": { "shipped": {} },
         "cold_option_sets": ["shipped"],
-        "budget": { "warm": { "max_iterations": 150, "max_seconds": 60 },
-                    "cold": { "max_iterations": 300, "max_seconds": 120 } }
+        "budget": { "warm": { "max_iterations": 150 }, "cold": { "max_iterations": 300 },
+                    "hang_guard_seconds": 600 }
     });
     std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&spec).unwrap()).unwrap();
     check_ok(&study(&dir, "out", &[]));
@@ -335,7 +344,7 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
     check_ok(&verify);
     let library = std::fs::read_to_string(out.join("library.csv")).unwrap();
     let row = library.lines().nth(1).unwrap();
-    assert!(row.starts_with("PF,0.10,true,") && row.ends_with(",20/20"), "{library}");
+    assert!(row.starts_with("PF,nominal,0.10,true,") && row.ends_with(",20/20"), "{library}");
 
     // With `refine_unverified` false the start stays on the problem's grid, unverified.
     let mut coarse_only = spec.clone();
@@ -349,5 +358,102 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
     assert_eq!(record["verified"], false);
     assert!(!record["status"].as_str().unwrap().contains("intervals"), "{}", record["status"]);
     assert!(!dir.join("coarse/PF/0.10.cold0.refined.problem.json").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A study's design variants: the small PF at 2 m/s on the nominal robot and on one whose trunk
+/// centre of mass sits 100 mm forward. Each variant has its own folder and rows; the variant's
+/// problem files carry its model change, so its solutions verify against the changed model (and
+/// not against the nominal one); the report's reader keeps the nominal rows only.
+#[test]
+fn a_study_runs_every_gait_on_its_variants_in_folders_and_rows_of_their_own() {
+    let dir = setup("variants");
+    let spec = serde_json::json!({
+        "description": "small PF on two variants",
+        "gaits": { "PF": "pf_small.json" },
+        "variants": { "nominal": [], "f10": [{ "link": "trunk", "com_shift": [0.1, 0.0, 0.0] }] },
+        "speeds": { "from": 2.0, "to": 2.0, "step": 0.1 },
+        "seed_speed": 2.0,
+        "cold_starts": 1,
+        "option_sets": { "shipped": {} },
+        "budget": { "warm": { "max_iterations": 150 }, "cold": { "max_iterations": 300 },
+                    "hang_guard_seconds": 600 }
+    });
+    std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    check_ok(&study(&dir, "out", &[]));
+    let out = dir.join("out");
+    let problem: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("PF.f10/2.00.problem.json")).unwrap()).unwrap();
+    assert_eq!(problem["model_changes"], spec["variants"]["f10"]);
+    let nominal_problem = std::fs::read_to_string(out.join("PF/2.00.problem.json")).unwrap();
+    assert!(!nominal_problem.contains("model_changes"));
+
+    let rows = library_rows(&out);
+    assert_eq!(rows[0].split(',').take(3).collect::<Vec<_>>(), ["gait", "variant", "speed"]);
+    assert!(rows[1].starts_with("PF,nominal,2.00,true,") && rows[2].starts_with("PF,f10,2.00,true,"), "{rows:?}");
+    let starts = std::fs::read_to_string(out.join("starts.csv")).unwrap();
+    assert!(starts.contains("\nPF,nominal,2.00,cold0,") && starts.contains("\nPF,f10,2.00,cold0,"), "{starts}");
+
+    let library = GaitLibrary::load(&out.join("library.json")).unwrap();
+    let (nominal, f10) = (library.gait("PF").unwrap(), library.entry("PF", "f10").unwrap());
+    assert_eq!((nominal.variant.as_str(), f10.variant.as_str()), ("nominal", "f10"));
+    let (c0, c1) = (nominal.points[0].cost_of_transport, f10.points[0].cost_of_transport);
+    assert!((c0 - c1).abs() > 1e-4, "the shifted trunk changes the optimum: {c0} vs {c1}");
+
+    // The variant's solution passes `verify` (its problem carries the change) ...
+    let kept = out.join("PF.f10/2.00.solution.json");
+    check_ok(&Command::new(EXE).arg("verify").arg(&kept).output().unwrap());
+    // ... and fails against the nominal robot's problem: its dynamics are not the nominal ones.
+    let solution = SolutionFile::load(&kept).unwrap();
+    let nominal_problem = gaitopt::problem::Problem::load(&out.join("PF/2.00.problem.json")).unwrap();
+    let report =
+        gaitopt::verify::verify_against(&solution, &nominal_problem, &gaitopt::verify::Tolerances::default()).unwrap();
+    assert!(!report.passed, "{report}");
+
+    // The report reads the nominal rows and counts the others.
+    let table = gaitopt::report::library::Library::load(std::slice::from_ref(&out)).unwrap();
+    assert_eq!(table.rows.len(), 1);
+    assert_eq!(table.rows[0].variant, "nominal");
+    assert!((table.rows[0].cost_of_transport - c0).abs() < 1e-6);
+    assert_eq!(table.other_variants.get("f10"), Some(&1));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Budgets are iterations, so a slow machine finds what a fast one does: the same small study,
+/// once with every worker sleeping 10 ms at each Ipopt iteration, gives the same tables apart
+/// from their timing columns.
+#[test]
+fn a_slowed_down_study_gives_the_same_library() {
+    let dir = setup("slowed");
+    check_ok(&study(&dir, "fast", &[]));
+    let slow = Command::new(EXE)
+        .arg("study")
+        .arg(dir.join("study.json"))
+        .arg("-o")
+        .arg(dir.join("slow"))
+        .args(["--jobs", "2"])
+        .env(gaitopt::study::worker::SLOW_ITERATIONS_VARIABLE, "10")
+        .output()
+        .unwrap();
+    check_ok(&slow);
+    let (fast, slow) = (dir.join("fast"), dir.join("slow"));
+    assert_eq!(library_rows(&slow), library_rows(&fast));
+    let timing = ["wall_s", "cpu_s"];
+    assert_eq!(rows_without(&slow.join("starts.csv"), &timing), rows_without(&fast.join("starts.csv"), &timing));
+    // It was slowed: by 10 ms per iteration at least (nine tenths of it, for the clock's grain).
+    let column = |file: &Path, name: &str| -> Vec<f64> {
+        let text = std::fs::read_to_string(file).unwrap();
+        let i = split_csv_line(text.lines().next().unwrap()).iter().position(|h| h == name).unwrap();
+        text.lines().skip(1).map(|l| split_csv_line(l)[i].parse().unwrap()).collect()
+    };
+    let iterations: f64 = column(&fast.join("starts.csv"), "iterations").iter().sum();
+    let (fast_wall, slow_wall): (f64, f64) = (
+        column(&fast.join("starts.csv"), "wall_s").iter().sum(),
+        column(&slow.join("starts.csv"), "wall_s").iter().sum(),
+    );
+    assert!(slow_wall > fast_wall + 0.009 * iterations, "{slow_wall} s vs {fast_wall} s over {iterations} iterations");
+    // And no start met the hang guard.
+    let starts = std::fs::read_to_string(slow.join("starts.csv")).unwrap();
+    assert!(starts.lines().skip(1).all(|l| l.ends_with(",false")), "{starts}");
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -274,7 +274,7 @@ impl Figure for Fig3 {
             gaits.iter().map(|g| (*g, gait_colour(g), Stroke::Solid)).collect();
         if !self.authors.is_empty() {
             entries.push((
-                "authors, dashed (BG, B2: mean of torso COM +-10 mm)",
+                "authors, dashed (BG, B2: mean of trunk COM +-100 mm)",
                 RGBColor(60, 60, 60),
                 Stroke::Dashed(8, 5),
             ));

@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::ReportError;
+use crate::study::spec::NOMINAL;
 
 /// The paper's gaits in the order its figures and tables use.
 pub const PAPER_GAITS: [&str; 4] = ["PF", "BE", "BG", "B2"];
@@ -22,6 +23,8 @@ pub fn same_speed(a: f64, b: f64) -> bool {
 pub struct Row {
     /// Gait name, e.g. `BG`.
     pub gait: String,
+    /// The study's design variant (`nominal` when the file has no `variant` column).
+    pub variant: String,
     /// Average speed, m/s.
     pub speed: f64,
     /// Whether a start converged (and its solution was kept).
@@ -36,11 +39,15 @@ pub struct Row {
     pub solution: Option<PathBuf>,
 }
 
-/// A study's rows, merged over its shards: per gait and speed, the converged row of lowest cost.
+/// A study's rows of the unchanged robot (variant `nominal`), merged over its shards: per gait
+/// and speed, the converged row of lowest cost. Rows of other design variants are only counted:
+/// the report does not mix them with the nominal ones.
 #[derive(Clone, Debug, Default)]
 pub struct Library {
-    /// Every row, sorted by gait then speed; a gait and speed appear once.
+    /// Every nominal row, sorted by gait then speed; a gait and speed appear once.
     pub rows: Vec<Row>,
+    /// The rows of every other variant the files hold, counted per variant.
+    pub other_variants: BTreeMap<String, usize>,
 }
 
 /// Splits one CSV line into fields (double quotes group a field and `""` is a quote).
@@ -95,8 +102,19 @@ impl Table {
     }
 
     fn field<'a>(&self, line: usize, fields: &'a [String], column: &str) -> Result<&'a str, ReportError> {
-        let i = self.header.iter().position(|h| h == column).expect("required columns were checked");
-        fields.get(i).map(|s| s.trim()).ok_or_else(|| self.error(line, column, "the line is too short".into()))
+        self.optional_field(line, fields, column).map(|f| f.expect("required columns were checked"))
+    }
+
+    /// A column the file may lack (`None` then).
+    fn optional_field<'a>(
+        &self,
+        line: usize,
+        fields: &'a [String],
+        column: &str,
+    ) -> Result<Option<&'a str>, ReportError> {
+        let Some(i) = self.header.iter().position(|h| h == column) else { return Ok(None) };
+        let field = fields.get(i).map(|s| s.trim());
+        field.map(Some).ok_or_else(|| self.error(line, column, "the line is too short".into()))
     }
 
     fn number(&self, line: usize, fields: &[String], column: &str) -> Result<f64, ReportError> {
@@ -127,7 +145,7 @@ impl Library {
         Ok(Self::from_rows(rows))
     }
 
-    /// Reads one `library.csv`; solution paths resolve against `dir`.
+    /// Reads one `library.csv` (every variant's rows); solution paths resolve against `dir`.
     pub fn read_csv(file: &Path, dir: &Path) -> Result<Vec<Row>, ReportError> {
         let table = Table::read(file, &LIBRARY_COLUMNS)?;
         let mut rows = Vec::new();
@@ -143,6 +161,8 @@ impl Library {
             let solution = table.field(*n, fields, "solution")?;
             rows.push(Row {
                 gait: table.field(*n, fields, "gait")?.to_string(),
+                // Tables of earlier versions have no variant column: the nominal robot's.
+                variant: table.optional_field(*n, fields, "variant")?.unwrap_or(NOMINAL).to_string(),
                 speed: number("speed")?,
                 converged,
                 cost_of_transport: number("cost_of_transport")?,
@@ -154,10 +174,16 @@ impl Library {
         Ok(rows)
     }
 
-    /// Merges rows: per gait and speed a converged row beats a failed one, a lower cost a higher.
+    /// Merges the nominal rows: per gait and speed a converged row beats a failed one, a lower
+    /// cost a higher; the other variants' rows are counted.
     pub fn from_rows(rows: Vec<Row>) -> Library {
         let mut best: BTreeMap<(String, i64), Row> = BTreeMap::new();
+        let mut other_variants = BTreeMap::new();
         for row in rows {
+            if row.variant != NOMINAL {
+                *other_variants.entry(row.variant).or_insert(0) += 1;
+                continue;
+            }
             let key = (row.gait.clone(), (row.speed * 1000.0).round() as i64);
             let better = match best.get(&key) {
                 None => true,
@@ -170,7 +196,7 @@ impl Library {
                 best.insert(key, row);
             }
         }
-        Library { rows: best.into_values().collect() }
+        Library { rows: best.into_values().collect(), other_variants }
     }
 
     /// The gaits of the library: the paper's first, in its order, then any other by name.
@@ -224,7 +250,8 @@ impl Library {
 pub struct AuthorsRow {
     /// Gait name.
     pub gait: String,
-    /// `nominal`, or a shift of the torso's centre of mass (`f10`: 10 mm forward, `b10` back, ...).
+    /// `nominal`, or a shift of the trunk's centre of mass (`f10`: 100 mm forward, `b10` 100 mm
+    /// back, `f20` and `b20` 200 mm).
     pub variant: String,
     /// Average speed, m/s.
     pub speed: f64,
@@ -246,7 +273,8 @@ pub struct AuthorsLibrary {
 /// What the authors' library gives for one gait at one speed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AuthorsPoint {
-    /// Cost of transport: the nominal one, or the mean of the torso shifted 10 mm forward and back.
+    /// Cost of transport: the nominal one, or the mean of the trunk's centre of mass shifted
+    /// 100 mm forward and 100 mm back.
     pub cost_of_transport: f64,
     /// Stride time (nominal libraries only), s.
     pub stride_time: Option<f64>,
@@ -290,7 +318,7 @@ impl AuthorsLibrary {
     }
 
     /// The authors' numbers for a gait at a speed: the nominal library where it exists, else the
-    /// mean of the libraries with the torso's centre of mass 10 mm forward and 10 mm back (the
+    /// mean of the libraries with the trunk's centre of mass 100 mm forward and 100 mm back (the
     /// nominal BG and B2 libraries were not published).
     pub fn point(&self, gait: &str, speed: f64) -> Option<AuthorsPoint> {
         if let Some(r) = self.find(gait, "nominal", speed) {

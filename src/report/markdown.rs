@@ -225,7 +225,18 @@ fn sources(out: &mut String, title: &str, study: &Study) {
     let dirs: Vec<String> = study.dirs.iter().map(|d| format!("`{}`", d.display())).collect();
     let tried = study.library.rows.len();
     let converged = study.library.rows.iter().filter(|r| r.converged).count();
-    let _ = writeln!(out, "- {title}: {} ({converged} of {tried} gait-speed pairs converged)", dirs.join(", "));
+    let _ = write!(out, "- {title}: {} ({converged} of {tried} gait-speed pairs converged)", dirs.join(", "));
+    let others = &study.library.other_variants;
+    if others.is_empty() {
+        out.push('\n');
+    } else {
+        let named: Vec<String> = others.iter().map(|(v, n)| format!("{v} ({n} rows)")).collect();
+        let _ = writeln!(
+            out,
+            "; the nominal robot's rows only: the design variants {} are not drawn here",
+            named.join(", ")
+        );
+    }
 }
 
 /// The whole `report.md`.
@@ -241,8 +252,8 @@ pub fn report(input: &ReportInput, figures: &Figures, claims: &[Claim]) -> Resul
             let _ = writeln!(
                 out,
                 "- the authors' library: `{}` (published with the paper's code; nominal PF and BE libraries, \
-                 BG and B2 only with the torso's centre of mass shifted, so their numbers here are the mean of \
-                 the 10 mm forward and 10 mm back libraries)",
+                 BG and B2 only with the trunk's centre of mass shifted, so their numbers here are the mean of \
+                 the 100 mm forward and 100 mm back libraries)",
                 f.display()
             );
         }

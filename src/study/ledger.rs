@@ -5,7 +5,9 @@
 //!   study and problem files, the shard), written last when a directory is started, so that a
 //!   changed study is refused instead of mixed;
 //! - `<gait>/model.urdf` and `<gait>/<speed>.problem.json`: a copy of the gait's model and the
-//!   problem at each speed (the solutions' `problem`), so the directory can move;
+//!   problem at each speed (the solutions' `problem`, carrying the variant's `model_changes`), so
+//!   the directory can move; a gait on a design variant other than `nominal` has the folder
+//!   `<gait>.<variant>` instead of `<gait>` (the same layout inside);
 //! - `<gait>/<speed>.<start>.solution.json`: each start's solution, then
 //!   `<gait>/<speed>.<start>.result.json`: its record, the ledger entry that marks it finished;
 //! - `<gait>/<speed>.solution.json`: the kept (best) start's solution (a hard link);
@@ -22,7 +24,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::plan::{best, fnv1a, Outcome, Plan, Shard, StartId, StartKind};
-use super::spec::{speed_label, Study, StudyError};
+use super::spec::{folder_name, speed_label, Study, StudyError, NOMINAL};
 use crate::library::{GaitEntry, GaitLibrary, Lifter};
 use crate::problem::InitialGuessSpec;
 use crate::solution::SolutionFile;
@@ -36,6 +38,9 @@ const MODEL_FILE: &str = "model.urdf";
 pub struct StartRecord {
     /// Gait name (as the study names it).
     pub gait: String,
+    /// The design variant it ran on (`nominal` in records of earlier versions).
+    #[serde(default = "nominal")]
+    pub variant: String,
     /// Speed, m/s.
     pub speed: f64,
     /// Start name: `cold<k>`, `from_below`, `from_above`.
@@ -69,6 +74,14 @@ pub struct StartRecord {
     /// many when the start was refined (empty when no solution was written).
     #[serde(default)]
     pub intervals: Vec<usize>,
+    /// The wall-clock hang guard (`budget.hang_guard_seconds`) stopped it, not its iteration
+    /// budget: the one outcome of a study that depends on the machine.
+    #[serde(default)]
+    pub hang_guard: bool,
+}
+
+fn nominal() -> String {
+    NOMINAL.to_string()
 }
 
 impl StartRecord {
@@ -87,7 +100,8 @@ impl StartRecord {
     }
 }
 
-/// Where the files of a start and a speed are, relative to the directory.
+/// Where the files of a start and a speed are, relative to the directory (`gait` is the gait's
+/// folder, [`crate::study::spec::StudyGait::folder`]).
 pub struct Names;
 
 impl Names {
@@ -164,7 +178,7 @@ impl Fingerprint {
         Fingerprint {
             study_file: std::path::absolute(&study.path).unwrap_or_else(|_| study.path.clone()),
             study_hash: hash(&study.text),
-            problem_hashes: study.gaits.iter().map(|g| (g.name.clone(), hash(&g.text))).collect(),
+            problem_hashes: study.gaits.iter().map(|g| (g.gait.clone(), hash(&g.text))).collect(),
             shard: shard.into(),
         }
     }
@@ -219,8 +233,8 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
     // Each gait folder holds a copy of its model, so that its problem files (and the solutions
     // that name them) stay usable wherever the directory is moved.
     for gait in &study.gaits {
-        std::fs::create_dir_all(dir.join(&gait.name)).map_err(|e| io_error(dir, e))?;
-        let model = dir.join(&gait.name).join(MODEL_FILE);
+        std::fs::create_dir_all(dir.join(&gait.folder)).map_err(|e| io_error(dir, e))?;
+        let model = dir.join(&gait.folder).join(MODEL_FILE);
         if !model.exists() {
             let bytes = std::fs::read(&gait.problem.file.model).map_err(|e| io_error(&gait.problem.file.model, e))?;
             write_atomic(&model, &bytes)?;
@@ -242,7 +256,7 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         plan.starts.iter().map(|(id, _)| (id.gait, id.speed)).collect();
     for (g, i) in speeds {
         let gait = &study.gaits[g];
-        let path = dir.join(Names::problem(&gait.name, study.speeds[i]));
+        let path = dir.join(Names::problem(&gait.folder, study.speeds[i]));
         if !path.exists() {
             let mut file = gait.problem.file.clone();
             file.speed = study.speeds[i];
@@ -303,10 +317,15 @@ impl Drop for Lock {
 
 /// Removes what a study run wrote into `dir` (its tables, fingerprint and gait folders).
 fn remove_run(dir: &Path, study: &Study) -> Result<(), StudyError> {
-    let mut gaits: Vec<String> = study.gaits.iter().map(|g| g.name.clone()).collect();
+    let mut gaits: Vec<String> = study.gaits.iter().map(|g| g.folder.clone()).collect();
     if let Ok(text) = std::fs::read_to_string(dir.join("study.json")) {
+        // The earlier run's folders; a study file of an earlier version (one with `max_seconds`
+        // budgets) still parses far enough for its gaits.
         if let Ok(old) = serde_json::from_str::<super::spec::StudyFile>(&text) {
-            gaits.extend(old.gaits.into_keys());
+            match old.runs() {
+                Ok(runs) => gaits.extend(runs.iter().map(|(g, v)| folder_name(g, v))),
+                Err(_) => gaits.extend(old.gaits.into_keys()),
+            }
         }
     }
     for gait in gaits {
@@ -325,7 +344,7 @@ fn remove_run(dir: &Path, study: &Study) -> Result<(), StudyError> {
 pub fn read_records(dir: &Path, study: &Study, plan: &Plan) -> Result<HashMap<StartId, StartRecord>, StudyError> {
     let mut done = HashMap::new();
     for &(id, _) in &plan.starts {
-        let path = dir.join(Names::record(&study.gaits[id.gait].name, study.speeds[id.speed], id.kind));
+        let path = dir.join(Names::record(&study.gaits[id.gait].folder, study.speeds[id.speed], id.kind));
         if let Some(record) = read_record(&path)? {
             done.insert(id, record);
         }
@@ -407,7 +426,7 @@ pub fn feasible_range(results: &[SpeedResult], gait: usize, seed: usize) -> Opti
 /// Points `<gait>/<speed>.solution.json` at the kept start's solution of `result`.
 pub fn keep(dir: &Path, study: &Study, result: &SpeedResult) -> Result<(), StudyError> {
     let Some(best) = &result.best else { return Ok(()) };
-    let kept = dir.join(Names::kept(&study.gaits[result.gait].name, study.speeds[result.speed]));
+    let kept = dir.join(Names::kept(&study.gaits[result.gait].folder, study.speeds[result.speed]));
     link_atomic(&dir.join(&best.solution), &kept)
 }
 
@@ -425,13 +444,14 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
     let mut ids: Vec<&StartId> = done.keys().collect();
     ids.sort();
     let mut starts = String::from(
-        "gait,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from,cpu_s,intervals\n",
+        "gait,variant,speed,start,option_set,status,converged,verified,iterations,cost_of_transport,wall_s,from,cpu_s,intervals,hang_guard\n",
     );
     for id in ids {
         let r = &done[id];
         starts.push_str(&format!(
-            "{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\",{:.3},{}\n",
+            "{},{},{:.2},{},{},\"{}\",{},{},{},{},{:.3},\"{}\",{:.3},{},{}\n",
             r.gait,
+            r.variant,
             r.speed,
             r.start,
             r.option_set,
@@ -444,21 +464,24 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
             r.from.replace('"', "'"),
             r.cpu_s,
             intervals_label(&r.intervals),
+            r.hang_guard,
         ));
     }
     write_atomic(&dir.join("starts.csv"), starts.as_bytes())?;
     let results = results(done);
     let mut library = String::from(
-        "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range,intervals\n",
+        "gait,variant,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range,intervals\n",
     );
     for r in &results {
-        let range = feasible_range(&results, r.gait, study.seed);
+        let range = feasible_range(&results, r.gait, study.gaits[r.gait].seed);
         let inside = range.is_some_and(|(lo, hi)| (lo..=hi).contains(&r.speed));
-        let gait = &study.gaits[r.gait].name;
+        let gait = &study.gaits[r.gait];
         let speed = study.speeds[r.speed];
         let b = r.best.as_ref();
         library.push_str(&format!(
-            "{gait},{speed:.2},{},{},{},{},{},{},{},{:.3},{},{inside},{}\n",
+            "{},{},{speed:.2},{},{},{},{},{},{},{},{:.3},{},{inside},{}\n",
+            gait.gait,
+            gait.variant,
             b.is_some(),
             csv_number(b.and_then(|b| b.cost_of_transport)),
             csv_number(b.and_then(|b| b.stride_time)),
@@ -467,7 +490,7 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
             r.starts,
             b.map(|b| b.start.clone()).unwrap_or_default(),
             r.wall_s,
-            if b.is_some() { Names::kept(gait, speed) } else { String::new() },
+            if b.is_some() { Names::kept(&gait.folder, speed) } else { String::new() },
             b.map(|b| intervals_label(&b.intervals)).unwrap_or_default(),
         ));
     }
@@ -482,14 +505,14 @@ pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRec
         let lifter = Lifter::new(&gait.problem)
             .map_err(|reason| io_error(&gait.problem.path, format!("cannot build the library: {reason}")))?;
         let mut entry = GaitEntry {
-            gait: gait.name.clone(),
+            gait: gait.gait.clone(),
+            variant: gait.variant.clone(),
             joints: lifter.joints().to_vec(),
-            feasible_range: feasible_range(&results, g, study.seed)
-                .map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]),
+            feasible_range: feasible_range(&results, g, gait.seed).map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]),
             points: Vec::new(),
         };
         for r in results.iter().filter(|r| r.gait == g && r.best.is_some()) {
-            let name = Names::kept(&gait.name, study.speeds[r.speed]);
+            let name = Names::kept(&gait.folder, study.speeds[r.speed]);
             let path = dir.join(&name);
             let solution = SolutionFile::load(&path).map_err(|e| io_error(&path, e))?;
             entry.points.push(lifter.point(&solution, &name).map_err(|reason| io_error(&path, reason))?);
@@ -523,7 +546,7 @@ pub fn merge(study: &Study, dirs: &[PathBuf], out: &Path) -> Result<HashMap<Star
         for (g, gait) in study.gaits.iter().enumerate() {
             for (i, &speed) in study.speeds.iter().enumerate() {
                 for &kind in &all_kinds {
-                    if let Some(record) = read_record(&dir.join(Names::record(&gait.name, speed, kind)))? {
+                    if let Some(record) = read_record(&dir.join(Names::record(&gait.folder, speed, kind)))? {
                         done.insert((StartId { gait: g, speed: i, kind }, dir.clone()), record);
                     }
                 }
@@ -533,7 +556,7 @@ pub fn merge(study: &Study, dirs: &[PathBuf], out: &Path) -> Result<HashMap<Star
     open(out, study, "merged", &whole, false)?;
     let mut merged = HashMap::new();
     for ((id, dir), record) in done {
-        let (gait, speed) = (&study.gaits[id.gait].name, study.speeds[id.speed]);
+        let (gait, speed) = (&study.gaits[id.gait].folder, study.speeds[id.speed]);
         if !record.solution.is_empty() {
             let target = out.join(&record.solution);
             if std::fs::canonicalize(dir.join(&record.solution)).ok() != std::fs::canonicalize(&target).ok() {

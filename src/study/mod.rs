@@ -57,10 +57,10 @@ pub struct Progress {
     pub running: usize,
 }
 
-/// Where one gait stands.
+/// Where one gait (on one variant) stands.
 #[derive(Clone, Debug, Default)]
 pub struct GaitProgress {
-    /// Gait name.
+    /// Its folder name: the gait's, `<gait>.<variant>` on a variant other than `nominal`.
     pub name: String,
     /// Speeds of this run.
     pub speeds: usize,
@@ -88,7 +88,8 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         StartKind::Cold(k) => {
             let sets = &study.cold_option_sets;
             let g = k;
-            let guess = plan::varied_guess(&gait.name, &speed_label(speed), g, gait.problem.gait.domains.len());
+            // The gait's name, not the variant's: every variant starts from the same guesses.
+            let guess = plan::varied_guess(&gait.gait, &speed_label(speed), g, gait.problem.gait.domains.len());
             let from = match &guess {
                 None => "guess 0 (the problem file's)".to_string(),
                 Some(v) => format!(
@@ -109,7 +110,8 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
     ipopt.push(("print_level".into(), 0.into()));
     ipopt.push(("max_iter".into(), budget.max_iterations.into()));
     let template = StartRecord {
-        gait: gait.name.clone(),
+        gait: gait.gait.clone(),
+        variant: gait.variant.clone(),
         speed,
         start: id.kind.name(),
         option_set,
@@ -123,24 +125,25 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
         duty_factor: None,
         wall_s: 0.0,
         cpu_s: 0.0,
-        solution: Names::start_solution(&gait.name, speed, id.kind),
+        solution: Names::start_solution(&gait.folder, speed, id.kind),
         intervals: Vec::new(),
+        hang_guard: false,
     };
     let job = Job {
-        problem: dir.join(Names::problem(&gait.name, speed)),
+        problem: dir.join(Names::problem(&gait.folder, speed)),
         guess,
         warm_start: source.map(|s| dir.join(s)),
         ipopt,
-        time_limit: budget.max_seconds,
+        time_limit: study.file.budget.hang_guard_seconds,
         solution: dir.join(&template.solution),
         refined_problem: study
             .file
             .refine_unverified
-            .then(|| dir.join(Names::refined_problem(&gait.name, speed, id.kind))),
-        record: dir.join(Names::record(&gait.name, speed, id.kind)),
+            .then(|| dir.join(Names::refined_problem(&gait.folder, speed, id.kind))),
+        record: dir.join(Names::record(&gait.folder, speed, id.kind)),
         template,
     };
-    (job, 3.0 * budget.max_seconds + 60.0)
+    (job, 2.0 * study.file.budget.hang_guard_seconds + 60.0)
 }
 
 /// The progress numbers of a plan given the finished starts.
@@ -151,7 +154,7 @@ fn progress(
     readiness: &HashMap<StartId, Readiness>,
 ) -> Progress {
     let mut gaits: Vec<GaitProgress> =
-        study.gaits.iter().map(|g| GaitProgress { name: g.name.clone(), ..GaitProgress::default() }).collect();
+        study.gaits.iter().map(|g| GaitProgress { name: g.folder.clone(), ..GaitProgress::default() }).collect();
     let mut open_speeds = std::collections::HashSet::new();
     let mut speeds = std::collections::HashSet::new();
     for (id, _) in &plan.starts {
@@ -263,10 +266,10 @@ fn outcomes(done: &HashMap<StartId, StartRecord>) -> HashMap<StartId, plan::Outc
     done.iter().map(|(id, r)| (*id, r.outcome())).collect()
 }
 
-/// The headline numbers of one gait of a study.
+/// The headline numbers of one gait (on one variant) of a study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaitSummary {
-    /// Gait name.
+    /// Its folder name: the gait's, `<gait>.<variant>` on a variant other than `nominal`.
     pub gait: String,
     /// The connected run of speeds with a usable start around the seed, m/s.
     pub feasible_range: Option<[f64; 2]>,
@@ -283,8 +286,8 @@ pub fn summary(study: &Study, done: &HashMap<StartId, StartRecord>) -> Vec<GaitS
         .iter()
         .enumerate()
         .map(|(g, gait)| GaitSummary {
-            gait: gait.name.clone(),
-            feasible_range: ledger::feasible_range(&results, g, study.seed)
+            gait: gait.folder.clone(),
+            feasible_range: ledger::feasible_range(&results, g, gait.seed)
                 .map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]),
             min_cost_of_transport: results
                 .iter()

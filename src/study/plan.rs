@@ -131,16 +131,17 @@ pub struct Plan {
 }
 
 /// The segments of a study: each gait's grid cut into `ceil(N / gaits)` runs, dealt to the
-/// shards in turn; a segment's seed is its speed nearest the study's seed.
+/// shards in turn; a segment's seed is its speed nearest the gait's seed.
 pub fn segments(study: &Study, shard: Shard) -> Vec<Segment> {
-    segments_of(study.gaits.len(), study.speeds.len(), study.seed, shard)
+    let seeds: Vec<usize> = study.gaits.iter().map(|g| g.seed).collect();
+    segments_of(&seeds, study.speeds.len(), shard)
 }
 
-/// [`segments`] of `gaits` gaits over `n` speeds seeded at index `seed`.
-fn segments_of(gaits: usize, n: usize, seed: usize, shard: Shard) -> Vec<Segment> {
-    let per_gait = shard.count.div_ceil(gaits).min(n);
+/// [`segments`] of gaits seeded at the indices `seeds` over `n` speeds.
+fn segments_of(seeds: &[usize], n: usize, shard: Shard) -> Vec<Segment> {
+    let per_gait = shard.count.div_ceil(seeds.len()).min(n);
     let mut all = Vec::new();
-    for gait in 0..gaits {
+    for (gait, &seed) in seeds.iter().enumerate() {
         for part in 0..per_gait {
             let (lo, hi) = (part * n / per_gait, (part + 1) * n / per_gait - 1);
             all.push(Segment { gait, lo, hi, seed: seed.clamp(lo, hi) });
@@ -404,15 +405,18 @@ mod tests {
 
     #[test]
     fn shards_cover_every_speed_once_and_seed_each_segment_nearest_the_seed() {
-        let half = |k| segments_of(1, 5, 3, Shard { index: k, count: 2 });
+        let half = |k| segments_of(&[3], 5, Shard { index: k, count: 2 });
         assert_eq!(half(1), vec![Segment { gait: 0, lo: 0, hi: 1, seed: 1 }]);
         assert_eq!(half(2), vec![Segment { gait: 0, lo: 2, hi: 4, seed: 3 }]);
         // Two gaits, two shards: one whole gait each.
         assert_eq!(
-            segments_of(2, 5, 3, Shard { index: 2, count: 2 }),
+            segments_of(&[3, 3], 5, Shard { index: 2, count: 2 }),
             vec![Segment { gait: 1, lo: 0, hi: 4, seed: 3 }]
         );
-        assert_eq!(segments_of(2, 5, 3, Shard::WHOLE).len(), 2);
+        assert_eq!(segments_of(&[3, 3], 5, Shard::WHOLE).len(), 2);
+        // Each gait continues from its own seed.
+        let own = segments_of(&[3, 1], 5, Shard::WHOLE);
+        assert_eq!((own[0].seed, own[1].seed), (3, 1));
         assert!(Shard::parse("2/3").is_ok() && Shard::parse("0/2").is_err() && Shard::parse("3/2").is_err());
         assert!(Shard::parse("x").unwrap_err().contains("K/N"));
     }

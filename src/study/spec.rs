@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::model::{Model, ModelChange, ModelError};
 use crate::problem::Problem;
 
 /// A study that could not be read, started, resumed or written.
@@ -56,10 +57,22 @@ pub struct StudyFile {
     pub description: String,
     /// Gait name -> its problem file (the speed in the file is replaced by the grid's).
     pub gaits: BTreeMap<String, PathBuf>,
+    /// Design variants, by name: the model changes each applies after the problem file's own
+    /// `model_changes` (default: one variant, `nominal`, without changes). A variant named
+    /// `nominal` must change nothing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variants: Option<BTreeMap<String, Vec<ModelChange>>>,
+    /// Gait name -> the variants it runs on (default: a gait not named here runs on every variant).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub gait_variants: BTreeMap<String, Vec<String>>,
     /// The speed grid.
     pub speeds: SpeedGrid,
     /// The speed every gait's continuation starts from (a grid speed), m/s.
     pub seed_speed: f64,
+    /// Gait name -> the speed its continuation starts from instead of `seed_speed` (a grid
+    /// speed), for a gait whose range does not hold `seed_speed` (default: none).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub seed_speeds: BTreeMap<String, f64>,
     /// Cold starts per speed, `K`. Cold start `k` uses heuristic guess `k` and option set
     /// `cold_option_sets[k % S]` (`S` option sets); guess 0 is the problem file's own, the others
     /// vary its durations and heights with a deterministic seed.
@@ -105,7 +118,8 @@ pub struct SpeedGrid {
     pub step: f64,
 }
 
-/// Limits of warm and cold starts.
+/// Limits of warm and cold starts: Ipopt iterations, so that what a study finds does not depend
+/// on the machine's speed; the wall clock only guards against a hung solve.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Budgets {
@@ -113,17 +127,23 @@ pub struct Budgets {
     pub warm: Budget,
     /// A start from a heuristic guess.
     pub cold: Budget,
+    /// Wall-clock seconds after which one solve of a start is stopped as hung: set it well above
+    /// what the iteration budgets need (some ten times), so that it never decides an outcome.
+    /// A start it stops is marked `hang_guard` in `starts.csv` and its status says so. The study
+    /// also stops a worker that runs twice as long plus a minute (two solves: the first and the
+    /// refined one).
+    pub hang_guard_seconds: f64,
 }
 
-/// Limits of one start.
+/// The limit of one start.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Budget {
     /// Ipopt iterations.
     pub max_iterations: usize,
-    /// Wall-clock seconds of the solve (`SolveOptions::time_limit`; the study also stops a
-    /// worker that takes three times as long, plus a minute).
-    pub max_seconds: f64,
+    /// No longer read: written only by study files of earlier versions, refused with a message.
+    #[serde(default, skip_serializing)]
+    pub max_seconds: Option<serde::de::IgnoredAny>,
 }
 
 /// A validated study: the file, its text, its problems loaded and its grid.
@@ -139,7 +159,7 @@ pub struct Study {
     pub gaits: Vec<StudyGait>,
     /// The speed grid, m/s.
     pub speeds: Vec<f64>,
-    /// Index of the seed speed in `speeds`.
+    /// Index of the study's seed speed (`seed_speed`) in `speeds`.
     pub seed: usize,
     /// The option set of warm starts.
     pub warm_option_set: String,
@@ -147,15 +167,74 @@ pub struct Study {
     pub cold_option_sets: Vec<String>,
 }
 
-/// One gait of a study.
+/// One gait of a study on one of its design variants.
 #[derive(Clone, Debug)]
 pub struct StudyGait {
-    /// The name the study gives it (folder name in the output).
-    pub name: String,
-    /// Its problem.
+    /// The folder of its files in the study directory, and its name in progress and summaries:
+    /// the gait's name on the `nominal` variant, `<gait>.<variant>` on the others.
+    pub folder: String,
+    /// The gait's name in the study.
+    pub gait: String,
+    /// The variant's name (`nominal` when the study names none).
+    pub variant: String,
+    /// Index of its seed speed in the grid (`seed_speeds`, else `seed_speed`).
+    pub seed: usize,
+    /// Its problem, with the variant's changes appended to the problem file's `model_changes`.
     pub problem: Problem,
     /// The problem file's text (to detect a change).
     pub text: String,
+}
+
+/// The variant of a study that names none, and the name of the unchanged robot.
+pub const NOMINAL: &str = "nominal";
+
+/// The folder of a gait on a variant: [`StudyGait::folder`].
+pub fn folder_name(gait: &str, variant: &str) -> String {
+    if variant == NOMINAL {
+        gait.to_string()
+    } else {
+        format!("{gait}.{variant}")
+    }
+}
+
+/// Whether a name of the study file can name a folder (letters, digits, `_` and `-`).
+fn usable_name(name: &str) -> bool {
+    !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+impl StudyFile {
+    /// Every (gait, variant) the study runs, gaits by name, each one's `nominal` variant first
+    /// and then the others by name; `Err((field, reason))` for a variant or gait that is not there.
+    pub fn runs(&self) -> Result<Vec<(String, String)>, (String, String)> {
+        let variants: Vec<String> = match &self.variants {
+            None => vec![NOMINAL.to_string()],
+            Some(v) => {
+                let mut names: Vec<String> = v.keys().cloned().collect();
+                names.sort_by_key(|n| n != NOMINAL);
+                names
+            }
+        };
+        for (gait, chosen) in &self.gait_variants {
+            if !self.gaits.contains_key(gait) {
+                return Err((format!("gait_variants.{gait}"), format!("`gaits` has no gait `{gait}`")));
+            }
+            if chosen.is_empty() {
+                return Err((format!("gait_variants.{gait}"), "names no variant".into()));
+            }
+            if let Some(v) = chosen.iter().find(|v| !variants.contains(v)) {
+                return Err((format!("gait_variants.{gait}"), format!("`variants` has no variant `{v}`")));
+            }
+        }
+        let mut runs = Vec::new();
+        for gait in self.gaits.keys() {
+            for variant in &variants {
+                if self.gait_variants.get(gait).is_none_or(|chosen| chosen.contains(variant)) {
+                    runs.push((gait.clone(), variant.clone()));
+                }
+            }
+        }
+        Ok(runs)
+    }
 }
 
 /// The speed's name in file names: two decimals, e.g. `2.00`.
@@ -176,19 +255,23 @@ impl Study {
         if file.gaits.is_empty() {
             return Err(field("gaits", "names no gait".into()));
         }
-        let base = path.parent().unwrap_or(Path::new(""));
-        let mut gaits = Vec::new();
-        for (name, problem) in &file.gaits {
-            if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-') {
-                return Err(field("gaits", format!("`{name}` is not a usable folder name (letters, digits, _ and -)")));
-            }
-            let problem_path = base.join(problem);
-            let text = std::fs::read_to_string(&problem_path)
-                .map_err(|e| field(&format!("gaits.{name}"), format!("cannot read {}: {e}", problem_path.display())))?;
-            let problem =
-                Problem::from_json(&text, &problem_path).map_err(|e| field(&format!("gaits.{name}"), e.to_string()))?;
-            gaits.push(StudyGait { name: name.clone(), problem, text });
+        if let Some(name) = file.gaits.keys().find(|n| !usable_name(n)) {
+            return Err(field("gaits", format!("`{name}` is not a usable folder name (letters, digits, _ and -)")));
         }
+        let variants = file.variants.clone().unwrap_or_else(|| BTreeMap::from([(NOMINAL.to_string(), Vec::new())]));
+        if variants.is_empty() {
+            return Err(field("variants", "names no variant (leave the field out for the nominal robot only)".into()));
+        }
+        if let Some(name) = variants.keys().find(|n| !usable_name(n)) {
+            return Err(field("variants", format!("`{name}` is not a usable name (letters, digits, _ and -)")));
+        }
+        if variants.get(NOMINAL).is_some_and(|changes| !changes.is_empty()) {
+            return Err(field(
+                "variants.nominal",
+                "`nominal` names the unchanged robot: give the changed one another name".into(),
+            ));
+        }
+        let runs = file.runs().map_err(|(at, reason)| field(&at, reason))?;
         let g = file.speeds;
         if !(g.from.is_finite() && g.to.is_finite() && g.from > 0.0 && g.to >= g.from) {
             return Err(field("speeds", format!("needs 0 < from <= to, got from {} to {}", g.from, g.to)));
@@ -198,10 +281,52 @@ impl Study {
         }
         let count = ((g.to - g.from) / g.step + 1e-9).floor() as usize + 1;
         let speeds: Vec<f64> = (0..count).map(|i| ((g.from + g.step * i as f64) * 1e9).round() / 1e9).collect();
-        let seed = speeds
-            .iter()
-            .position(|v| (v - file.seed_speed).abs() < 0.25 * g.step)
-            .ok_or_else(|| field("seed_speed", format!("{} m/s is not a speed of the grid", file.seed_speed)))?;
+        let grid_index = |speed: f64, at: &str| {
+            speeds
+                .iter()
+                .position(|v| (v - speed).abs() < 0.25 * g.step)
+                .ok_or_else(|| field(at, format!("{speed} m/s is not a speed of the grid")))
+        };
+        let seed = grid_index(file.seed_speed, "seed_speed")?;
+        let mut seeds = BTreeMap::new();
+        for (gait, &speed) in &file.seed_speeds {
+            if !file.gaits.contains_key(gait) {
+                return Err(field(&format!("seed_speeds.{gait}"), format!("`gaits` has no gait `{gait}`")));
+            }
+            seeds.insert(gait.clone(), grid_index(speed, &format!("seed_speeds.{gait}"))?);
+        }
+        let base = path.parent().unwrap_or(Path::new(""));
+        let mut problems = BTreeMap::new();
+        for (name, problem) in &file.gaits {
+            let problem_path = base.join(problem);
+            let text = std::fs::read_to_string(&problem_path)
+                .map_err(|e| field(&format!("gaits.{name}"), format!("cannot read {}: {e}", problem_path.display())))?;
+            let problem =
+                Problem::from_json(&text, &problem_path).map_err(|e| field(&format!("gaits.{name}"), e.to_string()))?;
+            problems.insert(name.clone(), (problem, text));
+        }
+        let mut gaits = Vec::new();
+        for (gait, variant) in runs {
+            let (problem, text) = &problems[&gait];
+            let mut problem = problem.clone();
+            let own = problem.file.model_changes.len();
+            problem.file.model_changes.extend(variants[&variant].iter().cloned());
+            // The variant's changes must apply to this gait's model.
+            if own < problem.file.model_changes.len() {
+                Model::from_urdf_file_with_changes(&problem.file.model, &[], &problem.file.model_changes).map_err(
+                    |e| match e {
+                        ModelError::BadChange { index, field: f, reason, .. } if index >= own => field(
+                            &format!("variants.{variant}[{}].{f}", index - own),
+                            format!("{reason} (model {} of gait {gait})", problem.file.model.display()),
+                        ),
+                        other => field(&format!("gaits.{gait}"), other.to_string()),
+                    },
+                )?;
+            }
+            let folder = folder_name(&gait, &variant);
+            let seed = seeds.get(&gait).copied().unwrap_or(seed);
+            gaits.push(StudyGait { folder, gait, variant, seed, problem, text: text.clone() });
+        }
         if file.option_sets.is_empty() {
             return Err(field("option_sets", "needs at least one set (`{}` is the problem files' own options)".into()));
         }
@@ -236,13 +361,101 @@ impl Study {
             if b.max_iterations == 0 {
                 return Err(field(&format!("budget.{name}.max_iterations"), "must be at least 1".into()));
             }
-            if !(b.max_seconds.is_finite() && b.max_seconds > 0.0) {
+            if b.max_seconds.is_some() {
                 return Err(field(
                     &format!("budget.{name}.max_seconds"),
-                    format!("must be positive, got {}", b.max_seconds),
+                    "budgets are Ipopt iterations only, so that the outcome does not depend on the machine's \
+                     speed: remove it, and give `budget.hang_guard_seconds` (a wall-clock guard against a hung \
+                     solve, some ten times what the iterations need)"
+                        .into(),
                 ));
             }
         }
+        crate::problem::check_time_limit(file.budget.hang_guard_seconds)
+            .map_err(|reason| field("budget.hang_guard_seconds", reason))?;
         Ok(Study { path: path.to_path_buf(), text, file, gaits, speeds, seed, warm_option_set, cold_option_sets })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A study file of the given `gaits`, `variants` and `gait_variants` (the rest irrelevant here).
+    fn study_file(extra: serde_json::Value) -> StudyFile {
+        let mut json = serde_json::json!({
+            "gaits": { "PF": "pf.json", "BG": "bg.json" },
+            "speeds": { "from": 1.0, "to": 2.0, "step": 0.1 },
+            "seed_speed": 2.0,
+            "cold_starts": 1,
+            "option_sets": { "shipped": {} },
+            "budget": { "warm": { "max_iterations": 10 }, "cold": { "max_iterations": 10 },
+                        "hang_guard_seconds": 60 }
+        });
+        for (k, v) in extra.as_object().unwrap() {
+            json[k] = v.clone();
+        }
+        serde_json::from_value(json).unwrap()
+    }
+
+    #[test]
+    fn runs_pair_each_gait_with_its_variants_nominal_first() {
+        assert_eq!(
+            study_file(serde_json::json!({})).runs().unwrap(),
+            [("BG".to_string(), "nominal".to_string()), ("PF".to_string(), "nominal".to_string())]
+        );
+        let shift = serde_json::json!([{ "link": "trunk", "com_shift": [0.1, 0, 0] }]);
+        let file = study_file(serde_json::json!({
+            "variants": { "f10": shift, "b10": shift, "nominal": [] },
+            "gait_variants": { "PF": ["nominal"] }
+        }));
+        let runs: Vec<String> = file.runs().unwrap().iter().map(|(g, v)| folder_name(g, v)).collect();
+        assert_eq!(runs, ["BG", "BG.b10", "BG.f10", "PF"]);
+        let unknown = study_file(serde_json::json!({ "gait_variants": { "PF": ["f10"] } })).runs().unwrap_err();
+        assert_eq!(unknown.0, "gait_variants.PF");
+        assert!(unknown.1.contains("no variant `f10`"), "{unknown:?}");
+        let no_gait = study_file(serde_json::json!({ "gait_variants": { "B0": ["nominal"] } })).runs().unwrap_err();
+        assert!(no_gait.1.contains("no gait `B0`"), "{no_gait:?}");
+    }
+
+    #[test]
+    fn bad_budgets_variants_and_seeds_are_refused_naming_the_field() {
+        let dir = std::env::temp_dir().join(format!("gaitopt-spec-budget-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut json = serde_json::json!({
+            "gaits": { "PF": root.join("problems/pf_2ms.json") },
+            "speeds": { "from": 1.0, "to": 2.0, "step": 0.1 },
+            "seed_speed": 2.0,
+            "cold_starts": 1,
+            "option_sets": { "shipped": {} },
+            "budget": { "warm": { "max_iterations": 10, "max_seconds": 6 }, "cold": { "max_iterations": 10 },
+                        "hang_guard_seconds": 60 }
+        });
+        let path = dir.join("study.json");
+        std::fs::write(&path, json.to_string()).unwrap();
+        let err = Study::load(&path).unwrap_err().to_string();
+        assert!(err.contains("field `budget.warm.max_seconds`") && err.contains("hang_guard_seconds"), "{err}");
+        json["budget"]["warm"] = serde_json::json!({ "max_iterations": 10 });
+        json["variants"] = serde_json::json!({ "nominal": [{ "link": "trunk", "mass": 5.0 }] });
+        std::fs::write(&path, json.to_string()).unwrap();
+        let err = Study::load(&path).unwrap_err().to_string();
+        assert!(err.contains("field `variants.nominal`"), "{err}");
+        json["variants"] =
+            serde_json::json!({ "heavy": [{ "link": "trunk", "mass": 5.0 }, { "link": "torso", "mass": 1.0 }] });
+        std::fs::write(&path, json.to_string()).unwrap();
+        let err = Study::load(&path).unwrap_err().to_string();
+        assert!(err.contains("field `variants.heavy[1].link`") && err.contains("no link `torso`"), "{err}");
+        json["seed_speeds"] = serde_json::json!({ "PF": 1.05 });
+        json["variants"] = serde_json::json!({ "heavy": [{ "link": "trunk", "mass": 5.0 }] });
+        std::fs::write(&path, json.to_string()).unwrap();
+        let err = Study::load(&path).unwrap_err().to_string();
+        assert!(err.contains("field `seed_speeds.PF`"), "{err}");
+        json["seed_speeds"] = serde_json::json!({ "PF": 1.5 });
+        std::fs::write(&path, json.to_string()).unwrap();
+        let study = Study::load(&path).unwrap();
+        assert_eq!((study.gaits[0].folder.as_str(), study.gaits[0].seed, study.seed), ("PF.heavy", 5, 10));
+        assert_eq!(study.gaits[0].problem.file.model_changes.len(), 1);
+        std::fs::remove_dir_all(&dir).ok();
     }
 }

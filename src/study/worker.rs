@@ -18,7 +18,7 @@ use super::ledger::{write_atomic, write_record, StartRecord};
 use super::plan::GuessVariation;
 use super::spec::StudyError;
 use crate::problem::{InitialGuessSpec, Problem};
-use crate::solution::WarmStartPoint;
+use crate::solution::{Stop, WarmStartPoint};
 use crate::solve::{solve, SolveOptions};
 use crate::verify::{verify_against, Tolerances};
 
@@ -37,7 +37,7 @@ pub struct Job {
     pub warm_start: Option<PathBuf>,
     /// Ipopt options on top of the problem file's: the option set and the iteration budget.
     pub ipopt: Vec<(String, serde_json::Value)>,
-    /// Wall-clock limit of the solve, s.
+    /// Wall-clock limit of each solve, s: the study's hang guard, never its budget.
     pub time_limit: f64,
     /// Where the solution goes.
     pub solution: PathBuf,
@@ -77,9 +77,26 @@ struct Attempt {
     verdict: Result<Option<String>, String>,
 }
 
+/// The environment variable that slows a worker down: milliseconds it sleeps at each Ipopt
+/// iteration. Only for testing that a study's outcome does not depend on the machine's speed.
+pub const SLOW_ITERATIONS_VARIABLE: &str = "GAITOPT_STUDY_SLOW_ITERATIONS_MS";
+
+/// The pause [`SLOW_ITERATIONS_VARIABLE`] asks for at each iteration, if any.
+fn iteration_pause() -> Option<std::time::Duration> {
+    let ms = std::env::var(SLOW_ITERATIONS_VARIABLE).ok()?.trim().parse::<u64>().ok()?;
+    Some(std::time::Duration::from_millis(ms))
+}
+
 impl Attempt {
     fn run(problem: &Problem, options: &SolveOptions, problem_file: &std::path::Path) -> Result<Attempt, String> {
-        let mut solution = solve(problem, options, |_| true).map_err(|e| e.to_string())?;
+        let pause = iteration_pause();
+        let mut solution = solve(problem, options, |_| {
+            if let Some(pause) = pause {
+                std::thread::sleep(pause);
+            }
+            true
+        })
+        .map_err(|e| e.to_string())?;
         // The problem file sits beside the solution: name it relative to the solution's folder.
         solution.problem = problem_file.file_name().map(PathBuf::from).unwrap_or_default();
         let verdict = verify_against(&solution, problem, &Tolerances::default())
@@ -98,7 +115,15 @@ impl Attempt {
     fn usable(&self) -> bool {
         self.solution.converged && matches!(self.verdict, Ok(None))
     }
+
+    /// Whether the hang guard (the solve's wall-clock limit) stopped it.
+    fn hung(&self) -> bool {
+        self.solution.stopped == Some(Stop::TimeLimit)
+    }
 }
+
+/// The start of a status the hang guard set: what a reader of `starts.csv` must not miss.
+pub const HANG_GUARD_STATUS: &str = "HANG GUARD (wall clock, not the iteration budget)";
 
 /// The problem file with every domain's intervals multiplied by [`REFINEMENT`], written to `to`
 /// (beside the original, so its relative paths still hold), and loaded.
@@ -144,6 +169,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
         }
         Ok(first) => {
             write(&first)?;
+            let first_hung = first.hung();
             let mut kept = first;
             let mut iterations = kept.solution.summary.iterations;
             let mut note = String::new();
@@ -160,6 +186,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
                 note = match second {
                     Ok(second) => {
                         iterations += second.solution.summary.iterations;
+                        record.hang_guard |= second.hung();
                         let outcome = if second.usable() {
                             kept = second;
                             write(&kept)?;
@@ -173,7 +200,11 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
                 };
             }
             let s = &kept.solution.summary;
+            record.hang_guard |= first_hung;
             record.status = kept.solution.status.clone();
+            if record.hang_guard {
+                record.status = format!("{HANG_GUARD_STATUS}: {}", record.status);
+            }
             if let Err(e) = &kept.verdict {
                 record.status.push_str(&format!("; verify failed: {e}"));
             }
@@ -250,6 +281,7 @@ impl Running {
     /// died without one or overran its deadline and was stopped); `None` while it runs.
     pub fn poll(&mut self) -> Result<Option<StartRecord>, StudyError> {
         let wall = self.started.elapsed().as_secs_f64();
+        let mut hung = false;
         let status = match self.child.try_wait() {
             Ok(Some(status)) if status.signal().is_some() && !self.job.record.exists() => {
                 // Killed from outside (Ctrl-C, kill): not a result of the start; a re-run redoes it.
@@ -262,7 +294,8 @@ impl Running {
             Ok(None) if wall > self.deadline => {
                 self.child.kill().ok();
                 self.child.wait().ok();
-                format!("stopped after {wall:.0} s on the wall clock (budget {:.0} s)", self.deadline)
+                hung = true;
+                format!("{HANG_GUARD_STATUS}: the worker was stopped after {wall:.0} s (limit {:.0} s)", self.deadline)
             }
             Ok(None) => return Ok(None),
             Err(e) => format!("the worker could not be waited for: {e}"),
@@ -270,7 +303,13 @@ impl Running {
         if let Some(record) = super::ledger::read_record(&self.job.record)? {
             return Ok(Some(record));
         }
-        let record = StartRecord { status, wall_s: wall, solution: String::new(), ..self.job.template.clone() };
+        let record = StartRecord {
+            status,
+            wall_s: wall,
+            solution: String::new(),
+            hang_guard: hung,
+            ..self.job.template.clone()
+        };
         write_record(&self.job.record, &record)?;
         Ok(Some(record))
     }
