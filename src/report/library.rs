@@ -352,3 +352,38 @@ impl AuthorsLibrary {
         speeds
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_library_keeps_the_nominal_rows_and_counts_the_others() {
+        let dir = std::env::temp_dir().join(format!("gaitopt-report-variants-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let columns = "speed,converged,cost_of_transport,stride_time,duty_factor,solution";
+        // A table of an earlier version: no variant column, every row the nominal robot's.
+        std::fs::write(
+            dir.join("old.csv"),
+            format!("gait,{columns}\nPF,2.00,true,0.3,0.3,0.4,PF/2.00.solution.json\n"),
+        )
+        .unwrap();
+        let old = Library::from_rows(Library::read_csv(&dir.join("old.csv"), &dir).unwrap());
+        assert_eq!((old.rows.len(), old.rows[0].variant.as_str()), (1, NOMINAL));
+        assert!(old.other_variants.is_empty());
+        // A table with variants: the f10 row, cheaper, must not stand in for the nominal one.
+        std::fs::write(
+            dir.join("new.csv"),
+            format!(
+                "gait,variant,{columns}\nPF,nominal,2.00,true,0.3,0.3,0.4,PF/2.00.solution.json\n\
+                 PF,f10,2.00,true,0.2,0.3,0.4,PF.f10/2.00.solution.json\n"
+            ),
+        )
+        .unwrap();
+        let new = Library::from_rows(Library::read_csv(&dir.join("new.csv"), &dir).unwrap());
+        assert_eq!(new.rows.len(), 1);
+        assert_eq!(new.at("PF", 2.0).unwrap().cost_of_transport, 0.3);
+        assert_eq!(new.other_variants.get("f10"), Some(&1));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

@@ -319,12 +319,15 @@ impl Drop for Lock {
 fn remove_run(dir: &Path, study: &Study) -> Result<(), StudyError> {
     let mut gaits: Vec<String> = study.gaits.iter().map(|g| g.folder.clone()).collect();
     if let Ok(text) = std::fs::read_to_string(dir.join("study.json")) {
-        // The earlier run's folders; a study file of an earlier version (one with `max_seconds`
-        // budgets) still parses far enough for its gaits.
+        // The earlier run's folders: of its runs, or (a study file this version refuses, e.g. one
+        // of an earlier version without a hang guard) of its gaits on the nominal robot.
         if let Ok(old) = serde_json::from_str::<super::spec::StudyFile>(&text) {
-            match old.runs() {
-                Ok(runs) => gaits.extend(runs.iter().map(|(g, v)| folder_name(g, v))),
-                Err(_) => gaits.extend(old.gaits.into_keys()),
+            if let Ok(runs) = old.runs() {
+                gaits.extend(runs.iter().map(|(g, v)| folder_name(g, v)));
+            }
+        } else if let Ok(serde_json::Value::Object(old)) = serde_json::from_str(&text) {
+            if let Some(serde_json::Value::Object(names)) = old.get("gaits") {
+                gaits.extend(names.keys().cloned());
             }
         }
     }
@@ -572,4 +575,22 @@ pub fn merge(study: &Study, dirs: &[PathBuf], out: &Path) -> Result<HashMap<Star
     write_tables(out, study, &merged)?;
     write_library(out, study, &merged)?;
     Ok(merged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_of_earlier_versions_read_as_the_nominal_robot_without_the_hang_guard() {
+        // A record as gaitopt wrote it before design variants and the hang guard.
+        let old = r#"{"gait": "PF", "speed": 2.0, "start": "cold0", "option_set": "shipped",
+            "from": "guess 0", "status": "optimal solution found (Ipopt status 0)", "converged": true,
+            "verified": true, "iterations": 41, "cost_of_transport": 0.34, "stride_time": 0.3,
+            "duty_factor": 0.4, "wall_s": 1.0, "cpu_s": 0.9, "solution": "PF/2.00.cold0.solution.json",
+            "intervals": [10, 10]}"#;
+        let record: StartRecord = serde_json::from_str(old).unwrap();
+        assert_eq!(record.variant, NOMINAL);
+        assert!(!record.hang_guard && record.usable());
+    }
 }
