@@ -399,6 +399,39 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_studies_load() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for name in ["paper.json", "paper_settings.json"] {
+            let study = Study::load(&root.join("studies").join(name)).unwrap();
+            assert_eq!(study.gaits.len(), 4, "{name}");
+        }
+        // The design study names B0's problem file, written separately: until it exists, BE's
+        // problem stands in for it, so that the rest of the study file is checked.
+        let path = root.join("studies/authors_designs.json");
+        let b0 = root.join("problems/b0_1ms.json");
+        let study = if b0.exists() {
+            Study::load(&path).unwrap()
+        } else {
+            let problems = format!("{}/", root.join("problems").display());
+            let text = std::fs::read_to_string(&path).unwrap();
+            let text = text.replace("b0_1ms.json", "be_2ms.json").replace("../problems/", &problems);
+            let stand_in = std::env::temp_dir().join(format!("gaitopt-designs-{}.json", std::process::id()));
+            std::fs::write(&stand_in, text).unwrap();
+            let study = Study::load(&stand_in);
+            std::fs::remove_file(&stand_in).ok();
+            study.unwrap()
+        };
+        let folders: Vec<&str> = study.gaits.iter().map(|g| g.folder.as_str()).collect();
+        assert_eq!(folders.len(), 4 * 5 + 1, "{folders:?}");
+        assert!(folders.contains(&"PF") && !folders.contains(&"PF.f10") && folders.contains(&"B0.b20"), "{folders:?}");
+        let b20 = study.gaits.iter().find(|g| g.folder == "BG.b20").unwrap();
+        assert_eq!(b20.problem.file.model_changes[0].com_shift, Some([-0.2, 0.0, 0.0]));
+        let seeds: Vec<(&str, f64)> = study.gaits.iter().map(|g| (g.gait.as_str(), study.speeds[g.seed])).collect();
+        assert!(seeds.iter().all(|&(g, v)| v == if g == "B0" { 1.0 } else { 2.0 }), "{seeds:?}");
+        assert_eq!((study.speeds.len(), study.speeds[0], study.speeds[49]), (50, 0.1, 5.0));
+    }
+
+    #[test]
     fn runs_pair_each_gait_with_its_variants_nominal_first() {
         assert_eq!(
             study_file(serde_json::json!({})).runs().unwrap(),
