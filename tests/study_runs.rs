@@ -457,3 +457,39 @@ fn a_slowed_down_study_gives_the_same_library() {
     assert!(starts.lines().skip(1).all(|l| l.ends_with(",false")), "{starts}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A start that the hang guard stops (every iteration slowed by 50 ms against a guard of 0.5 s)
+/// is reported as such: `hang_guard` in `starts.csv`, a status that begins with `HANG GUARD`.
+#[test]
+fn a_start_the_hang_guard_stops_is_marked_so() {
+    let dir = setup("hang");
+    let spec = serde_json::json!({
+        "description": "one start against a short hang guard",
+        "gaits": { "PF": "pf_small.json" },
+        "speeds": { "from": 2.0, "to": 2.0, "step": 0.1 },
+        "seed_speed": 2.0,
+        "cold_starts": 1,
+        "option_sets": { "shipped": {} },
+        "budget": { "warm": { "max_iterations": 150 }, "cold": { "max_iterations": 300 },
+                    "hang_guard_seconds": 0.5 }
+    });
+    std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&spec).unwrap()).unwrap();
+    let output = Command::new(EXE)
+        .arg("study")
+        .arg(dir.join("study.json"))
+        .arg("-o")
+        .arg(dir.join("out"))
+        .env(gaitopt::study::worker::SLOW_ITERATIONS_VARIABLE, "50")
+        .output()
+        .unwrap();
+    // No usable start at the seed speed: exit status 2.
+    assert_eq!(output.status.code(), Some(2), "{output:?}");
+    let starts = rows_without(&dir.join("out/starts.csv"), &[]);
+    let column = |name: &str| starts[0].iter().position(|h| h == name).unwrap();
+    let start = &starts[1];
+    assert_eq!(start[column("hang_guard")], "true", "{start:?}");
+    assert_eq!(start[column("converged")], "false", "{start:?}");
+    let status = &start[column("status")];
+    assert!(status.starts_with("HANG GUARD") && status.contains("time limit of 0.5 s"), "{status}");
+    std::fs::remove_dir_all(&dir).ok();
+}
