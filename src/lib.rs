@@ -8,6 +8,7 @@
 pub mod ad;
 pub mod analysis;
 pub mod coords;
+pub mod frost;
 pub mod gait;
 pub mod guess;
 pub mod ipopt;

@@ -1,0 +1,5 @@
+//! The authors' FROST gait libraries in our tools: a MAT 5 reader ([`mat5`]), the libraries'
+//! per-speed phases unpacked from FROST's variable vector ([`library`]), and their import as our
+//! solution files ([`import`]).
+
+pub mod mat5;
