@@ -2,4 +2,5 @@
 //! per-speed phases unpacked from FROST's variable vector ([`library`]), and their import as our
 //! solution files ([`import`]).
 
+pub mod library;
 pub mod mat5;
