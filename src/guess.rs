@@ -9,10 +9,11 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::gait::{EventKind, Gait};
+use crate::problem::CostIntegral;
 use crate::robot::Robot;
 use crate::transcription::bezier;
 use crate::transcription::layout::Layout;
-use crate::transcription::objective::simpson_weight;
+use crate::transcription::objective::cost_weight;
 use crate::transcription::Transcription;
 
 /// Parameters of the heuristic guess.
@@ -239,13 +240,13 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
             fit_impulses(robot, gait, layout, e, &mut x, params.friction);
         }
     }
-    fill_power_slacks(robot, layout, &mut x);
+    fill_power_slacks(robot, layout, transcription.cost_integral, &mut x);
     x
 }
 
 /// Sets the power slacks of every point to the positive and negative parts of `tau rdot`, and
-/// each domain's energy sum to match them.
-pub fn fill_power_slacks(robot: &Robot, layout: &Layout, x: &mut [f64]) {
+/// each domain's energy sum to match them under the problem's integration rule.
+pub fn fill_power_slacks(robot: &Robot, layout: &Layout, rule: CostIntegral, x: &mut [f64]) {
     for vars in &layout.domains {
         let intervals = (vars.points.len() - 1) / 2;
         let mut energy = 0.0;
@@ -254,7 +255,7 @@ pub fn fill_power_slacks(robot: &Robot, layout: &Layout, x: &mut [f64]) {
                 let power = x[p.tau + j] * x[p.rd + joint.coord];
                 x[p.power_pos + j] = power.max(0.0);
                 x[p.power_neg + j] = (-power).max(0.0);
-                energy += power.abs() * joint.motors.len() as f64 * simpson_weight(k, intervals);
+                energy += power.abs() * joint.motors.len() as f64 * cost_weight(rule, k, intervals);
             }
         }
         x[vars.energy] = energy;

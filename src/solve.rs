@@ -117,13 +117,15 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
         (Some(path), _) => {
             let old = SolutionFile::load(&path)?;
             let (mut x, raw) = old.warm_start(&path, &problem.gait, &transcription.layout, options.warm_start_point)?;
-            if raw.is_none() {
-                guess::fill_power_slacks(&transcription.robot, &transcription.layout, &mut x);
-            }
-            transcription.start = x;
             transcription.start_multipliers = raw
                 .filter(|r| r.lambda.len() == transcription.num_constraints())
                 .map(|r| (r.z_lower, r.z_upper, r.lambda));
+            // Without the earlier solve's multipliers the start need not be its exact iterate:
+            // the slacks are rebuilt under this problem's integration rule (which may differ).
+            if transcription.start_multipliers.is_none() {
+                guess::fill_power_slacks(&transcription.robot, &transcription.layout, file.cost_integral, &mut x);
+            }
+            transcription.start = x;
         }
         (None, InitialGuessSpec::Heuristic { mean_height, swing_height }) => {
             let params = HeuristicGuess {

@@ -430,9 +430,17 @@ impl Assembler {
 
     /// The largest violation of each constraint family's bounds at `g`, by family name.
     pub fn violations(&self, g: &[f64]) -> Vec<(String, f64)> {
+        self.violations_relaxed(g, 0.0)
+    }
+
+    /// [`Self::violations`] with every equality row met within `+-equality_tolerance` (a
+    /// problem's `equality_tolerance`): each row's excess beyond its relaxed bounds.
+    pub fn violations_relaxed(&self, g: &[f64], equality_tolerance: f64) -> Vec<(String, f64)> {
         let mut worst = vec![0.0_f64; self.families.len()];
         for (r, &v) in g.iter().enumerate() {
-            let excess = (self.row_lower[r] - v).max(v - self.row_upper[r]).max(0.0);
+            let (lower, upper) = (self.row_lower[r], self.row_upper[r]);
+            let slack = if lower == upper { equality_tolerance } else { 0.0 };
+            let excess = (lower - slack - v).max(v - upper - slack).max(0.0);
             let f = self.row_family[r];
             worst[f] = worst[f].max(excess);
         }

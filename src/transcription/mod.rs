@@ -21,7 +21,7 @@ use std::sync::Arc;
 use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
-use crate::problem::{ProblemFile, VariableScalingSpec};
+use crate::problem::{CostIntegral, ProblemFile, VariableScalingSpec};
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
@@ -58,6 +58,8 @@ pub struct Transcription {
     pub variable_scaling: Option<VariableScalingSpec>,
     /// Equality rows are met within +-this.
     pub equality_tolerance: f64,
+    /// How the cost integral sums each domain's points.
+    pub cost_integral: CostIntegral,
 }
 
 /// The largest gradient entry a scaled constraint row keeps (Ipopt's own gradient-based row
@@ -262,6 +264,7 @@ impl Transcription {
             start_multipliers: None,
             variable_scaling: file.variable_scaling.clone(),
             equality_tolerance: file.equality_tolerance,
+            cost_integral: file.cost_integral,
         }
     }
 
