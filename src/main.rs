@@ -32,6 +32,9 @@ enum Command {
     Report(cli::report::ReportArgs),
     /// Animate a solution (SVG or HTML, for any browser).
     Animate(cli::animate::AnimateArgs),
+    /// Import the authors' FROST gait library as solution files, with their costs and checks.
+    #[command(name = "import-frost")]
+    ImportFrost(cli::import_frost::ImportFrostArgs),
 }
 
 fn main() {
@@ -52,6 +55,7 @@ fn main() {
         Command::Verify(args) => cli::verify::run(&args).map(Outcome::from),
         Command::Report(args) => cli::report::run(&args).map(Outcome::from),
         Command::Animate(args) => cli::animate::run(&args).map(Outcome::from),
+        Command::ImportFrost(args) => cli::import_frost::run(&args).map(|()| Outcome::Reached),
     };
     match result {
         Ok(Outcome::Reached) => {}

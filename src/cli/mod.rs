@@ -1,6 +1,7 @@
 //! One module per subcommand of the binary.
 
 pub mod animate;
+pub mod import_frost;
 pub mod model;
 pub mod report;
 pub mod solve;

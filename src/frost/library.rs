@@ -287,7 +287,12 @@ impl Library {
     /// field `V`, a cell array of structs with `Velocity`, `CostValue`, `sol` and optionally `gait`.
     pub fn read(path: &Path, gait: &str) -> Result<Library, LibraryError> {
         let gait = FrostGait::named(gait)?;
-        let mat = MatFile::read(path)?;
+        Self::from_mat(&MatFile::read(path)?, gait)
+    }
+
+    /// The library of gait `gait` held by a MAT file already read (see [`Library::read`]).
+    pub fn from_mat(mat: &MatFile, gait: FrostGait) -> Result<Library, LibraryError> {
+        let path = mat.path.as_path();
         let field = |field: String, reason: String| LibraryError::Field { file: path.to_path_buf(), field, reason };
         let (name, top) = match &mat.variables[..] {
             [(name, value)] => (name.clone(), value),
@@ -310,7 +315,9 @@ impl Library {
                     }
                 })
                 .collect::<Result<_, _>>()?,
-            other => return Err(field(v_path, format!("is a {}, expected a cell array of structs", other.kind()))),
+            other => {
+                return Err(field(v_path, format!("is a {}, expected a cell array of structs", other.kind())));
+            }
         };
         if cells.is_empty() {
             return Err(field(v_path, "holds no speeds".into()));
@@ -473,6 +480,36 @@ mod tests {
             assert_eq!(FrostGait::named(gait).unwrap().sol_len(), len, "{gait}");
         }
         assert!(matches!(FrostGait::named("BX"), Err(LibraryError::UnknownGait(_))));
+    }
+
+    fn number(v: f64) -> Value {
+        Value::Numeric(NumericArray { dims: vec![1, 1], data: vec![v], logical: false })
+    }
+
+    fn one_speed(fields: Vec<(&str, Value)>) -> MatFile {
+        let entry = StructArray {
+            dims: vec![1, 1],
+            fields: fields.iter().map(|(n, _)| n.to_string()).collect(),
+            elements: vec![fields.into_iter().map(|(_, v)| v).collect()],
+        };
+        let v = Value::Cell { dims: vec![1, 1], elements: vec![Value::Struct(entry)] };
+        let top = StructArray { dims: vec![1, 1], fields: vec!["V".into()], elements: vec![vec![v]] };
+        MatFile { path: "lib.mat".into(), variables: vec![("PF".into(), Value::Struct(top))] }
+    }
+
+    #[test]
+    fn a_speed_without_its_fields_or_with_a_short_sol_is_named() {
+        let pf = || FrostGait::named("PF").unwrap();
+        let mat = one_speed(vec![("Velocity", number(0.5)), ("sol", number(1.0))]);
+        let err = Library::from_mat(&mat, pf()).unwrap_err().to_string();
+        assert!(err.starts_with("lib.mat: field `PF.V{1}.CostValue`: missing"), "{err}");
+        let mat = one_speed(vec![("Velocity", number(0.5)), ("CostValue", number(0.4)), ("sol", number(1.0))]);
+        let err = Library::from_mat(&mat, pf()).unwrap_err().to_string();
+        assert!(err.starts_with("lib.mat: field `PF.V{1}.sol`: has 1 entries; gait PF"), "{err}");
+        let text = Value::Char { dims: vec![1, 2], text: "hi".into() };
+        let mat = one_speed(vec![("Velocity", text), ("CostValue", number(0.4)), ("sol", number(1.0))]);
+        let err = Library::from_mat(&mat, pf()).unwrap_err().to_string();
+        assert!(err.contains("`PF.V{1}.Velocity`: is a 1x2 char array, expected a numeric array"), "{err}");
     }
 
     #[test]

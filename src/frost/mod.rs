@@ -2,5 +2,7 @@
 //! per-speed phases unpacked from FROST's variable vector ([`library`]), and their import as our
 //! solution files ([`import`]).
 
+pub mod import;
 pub mod library;
 pub mod mat5;
+pub mod table;

@@ -93,6 +93,14 @@ pub fn contact_position<T: Scalar>(model: &Model, q: &[T], contact: usize) -> [T
     frame_position(model, q, model.contacts[contact])
 }
 
+/// The orientation of the body contact point `contact` is fixed to: the rows of its
+/// body-to-world rotation (a body-frame vector `b` is `R b` in the world).
+pub fn contact_body_rotation<T: Scalar>(model: &Model, q: &[T], contact: usize) -> [[T; 3]; 3] {
+    model.check_len("q", q);
+    let f = &model.frames[model.contacts[contact]];
+    chain_poses(model, q, &f.chain).last().expect("chains are non-empty").rows
+}
+
 /// Jacobian of a contact point's world position: 3 x nv, row-major.
 pub fn contact_jacobian<T: Scalar>(model: &Model, q: &[T], contact: usize) -> Vec<T> {
     frame_jacobian(model, q, model.contacts[contact])

@@ -1,0 +1,372 @@
+//! One speed of an authors' library as our solution file, on their grid, with the problem file
+//! it refers to; their objective recomputed from it; and the generic pieces the import's table
+//! uses: the largest violation of any problem's constraints at a solution, and a re-solve of a
+//! problem warm-started from a solution.
+//!
+//! Coordinates: FROST's base `[x, y, z, yaw, pitch, roll]` (rotations chained z, y, x) is ours
+//! (intrinsic z-y-x Euler angles), sign for sign; its joints are matched to our model's by URDF
+//! name (the same signs: both read the URDF's axes). The sagittal reduction takes `x` (shifted so
+//! that our stride starts at 0), `z`, `pitch`, and for every leg pair the mean of its two legs'
+//! thigh and calf angles; a pair's torque is the mean of its two motors (each drives both), its
+//! force and impulse the sum over its two feet (x and z).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use super::library::{FrostGait, LibraryEntry, Stride, FEET, JOINTS, MOTORS};
+use crate::gait::EventKind;
+use crate::guess;
+use crate::model::{Model, BASE_DOF, GRAVITY};
+use crate::problem::{DomainSpec, Problem, ProblemError, ProblemFile};
+use crate::robot::Robot;
+use crate::solution::{RawSolution, SolutionError, SolutionFile, WarmStartPoint};
+use crate::solve::{self, SolveError, SolveOptions};
+use crate::transcription::Transcription;
+
+/// Why an import could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    /// The model or its coordinates do not fit.
+    #[error("{file}: {reason}")]
+    Model {
+        /// The URDF.
+        file: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A problem file could not be written, read or used.
+    #[error("{file}: {reason}")]
+    Problem {
+        /// The problem file.
+        file: PathBuf,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A problem file written here could not be loaded back.
+    #[error(transparent)]
+    Load(#[from] ProblemError),
+    /// A solution file could not be used.
+    #[error(transparent)]
+    Solution(#[from] SolutionError),
+    /// A re-solve could not run.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+}
+
+/// The shipped problem each gait's imported problem starts from (B0, which we do not ship, takes
+/// BE's settings): bounds, friction, solver options as in our study; the gait and grid are theirs.
+fn template(gait: &str) -> &'static str {
+    match gait {
+        "PF" => include_str!("../../problems/pf_2ms.json"),
+        "BG" => include_str!("../../problems/bg_2ms.json"),
+        "B2" => include_str!("../../problems/b2_2ms.json"),
+        _ => include_str!("../../problems/be_2ms.json"),
+    }
+}
+
+/// A speed as the file names use it: two decimals.
+pub fn speed_label(speed: f64) -> String {
+    format!("{speed:.2}")
+}
+
+/// The import's problem: our exact problem of the gait (the shipped settings, its heuristic
+/// initial guess) on the authors' domains and grid, at `speed`, on `model`.
+pub fn problem_on_their_grid(gait: &FrostGait, speed: f64, model: &Path) -> ProblemFile {
+    let mut file: ProblemFile = serde_json::from_str(template(&gait.name)).expect("the shipped problems parse");
+    let group = |stance: &[usize]| -> Vec<String> {
+        let mut names = Vec::new();
+        if stance.iter().any(|&f| f < 2) {
+            names.push("front".to_string());
+        }
+        if stance.iter().any(|&f| f >= 2) {
+            names.push("rear".to_string());
+        }
+        names
+    };
+    let n = gait.phases.len();
+    let domains: Vec<DomainSpec> = (0..n)
+        .map(|d| {
+            let phase = &gait.phases[(gait.first + d) % n];
+            DomainSpec {
+                name: phase.name.to_string(),
+                stance: group(&phase.stance),
+                intervals: phase.intervals,
+                duration_bounds: [0.05, 1.0],
+                duration_guess: 0.1,
+            }
+        })
+        .collect();
+    file.description = format!("The authors' {} at {speed:.2} m/s on their grid (imported from FROST)", gait.name);
+    file.gait.name = gait.name.clone();
+    file.gait.domains = domains;
+    file.speed = speed;
+    file.model = model.to_path_buf();
+    file
+}
+
+/// Writes a problem file as pretty JSON (atomically) and loads it back, validated.
+pub fn write_problem(file: &ProblemFile, path: &Path) -> Result<Problem, ImportError> {
+    let error = |reason: String| ImportError::Problem { file: path.to_path_buf(), reason };
+    let text = serde_json::to_string_pretty(file).map_err(|e| error(e.to_string()))?;
+    crate::solution::write_atomically(path, text.as_bytes()).map_err(|e| error(format!("cannot write: {e}")))?;
+    Ok(Problem::load(path)?)
+}
+
+/// Where FROST's coordinates go in a model's: `order[i]` is the model coordinate of FROST's `i`.
+pub fn coordinate_order(model: &Model) -> Result<Vec<usize>, String> {
+    let mut order: Vec<usize> = (0..BASE_DOF).collect();
+    for name in JOINTS {
+        let j = model
+            .actuated_joint_names()
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| format!("the model has no joint `{name}` (FROST's coordinates name the A1's joints)"))?;
+        order.push(BASE_DOF + j);
+    }
+    Ok(order)
+}
+
+/// A FROST coordinate (or velocity) vector in the model's order.
+pub fn full_coordinates(order: &[usize], frost: &[f64]) -> Vec<f64> {
+    let mut q = vec![0.0; order.len()];
+    for (i, &o) in order.iter().enumerate() {
+        q[o] = frost[i];
+    }
+    q
+}
+
+/// Their objective at a stride: a left Riemann sum over every node but the last of each phase of
+/// `sum_k |u_k qdot_k| dt` over the 12 motors, over `weight` times the distance travelled.
+pub fn their_objective(stride: &Stride, weight: f64) -> f64 {
+    let mut work = 0.0;
+    for phase in &stride.phases {
+        let nodes = phase.x.len();
+        let dt = phase.duration() / (nodes - 1) as f64;
+        for k in 0..nodes - 1 {
+            let power: f64 = (0..MOTORS).map(|j| (phase.u[k][j] * phase.dx[k][BASE_DOF + j]).abs()).sum();
+            work += power * dt;
+        }
+    }
+    let (first, last) = (&stride.phases[0], stride.phases.last().expect("a stride has phases"));
+    let distance = last.x.last().expect("a phase has nodes")[0] - first.x[0][0];
+    work / (weight * distance)
+}
+
+/// An imported speed.
+#[derive(Clone, Debug)]
+pub struct Imported {
+    /// The solution file's content (its `problem` is the problem file's name, beside it).
+    pub solution: SolutionFile,
+    /// The problem on their grid.
+    pub problem: Problem,
+    /// Their objective recomputed from the imported trajectory (12 motors, our model's weight).
+    pub cost_their_objective: f64,
+    /// The largest difference between a left and a right leg's thigh or calf angle, rad.
+    pub left_right_asymmetry: f64,
+    /// The largest |y|, |yaw|, |roll| or hip angle (what the sagittal reduction drops; m or rad).
+    pub lateral: f64,
+}
+
+/// Imports one speed of a library: writes `<dir>/<speed>.problem.json` (their grid, `model`) and
+/// returns the solution, which the caller saves as `<dir>/<speed>.solution.json`.
+pub fn import_entry(
+    gait: &FrostGait,
+    entry: &LibraryEntry,
+    library_file: &Path,
+    model_path: &Path,
+    dir: &Path,
+) -> Result<Imported, ImportError> {
+    let speed = (entry.velocity * 100.0).round() / 100.0;
+    let label = speed_label(speed);
+    let problem_name = PathBuf::from(format!("{label}.problem.json"));
+    let file = problem_on_their_grid(gait, speed, model_path);
+    let problem = write_problem(&file, &dir.join(&problem_name))?;
+    let model_error = |reason: String| ImportError::Model { file: model_path.to_path_buf(), reason };
+    let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups).map_err(model_error)?;
+    let order = coordinate_order(&robot.model).map_err(model_error)?;
+    let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
+    let robot = &transcription.robot;
+    let layout = &transcription.layout;
+    let stride = &entry.stride;
+    let n = gait.phases.len();
+    let phase_of = |d: usize| (gait.first + d) % n;
+    let x0 = stride.phases[phase_of(0)].x[0][0];
+    let mut x = vec![0.0; layout.len];
+    let (mut asymmetry, mut lateral) = (0.0f64, 0.0f64);
+    for (d, vars) in layout.domains.iter().enumerate() {
+        let (spec, phase) = (&gait.phases[phase_of(d)], &stride.phases[phase_of(d)]);
+        x[vars.duration] = phase.duration();
+        for (k, p) in vars.points.iter().enumerate() {
+            let q = full_coordinates(&order, &phase.x[k]);
+            for (start, values) in [(p.r, &phase.x[k]), (p.rd, &phase.dx[k]), (p.rdd, &phase.ddx[k])] {
+                let mut r = reduce(robot, &full_coordinates(&order, values));
+                if start == p.r {
+                    r[0] -= x0;
+                }
+                x[start..start + r.len()].copy_from_slice(&r);
+            }
+            let u = full_coordinates(&order, &[vec![0.0; BASE_DOF], phase.u[k].clone()].concat());
+            for (j, joint) in robot.map.joints().iter().enumerate() {
+                x[p.tau + j] = mean(joint.motors.iter().map(|&m| u[BASE_DOF + m]));
+                let angles: Vec<f64> = joint.motors.iter().map(|&m| q[BASE_DOF + m]).collect();
+                asymmetry = asymmetry.max(
+                    angles.iter().fold(f64::MIN, |a, &b| a.max(b)) - angles.iter().fold(f64::MAX, |a, &b| a.min(b)),
+                );
+            }
+            let held = robot.map.held_joints().into_iter().map(|j| q[BASE_DOF + j].abs());
+            lateral = [q[1].abs(), q[3].abs(), q[5].abs()].into_iter().chain(held).fold(lateral, f64::max);
+            let domain = &problem.gait.domains[d];
+            for (i, &g) in domain.stance.iter().enumerate() {
+                let force_of = |f: usize| {
+                    let i = spec.stance.iter().position(|&s| s == f)?;
+                    world_force(&robot.model, &q, f, phase.forces[i][k])
+                };
+                let force = group_sum(&problem, g, &spec.stance, force_of)
+                    .map_err(|reason| ImportError::Problem { file: problem.path.clone(), reason })?;
+                x[p.forces[i]..p.forces[i] + 2].copy_from_slice(&force);
+            }
+        }
+    }
+    for (e, event) in problem.gait.events.iter().enumerate() {
+        if event.kind != EventKind::TouchDown {
+            continue;
+        }
+        let jump = &stride.jumps[phase_of(e)];
+        let q = full_coordinates(&order, &jump.x);
+        let after = gait.stance_after(phase_of(e));
+        for (i, &g) in problem.gait.domains[event.to].stance.iter().enumerate() {
+            let impulse = group_sum(&problem, g, after, |f| {
+                let i = after.iter().position(|&a| a == f)?;
+                world_force(&robot.model, &q, f, jump.impulses[i])
+            })
+            .map_err(|reason| ImportError::Problem { file: problem.path.clone(), reason })?;
+            let start = layout.events[e].impulses[i];
+            x[start..start + 2].copy_from_slice(&impulse);
+        }
+    }
+    guess::fill_power_slacks(robot, layout, problem.file.cost_integral, &mut x);
+    let len = layout.len;
+    let raw = RawSolution { x, z_lower: vec![0.0; len], z_upper: vec![0.0; len], lambda: Vec::new(), central: None };
+    let status =
+        format!("imported from {} {} (FROST CostValue {})", library_file.display(), entry.field, entry.cost_value);
+    let mut solution = SolutionFile::from_vectors(
+        &problem_name,
+        speed,
+        robot,
+        &problem.gait,
+        layout,
+        &transcription.bezier_joints,
+        raw,
+        status,
+        true,
+    );
+    let objective = transcription.assembler.objective(&solution.raw.x);
+    solution.summary = solve::summarize(&transcription, &solution, objective);
+    solution.analysis = crate::analysis::analyze(robot, &problem.gait, &solution);
+    let cost_their_objective = their_objective(stride, robot.model.total_mass() * GRAVITY);
+    Ok(Imported { solution, problem, cost_their_objective, left_right_asymmetry: asymmetry, lateral })
+}
+
+fn mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, count) = values.fold((0.0, 0usize), |(s, c), v| (s + v, c + 1));
+    sum / count as f64
+}
+
+/// The reduced coordinates of a full vector: x, z, pitch as they are, each pair's joints the
+/// mean of its legs'.
+fn reduce(robot: &Robot, full: &[f64]) -> Vec<f64> {
+    let map = &robot.map;
+    let mut r = vec![0.0; map.dim()];
+    for (name, i) in [("x", 0), ("z", 2), ("pitch", 4)] {
+        if let Some(c) = map.index_of(name) {
+            r[c] = full[i];
+        }
+    }
+    for joint in map.joints() {
+        r[joint.coord] = mean(joint.motors.iter().map(|&m| full[BASE_DOF + m]));
+    }
+    r
+}
+
+/// FROST's force (or impulse) `f` on foot `foot` (an index into [`FEET`]) in world axes: FROST
+/// takes it in the foot's contact frame, which is fixed to the calf (its `R` is the identity
+/// there), so the world force is the calf's rotation times it. `None` when the model has no
+/// contact `<foot>_foot`.
+fn world_force(model: &Model, q: &[f64], foot: usize, f: [f64; 3]) -> Option<[f64; 3]> {
+    let name = format!("{}_foot", FEET[foot]);
+    let c = model.contact_names().iter().position(|n| *n == name)?;
+    let rows = crate::model::contact_body_rotation(model, q, c);
+    Some(rows.map(|row| row[0] * f[0] + row[1] * f[1] + row[2] * f[2]))
+}
+
+/// The x and z components of the sum over group `g`'s feet of `of(foot)`; an error when a foot of
+/// the group is not among FROST's `stance` feet.
+fn group_sum(
+    problem: &Problem,
+    g: usize,
+    stance: &[usize],
+    of: impl Fn(usize) -> Option<[f64; 3]>,
+) -> Result<[f64; 2], String> {
+    let group = &problem.gait.groups[g];
+    let mut sum = [0.0; 2];
+    for leg in &group.legs {
+        let foot = FEET.iter().position(|f| f == leg).filter(|f| stance.contains(f));
+        let value = foot.and_then(&of).ok_or_else(|| {
+            format!(
+                "group `{}`: leg `{leg}` is not a stance foot of the authors' phase ({stance:?}) or the model has no \
+                 contact `{leg}_foot`",
+                group.name
+            )
+        })?;
+        sum[0] += value[0];
+        sum[1] += value[2];
+    }
+    Ok(sum)
+}
+
+/// The largest violation, in the rows' own units, of `problem`'s constraints and variable bounds
+/// at the point of `solution` (read from `solution_path`): its variables placed as a warm start
+/// places them (resampled by phase where the grids differ), the power slacks rebuilt from its
+/// torques and speeds under the problem's rule. Returns the worst family and its value.
+pub fn largest_violation(
+    problem: &Problem,
+    solution: &SolutionFile,
+    solution_path: &Path,
+) -> Result<(String, f64), ImportError> {
+    let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups)
+        .map_err(|reason| ImportError::Model { file: problem.file.model.clone(), reason })?;
+    let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
+    let layout = &transcription.layout;
+    let (mut x, _) = solution.warm_start(solution_path, &problem.gait, layout, WarmStartPoint::Optimum)?;
+    guess::fill_power_slacks(&transcription.robot, layout, problem.file.cost_integral, &mut x);
+    let mut g = vec![0.0; transcription.assembler.num_constraints()];
+    transcription.assembler.constraints(&x, &mut g);
+    let mut families = transcription.assembler.violations_relaxed(&g, problem.file.equality_tolerance);
+    let bounds = x
+        .iter()
+        .zip(transcription.x_lower.iter().zip(&transcription.x_upper))
+        .map(|(v, (l, u))| (l - v).max(v - u).max(0.0))
+        .fold(0.0, f64::max);
+    families.push(("variable bounds".into(), bounds));
+    Ok(families.into_iter().fold(("none".into(), 0.0), |worst, f| if f.1 > worst.1 { f } else { worst }))
+}
+
+/// A problem file with another speed and model, written to `path` and loaded.
+pub fn retarget(template: &Problem, speed: f64, model: &Path, path: &Path) -> Result<Problem, ImportError> {
+    let mut file = template.file.clone();
+    file.speed = speed;
+    file.model = model.to_path_buf();
+    write_problem(&file, path)
+}
+
+/// Solves `problem` warm-started from the solution at `start` (its optimum; resampled where the
+/// grids differ), quietly.
+pub fn resolve(problem: &Problem, start: &Path) -> Result<SolutionFile, ImportError> {
+    let options = SolveOptions {
+        warm_start: Some(start.to_path_buf()),
+        warm_start_point: WarmStartPoint::Optimum,
+        ipopt_overrides: vec![("print_level".into(), serde_json::json!(0))],
+        ..SolveOptions::default()
+    };
+    Ok(solve::solve(problem, &options, |_| true)?)
+}

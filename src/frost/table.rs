@@ -1,0 +1,219 @@
+//! A whole library imported: every speed's solution and problem files, verified against our exact
+//! problem on their grid, measured against other problems and optionally re-solved, and the
+//! table of it all (`import.csv`).
+
+use std::path::{Path, PathBuf};
+
+use super::import::{self, ImportError};
+use super::library::{Library, LibraryEntry, LibraryError};
+use crate::problem::Problem;
+use crate::verify::{self, Tolerances};
+
+/// What to import and what to compare it with.
+#[derive(Clone, Debug)]
+pub struct ImportOptions {
+    /// The library (MAT 5).
+    pub library: PathBuf,
+    /// Its gait: PF, BE, BG, B2 or B0.
+    pub gait: String,
+    /// The URDF the solutions are evaluated on (absolute, or relative to the current folder).
+    pub model: PathBuf,
+    /// Where the files go (created if missing).
+    pub output: PathBuf,
+    /// Our exact problem to re-solve from each speed (its speed and model replaced).
+    pub exact_problem: Option<Problem>,
+    /// The authors' problem to measure each speed against and re-solve (speed and model replaced).
+    pub their_problem: Option<Problem>,
+    /// Whether to re-solve (`exact_problem` and `their_problem`, where given).
+    pub resolve: bool,
+    /// Only these speeds of the library, m/s (all when `None`).
+    pub speeds: Option<Vec<f64>>,
+}
+
+/// A re-solve's outcome.
+#[derive(Clone, Debug)]
+pub struct Resolved {
+    /// Its cost of transport.
+    pub cost_of_transport: f64,
+    /// Whether Ipopt converged.
+    pub converged: bool,
+    /// Ipopt's status.
+    pub status: String,
+}
+
+/// One row of the table: one speed of the library.
+#[derive(Clone, Debug)]
+pub struct ImportRow {
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Their `CostValue`.
+    pub cost_value: f64,
+    /// Their objective recomputed from the imported trajectory.
+    pub cost_their_objective: f64,
+    /// The worst family of the authors' problem at the imported point and its violation.
+    pub max_violation_their_problem: Option<(String, f64)>,
+    /// Our objective (Simpson's rule on their grid) at the imported point.
+    pub cost_exact: f64,
+    /// `passed`, or the worst failed check of `verify` against our exact problem on their grid.
+    pub verify_exact: String,
+    /// Our exact problem re-solved from it.
+    pub resolved_exact: Option<Resolved>,
+    /// The authors' problem re-solved from it.
+    pub resolved_their_problem: Option<Resolved>,
+    /// The largest left/right difference of a thigh or calf angle, rad.
+    pub left_right_asymmetry: f64,
+    /// The largest |y|, |yaw|, |roll| or hip angle, m or rad.
+    pub lateral: f64,
+    /// The solution file written.
+    pub solution: PathBuf,
+}
+
+/// Why a library could not be imported.
+#[derive(Debug, thiserror::Error)]
+pub enum TableError {
+    /// The library could not be read.
+    #[error(transparent)]
+    Library(#[from] LibraryError),
+    /// A speed could not be imported, measured or re-solved.
+    #[error(transparent)]
+    Import(#[from] ImportError),
+    /// A file or folder could not be written, or the model is missing.
+    #[error("{file}: {reason}")]
+    File {
+        /// The path.
+        file: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// A solution could not be verified.
+    #[error("{file}: cannot verify: {source}")]
+    Verify {
+        /// The solution file.
+        file: PathBuf,
+        /// Why.
+        source: verify::VerifyError,
+    },
+}
+
+/// Imports every speed of the library; `progress` sees each row when it is done.
+pub fn import_library(
+    options: &ImportOptions,
+    mut progress: impl FnMut(&ImportRow),
+) -> Result<Vec<ImportRow>, TableError> {
+    let library = Library::read(&options.library, &options.gait)?;
+    let file_error = |file: &Path, reason: String| TableError::File { file: file.to_path_buf(), reason };
+    let model = std::fs::canonicalize(&options.model)
+        .map_err(|e| file_error(&options.model, format!("the model cannot be found: {e}")))?;
+    std::fs::create_dir_all(&options.output)
+        .map_err(|e| file_error(&options.output, format!("cannot create the folder: {e}")))?;
+    let entries: Vec<&LibraryEntry> = match &options.speeds {
+        None => library.entries.iter().collect(),
+        Some(speeds) => speeds
+            .iter()
+            .map(|&v| {
+                library.entries.iter().find(|e| (e.velocity - v).abs() < 5e-3).ok_or_else(|| {
+                    let held: Vec<String> = library.entries.iter().map(|e| format!("{:.2}", e.velocity)).collect();
+                    file_error(&options.library, format!("has no speed {v} m/s (it holds {})", held.join(", ")))
+                })
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    let mut rows = Vec::new();
+    for entry in entries {
+        let imported = import::import_entry(&library.gait, entry, &library.file, &model, &options.output)?;
+        let speed = imported.solution.speed;
+        let label = import::speed_label(speed);
+        let path = options.output.join(format!("{label}.solution.json"));
+        imported.solution.save(&path).map_err(|e| file_error(&path, format!("cannot write: {e}")))?;
+        let report = verify::verify_against(&imported.solution, &imported.problem, &Tolerances::default())
+            .map_err(|source| TableError::Verify { file: path.clone(), source })?;
+        let verify_exact = if report.passed {
+            "passed".to_string()
+        } else {
+            let ratio = |c: &verify::Check| c.value / c.tolerance.unwrap_or(f64::INFINITY);
+            let worst = report.failures().into_iter().max_by(|a, b| ratio(a).total_cmp(&ratio(b)));
+            worst.map_or("failed".into(), |c| format!("{} {:.3e} {}", c.name, c.value, c.unit))
+        };
+        let retarget = |template: &Problem, kind: &str| {
+            import::retarget(template, speed, &model, &options.output.join(format!("{label}.{kind}.problem.json")))
+        };
+        let resolve = |problem: &Problem, kind: &str| -> Result<Resolved, TableError> {
+            let solved = import::resolve(problem, &path)?;
+            let out = options.output.join(format!("{label}.{kind}.solution.json"));
+            solved.save(&out).map_err(|e| file_error(&out, format!("cannot write: {e}")))?;
+            Ok(Resolved {
+                cost_of_transport: solved.summary.cost_of_transport,
+                converged: solved.converged,
+                status: solved.status,
+            })
+        };
+        let mut row = ImportRow {
+            speed,
+            cost_value: entry.cost_value,
+            cost_their_objective: imported.cost_their_objective,
+            max_violation_their_problem: None,
+            cost_exact: imported.solution.summary.cost_of_transport,
+            verify_exact,
+            resolved_exact: None,
+            resolved_their_problem: None,
+            left_right_asymmetry: imported.left_right_asymmetry,
+            lateral: imported.lateral,
+            solution: path.clone(),
+        };
+        if let Some(template) = &options.their_problem {
+            let problem = retarget(template, "their")?;
+            row.max_violation_their_problem = Some(import::largest_violation(&problem, &imported.solution, &path)?);
+            if options.resolve {
+                row.resolved_their_problem = Some(resolve(&problem, "their")?);
+            }
+        }
+        if let (Some(template), true) = (&options.exact_problem, options.resolve) {
+            row.resolved_exact = Some(resolve(&retarget(template, "exact")?, "exact")?);
+        }
+        progress(&row);
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
+/// The table as CSV: the columns of the import, then the details behind them.
+pub fn to_csv(rows: &[ImportRow]) -> String {
+    let mut out = String::from(
+        "speed,cost_value,cost_their_objective,max_violation_their_problem,cost_exact,verify_exact,\
+         resolved_exact_cot,resolved_their_problem_cot,max_violation_their_problem_family,resolved_exact_status,\
+         resolved_their_problem_status,left_right_asymmetry_rad,lateral_max\n",
+    );
+    let quote = |s: &str| {
+        if s.contains(',') || s.contains('"') {
+            format!("\"{}\"", s.replace('"', "\"\""))
+        } else {
+            s.to_string()
+        }
+    };
+    let cot = |r: &Option<Resolved>| match r {
+        Some(r) if r.converged => format!("{:.6}", r.cost_of_transport),
+        _ => String::new(),
+    };
+    let status = |r: &Option<Resolved>| r.as_ref().map_or(String::new(), |r| quote(&r.status));
+    for r in rows {
+        let (family, violation) = match &r.max_violation_their_problem {
+            Some((family, value)) => (quote(family), format!("{value:.3e}")),
+            None => (String::new(), String::new()),
+        };
+        out.push_str(&format!(
+            "{:.2},{:.6},{:.6},{violation},{:.6},{},{},{},{family},{},{},{:.3e},{:.3e}\n",
+            r.speed,
+            r.cost_value,
+            r.cost_their_objective,
+            r.cost_exact,
+            quote(&r.verify_exact),
+            cot(&r.resolved_exact),
+            cot(&r.resolved_their_problem),
+            status(&r.resolved_exact),
+            status(&r.resolved_their_problem),
+            r.left_right_asymmetry,
+            r.lateral,
+        ));
+    }
+    out
+}
