@@ -57,3 +57,157 @@ fn unpacking_sol_reproduces_frosts_own_parse_on_the_nominal_libraries() {
         }
     }
 }
+
+use gaitopt::frost::import::{coordinate_order, cost_value_offset, full_coordinates, their_objective};
+use gaitopt::frost::library::{FrostGait, FEET};
+use gaitopt::model::{self, Model};
+
+const EXE: &str = env!("CARGO_BIN_EXE_gaitopt");
+
+/// A fresh, empty folder for test `name`.
+fn fresh_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("gaitopt-frost-{name}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn a1(urdf: &str) -> Model {
+    let feet: Vec<String> = FEET.iter().map(|f| format!("{f}_foot")).collect();
+    let feet: Vec<&str> = feet.iter().map(String::as_str).collect();
+    Model::from_urdf_file(&data(urdf), &feet).unwrap()
+}
+
+#[test]
+fn their_objective_recomputed_from_the_trajectory_is_their_cost_value() {
+    // The left Riemann sum of sum_k |u_k qdot_k| dt over m g times the distance, at every speed.
+    let weight = a1("a1Default.urdf").total_mass() * model::GRAVITY;
+    for (file, gait) in [("PF_GaitLibrary.mat", "PF"), ("BE_GaitLibrary.mat", "BE")] {
+        let library = Library::read(&data(file), gait).unwrap();
+        for entry in &library.entries {
+            let ratio = their_objective(&entry.stride, weight) / entry.cost_value;
+            assert!((ratio - 1.0).abs() < 5e-3, "{file} {} at {} m/s: ratio {ratio}", entry.field, entry.velocity);
+        }
+    }
+    let pf = Library::read(&data("PF_GaitLibrary.mat"), "PF").unwrap();
+    let slow = pf.entries.iter().find(|e| (e.velocity - 0.5).abs() < 1e-9).unwrap();
+    assert!((their_objective(&slow.stride, weight) - 0.4617).abs() < 1e-4);
+}
+
+#[test]
+fn the_other_libraries_cost_values_hold_four_joules_more() {
+    // B0 (nominal) and the shifted libraries do not follow the rule: their CostValue is the same
+    // sum plus 4 J over m g d (B0 at 0.5 m/s: 0.464 against 0.347), at every speed, to 1e-6 J.
+    for (file, gait, urdf) in [
+        ("B0_GaitLibrary.mat", "B0", "a1Default.urdf"),
+        ("GaitLibrary_BG_f10.mat", "BG", "a1f10.urdf"),
+        ("GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf"),
+    ] {
+        let weight = a1(urdf).total_mass() * model::GRAVITY;
+        let library = Library::read(&data(file), gait).unwrap();
+        for entry in &library.entries {
+            let offset = cost_value_offset(&entry.stride, weight, entry.cost_value);
+            assert!((offset - 4.0).abs() < 1e-5, "{file} {}: {offset} J", entry.field);
+            assert!(their_objective(&entry.stride, weight) < 0.99 * entry.cost_value);
+        }
+    }
+}
+
+#[test]
+fn stance_feet_are_on_the_ground_in_our_models_kinematics() {
+    // FROST holds a stance foot's position at the phase's first node and its acceleration at
+    // every node, all within 1e-3: at touch-down the foot is on the ground to that slack; later
+    // in the stance it drifts (measured up to 2.6 cm).
+    let cases = [
+        ("PF_GaitLibrary.mat", "PF", "a1Default.urdf"),
+        ("BE_GaitLibrary.mat", "BE", "a1Default.urdf"),
+        ("B0_GaitLibrary.mat", "B0", "a1Default.urdf"),
+        ("GaitLibrary_BG_f10.mat", "BG", "a1f10.urdf"),
+        ("GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf"),
+    ];
+    for (file, gait, urdf) in cases {
+        let model = a1(urdf);
+        let order = coordinate_order(&model).unwrap();
+        let frost = FrostGait::named(gait).unwrap();
+        let library = Library::read(&data(file), gait).unwrap();
+        let (mut first, mut any) = (0.0f64, 0.0f64);
+        for entry in &library.entries {
+            for (spec, phase) in frost.phases.iter().zip(&entry.stride.phases) {
+                for (i, &foot) in spec.stance.iter().enumerate() {
+                    let c = model.contact_names().iter().position(|n| *n == format!("{}_foot", FEET[foot])).unwrap();
+                    for (k, x) in phase.x.iter().enumerate() {
+                        let p = model::contact_position(&model, &full_coordinates(&order, x), c);
+                        any = any.max(p[2].abs());
+                        if k == 0 {
+                            first = first.max(p[2].abs());
+                            // Where FROST holds the foot (its `p` parameter), in x too.
+                            assert!((p[0] - phase.foot_positions[i][0]).abs() < 2e-3, "{file} {}", entry.field);
+                            assert!(phase.foot_positions[i][2].abs() < 1e-9);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(first < 1.5e-3, "{file}: a stance foot {first} m off the ground at its first node");
+        assert!(any < 0.03, "{file}: a stance foot {any} m off the ground");
+    }
+}
+
+/// The authors' URDF as FROST models it: FROST merges each foot link (0.06 kg) into its calf at
+/// the calf joint, not at the foot (measured: with this model the flight phases' equations of
+/// motion hold to 1e-2, with the URDF's they miss by up to 40 N).
+fn frost_like_model(dir: &Path) -> Model {
+    let mut text = std::fs::read_to_string(data("a1Default.urdf")).unwrap();
+    for foot in FEET {
+        let link = text.find(&format!("<link name=\"{foot}_foot\">")).unwrap();
+        let mass = link + text[link..].find("<mass value=\"0.06\"/>").unwrap();
+        text.insert_str(mass, "<origin rpy=\"0 0 0\" xyz=\"0 0 0.2\"/>");
+    }
+    let path = dir.join("a1_feet_at_knees.urdf");
+    std::fs::write(&path, text).unwrap();
+    let feet: Vec<String> = FEET.iter().map(|f| format!("{f}_foot")).collect();
+    Model::from_urdf_file(&path, &feet.iter().map(String::as_str).collect::<Vec<_>>()).unwrap()
+}
+
+#[test]
+fn forces_taken_from_the_calf_frames_balance_the_equations_of_motion() {
+    // In the full 18-coordinate model, node by node: M a + h = B u + sum_feet J^T R_calf f.
+    let dir = fresh_dir("eom");
+    let model = frost_like_model(&dir);
+    let order = coordinate_order(&model).unwrap();
+    for (file, gait, speed) in [("PF_GaitLibrary.mat", "PF", 0.5), ("BE_GaitLibrary.mat", "BE", 2.0)] {
+        let frost = FrostGait::named(gait).unwrap();
+        let library = Library::read(&data(file), gait).unwrap();
+        let entry = library.entries.iter().find(|e| (e.velocity - speed).abs() < 1e-6).unwrap();
+        let (mut with_rotation, mut world) = (0.0f64, 0.0f64);
+        for (spec, phase) in frost.phases.iter().zip(&entry.stride.phases) {
+            for k in 0..phase.x.len() {
+                let q = full_coordinates(&order, &phase.x[k]);
+                let v = full_coordinates(&order, &phase.dx[k]);
+                let a = full_coordinates(&order, &phase.ddx[k]);
+                let mut residual = vec![0.0; q.len()];
+                model::inverse_dynamics(&model, &q, &v, &a, &mut residual);
+                let u = full_coordinates(&order, &[vec![0.0; 6], phase.u[k].clone()].concat());
+                let mut rotated = residual.iter().zip(&u).map(|(r, u)| r - u).collect::<Vec<_>>();
+                let mut unrotated = rotated.clone();
+                for (i, &foot) in spec.stance.iter().enumerate() {
+                    let c = model.contact_names().iter().position(|n| *n == format!("{}_foot", FEET[foot])).unwrap();
+                    let jac = model::contact_jacobian(&model, &q, c);
+                    let rows = model::contact_body_rotation(&model, &q, c);
+                    let f = phase.forces[i][k];
+                    let f_world = rows.map(|r| r[0] * f[0] + r[1] * f[1] + r[2] * f[2]);
+                    for (j, (ro, un)) in rotated.iter_mut().zip(unrotated.iter_mut()).enumerate() {
+                        for axis in 0..3 {
+                            *ro -= jac[axis * q.len() + j] * f_world[axis];
+                            *un -= jac[axis * q.len() + j] * f[axis];
+                        }
+                    }
+                }
+                with_rotation = rotated.iter().fold(with_rotation, |m, r| m.max(r.abs()));
+                world = unrotated.iter().fold(world, |m, r| m.max(r.abs()));
+            }
+        }
+        assert!(with_rotation < 0.05, "{file} at {speed} m/s: residual {with_rotation} N or N m");
+        assert!(world > 10.0, "{file}: taken as world forces they would balance too ({world})");
+    }
+}

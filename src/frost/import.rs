@@ -135,9 +135,9 @@ pub fn full_coordinates(order: &[usize], frost: &[f64]) -> Vec<f64> {
     q
 }
 
-/// Their objective at a stride: a left Riemann sum over every node but the last of each phase of
-/// `sum_k |u_k qdot_k| dt` over the 12 motors, over `weight` times the distance travelled.
-pub fn their_objective(stride: &Stride, weight: f64) -> f64 {
+/// The work of their objective over a stride, J: a left Riemann sum over every node but the
+/// last of each phase of `sum_k |u_k qdot_k| dt` over the 12 motors.
+pub fn their_work(stride: &Stride) -> f64 {
     let mut work = 0.0;
     for phase in &stride.phases {
         let nodes = phase.x.len();
@@ -147,9 +147,25 @@ pub fn their_objective(stride: &Stride, weight: f64) -> f64 {
             work += power * dt;
         }
     }
+    work
+}
+
+/// How far the stride travels, m: from the first node of FROST's first phase to the last of its last.
+pub fn distance(stride: &Stride) -> f64 {
     let (first, last) = (&stride.phases[0], stride.phases.last().expect("a stride has phases"));
-    let distance = last.x.last().expect("a phase has nodes")[0] - first.x[0][0];
-    work / (weight * distance)
+    last.x.last().expect("a phase has nodes")[0] - first.x[0][0]
+}
+
+/// Their objective at a stride: [`their_work`] over `weight` times the [`distance`].
+pub fn their_objective(stride: &Stride, weight: f64) -> f64 {
+    their_work(stride) / (weight * distance(stride))
+}
+
+/// What `cost_value` holds beyond their objective, as work: `cost_value * weight * distance`
+/// minus [`their_work`], J (0 in the nominal PF and BE libraries; 4.000 J in the nominal B0 and
+/// every shifted library, measured).
+pub fn cost_value_offset(stride: &Stride, weight: f64, cost_value: f64) -> f64 {
+    cost_value * weight * distance(stride) - their_work(stride)
 }
 
 /// An imported speed.
@@ -161,6 +177,8 @@ pub struct Imported {
     pub problem: Problem,
     /// Their objective recomputed from the imported trajectory (12 motors, our model's weight).
     pub cost_their_objective: f64,
+    /// Their `CostValue` beyond it, as work (see [`cost_value_offset`]), J.
+    pub cost_value_offset: f64,
     /// The largest difference between a left and a right leg's thigh or calf angle, rad.
     pub left_right_asymmetry: f64,
     /// The largest |y|, |yaw|, |roll| or hip angle (what the sagittal reduction drops; m or rad).
@@ -190,7 +208,9 @@ pub fn import_entry(
     let stride = &entry.stride;
     let n = gait.phases.len();
     let phase_of = |d: usize| (gait.first + d) % n;
+    // Our stride starts at FROST's phase `first`: the phases before it come a stride later.
     let x0 = stride.phases[phase_of(0)].x[0][0];
+    let shift = |fp: usize| if fp < gait.first { distance(stride) - x0 } else { -x0 };
     let mut x = vec![0.0; layout.len];
     let (mut asymmetry, mut lateral) = (0.0f64, 0.0f64);
     for (d, vars) in layout.domains.iter().enumerate() {
@@ -201,7 +221,7 @@ pub fn import_entry(
             for (start, values) in [(p.r, &phase.x[k]), (p.rd, &phase.dx[k]), (p.rdd, &phase.ddx[k])] {
                 let mut r = reduce(robot, &full_coordinates(&order, values));
                 if start == p.r {
-                    r[0] -= x0;
+                    r[0] += shift(phase_of(d));
                 }
                 x[start..start + r.len()].copy_from_slice(&r);
             }
@@ -263,8 +283,15 @@ pub fn import_entry(
     let objective = transcription.assembler.objective(&solution.raw.x);
     solution.summary = solve::summarize(&transcription, &solution, objective);
     solution.analysis = crate::analysis::analyze(robot, &problem.gait, &solution);
-    let cost_their_objective = their_objective(stride, robot.model.total_mass() * GRAVITY);
-    Ok(Imported { solution, problem, cost_their_objective, left_right_asymmetry: asymmetry, lateral })
+    let weight = robot.model.total_mass() * GRAVITY;
+    Ok(Imported {
+        solution,
+        problem,
+        cost_their_objective: their_objective(stride, weight),
+        cost_value_offset: cost_value_offset(stride, weight, entry.cost_value),
+        left_right_asymmetry: asymmetry,
+        lateral,
+    })
 }
 
 fn mean(values: impl Iterator<Item = f64>) -> f64 {

@@ -50,6 +50,8 @@ pub struct ImportRow {
     pub cost_value: f64,
     /// Their objective recomputed from the imported trajectory.
     pub cost_their_objective: f64,
+    /// Their `CostValue` beyond their objective, as work, J.
+    pub cost_value_offset: f64,
     /// The worst family of the authors' problem at the imported point and its violation.
     pub max_violation_their_problem: Option<(String, f64)>,
     /// Our objective (Simpson's rule on their grid) at the imported point.
@@ -151,6 +153,7 @@ pub fn import_library(
             speed,
             cost_value: entry.cost_value,
             cost_their_objective: imported.cost_their_objective,
+            cost_value_offset: imported.cost_value_offset,
             max_violation_their_problem: None,
             cost_exact: imported.solution.summary.cost_of_transport,
             verify_exact,
@@ -181,7 +184,7 @@ pub fn to_csv(rows: &[ImportRow]) -> String {
     let mut out = String::from(
         "speed,cost_value,cost_their_objective,max_violation_their_problem,cost_exact,verify_exact,\
          resolved_exact_cot,resolved_their_problem_cot,max_violation_their_problem_family,resolved_exact_status,\
-         resolved_their_problem_status,left_right_asymmetry_rad,lateral_max\n",
+         resolved_their_problem_status,cost_value_offset_joule,left_right_asymmetry_rad,lateral_max\n",
     );
     let quote = |s: &str| {
         if s.contains(',') || s.contains('"') {
@@ -201,7 +204,7 @@ pub fn to_csv(rows: &[ImportRow]) -> String {
             None => (String::new(), String::new()),
         };
         out.push_str(&format!(
-            "{:.2},{:.6},{:.6},{violation},{:.6},{},{},{},{family},{},{},{:.3e},{:.3e}\n",
+            "{:.2},{:.6},{:.6},{violation},{:.6},{},{},{},{family},{},{},{:.6},{:.3e},{:.3e}\n",
             r.speed,
             r.cost_value,
             r.cost_their_objective,
@@ -211,6 +214,7 @@ pub fn to_csv(rows: &[ImportRow]) -> String {
             cot(&r.resolved_their_problem),
             status(&r.resolved_exact),
             status(&r.resolved_their_problem),
+            r.cost_value_offset,
             r.left_right_asymmetry,
             r.lateral,
         ));
