@@ -211,3 +211,120 @@ fn forces_taken_from_the_calf_frames_balance_the_equations_of_motion() {
         assert!(world > 10.0, "{file}: taken as world forces they would balance too ({world})");
     }
 }
+
+fn import(args: &[&str]) -> std::process::Output {
+    let out = std::process::Command::new(EXE).arg("import-frost").args(args).output().unwrap();
+    assert!(out.status.code().is_some(), "killed");
+    out
+}
+
+/// The rows of `import.csv` as maps from column to value (no field of these rows holds a comma
+/// inside quotes except `verify_exact`, which is read by position before it).
+fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    lines
+        .map(|line| {
+            // Split on commas outside quotes.
+            let (mut fields, mut field, mut quoted) = (Vec::new(), String::new(), false);
+            for ch in line.chars() {
+                match ch {
+                    '"' => quoted = !quoted,
+                    ',' if !quoted => fields.push(std::mem::take(&mut field)),
+                    c => field.push(c),
+                }
+            }
+            fields.push(field);
+            assert_eq!(fields.len(), header.len(), "{line}");
+            header.iter().cloned().zip(fields).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_command_writes_solutions_that_verify_reads_and_warm_starts_accept() {
+    let dir = fresh_dir("cli");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (library, urdf) = (data("PF_GaitLibrary.mat"), data("a1Default.urdf"));
+    let first = dir.join("first");
+    let (library, urdf, first_s) = (library.to_str().unwrap(), urdf.to_str().unwrap(), first.to_str().unwrap());
+    let out = import(&[library, "--gait", "PF", "--model", urdf, "-o", first_s, "--speeds", "0.5,2", "--no-resolve"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let rows = csv_rows(&first.join("import.csv"));
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["speed"], "0.50");
+    assert!((rows[0]["cost_their_objective"].parse::<f64>().unwrap() - 0.461651).abs() < 1e-6);
+    // Their solutions miss our model's equations of motion (FROST's model puts the foot masses at
+    // the knees), so `verify` fails them and says where; it finds the problem beside the file.
+    assert!(rows[0]["verify_exact"].starts_with("equations of motion"), "{:?}", rows[0]);
+    let verify = std::process::Command::new(EXE).arg("verify").arg(first.join("0.50.solution.json")).output().unwrap();
+    assert_eq!(verify.status.code(), Some(2), "{}", String::from_utf8_lossy(&verify.stderr));
+    // The solution's summary holds our cost from its slacks (Simpson's rule on their grid).
+    let solution = gaitopt::solution::SolutionFile::load(&first.join("0.50.solution.json")).unwrap();
+    let cost_exact: f64 = rows[0]["cost_exact"].parse().unwrap();
+    assert!((solution.summary.cost_of_transport - cost_exact).abs() < 1e-6);
+    assert_eq!(solution.domains.iter().map(|d| d.points.len()).collect::<Vec<_>>(), [21, 11]);
+
+    // Measured against its own problem, the generic violation is the summary's, and the exact
+    // problem on 10 intervals per domain re-solves from it (resampled) to an optimum that verifies.
+    let second = dir.join("second");
+    let their = first.join("0.50.problem.json");
+    let exact = root.join("problems/pf_2ms.json");
+    let args = [
+        library,
+        "--gait",
+        "PF",
+        "--model",
+        urdf,
+        "-o",
+        second.to_str().unwrap(),
+        "--speeds",
+        "0.5",
+        "--their-problem",
+        their.to_str().unwrap(),
+        "--exact-problem",
+        exact.to_str().unwrap(),
+    ];
+    let out = import(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let row = &csv_rows(&second.join("import.csv"))[0];
+    let violation: f64 = row["max_violation_their_problem"].parse().unwrap();
+    assert!((violation / solution.summary.max_violation - 1.0).abs() < 1e-3, "{row:?}");
+    assert_eq!(row["max_violation_their_problem_family"], "dynamics");
+    let resolved: f64 = row["resolved_exact_cot"].parse().expect("the exact re-solve converged");
+    assert!((0.3..0.8).contains(&resolved), "{row:?}");
+    let verify =
+        std::process::Command::new(EXE).arg("verify").arg(second.join("0.50.exact.solution.json")).output().unwrap();
+    assert!(verify.status.success(), "{}", String::from_utf8_lossy(&verify.stdout));
+}
+
+#[test]
+fn bad_libraries_and_gaits_are_refused_with_the_file_and_field() {
+    let dir = fresh_dir("bad");
+    let out_dir = dir.join("out");
+    let out_dir = out_dir.to_str().unwrap();
+    let library = data("PF_GaitLibrary.mat");
+    let expect = |args: &[&str], needle: &str| {
+        let out = import(args);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert_eq!(out.status.code(), Some(1), "{stderr}");
+        assert!(stderr.contains(needle), "expected `{needle}` in: {stderr}");
+    };
+    let library_s = library.to_str().unwrap();
+    expect(&[library_s, "--gait", "BX", "-o", out_dir], "unknown gait `BX`");
+    expect(&[library_s, "--gait", "BE", "-o", out_dir], "field `PronkingPF.V{1}.sol`: has 5204 entries; gait BE");
+    let text = dir.join("not.mat");
+    std::fs::write(&text, "x".repeat(300)).unwrap();
+    expect(&[text.to_str().unwrap(), "--gait", "PF", "-o", out_dir], "not.mat: not a MAT 5 file");
+    let bytes = std::fs::read(&library).unwrap();
+    let cut = dir.join("cut.mat");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    expect(
+        &[cut.to_str().unwrap(), "--gait", "PF", "-o", out_dir],
+        "cut.mat: variable `(element 0 at byte 128)`: truncated",
+    );
+    let urdf = data("a1Default.urdf");
+    let args = [library_s, "--gait", "PF", "--model", urdf.to_str().unwrap(), "-o", out_dir, "--speeds", "9.9"];
+    expect(&args, "has no speed 9.9 m/s");
+}
