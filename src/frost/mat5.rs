@@ -245,7 +245,7 @@ impl<'a> Cursor<'a> {
             ));
         }
         // Compressed elements are not padded; everything else is, to a multiple of 8.
-        self.pos = if first == MI_COMPRESSED { end } else { (end + 7) / 8 * 8 }.min(self.bytes.len());
+        self.pos = if first == MI_COMPRESSED { end } else { end.div_ceil(8) * 8 }.min(self.bytes.len());
         Ok((first, &self.bytes[start + 8..end]))
     }
 

@@ -93,7 +93,7 @@ pub enum TableError {
         /// The solution file.
         file: PathBuf,
         /// Why.
-        source: verify::VerifyError,
+        source: Box<verify::VerifyError>,
     },
 }
 
@@ -128,7 +128,7 @@ pub fn import_library(
         let path = options.output.join(format!("{label}.solution.json"));
         imported.solution.save(&path).map_err(|e| file_error(&path, format!("cannot write: {e}")))?;
         let report = verify::verify_against(&imported.solution, &imported.problem, &Tolerances::default())
-            .map_err(|source| TableError::Verify { file: path.clone(), source })?;
+            .map_err(|source| TableError::Verify { file: path.clone(), source: Box::new(source) })?;
         let verify_exact = if report.passed {
             "passed".to_string()
         } else {
