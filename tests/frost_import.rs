@@ -117,7 +117,7 @@ fn the_other_libraries_cost_values_hold_four_joules_more() {
 fn stance_feet_are_on_the_ground_in_our_models_kinematics() {
     // FROST holds a stance foot's position at the phase's first node and its acceleration at
     // every node, all within 1e-3: at touch-down the foot is on the ground to that slack; later
-    // in the stance it drifts (measured up to 2.6 cm).
+    // in the stance it drifts (measured up to 1.8 cm).
     let cases = [
         ("PF_GaitLibrary.mat", "PF", "a1Default.urdf"),
         ("BE_GaitLibrary.mat", "BE", "a1Default.urdf"),
@@ -149,7 +149,7 @@ fn stance_feet_are_on_the_ground_in_our_models_kinematics() {
             }
         }
         assert!(first < 1.5e-3, "{file}: a stance foot {first} m off the ground at its first node");
-        assert!(any < 0.03, "{file}: a stance foot {any} m off the ground");
+        assert!(any < 0.025, "{file}: a stance foot {any} m off the ground");
     }
 }
 

@@ -87,3 +87,19 @@ fn contact_acceleration_matches_differentiated_velocity() {
         }
     }
 }
+
+#[test]
+fn a_contact_bodys_rotation_is_the_chain_of_its_joints() {
+    // FR foot (on the FR calf): yaw, then pitch, thigh and calf about y: R = Rz(yaw) Ry(pitch + thigh + calf).
+    let model = a1();
+    let mut q = vec![0.0; model.nq()];
+    let (yaw, pitch, thigh, calf) = (0.4_f64, 0.1_f64, 0.8_f64, -1.5_f64);
+    (q[3], q[4], q[7], q[8]) = (yaw, pitch, thigh, calf);
+    let rows = model::contact_body_rotation(&model, &q, 0);
+    let (cz, sz, a) = (yaw.cos(), yaw.sin(), pitch + thigh + calf);
+    let (cy, sy) = (a.cos(), a.sin());
+    let expected = [[cz * cy, -sz, cz * sy], [sz * cy, cz, sz * sy], [-sy, 0.0, cy]];
+    for (row, want) in rows.iter().zip(&expected) {
+        assert!(max_diff(row, want) < 1e-12, "{rows:?}");
+    }
+}
