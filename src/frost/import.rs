@@ -70,7 +70,9 @@ pub fn speed_label(speed: f64) -> String {
 }
 
 /// The import's problem: our exact problem of the gait (the shipped settings, its heuristic
-/// initial guess) on the authors' domains and grid, at `speed`, on `model`.
+/// initial guess) on the authors' domains and grid, at `speed`, on `model`; every domain's
+/// duration within their bounds, 0.05 to 1 s (their `getBounds`), guessed at 0.1 s (a start from
+/// the imported solution ignores it). The templates' groups are `front` (FR, FL) and `rear`.
 pub fn problem_on_their_grid(gait: &FrostGait, speed: f64, model: &Path) -> ProblemFile {
     let mut file: ProblemFile = serde_json::from_str(template(&gait.name)).expect("the shipped problems parse");
     let group = |stance: &[usize]| -> Vec<String> {
@@ -220,18 +222,17 @@ pub fn import_entry(
             let q = full_coordinates(&order, &phase.x[k]);
             for (start, values) in [(p.r, &phase.x[k]), (p.rd, &phase.dx[k]), (p.rdd, &phase.ddx[k])] {
                 let mut r = reduce(robot, &full_coordinates(&order, values));
-                if start == p.r {
-                    r[0] += shift(phase_of(d));
+                if let (true, Some(c)) = (start == p.r, robot.map.index_of("x")) {
+                    r[c] += shift(phase_of(d));
                 }
                 x[start..start + r.len()].copy_from_slice(&r);
             }
             let u = full_coordinates(&order, &[vec![0.0; BASE_DOF], phase.u[k].clone()].concat());
             for (j, joint) in robot.map.joints().iter().enumerate() {
                 x[p.tau + j] = mean(joint.motors.iter().map(|&m| u[BASE_DOF + m]));
-                let angles: Vec<f64> = joint.motors.iter().map(|&m| q[BASE_DOF + m]).collect();
-                asymmetry = asymmetry.max(
-                    angles.iter().fold(f64::MIN, |a, &b| a.max(b)) - angles.iter().fold(f64::MAX, |a, &b| a.min(b)),
-                );
+                let angles = joint.motors.iter().map(|&m| q[BASE_DOF + m]);
+                let (low, high) = angles.fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), a| (l.min(a), h.max(a)));
+                asymmetry = asymmetry.max(high - low);
             }
             let held = robot.map.held_joints().into_iter().map(|j| q[BASE_DOF + j].abs());
             lateral = [q[1].abs(), q[3].abs(), q[5].abs()].into_iter().chain(held).fold(lateral, f64::max);
@@ -241,9 +242,9 @@ pub fn import_entry(
                     let i = spec.stance.iter().position(|&s| s == f)?;
                     world_force(&robot.model, &q, f, phase.forces[i][k])
                 };
-                let force = group_sum(&problem, g, &spec.stance, force_of)
+                let force = group_sum(robot, &problem, g, &spec.stance, force_of)
                     .map_err(|reason| ImportError::Problem { file: problem.path.clone(), reason })?;
-                x[p.forces[i]..p.forces[i] + 2].copy_from_slice(&force);
+                x[p.forces[i]..p.forces[i] + force.len()].copy_from_slice(&force);
             }
         }
     }
@@ -255,13 +256,13 @@ pub fn import_entry(
         let q = full_coordinates(&order, &jump.x);
         let after = gait.stance_after(phase_of(e));
         for (i, &g) in problem.gait.domains[event.to].stance.iter().enumerate() {
-            let impulse = group_sum(&problem, g, after, |f| {
+            let impulse = group_sum(robot, &problem, g, after, |f| {
                 let i = after.iter().position(|&a| a == f)?;
                 world_force(&robot.model, &q, f, jump.impulses[i])
             })
             .map_err(|reason| ImportError::Problem { file: problem.path.clone(), reason })?;
             let start = layout.events[e].impulses[i];
-            x[start..start + 2].copy_from_slice(&impulse);
+            x[start..start + impulse.len()].copy_from_slice(&impulse);
         }
     }
     guess::fill_power_slacks(robot, layout, problem.file.cost_integral, &mut x);
@@ -326,16 +327,17 @@ fn world_force(model: &Model, q: &[f64], foot: usize, f: [f64; 3]) -> Option<[f6
     Some(rows.map(|row| row[0] * f[0] + row[1] * f[1] + row[2] * f[2]))
 }
 
-/// The x and z components of the sum over group `g`'s feet of `of(foot)`; an error when a foot of
-/// the group is not among FROST's `stance` feet.
+/// The components along the robot's force axes (x and z) of the sum over group `g`'s feet of
+/// `of(foot)`; an error when a foot of the group is not among FROST's `stance` feet.
 fn group_sum(
+    robot: &Robot,
     problem: &Problem,
     g: usize,
     stance: &[usize],
     of: impl Fn(usize) -> Option<[f64; 3]>,
-) -> Result<[f64; 2], String> {
+) -> Result<Vec<f64>, String> {
     let group = &problem.gait.groups[g];
-    let mut sum = [0.0; 2];
+    let mut sum = vec![0.0; robot.force_axes.len()];
     for leg in &group.legs {
         let foot = FEET.iter().position(|f| f == leg).filter(|f| stance.contains(f));
         let value = foot.and_then(&of).ok_or_else(|| {
@@ -345,8 +347,9 @@ fn group_sum(
                 group.name
             )
         })?;
-        sum[0] += value[0];
-        sum[1] += value[2];
+        for (total, &axis) in sum.iter_mut().zip(&robot.force_axes) {
+            *total += value[axis];
+        }
     }
     Ok(sum)
 }
