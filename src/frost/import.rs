@@ -400,3 +400,35 @@ pub fn resolve(problem: &Problem, start: &Path) -> Result<SolutionFile, ImportEr
     };
     Ok(solve::solve(problem, &options, |_| true)?)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_gaits_problem_on_their_grid_loads_with_their_domains() {
+        let dir = std::env::temp_dir().join(format!("gaitopt-frost-grid-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/a1.urdf");
+        for (name, domains) in [
+            ("PF", vec![("A", 10), ("T", 5)]),
+            ("BE", vec![("F", 10), ("A", 5), ("R", 10), ("T", 5)]),
+            ("BG", vec![("F", 10), ("T", 5), ("R", 10), ("A", 5)]),
+            ("B2", vec![("F", 10), ("T1", 5), ("R", 10), ("T2", 5)]),
+            ("B0", vec![("F", 10), ("A1", 5), ("R", 10), ("A2", 5)]),
+        ] {
+            let gait = FrostGait::named(name).unwrap();
+            let problem = write_problem(&problem_on_their_grid(&gait, 1.5, &model), &dir.join(format!("{name}.json")))
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let got: Vec<(&str, usize)> = problem.gait.domains.iter().map(|d| (d.name.as_str(), d.intervals)).collect();
+            assert_eq!(got, domains, "{name}");
+            assert_eq!(problem.file.speed, 1.5);
+        }
+        // B0: front stance, rear lands, front lifts, rear stance, front lands, rear lifts.
+        let b0 = Problem::load(&dir.join("B0.json")).unwrap();
+        let kinds: Vec<EventKind> = b0.gait.events.iter().map(|e| e.kind).collect();
+        use EventKind::{LiftOff, TouchDown};
+        assert_eq!(kinds, [TouchDown, LiftOff, TouchDown, LiftOff]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
