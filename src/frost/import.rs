@@ -202,7 +202,7 @@ pub fn import_entry(
     let file = problem_on_their_grid(gait, speed, model_path);
     let problem = write_problem(&file, &dir.join(&problem_name))?;
     let model_error = |reason: String| ImportError::Model { file: model_path.to_path_buf(), reason };
-    let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups).map_err(model_error)?;
+    let robot = problem.robot().map_err(|e| model_error(e.to_string()))?;
     let order = coordinate_order(&robot.model).map_err(model_error)?;
     let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
     let robot = &transcription.robot;
@@ -363,8 +363,8 @@ pub fn largest_violation(
     solution: &SolutionFile,
     solution_path: &Path,
 ) -> Result<(String, f64), ImportError> {
-    let robot = Robot::sagittal(&problem.file.model, &problem.gait.groups)
-        .map_err(|reason| ImportError::Model { file: problem.file.model.clone(), reason })?;
+    let robot =
+        problem.robot().map_err(|e| ImportError::Model { file: problem.file.model.clone(), reason: e.to_string() })?;
     let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
     let layout = &transcription.layout;
     let (mut x, _) = solution.warm_start(solution_path, &problem.gait, layout, WarmStartPoint::Optimum)?;
