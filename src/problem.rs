@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::gait::{ContactGroup, Domain, Gait};
+use crate::gait::{ContactGroup, Domain, EventKind, Gait};
 
 /// A problem file that could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -54,10 +54,23 @@ pub struct ProblemFile {
     pub speed: f64,
     /// Friction coefficient of the ground.
     pub friction: f64,
+    /// Optional: how the friction coefficient bounds a stance force (default the cone).
+    #[serde(default)]
+    pub friction_model: FrictionModel,
     /// Bounds on the motion.
     pub bounds: BoundsSpec,
     /// Minimum height of every swing foot at the middle point of a flight domain, m.
     pub flight_clearance: f64,
+    /// Optional: minimum heights of the swing feet over ranges of points (the authors' windows).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub clearance_windows: Vec<ClearanceWindowSpec>,
+    /// Optional: world-frame ranges of the stance feet's forward position, by contact group.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stance_foot_boxes: Vec<StanceFootBoxSpec>,
+    /// Optional: whether impact impulses push (normal component at least 0) inside the friction
+    /// model (default true); false leaves them unbounded, as the authors' code does.
+    #[serde(default = "default_true")]
+    pub impulse_bounds: bool,
     /// Window for the landing foot's velocity just before touch-down, m/s.
     pub touchdown_velocity: TouchdownVelocitySpec,
     /// Ipopt options, by name: strings, numbers, or integers.
@@ -77,6 +90,9 @@ pub struct ProblemFile {
     /// Optional: every equality constraint is met within +-this (default 0: exactly; the paper 1e-3).
     #[serde(default)]
     pub equality_tolerance: f64,
+    /// Optional: the constraint families `equality_tolerance` relaxes (default: every equality).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub relaxed_families: Option<Vec<String>>,
     /// Solver of Ipopt's KKT systems (default `mumps`).
     #[serde(default)]
     pub linear_solver: LinearSolverSpec,
@@ -84,6 +100,54 @@ pub struct ProblemFile {
     /// stops at the first iteration past it and the iterate is written, marked not converged.
     #[serde(default = "default_time_limit")]
     pub time_limit: f64,
+}
+
+/// How the friction coefficient `mu` bounds the tangential component `f_t` of a stance force
+/// (or impulse) in the sagittal plane.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionModel {
+    /// The cone `|f_t| <= mu f_n` (in the sagittal plane, exact).
+    #[default]
+    Cone,
+    /// The pyramid inscribed in the cone, `|f_t| <= (mu / sqrt 2) f_n` (FROST's, the authors').
+    Pyramid,
+}
+
+/// A minimum height of the swing feet (the contact groups not in stance) over a range of a
+/// domain's points.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClearanceWindowSpec {
+    /// The domains it applies to: `flight` (every domain without stance), `single_stance`
+    /// (every domain with exactly one group in stance), or the name of one domain.
+    pub domains: String,
+    /// Minimum foot height, m.
+    pub height: f64,
+    /// `[first, last]` point indices, inclusive, counted from 0 (a domain of `N` intervals has
+    /// points 0 to `2 N`: knots at even indices, midpoints at odd).
+    pub points: [usize; 2],
+}
+
+/// A world-frame range of the forward position of a contact group's feet while they stand.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StanceFootBoxSpec {
+    /// The contact group.
+    pub group: String,
+    /// `[lower, upper]` forward position x, m.
+    pub x: [f64; 2],
+}
+
+/// Where `bounds.stance_calf_deg` applies.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StanceCalfRule {
+    /// To the calves of every group in stance, in every domain.
+    #[default]
+    EveryStance,
+    /// Only in domains with one group in stance (and there to its calves).
+    SingleStance,
 }
 
 /// How the cost integral is summed over a domain's collocation points.
@@ -135,6 +199,77 @@ pub const SCALE_FACTOR_RANGE: [f64; 2] = [1e-8, 1e8];
 
 fn default_time_limit() -> f64 {
     DEFAULT_TIME_LIMIT
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// The clearance window selectors that name a kind of domain rather than one domain.
+pub const CLEARANCE_DOMAIN_KINDS: [&str; 2] = ["flight", "single_stance"];
+
+/// The families of equality rows the transcription emits (the names `relaxed_families` may use).
+pub const EQUALITY_FAMILIES: [&str; 11] = [
+    "dynamics",
+    "stance foot acceleration",
+    "mechanical power",
+    "virtual constraint",
+    "collocation",
+    "continuity",
+    "periodicity",
+    "touch-down guard",
+    "impact",
+    "average speed",
+    "domain energy",
+];
+
+impl ProblemFile {
+    /// The coefficient that bounds `|f_t| / f_n` under the problem's friction model.
+    pub fn friction_bound(&self) -> f64 {
+        match self.friction_model {
+            FrictionModel::Cone => self.friction,
+            FrictionModel::Pyramid => self.friction / std::f64::consts::SQRT_2,
+        }
+    }
+
+    /// Whether the equality rows of `family` are met within +-`equality_tolerance` rather than exactly.
+    pub fn relaxes(&self, family: &str) -> bool {
+        self.equality_tolerance > 0.0
+            && self.relaxed_families.as_ref().is_none_or(|families| families.iter().any(|f| f == family))
+    }
+
+    /// The smallest height the clearance windows ask of the swing feet at point `k` of domain
+    /// `d` of `gait`, if any window covers it.
+    pub fn window_clearance(&self, gait: &Gait, d: usize, k: usize) -> Option<f64> {
+        self.clearance_windows
+            .iter()
+            .filter(|w| window_applies(w, gait, d) && (w.points[0]..=w.points[1]).contains(&k))
+            .map(|w| w.height)
+            .reduce(f64::max)
+    }
+
+    /// Whether `bounds.stance_calf_deg` applies in domain `d` of `gait`.
+    pub fn stance_calf_applies(&self, gait: &Gait, d: usize) -> bool {
+        match self.bounds.stance_calf_in {
+            StanceCalfRule::EveryStance => true,
+            StanceCalfRule::SingleStance => gait.domains[d].stance.len() == 1,
+        }
+    }
+
+    /// The stance foot box of contact group `g` of `gait`, if the problem sets one.
+    pub fn stance_foot_box(&self, gait: &Gait, g: usize) -> Option<[f64; 2]> {
+        self.stance_foot_boxes.iter().find(|b| b.group == gait.groups[g].name).map(|b| b.x)
+    }
+}
+
+/// Whether clearance window `w` applies to domain `d` of `gait`.
+fn window_applies(w: &ClearanceWindowSpec, gait: &Gait, d: usize) -> bool {
+    let domain = &gait.domains[d];
+    match w.domains.as_str() {
+        "flight" => domain.is_flight(),
+        "single_stance" => domain.stance.len() == 1,
+        name => domain.name == name,
+    }
 }
 
 /// Factors `s` by which Ipopt sees each kind of variable (`s * x`): a factor below 1 makes
@@ -236,6 +371,9 @@ pub struct BoundsSpec {
     pub calf_deg: [f64; 2],
     /// Calf joints while their leg is in stance, degrees.
     pub stance_calf_deg: [f64; 2],
+    /// Optional: the domains where `stance_calf_deg` applies (default every stance).
+    #[serde(default)]
+    pub stance_calf_in: StanceCalfRule,
     /// Bound every joint torque by its motor's effort limit from the URDF.
     pub model_torque_limits: bool,
     /// Bound every joint speed by its motor's velocity limit from the URDF.
@@ -317,6 +455,7 @@ impl Problem {
             return Err(schema("model".into(), format!("{what}: {}", file.model.display())));
         }
         let gait = build_gait(&file).map_err(|(field, reason)| schema(field, reason))?;
+        check_clearance_windows(&file, &gait).map_err(|(field, reason)| schema(field, reason))?;
         Ok(Problem { path: path.to_path_buf(), file, gait })
     }
 }
@@ -408,6 +547,34 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
             format!("must be a non-negative number, got {}", file.equality_tolerance),
         ));
     }
+    if let Some(families) = &file.relaxed_families {
+        if file.equality_tolerance == 0.0 {
+            return Err((
+                "relaxed_families".into(),
+                "relaxes nothing: `equality_tolerance` is 0 (set it, or leave `relaxed_families` out)".into(),
+            ));
+        }
+        for (i, family) in families.iter().enumerate() {
+            if !EQUALITY_FAMILIES.contains(&family.as_str()) {
+                return Err((
+                    format!("relaxed_families[{i}]"),
+                    format!("`{family}` is not a family of equality rows; they are: {}", EQUALITY_FAMILIES.join(", ")),
+                ));
+            }
+            if families[..i].contains(family) {
+                return Err((format!("relaxed_families[{i}]"), format!("`{family}` is listed twice")));
+            }
+        }
+    }
+    for (i, b) in file.stance_foot_boxes.iter().enumerate() {
+        check_range(&format!("stance_foot_boxes[{i}].x"), b.x)?;
+        if !file.contact_groups.iter().any(|g| g.name == b.group) {
+            return Err((format!("stance_foot_boxes[{i}].group"), format!("no contact group is named `{}`", b.group)));
+        }
+        if file.stance_foot_boxes[..i].iter().any(|o| o.group == b.group) {
+            return Err((format!("stance_foot_boxes[{i}].group"), format!("group `{}` has a box already", b.group)));
+        }
+    }
     let b = &file.bounds;
     check_range("bounds.pitch_deg", b.pitch_deg)?;
     check_range("bounds.height", b.height)?;
@@ -477,6 +644,64 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
             "contact_groups".into(),
             format!("sagittal coordinates need exactly two groups (front, rear), got {}", file.contact_groups.len()),
         ));
+    }
+    Ok(())
+}
+
+/// Each clearance window names domains of the gait and points they have, and leaves out the
+/// points where a swing foot is on the ground by definition (just lifted off, or touching down).
+fn check_clearance_windows(file: &ProblemFile, gait: &Gait) -> Result<(), FieldError> {
+    let count = gait.domains.len();
+    for (i, w) in file.clearance_windows.iter().enumerate() {
+        let field = |f: &str| format!("clearance_windows[{i}].{f}");
+        if !(w.height.is_finite() && (0.0..=1.0).contains(&w.height)) {
+            return Err((field("height"), format!("must be a height from 0 to 1 m, got {}", w.height)));
+        }
+        if w.points[0] > w.points[1] {
+            return Err((field("points"), format!("must be [first, last] with first <= last, got {:?}", w.points)));
+        }
+        let applies: Vec<usize> = (0..count).filter(|&d| window_applies(w, gait, d)).collect();
+        if applies.is_empty() {
+            let reason = if CLEARANCE_DOMAIN_KINDS.contains(&w.domains.as_str()) {
+                format!("the gait has no `{}` domain", w.domains)
+            } else {
+                format!(
+                    "`{}` is neither a kind ({}) nor a domain of the gait",
+                    w.domains,
+                    CLEARANCE_DOMAIN_KINDS.join(", ")
+                )
+            };
+            return Err((field("domains"), reason));
+        }
+        if CLEARANCE_DOMAIN_KINDS.contains(&w.domains.as_str()) && gait.domains.iter().any(|d| d.name == w.domains) {
+            return Err((field("domains"), format!("`{}` is both a kind and a domain's name", w.domains)));
+        }
+        for d in applies {
+            let domain = &gait.domains[d];
+            let last = 2 * domain.intervals;
+            if w.points[1] > last {
+                return Err((
+                    field("points"),
+                    format!(
+                        "domain `{}` has points 0 to {last} ({} intervals), got {:?}",
+                        domain.name, domain.intervals, w.points
+                    ),
+                ));
+            }
+            let (event, previous) = (&gait.events[d], &gait.events[(d + count - 1) % count]);
+            if w.points[0] == 0 && previous.kind == EventKind::LiftOff {
+                return Err((
+                    field("points"),
+                    format!("point 0 of domain `{}` is where feet lift off the ground", domain.name),
+                ));
+            }
+            if w.points[1] == last && event.kind == EventKind::TouchDown {
+                return Err((
+                    field("points"),
+                    format!("point {last} of domain `{}` is where feet touch down", domain.name),
+                ));
+            }
+        }
     }
     Ok(())
 }

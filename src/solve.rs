@@ -130,7 +130,7 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
                 speed: file.speed,
                 mean_height: *mean_height,
                 swing_height: *swing_height,
-                friction: file.friction,
+                friction: file.friction_bound(),
             };
             transcription.start = guess::heuristic(&transcription, &params);
         }
@@ -140,14 +140,15 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
 }
 
 /// An upper bound on the average speed any motion of the problem can have (`None` for a gait
-/// without stance). Loose but safe; every step only overestimates:
+/// without stance, or with impulses left unbounded by `impulse_bounds: false`). Loose but safe;
+/// every step only overestimates:
 ///
 /// - A stance foot is fixed, the trunk frame's origin stays within `R_f` of it (the joint offsets
 ///   along the foot's chain) and the centre of mass within `R_c` of the origin (the mass-weighted
 ///   mean of the bodies' chain lengths), so in a stance domain of `t_d` seconds the centre of mass
 ///   moves at most `2 (R_f + R_c)` forward: at some instant its forward velocity is at most
 ///   `2 (R_f + R_c) / t_d`.
-/// - Only the ground pushes forward, inside the friction cone (forces and impulses alike), and
+/// - Only the ground pushes forward, inside the friction model (forces and impulses alike), and
 ///   over a stride of `T` seconds its vertical impulse is exactly `M g T` (the vertical velocity
 ///   is periodic), so the forward velocity, periodic too, varies by at most `mu g T / 2`.
 ///
@@ -171,10 +172,14 @@ pub fn speed_bound(robot: &Robot, problem: &Problem) -> Option<f64> {
         .fold(0.0, f64::max);
     let mass = model.total_mass();
     let com_reach = model.inertias.iter().zip(&chain).map(|(i, r)| i.mass * (r + norm(&i.com))).sum::<f64>() / mass;
+    if !problem.file.impulse_bounds {
+        return None;
+    }
     let domains = &problem.gait.domains;
     let stance = domains.iter().filter(|d| !d.is_flight()).map(|d| d.duration_bounds.0).reduce(f64::max)?;
     let stride: f64 = domains.iter().map(|d| d.duration_bounds.1).sum();
-    let bound = 2.0 * (foot_reach + com_reach) / stance + problem.file.friction * crate::model::GRAVITY * stride / 2.0;
+    let push = problem.file.friction_bound() * crate::model::GRAVITY * stride / 2.0;
+    let bound = 2.0 * (foot_reach + com_reach) / stance + push;
     (bound.is_finite() && mass > 0.0).then_some(bound)
 }
 

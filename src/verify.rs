@@ -389,7 +389,11 @@ impl<'a> Verifier<'a> {
                 }
                 if domain.is_flight() && k == domain.intervals {
                     let short = (self.problem.file.flight_clearance - z).max(0.0);
-                    self.checks.record("flight clearance at mid-flight", "m", Some(self.tol.bound), short, at);
+                    self.checks.record("flight clearance at mid-flight", "m", Some(self.tol.bound), short, at.clone());
+                }
+                if let Some(height) = self.problem.file.window_clearance(gait, d, k) {
+                    let short = (height - z).max(0.0);
+                    self.checks.record("clearance windows", "m", Some(self.tol.bound), short, at);
                 }
             }
         }
@@ -402,8 +406,8 @@ impl<'a> Verifier<'a> {
         let tol = Some(self.tol.bound);
         for (&g, f) in domain.stance.iter().zip(&p.forces) {
             let at = self.at(d, Some(k), Some(&gait.groups[g].name));
-            let violation = friction_violation(f[0], f[1], self.problem.file.friction);
-            self.checks.record("friction cone and unilateral force", "N", tol, violation, at.clone());
+            let violation = friction_violation(f[0], f[1], self.problem.file.friction_bound());
+            self.checks.record("friction (the problem's model) and unilateral force", "N", tol, violation, at.clone());
             if k == 2 * domain.intervals && event.kind == EventKind::LiftOff && event.groups.contains(&g) {
                 self.checks.record("force of a lifting group at lift-off", "N", tol, inf_norm(f), at);
             }
@@ -415,7 +419,8 @@ impl<'a> Verifier<'a> {
     /// imposes them, reported otherwise).
     fn check_bounds(&mut self, d: usize, k: usize, p: &PointSolution, joint_limits: &[model::JointLimits]) {
         let b = &self.problem.file.bounds;
-        let domain = &self.problem.gait.domains[d];
+        let gait = &self.problem.gait;
+        let domain = &gait.domains[d];
         let tol = Some(self.tol.bound);
         let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
         let names = &self.solution.coordinates;
@@ -446,7 +451,9 @@ impl<'a> Verifier<'a> {
             );
             let range = match self.lift.leg(c) {
                 Some((_, "thigh")) => Some(deg(b.thigh_deg)),
-                Some((g, "calf")) if domain.in_stance(g) => Some(deg(b.stance_calf_deg)),
+                Some((g, "calf")) if domain.in_stance(g) && self.problem.file.stance_calf_applies(gait, d) => {
+                    Some(deg(b.stance_calf_deg))
+                }
                 Some((_, "calf")) => Some(deg(b.calf_deg)),
                 _ => None,
             };
@@ -531,6 +538,10 @@ impl<'a> Verifier<'a> {
                         let vel = model::contact_velocity(&self.model, &s.q, &s.v, c);
                         let at = self.at(d, Some(k), Some(&foot));
                         self.checks.record("stance foot height", "m", tol_p, pos[2].abs(), at.clone());
+                        if let Some(range) = self.problem.file.stance_foot_box(gait, g) {
+                            let tol = Some(self.tol.bound);
+                            self.checks.record("stance foot boxes (x)", "m", tol, outside(pos[0], range), at.clone());
+                        }
                         let slip = (pos[0] - reference[0]).abs().max((pos[1] - reference[1]).abs());
                         self.checks.record("stance foot slip since touch-down (x, y)", "m", tol_p, slip, at.clone());
                         self.checks.record("stance foot velocity", "m/s", tol_v, inf_norm(&vel), at);
@@ -634,11 +645,12 @@ impl<'a> Verifier<'a> {
             }
             for (&g, imp) in stance.iter().zip(impulses) {
                 let at = self.at(d, Some(last), Some(&gait.groups[g].name));
+                // Judged where the problem bounds the impulses (report-only otherwise).
                 self.checks.record(
-                    "impulse friction cone",
+                    "impulse friction (the problem's model)",
                     "N s",
-                    tol_b,
-                    friction_violation(imp[0], imp[1], file.friction),
+                    tol_b.filter(|_| file.impulse_bounds),
+                    friction_violation(imp[0], imp[1], file.friction_bound()),
                     at,
                 );
             }

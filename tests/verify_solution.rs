@@ -40,10 +40,10 @@ fn a_solved_pronk_passes_and_its_recomputed_numbers_agree_with_the_solver() {
         "stance foot velocity",
         "swing foot below ground",
         "flight clearance at mid-flight",
-        "friction cone and unilateral force",
+        "friction (the problem's model) and unilateral force",
         "impact: momentum balance, driven rows",
         "post-impact stance foot velocity",
-        "impulse friction cone",
+        "impulse friction (the problem's model)",
         "periodicity of the coordinates",
         "touch-down velocity window",
         "average speed (x_end - x_start) / stride",
@@ -99,7 +99,7 @@ fn a_force_outside_the_cone_breaks_friction_and_the_equations_of_motion() {
         f[0] = f[1];
         excess = 0.4 * f[1];
     });
-    assert_fails_at(&report, "friction cone and unilateral force", 0, Some(5), excess);
+    assert_fails_at(&report, "friction (the problem's model) and unilateral force", 0, Some(5), excess);
     assert!(!report.check("equations of motion: x, z, pitch rows").unwrap().passed);
 }
 

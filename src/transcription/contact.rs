@@ -1,5 +1,5 @@
-//! Where the feet are and how they may push: heights (touch-down guard, ground, clearance), the
-//! landing velocity window, and friction.
+//! Where the feet are and how they may push: heights (touch-down guard, ground, clearance) and
+//! forward positions (stance foot boxes), the landing velocity window, and friction.
 
 use std::sync::Arc;
 
@@ -7,23 +7,32 @@ use super::assembler::BlockFunction;
 use crate::ad::Scalar;
 use crate::robot::Robot;
 
-/// Height of a group's feet above the ground. Inputs `[r]`.
-pub struct ContactHeight {
+/// The world axis of a foot height.
+pub const VERTICAL: usize = 2;
+
+/// The world axis of a foot's forward position.
+pub const FORWARD: usize = 0;
+
+/// One world coordinate of a group's feet: the height above the ground ([`VERTICAL`]) or the
+/// forward position ([`FORWARD`]). Inputs `[r]`.
+pub struct ContactPosition {
     /// The robot.
     pub robot: Arc<Robot>,
     /// The contact group.
     pub group: usize,
+    /// The world axis (0 forward, 1 lateral, 2 up).
+    pub axis: usize,
 }
 
-impl BlockFunction for ContactHeight {
+impl BlockFunction for ContactPosition {
     fn key(&self) -> String {
-        format!("contact_height(group={})", self.group)
+        format!("contact_position(group={}, axis={})", self.group, self.axis)
     }
     fn num_inputs(&self) -> usize {
         self.robot.dim()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
-        out.push(self.robot.group_position(x, self.group)[2]);
+        out.push(self.robot.group_position(x, self.group)[self.axis]);
     }
 }
 
@@ -54,7 +63,8 @@ impl BlockFunction for ContactVelocity {
 pub struct Friction {
     /// Number of force components.
     pub dim: usize,
-    /// Friction coefficient.
+    /// The bound on `|f_t| / f_n`: the friction coefficient for the cone, divided by `sqrt 2`
+    /// for the pyramid (`ProblemFile::friction_bound`).
     pub mu: f64,
 }
 

@@ -27,7 +27,7 @@ use crate::robot::Robot;
 use assembler::{Assembler, AssemblerBuilder};
 use bezier::{AccelerationDifference, ORDER};
 use collocation::Collocation;
-use contact::{ContactHeight, ContactVelocity, Friction};
+use contact::{ContactPosition, ContactVelocity, Friction, FORWARD, VERTICAL};
 use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
 use layout::Layout;
@@ -56,8 +56,9 @@ pub struct Transcription {
     pub start_multipliers: Option<(Vec<f64>, Vec<f64>, Vec<f64>)>,
     /// The problem's variable scale factors, if it sets them (then Ipopt gets a user scaling).
     pub variable_scaling: Option<VariableScalingSpec>,
-    /// Equality rows are met within +-this.
-    pub equality_tolerance: f64,
+    /// Per constraint row, the slack its equality gets (`equality_tolerance` for the rows of a
+    /// relaxed family, 0 otherwise; inequality rows ignore it).
+    pub equality_slack: Vec<f64>,
 }
 
 /// The largest gradient entry a scaled constraint row keeps (Ipopt's own gradient-based row
@@ -99,7 +100,7 @@ impl Transcription {
         let mut b = AssemblerBuilder::new(layout.len);
         let run = Layout::run;
         let x_index = robot.map.index_of("x").expect("problem coordinates start with x");
-        let friction = Friction { dim: fd, mu: file.friction };
+        let friction = Friction { dim: fd, mu: file.friction_bound() };
         let power = MechanicalPower { joints: m };
         let joints = robot.map.joints().to_vec();
         let num_domains = gait.domains.len();
@@ -143,12 +144,22 @@ impl Transcription {
                 inputs.extend(run(p.tau, m));
                 inputs.extend(run(p.power_pos, 2 * m));
                 b.equal("mechanical power", &power, inputs, vec![]);
+                for &g in &domain.stance {
+                    if let Some([lo, hi]) = file.stance_foot_box(gait, g) {
+                        let forward = ContactPosition { robot: robot.clone(), group: g, axis: FORWARD };
+                        b.constrain("stance foot box", &forward, run(p.r, n), vec![], &[lo], &[hi]);
+                    }
+                }
                 let middle_of_flight = domain.is_flight() && k == domain.intervals;
+                let window = file.window_clearance(gait, d, k);
                 for g in (0..gait.groups.len()).filter(|g| !domain.in_stance(*g)) {
-                    let height = ContactHeight { robot: robot.clone(), group: g };
+                    let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
                     let just_lifted = k == 0 && previous.kind == EventKind::LiftOff && previous.groups.contains(&g);
                     let lands_here = k == last && event.kind == EventKind::TouchDown && event.groups.contains(&g);
-                    if middle_of_flight {
+                    if let Some(clearance) = window {
+                        let least = if middle_of_flight { clearance.max(file.flight_clearance) } else { clearance };
+                        b.constrain("clearance window", &height, run(p.r, n), vec![], &[least], &[INF]);
+                    } else if middle_of_flight {
                         b.constrain("flight clearance", &height, run(p.r, n), vec![], &[file.flight_clearance], &[INF]);
                     } else if !just_lifted && !lands_here {
                         b.constrain("swing foot above ground", &height, run(p.r, n), vec![], &[0.0], &[INF]);
@@ -191,7 +202,7 @@ impl Transcription {
                 }
                 EventKind::TouchDown => {
                     for &g in &event.groups {
-                        let height = ContactHeight { robot: robot.clone(), group: g };
+                        let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
                         b.equal("touch-down guard", &height, run(before.r, n), vec![]);
                         let velocity = ContactVelocity { robot: robot.clone(), group: g };
                         let tv = &file.touchdown_velocity;
@@ -212,7 +223,7 @@ impl Transcription {
                         inputs.extend(run(imp, fd));
                     }
                     b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
-                    for &imp in impulses {
+                    for &imp in impulses.iter().filter(|_| file.impulse_bounds) {
                         let rows = 2 * (fd - 1);
                         b.constrain(
                             "impulse friction",
@@ -249,6 +260,9 @@ impl Transcription {
         };
         b.minimize(&cot, inputs, vec![]);
         let assembler = b.finish();
+        let relaxed: Vec<bool> = assembler.families().iter().map(|f| file.relaxes(f)).collect();
+        let equality_slack =
+            assembler.row_family().iter().map(|&f| if relaxed[f] { file.equality_tolerance } else { 0.0 }).collect();
         let start = vec![0.0; layout.len];
         Transcription {
             robot,
@@ -261,7 +275,7 @@ impl Transcription {
             start,
             start_multipliers: None,
             variable_scaling: file.variable_scaling.clone(),
-            equality_tolerance: file.equality_tolerance,
+            equality_slack,
         }
     }
 
@@ -314,9 +328,10 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
                     .motors
                     .iter()
                     .fold([-INF, INF], |acc, &mo| [acc[0].max(limits[mo].lower), acc[1].min(limits[mo].upper)]);
+                let stance_calf = domain.in_stance(joint.group) && file.stance_calf_applies(gait, d);
                 let kind_range = match joint.kind {
                     JointKind::Thigh => Some(deg(b.thigh_deg)),
-                    JointKind::Calf if domain.in_stance(joint.group) => Some(deg(b.stance_calf_deg)),
+                    JointKind::Calf if stance_calf => Some(deg(b.stance_calf_deg)),
                     JointKind::Calf => Some(deg(b.calf_deg)),
                     _ => None,
                 };
@@ -348,12 +363,13 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
         }
         set(vars.duration, domain.duration_bounds.0, domain.duration_bounds.1);
     }
-    for ev in &layout.events {
+    for ev in layout.events.iter().filter(|_| file.impulse_bounds) {
         for &imp in &ev.impulses {
             set(imp + fd - 1, 0.0, INF);
         }
     }
-    if let Some(x) = map.index_of("x") {
+    // The stride starts at x = 0, unless stance foot boxes place it in the world.
+    if let (Some(x), true) = (map.index_of("x"), file.stance_foot_boxes.is_empty()) {
         set(layout.first(0).r + x, 0.0, 0.0);
     }
     (lo, hi)
@@ -372,10 +388,11 @@ impl Nlp for Transcription {
         let (lo, hi) = self.assembler.row_bounds();
         g_lower.copy_from_slice(lo);
         g_upper.copy_from_slice(hi);
-        let tol = self.equality_tolerance;
-        for (l, u) in g_lower.iter_mut().zip(g_upper.iter_mut()).filter(|(l, u)| l == u && tol > 0.0) {
-            *l -= tol;
-            *u += tol;
+        for ((l, u), &slack) in g_lower.iter_mut().zip(g_upper.iter_mut()).zip(&self.equality_slack) {
+            if l == u && slack > 0.0 {
+                *l -= slack;
+                *u += slack;
+            }
         }
     }
     fn initial_point(&self, x: &mut [f64]) {
