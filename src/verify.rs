@@ -136,7 +136,7 @@ pub fn verify_against(
     problem: &Problem,
     tolerances: &Tolerances,
 ) -> Result<VerifyReport, VerifyError> {
-    // A problem that relaxes its equalities by `equality_tolerance` (the paper's settings) is
+    // A problem that relaxes equalities by `equality_tolerance` (the authors' problem) is
     // held to it: an equation to ten times it (a check combines rows: the average speed divides
     // the relaxed distance by the stride), the cost of transport (its slack rows relaxed too) to
     // ten times it. Where the stance feet are follows from relaxed collocation rows integrated

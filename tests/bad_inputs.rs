@@ -156,6 +156,93 @@ fn bad_problem_files_name_the_field_and_the_limit() {
             &["touchdown_velocity.vertical"],
         ),
         (
+            "unknown_friction_model",
+            Box::new(|p| p["friction_model"] = json!("ellipse")),
+            &["friction_model", "ellipse"],
+        ),
+        (
+            "relaxed_without_tolerance",
+            Box::new(|p| p["relaxed_families"] = json!(["collocation"])),
+            &["relaxed_families", "equality_tolerance"],
+        ),
+        (
+            "unknown_relaxed_family",
+            Box::new(|p| {
+                p["equality_tolerance"] = json!(1e-3);
+                p["relaxed_families"] = json!(["collocation", "holonomic"]);
+            }),
+            &["relaxed_families[1]", "holonomic", "stance foot acceleration"],
+        ),
+        (
+            "twice_relaxed_family",
+            Box::new(|p| {
+                p["equality_tolerance"] = json!(1e-3);
+                p["relaxed_families"] = json!(["dynamics", "dynamics"]);
+            }),
+            &["relaxed_families[1]", "twice"],
+        ),
+        (
+            "window_unknown_domain",
+            Box::new(|p| p["clearance_windows"] = json!([{"domains": "Q", "height": 0.03, "points": [4, 14]}])),
+            &["clearance_windows[0].domains", "`Q`", "single_stance"],
+        ),
+        (
+            "window_beyond_points",
+            Box::new(|p| {
+                p["clearance_windows"] = json!([{"domains": "single_stance", "height": 0.03, "points": [4, 24]}])
+            }),
+            &["clearance_windows[0].points", "0 to 20"],
+        ),
+        (
+            "window_inverted",
+            Box::new(|p| p["clearance_windows"] = json!([{"domains": "flight", "height": 0.03, "points": [8, 2]}])),
+            &["clearance_windows[0].points", "first <= last"],
+        ),
+        (
+            "window_at_lift_off",
+            Box::new(|p| p["clearance_windows"] = json!([{"domains": "T", "height": 0.04, "points": [0, 8]}])),
+            &["clearance_windows[0].points", "lift off"],
+        ),
+        (
+            "window_at_touch_down",
+            Box::new(|p| p["clearance_windows"] = json!([{"domains": "R", "height": 0.03, "points": [4, 20]}])),
+            &["clearance_windows[0].points", "touch down"],
+        ),
+        (
+            "window_negative_height",
+            Box::new(|p| p["clearance_windows"] = json!([{"domains": "flight", "height": -0.01, "points": [2, 8]}])),
+            &["clearance_windows[0].height"],
+        ),
+        (
+            "window_unknown_field",
+            Box::new(|p| p["clearance_windows"] = json!([{"domains": "flight", "height": 0.04, "nodes": [2, 8]}])),
+            &["clearance_windows[0]", "nodes"],
+        ),
+        (
+            "box_unknown_group",
+            Box::new(|p| p["stance_foot_boxes"] = json!([{"group": "middle", "x": [0.0, 0.5]}])),
+            &["stance_foot_boxes[0].group", "middle"],
+        ),
+        (
+            "box_inverted",
+            Box::new(|p| p["stance_foot_boxes"] = json!([{"group": "front", "x": [0.5, 0.0]}])),
+            &["stance_foot_boxes[0].x"],
+        ),
+        (
+            "box_twice",
+            Box::new(|p| {
+                p["stance_foot_boxes"] =
+                    json!([{"group": "rear", "x": [-0.5, 0.0]}, {"group": "rear", "x": [-0.4, 0.0]}]);
+            }),
+            &["stance_foot_boxes[1].group", "rear"],
+        ),
+        ("string_impulse_bounds", Box::new(|p| p["impulse_bounds"] = json!("no")), &["impulse_bounds", "invalid type"]),
+        (
+            "unknown_calf_rule",
+            Box::new(|p| p["bounds"]["stance_calf_in"] = json!("double_stance")),
+            &["bounds.stance_calf_in", "double_stance"],
+        ),
+        (
             "negative_mean_height",
             Box::new(|p| p["initial_guess"]["heuristic"]["mean_height"] = json!(-0.2)),
             &["initial_guess.heuristic.mean_height"],

@@ -39,6 +39,7 @@ fn every_shipped_problem_loads_and_describes_its_cycle() {
         ("be_2ms.json", "F -TD(rear)-> A -LO(front)-> R -LO(rear)-> T -TD(front)-> F"),
         ("bg_2ms.json", "F -LO(front)-> T -TD(rear)-> R -TD(front)-> A -LO(rear)-> F"),
         ("b2_2ms.json", "F -LO(front)-> T1 -TD(rear)-> R -LO(rear)-> T2 -TD(front)-> F"),
+        ("b0_1ms.json", "F -TD(rear)-> A1 -LO(front)-> R -TD(front)-> A2 -LO(rear)-> F"),
     ];
     for (file, cycle) in expected {
         let problem = Problem::load(&problems_dir().join(file)).unwrap();
@@ -131,4 +132,36 @@ fn variable_scaling_needs_positive_factors_and_user_scaling() {
     assert!(message.contains("ipopt.nlp_scaling_method") && message.contains("user-scaling"), "{message}");
     let message = edited(|j| j["variable_scaling"]["mass"] = 1.0.into());
     assert!(message.contains("unknown field `mass`"), "{message}");
+}
+
+#[test]
+fn the_authors_problem_files_load_with_their_settings() {
+    use gaitopt::problem::{CostIntegral, FrictionModel, StanceCalfRule};
+    for (file, calf_rule) in [
+        ("pf_2ms.json", StanceCalfRule::EveryStance),
+        ("be_2ms.json", StanceCalfRule::SingleStance),
+        ("bg_2ms.json", StanceCalfRule::SingleStance),
+        ("b2_2ms.json", StanceCalfRule::SingleStance),
+        ("b0_1ms.json", StanceCalfRule::SingleStance),
+    ] {
+        let problem = Problem::load(&problems_dir().join("authors_code").join(file)).unwrap();
+        let f = &problem.file;
+        assert_eq!(f.friction_model, FrictionModel::Pyramid, "{file}");
+        assert!((f.friction_bound() - 0.6 / 2f64.sqrt()).abs() < 1e-15, "{file}");
+        assert_eq!(f.cost_integral, CostIntegral::LeftRiemann, "{file}");
+        assert_eq!(f.bounds.stance_calf_in, calf_rule, "{file}");
+        assert_eq!(f.bounds.height[0], 0.2, "{file}");
+        assert!(!f.impulse_bounds && !f.clearance_windows.is_empty() && f.stance_foot_boxes.len() == 2, "{file}");
+        assert!(f.relaxes("collocation") && f.relaxes("virtual constraint"), "{file}");
+        assert!(!f.relaxes("impact") && !f.relaxes("periodicity") && !f.relaxes("average speed"), "{file}");
+    }
+}
+
+#[test]
+fn the_shipped_study_files_load_with_their_problems() {
+    let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
+    for (file, gaits) in [("paper.json", 4), ("authors_code.json", 4)] {
+        let study = gaitopt::study::Study::load(&studies.join(file)).unwrap();
+        assert_eq!(study.gaits.len(), gaits, "{file}");
+    }
 }

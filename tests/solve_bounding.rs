@@ -1,4 +1,4 @@
-//! The three bounding gaits at 2 m/s from a cold start: Ipopt's optimum, every constraint of the
+//! The bounding gaits from a cold start (BE, BG, B2 at 2 m/s, B0 at 1 m/s): Ipopt's optimum, every constraint of the
 //! NLP satisfied to 1e-6, a stride that looks like a gait, and the independent check in the full
 //! model passing.
 
@@ -39,4 +39,9 @@ fn bounding_with_gathered_suspension_converges_and_verifies() {
 #[test]
 fn bounding_with_two_flight_phases_converges_and_verifies() {
     solve_and_check("b2_2ms.json");
+}
+
+#[test]
+fn bounding_with_two_all_leg_stances_converges_and_verifies() {
+    solve_and_check("b0_1ms.json");
 }

@@ -8,8 +8,9 @@
 use std::path::Path;
 
 use gaitopt::ipopt::Nlp;
-use gaitopt::problem::Problem;
+use gaitopt::problem::{CostIntegral, Problem};
 use gaitopt::solve::{prepare, SolveOptions};
+use gaitopt::transcription::objective::cost_weight;
 use gaitopt::transcription::Transcription;
 
 /// The problem file with every domain's intervals replaced by `intervals`, and every optional
@@ -158,48 +159,63 @@ fn bounding_two_flights_derivatives_match_finite_differences() {
     check_gait("b2_2ms.json");
 }
 
-/// The paper's settings: a left Riemann sum for the cost and equalities relaxed to 1e-3. The
-/// derivatives stay exact, the rule changes the objective, and only the equality rows widen.
 #[test]
-fn paper_settings_derivatives_match_finite_differences() {
-    let name = "b2_2ms.json";
-    let mut problem = small_problem(name, 2);
-    let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
-    let x = random_point(&t, 5);
-    // The rule enters through the domain energy rows `E - sum_k w_k (p + n)`.
-    let energy_rows = |t: &mut Transcription| {
-        let mut g = vec![0.0; t.num_constraints()];
-        t.constraints(&x, &mut g).unwrap();
-        let family = t.assembler.families().iter().position(|f| f == "domain energy").unwrap();
-        let rows: Vec<f64> =
-            t.assembler.row_family().iter().zip(&g).filter(|(f, _)| **f == family).map(|(_, v)| *v).collect();
-        rows
-    };
-    let simpson = energy_rows(&mut t);
-    let bounds = |t: &Transcription| {
-        let (n, m) = (t.num_variables(), t.num_constraints());
-        let (mut xl, mut xu, mut gl, mut gu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
-        t.bounds(&mut xl, &mut xu, &mut gl, &mut gu);
-        (gl, gu)
-    };
-    let (exact_lower, exact_upper) = bounds(&t);
+fn two_all_leg_stances_derivatives_match_finite_differences() {
+    check_gait("b0_1ms.json");
+}
 
-    problem.file.cost_integral = gaitopt::problem::CostIntegral::LeftRiemann;
-    problem.file.equality_tolerance = 1e-3;
-    check_problem("b2_2ms.json with the paper's settings", &problem);
+/// The authors' problem (`problems/authors_code/b0_1ms.json`, with the authors' B0 on 2 intervals
+/// per domain and its windows moved onto those points): the pyramid, the stance foot boxes, the
+/// clearance windows and the left Riemann sum keep the derivatives exact; only the relaxed
+/// families' equality rows widen; the impulses lose their friction rows.
+#[test]
+fn authors_problem_derivatives_match_finite_differences() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/b0_1ms.json");
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for d in json["gait"]["domains"].as_array_mut().unwrap() {
+        d["intervals"] = 2.into();
+    }
+    json["clearance_windows"] = serde_json::json!([{"domains": "single_stance", "height": 0.03, "points": [1, 3]}]);
+    json["bounds"]["held_joint_torque_limits"] = true.into();
+    let problem = Problem::from_json(&json.to_string(), &path).unwrap();
+    check_problem("authors' B0", &problem);
+
     let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
-    let left = energy_rows(&mut t);
-    assert_eq!(left.len(), simpson.len());
-    assert!(
-        left.iter().zip(&simpson).all(|(l, s)| (l - s).abs() > 1e-9),
-        "the rule changes every domain's energy: {left:?} vs {simpson:?}"
-    );
-    let (lower, upper) = bounds(&t);
-    for r in 0..lower.len() {
-        if exact_lower[r] == exact_upper[r] {
-            assert_eq!((lower[r], upper[r]), (exact_lower[r] - 1e-3, exact_upper[r] + 1e-3), "row {r}");
+    let families = t.assembler.families().to_vec();
+    for family in ["clearance window", "stance foot box", "friction"] {
+        assert!(families.iter().any(|f| f == family), "{family} rows are there: {families:?}");
+    }
+    assert!(!families.iter().any(|f| f == "impulse friction"), "{families:?}");
+    let (n, m) = (t.num_variables(), t.num_constraints());
+    let (mut xl, mut xu, mut lower, mut upper) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+    t.bounds(&mut xl, &mut xu, &mut lower, &mut upper);
+    let (exact_lower, exact_upper) = t.assembler.row_bounds();
+    let relaxed = ["collocation", "dynamics", "stance foot acceleration", "virtual constraint"];
+    for r in 0..m {
+        let family = families[t.assembler.row_family()[r]].as_str();
+        if exact_lower[r] == exact_upper[r] && relaxed.contains(&family) {
+            assert_eq!((lower[r], upper[r]), (exact_lower[r] - 1e-3, exact_upper[r] + 1e-3), "row {r} ({family})");
         } else {
-            assert_eq!((lower[r], upper[r]), (exact_lower[r], exact_upper[r]), "row {r}");
+            assert_eq!((lower[r], upper[r]), (exact_lower[r], exact_upper[r]), "row {r} ({family})");
         }
     }
+    // The pyramid: `±f_x - (0.6 / sqrt 2) f_z` at a force of (1, 2).
+    let friction = families.iter().position(|f| f == "friction").unwrap();
+    let row = t.assembler.row_family().iter().position(|&f| f == friction).unwrap();
+    let force = t.assembler.jacobian_structure().iter().filter(|&&(r, _)| r == row).count();
+    assert_eq!(force, 2, "a friction row reads the force's two components");
+    let mut x = vec![0.0; n];
+    let columns: Vec<usize> =
+        t.assembler.jacobian_structure().iter().filter(|&&(r, _)| r == row).map(|&(_, c)| c).collect();
+    x[columns[0].min(columns[1])] = 1.0;
+    x[columns[0].max(columns[1])] = 2.0;
+    let mut g = vec![0.0; m];
+    t.constraints(&x, &mut g).unwrap();
+    assert!((g[row] - (1.0 - 2.0 * 0.6 / 2f64.sqrt())).abs() < 1e-12, "{}", g[row]);
+    // Simpson's rule and the left sum weigh the points differently; the rule enters only the
+    // domain energy rows, so the derivatives above cover it.
+    let simpson: f64 = (0..=4).map(|k| cost_weight(CostIntegral::Simpson, k, 2)).sum();
+    let left: f64 = (0..=4).map(|k| cost_weight(CostIntegral::LeftRiemann, k, 2)).sum();
+    assert_eq!((simpson, left), (12.0, 12.0), "both integrate a constant exactly (in sixths of an interval)");
+    assert_eq!(cost_weight(CostIntegral::LeftRiemann, 4, 2), 0.0, "the left sum leaves out the last point");
 }

@@ -18,7 +18,7 @@ pub struct ReportArgs {
     /// Folder for the figures and `report.md` (created if missing).
     #[arg(short, long, default_value = "report")]
     pub output: PathBuf,
-    /// Directories of the same study run with the paper's settings (`studies/paper_settings.json`).
+    /// Directories of the same study run on the authors' problem (`studies/authors_code.json`).
     #[arg(long = "paper-settings")]
     pub paper_settings: Vec<PathBuf>,
     /// The authors' library (CSV); default: the study file's `reference_library`.

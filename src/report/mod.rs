@@ -156,7 +156,7 @@ pub struct ReportInput {
     pub authors: Option<AuthorsLibrary>,
     /// Where it came from (for the report's text).
     pub authors_file: Option<PathBuf>,
-    /// The same study run with the paper's numerical settings, if given.
+    /// The same study run on the authors' problem (`studies/authors_code.json`), if given.
     pub paper_settings: Option<Study>,
 }
 
