@@ -116,21 +116,31 @@ fn load_and_solve(text: &str, path: &Path) -> Result<(), TestCaseError> {
     Ok(())
 }
 
-#[test]
-fn mutated_problem_files_give_a_clean_error_or_a_clean_solve() {
-    let mut base: Value =
-        serde_json::from_str(&std::fs::read_to_string(repo("problems/bg_2ms.json")).unwrap()).unwrap();
+/// Mutates one field of the problem file `file` (relative to the repository) at a time, 40 times.
+fn mutate_problem_file(file: &str, seed: u8) {
+    let mut base: Value = serde_json::from_str(&std::fs::read_to_string(repo(file)).unwrap()).unwrap();
     base["model"] = json!(repo("models/a1.urdf"));
     let mut all = Vec::new();
     paths(&base, &mut Vec::new(), &mut all);
     let path = repo("problems/mutated.json");
-    runner(40, 8)
+    runner(40, seed)
         .run(&(0..all.len(), 0..13usize), |(field, kind)| {
             let mut problem = base.clone();
             mutate(&mut problem, &all[field], replacement(kind));
             load_and_solve(&problem.to_string(), &path)
         })
         .unwrap();
+}
+
+#[test]
+fn mutated_problem_files_give_a_clean_error_or_a_clean_solve() {
+    mutate_problem_file("problems/bg_2ms.json", 8);
+}
+
+/// The authors' problem has the optional fields (windows, boxes, relaxed families) the exact one lacks.
+#[test]
+fn mutated_authors_problem_files_give_a_clean_error_or_a_clean_solve() {
+    mutate_problem_file("problems/authors_code/bg_2ms.json", 9);
 }
 
 /// The value spans `(start, end)` of every attribute of the URDF text, and the spans of its
