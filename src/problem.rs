@@ -87,7 +87,8 @@ pub struct ProblemFile {
     /// Optional: the rule that integrates `|tau v|` over each domain's points (default Simpson's).
     #[serde(default)]
     pub cost_integral: CostIntegral,
-    /// Optional: every equality constraint is met within +-this (default 0: exactly; the paper 1e-3).
+    /// Optional: equality rows (all, or those of `relaxed_families`) are met within +-this
+    /// (default 0: exactly; the authors' code 1e-3).
     #[serde(default)]
     pub equality_tolerance: f64,
     /// Optional: the constraint families `equality_tolerance` relaxes (default: every equality).
@@ -157,7 +158,8 @@ pub enum CostIntegral {
     /// Simpson's rule on each interval (exact for the collocation's cubic pieces).
     #[default]
     Simpson,
-    /// A left Riemann sum over the points, knots and midpoints alike (the paper's).
+    /// A left Riemann sum over every point but the last, knots and midpoints alike, each weighing
+    /// half an interval (the authors' `CostValue`).
     LeftRiemann,
 }
 

@@ -80,7 +80,8 @@ impl BlockFunction for DomainEnergy {
 }
 
 /// `COT = sum_d T_d E_d / (6 N_d) / (m g (x_end - x_start))`: every motor's `|tau v|` integrated by
-/// Simpson's rule on each interval, over the weight times the distance.
+/// the problem's rule (the weights of [`cost_weight`], in sixths of an interval, summed into
+/// `E_d` by [`DomainEnergy`]), over the weight times the distance.
 /// Inputs `[x_end, x_start, T_0..T_{D-1}, E_0..E_{D-1}]`.
 pub struct CostOfTransport {
     /// Intervals of each domain.
