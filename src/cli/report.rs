@@ -1,5 +1,5 @@
 //! `gaitopt report DIR... [-o OUT] [--paper-settings DIR]...`: the paper's figures, tables and
-//! claims from study directories.
+//! claims from study directories (`--paper-settings`: the same study on the authors' problem).
 
 use std::path::PathBuf;
 

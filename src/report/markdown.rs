@@ -153,13 +153,12 @@ pub fn claims_table(claims: &[Claim]) -> String {
     out
 }
 
-/// Our settings against the paper's and the authors': per gait and speed where both settings
-/// have a solution, and per gait the mean of each part of the difference with the authors,
-/// `ours - authors = (ours - paper settings by Simpson) + (paper settings by Simpson - their
-/// objective) + (their objective - authors)`: what the relaxed equalities, the coarser flights
-/// and the missing clearance buy (first part, in true cost), what the left Riemann sum
-/// understates (second), and what remains with the authors' choices (other local minima, the
-/// model, the solver).
+/// Our problem against the authors' problem (the second study) and the authors' library: per
+/// gait and speed where both studies have a solution, and per gait the mean of each part of the
+/// difference with the authors,
+/// `ours - authors = (ours - theirs by Simpson) + (theirs by Simpson - their objective) + (their objective - authors)`:
+/// what the authors' problem changes (first part, in true cost), what the left Riemann sum
+/// understates (second), and what remains (other local minima, the solver).
 pub fn paper_settings_comparison(
     ours: &Study,
     paper: &Study,
@@ -212,8 +211,8 @@ pub fn paper_settings_comparison(
             let _ = write!(
                 out,
                 " At the {counted} speeds the authors also have, the mean of ours - authors, {total:+.3}, is \
-                 {settings:+.3} from the relaxed equalities, coarser flights and no clearance (in true cost), \
-                 {rule:+.3} from the left Riemann sum and {rest:+.3} that remains with the authors' settings."
+                 {settings:+.3} from the authors' problem (in true cost), \
+                 {rule:+.3} from the left Riemann sum and {rest:+.3} that remains (other optima, their solver)."
             );
         }
         let _ = writeln!(out, "\n\n{table}");
@@ -265,12 +264,12 @@ pub fn report(input: &ReportInput, figures: &Figures, claims: &[Claim]) -> Resul
     if let Some(p) = &input.paper_settings {
         out.push_str("\n## Our settings against the paper's\n\n");
         out.push_str(
-            "The paper-settings study uses the authors' numerical choices where they differ from ours \
-             (5 intervals per flight domain, a left Riemann sum for the cost integral, equality constraints \
-             relaxed to 1e-3, no flight clearance). Its optima are costed twice: by its own objective and \
-             by Simpson's rule on the same trajectory (the true cost of what it found). Each difference \
-             from the authors splits into what the relaxed problem buys, what the left sum understates, \
-             and the rest (other local minima, the model, the solver).\n\n",
+            "The second study poses the authors' problem (`studies/authors_code.json`: their grid, friction \
+             pyramid, clearance windows, stance-calf rule, stance foot boxes, unbounded impulses, collocation, \
+             dynamics, stance-foot and virtual-constraint rows relaxed to 1e-3, a left Riemann sum for the \
+             cost integral). Its optima are costed twice: by its own objective and by Simpson's rule on the \
+             same trajectory. Each difference from the authors splits into what their problem changes, what \
+             the left sum understates, and the rest (other local minima, the solver).\n\n",
         );
         out.push_str(&paper_settings_comparison(&input.study, p, input.authors.as_ref())?);
     }
