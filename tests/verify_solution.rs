@@ -134,3 +134,52 @@ fn a_solution_that_does_not_fit_its_problem_is_an_error_naming_the_field() {
         other => panic!("expected a mismatch, got {other:?}"),
     }
 }
+
+/// The PF problem with an edit of its JSON (for judging the same solution by other settings).
+fn pronk_problem_with(edit: impl FnOnce(&mut serde_json::Value)) -> Problem {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("problems/pf_2ms.json");
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut json);
+    Problem::from_json(&json.to_string(), &path).unwrap()
+}
+
+#[test]
+fn verify_judges_friction_windows_boxes_and_the_calf_rule_by_the_problems_own_settings() {
+    use gaitopt::verify::{verify_against, Tolerances};
+    let friction = "friction (the problem's model) and unilateral force";
+    // Inside the cone (0.6), outside the pyramid (0.6 / sqrt 2).
+    let mut solution = solved_pronk().clone();
+    let normal = solution.domains[0].points[5].forces[0][1];
+    solution.domains[0].points[5].forces[0][0] = 0.5 * normal;
+    let cone = verify_against(&solution, &pronk_problem_with(|_| {}), &Tolerances::default()).unwrap();
+    assert!(cone.check(friction).unwrap().passed, "{cone}");
+    let pyramid = pronk_problem_with(|j| j["friction_model"] = "pyramid".into());
+    let report = verify_against(&solution, &pyramid, &Tolerances::default()).unwrap();
+    assert_fails_at(&report, friction, 0, Some(5), (0.5 - 0.6 / 2f64.sqrt()) * normal);
+
+    // A window the flight does not clear, and a box the stance feet are not in.
+    let strict = pronk_problem_with(|j| {
+        j["clearance_windows"] = serde_json::json!([{"domains": "flight", "height": 0.5, "points": [4, 6]}]);
+        j["stance_foot_boxes"] = serde_json::json!([{"group": "front", "x": [1.0, 2.0]}]);
+    });
+    let report = verify_against(solved_pronk(), &strict, &Tolerances::default()).unwrap();
+    let window = report.check("clearance windows").unwrap();
+    let at = window.at.as_ref().unwrap();
+    assert!(!window.passed && at.domain == 1 && (4..=6).contains(&at.point.unwrap()), "{report}");
+    let boxes = report.check("stance foot boxes (x)").unwrap();
+    assert!(!boxes.passed && boxes.at.as_ref().unwrap().domain == 0, "{report}");
+    // A stance calf at -60 deg: outside the stance range in every stance (the default), inside
+    // the calf range where the range applies only in single stance (PF has none).
+    let mut solution = solved_pronk().clone();
+    let calf = solution.coordinates.iter().position(|c| c == "front_calf").unwrap();
+    solution.domains[0].points[3].r[calf] = (-60f64).to_radians();
+    let ranges = "joint ranges of the problem";
+    let every = verify_against(&solution, &pronk_problem_with(|_| {}), &Tolerances::default()).unwrap();
+    assert_fails_at(&every, ranges, 0, Some(3), (70f64 - 60.0).to_radians());
+    let single = pronk_problem_with(|j| j["bounds"]["stance_calf_in"] = "single_stance".into());
+    let report = verify_against(&solution, &single, &Tolerances::default()).unwrap();
+    assert!(report.check(ranges).unwrap().passed, "{report}");
+    // The exact problem has neither check.
+    let exact = verified(solved_pronk());
+    assert!(exact.check("clearance windows").is_none() && exact.check("stance foot boxes (x)").is_none());
+}
