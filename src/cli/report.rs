@@ -1,5 +1,5 @@
 //! `gaitopt report DIR... [-o OUT] [--paper-settings DIR]...`: the paper's figures, tables and
-//! claims from study directories.
+//! claims from study directories (`--paper-settings`: the same study on the authors' problem).
 
 use std::path::PathBuf;
 
@@ -18,7 +18,7 @@ pub struct ReportArgs {
     /// Folder for the figures and `report.md` (created if missing).
     #[arg(short, long, default_value = "report")]
     pub output: PathBuf,
-    /// Directories of the same study run with the paper's settings (`studies/paper_settings.json`).
+    /// Directories of the same study run on the authors' problem (`studies/authors_code.json`).
     #[arg(long = "paper-settings")]
     pub paper_settings: Vec<PathBuf>,
     /// The authors' library (CSV); default: the study file's `reference_library`.

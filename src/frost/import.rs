@@ -371,7 +371,7 @@ pub fn largest_violation(
     guess::fill_power_slacks(&transcription.robot, layout, problem.file.cost_integral, &mut x);
     let mut g = vec![0.0; transcription.assembler.num_constraints()];
     transcription.assembler.constraints(&x, &mut g);
-    let mut families = transcription.assembler.violations_relaxed(&g, problem.file.equality_tolerance);
+    let mut families = transcription.assembler.violations_relaxed(&g, &transcription.equality_slack);
     let bounds = x
         .iter()
         .zip(transcription.x_lower.iter().zip(&transcription.x_upper))
