@@ -160,7 +160,8 @@ fn the_authors_problem_files_load_with_their_settings() {
 #[test]
 fn the_shipped_study_files_load_with_their_problems() {
     let studies = Path::new(env!("CARGO_MANIFEST_DIR")).join("studies");
-    for (file, gaits) in [("paper.json", 4), ("authors_code.json", 4)] {
+    // The design studies run BE, BG, B2 and B0 on five designs and PF on the nominal one.
+    for (file, gaits) in [("paper.json", 4), ("authors_code.json", 21), ("authors_designs.json", 21)] {
         let study = gaitopt::study::Study::load(&studies.join(file)).unwrap();
         assert_eq!(study.gaits.len(), gaits, "{file}");
     }

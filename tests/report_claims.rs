@@ -62,7 +62,7 @@ fn paper_like() -> Vec<Row> {
 }
 
 fn verdicts(rows: Vec<Row>) -> Vec<Verdict> {
-    let claims = evaluate(&Study::from_library(Library::from_rows(rows))).unwrap();
+    let claims = evaluate(&Study::from_library(Library::from_rows(rows, "nominal"))).unwrap();
     claims.iter().map(|c| c.verdict).collect()
 }
 
@@ -230,7 +230,7 @@ fn study_with_solutions(
             edit(&mut rows, gait, speed, |r| r.solution = Some(file.clone()));
         }
     }
-    Study::from_library(Library::from_rows(rows))
+    Study::from_library(Library::from_rows(rows, "nominal"))
 }
 
 fn claims_9_to_12(study: &Study) -> Vec<Claim> {

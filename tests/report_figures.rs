@@ -43,7 +43,7 @@ fn study_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("gaitopt-report-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let mut csv = String::from(
-        "gait,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution\n",
+        "gait,variant,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution\n",
     );
     for (g, (gait, from, to)) in GAITS.iter().enumerate() {
         std::fs::create_dir_all(dir.join(gait)).unwrap();
@@ -60,7 +60,7 @@ fn study_dir(name: &str) -> PathBuf {
             };
             let cot = 0.3 + 0.05 * g as f64 + 0.04 * (v - 1.5) * (v - 1.5);
             csv.push_str(&format!(
-                "{gait},{v:.2},{},{cot},{},{},50,3,0,1.0,{solution}\n",
+                "{gait},nominal,{v:.2},{},{cot},{},{},50,3,0,1.0,{solution}\n",
                 !failed,
                 0.25 + 0.01 * v,
                 0.5 - 0.02 * v
@@ -68,9 +68,35 @@ fn study_dir(name: &str) -> PathBuf {
             v += 0.5;
         }
     }
+    // BG on the f10 design (trunk centre of mass 100 mm forward) at 1.0 to 3.0 m/s.
+    std::fs::create_dir_all(dir.join("BG.f10")).unwrap();
+    for (k, v) in [1.0, 2.0, 3.0].iter().enumerate() {
+        let rel = format!("BG.f10/{v:.2}.solution.json");
+        std::fs::copy(file, dir.join(&rel)).unwrap();
+        csv.push_str(&format!("BG,f10,{v:.2},true,{},0.3,0.45,50,3,0,1.0,{rel}\n", F10_COT[k]));
+    }
     std::fs::write(dir.join("library.csv"), csv).unwrap();
     std::fs::write(dir.join("study.json"), r#"{"gaits": {}, "reference_library": "authors_gaitlib.csv"}"#).unwrap();
     dir
+}
+
+/// Our hand-made BG f10 costs at 1, 2 and 3 m/s.
+const F10_COT: [f64; 3] = [0.35, 0.34, 0.42];
+
+/// An import table of the authors' BG f10 library at 1, 2 and 3 m/s (the 3 m/s re-solve of
+/// their problem did not converge).
+fn import_dir(dir: &Path) -> PathBuf {
+    let imports = dir.join("imports");
+    std::fs::create_dir_all(imports.join("BG.f10")).unwrap();
+    let header = "speed,cost_value,cost_their_objective,max_violation_their_problem,cost_exact,verify_exact,\
+                  resolved_exact_cot,resolved_their_problem_cot,max_violation_their_problem_family,gait,variant";
+    let rows = [
+        "1.00,0.50,0.50,8.0e-4,0.52,stance foot height 1.2e-2 m,0.36,0.30,collocation,BG,f10",
+        "2.00,0.48,0.48,9.0e-4,0.50,passed,0.33,0.27,dynamics,BG,f10",
+        "3.00,0.55,0.55,,0.57,passed,0.43,,,BG,f10",
+    ];
+    std::fs::write(imports.join("BG.f10/import.csv"), format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+    imports
 }
 
 fn read(path: &Path) -> String {
@@ -96,13 +122,15 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
         study,
         authors: Some(AuthorsLibrary::load(&authors_file).unwrap()),
         authors_file: Some(authors_file),
-        paper_settings: Some(Study::load(std::slice::from_ref(&dir)).unwrap()),
+        authors_problem: Some(Study::load(std::slice::from_ref(&dir)).unwrap()),
+        imports: gaitopt::report::imports::ImportTable::read_all(&[import_dir(&dir)]).unwrap(),
     };
     let written = write_report(&input, &out).unwrap();
     for name in [
         "fig2_keyframes.svg",
         "fig3_speed.svg",
         "fig3_speed.png",
+        "fig3_speed_f10.svg",
         "fig4_joint_work.svg",
         "fig4_joint_work.png",
         "fig5_angular_momentum.svg",
@@ -125,7 +153,7 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
         "BE",
         "BG",
         "B2",
-        "authors, dashed",
+        "library of the same design, dashed",
         "average speed (m/s)",
         "duty factor",
         "stride time (s)",
@@ -136,8 +164,19 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
     assert_eq!(solid_polylines(&fig3, "#8028A0"), vec![8; 3], "PF: 0.5 to 4.0 m/s, 8 speeds, in 3 panels");
     assert_eq!(solid_polylines(&fig3, "#1E50D2"), vec![7; 3], "B2: 7 speeds");
     assert_eq!(solid_polylines(&fig3, "#D21E1E"), vec![2, 4, 2, 4, 2, 4], "BG: 0.5-1.0 and 2.0-3.5 m/s");
-    // The authors' curves are dashed (many short segments at opacity 0.8).
+    // The authors' curves are dashed (many short segments at opacity 0.8), and only of the same
+    // design: their nominal BG library was not published, so no red dashes on the nominal figure.
     assert!(fig3.matches("opacity=\"0.8\"").count() > 100);
+    let dashes = |svg: &str, colour: &str| {
+        svg.lines().filter(|l| l.contains(&format!("stroke=\"{colour}\"")) && l.contains("opacity=\"0.8\"")).count()
+    };
+    assert_eq!(dashes(&fig3, "#D21E1E"), 0, "no authors' BG on the nominal robot");
+    assert!(dashes(&fig3, "#8028A0") > 10, "the authors' nominal PF");
+    let fig3_f10 = read(&out.join("fig3_speed_f10.svg"));
+    assert!(fig3_f10.contains("trunk centre of mass 100 mm forward (f10)"));
+    assert_eq!(solid_polylines(&fig3_f10, "#D21E1E"), vec![3; 3], "our BG f10: 3 speeds in 3 panels");
+    assert!(dashes(&fig3_f10, "#D21E1E") > 10, "the authors' BG f10");
+    assert_eq!(dashes(&fig3_f10, "#8028A0"), 0, "no PF on f10");
 
     // Fig. 4: nine panels, each with its bars (four per joint: positive and negative, stance and swing).
     let fig4 = read(&out.join("fig4_joint_work.svg"));
@@ -176,21 +215,27 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
         "fig2_keyframes.svg",
         "| gait | feasible range",
         "| BG | 0.50-3.50 | 6 / 7 | 1.50 |",
-        "## Against the authors' library",
-        "## Our settings against the paper's",
-        "mean of f10, b10",
+        "## Against the authors' library, design by design",
+        "### trunk centre of mass 100 mm forward (f10)",
+        "## The authors' own solutions, imported, checked and re-solved",
+        "### BG on trunk centre of mass 100 mm forward (f10)",
+        "### The claims on the exact problem and on the authors' problem",
     ] {
         assert!(md.contains(text), "report.md has `{text}`:\n{md}");
     }
+    assert!(!md.contains("mean of f10"), "no design stands in for another");
     for n in 1..=12 {
         assert!(md.contains(&format!("\n| {n} | ")), "claim {n} in the table");
     }
-    // The paper-settings section costs each kept solution again by Simpson's rule from its joint
-    // work: for this solution (solved with Simpson's rule) that is its own objective.
-    let section = md.split("## Our settings against the paper's").nth(1).unwrap();
-    let row = section.lines().find(|l| l.starts_with("| 2.00 |")).unwrap();
-    let simpson: f64 = row.split('|').nth(4).unwrap().trim().parse().unwrap();
-    assert!((simpson - solved().1.summary.cost_of_transport).abs() < 1e-3, "{row}");
+    // The gap at 2 m/s, ours 0.34 against their 0.48, splits into the measured parts:
+    // 0.34 - 0.33 (basin) + 0.33 - 0.27 (problem) + 0.27 - 0.48 (their solve) = -0.14.
+    let section = md.split("### BG on trunk centre of mass 100 mm forward (f10)").nth(1).unwrap();
+    let row: Vec<&str> = section.lines().find(|l| l.starts_with("| 2.00 |")).unwrap().split('|').map(str::trim).collect();
+    assert_eq!(&row[10..14], ["-0.140", "+0.010", "+0.060", "-0.210"], "{row:?}");
+    // 3 m/s has no converged re-solve of their problem: named, and its gap not split.
+    assert!(section.contains("not at or below their CostValue at 1: 3.00 (no converged re-solve)"), "{section}");
+    let row_3: Vec<&str> = section.lines().find(|l| l.starts_with("| 3.00 |")).unwrap().split('|').map(str::trim).collect();
+    assert_eq!(row_3[10], "-");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -208,7 +253,7 @@ fn the_command_line_writes_the_report_and_refuses_a_bad_library() {
     assert!(out.join("report.md").is_file());
 
     // A library row with a speed that is not a number: exit 1, the file, line and column named.
-    let csv = read(&dir.join("library.csv")).replacen("PF,0.50,", "PF,fast,", 1);
+    let csv = read(&dir.join("library.csv")).replacen("PF,nominal,0.50,", "PF,nominal,fast,", 1);
     std::fs::write(dir.join("library.csv"), csv).unwrap();
     let bad = std::process::Command::new(exe)
         .args(["report", dir.to_str().unwrap(), "-o", out.to_str().unwrap()])

@@ -410,12 +410,18 @@ fn a_study_runs_every_gait_on_its_variants_in_folders_and_rows_of_their_own() {
         gaitopt::verify::verify_against(&solution, &nominal_problem, &gaitopt::verify::Tolerances::default()).unwrap();
     assert!(!report.passed, "{report}");
 
-    // The report reads the nominal rows and counts the others.
-    let table = gaitopt::report::library::Library::load(std::slice::from_ref(&out)).unwrap();
+    // The report reads one design at a time and counts the others.
+    let dirs = std::slice::from_ref(&out);
+    let table = gaitopt::report::library::Library::load(dirs, "nominal").unwrap();
     assert_eq!(table.rows.len(), 1);
     assert_eq!(table.rows[0].variant, "nominal");
     assert!((table.rows[0].cost_of_transport - c0).abs() < 1e-6);
     assert_eq!(table.other_variants.get("f10"), Some(&1));
+    let study = gaitopt::report::Study::load(dirs).unwrap();
+    assert_eq!(study.designs(), ["nominal", "f10"]);
+    let f10 = study.design("f10");
+    assert_eq!((f10.library.rows.len(), f10.library.rows[0].variant.as_str()), (1, "f10"));
+    assert!((f10.library.rows[0].cost_of_transport - c0).abs() > 1e-6, "the f10 robot's own optimum");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -33,6 +33,10 @@ pub struct ImportFrostArgs {
     /// Skip the re-solves.
     #[arg(long)]
     pub no_resolve: bool,
+    /// The design's name in the table (`nominal`, or the study variant its model matches, e.g.
+    /// `f10`), written on every row of `import.csv` for the report.
+    #[arg(long, default_value = "nominal")]
+    pub variant: String,
     /// Only these speeds of the library (comma-separated, m/s); all by default.
     #[arg(long, value_delimiter = ',')]
     pub speeds: Option<Vec<f64>>,
@@ -67,7 +71,7 @@ pub fn run(args: &ImportFrostArgs) -> anyhow::Result<()> {
         );
     })?;
     let csv = args.output.join("import.csv");
-    gaitopt::solution::write_atomically(&csv, table::to_csv(&rows).as_bytes())
+    gaitopt::solution::write_atomically(&csv, table::to_csv(&rows, &args.gait, &args.variant).as_bytes())
         .with_context(|| format!("cannot write {}", csv.display()))?;
     println!("{} speeds imported; table written to {}", rows.len(), csv.display());
     Ok(())

@@ -1,11 +1,13 @@
-//! `gaitopt report DIR... [-o OUT] [--paper-settings DIR]...`: the paper's figures, tables and
-//! claims from study directories (`--paper-settings`: the same study on the authors' problem).
+//! `gaitopt report DIR... [-o OUT] [--authors-problem DIR]... [--imports DIR]...`: the paper's
+//! figures, tables and claims from study directories (`--authors-problem`: the same study on the
+//! authors' problem; `--imports`: the authors' own solutions imported by `gaitopt import-frost`).
 
 use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
 
+use gaitopt::report::imports::ImportTable;
 use gaitopt::report::library::AuthorsLibrary;
 use gaitopt::report::{write_report, ReportInput, Study};
 
@@ -19,8 +21,11 @@ pub struct ReportArgs {
     #[arg(short, long, default_value = "report")]
     pub output: PathBuf,
     /// Directories of the same study run on the authors' problem (`studies/authors_code.json`).
-    #[arg(long = "paper-settings")]
-    pub paper_settings: Vec<PathBuf>,
+    #[arg(long)]
+    pub authors_problem: Vec<PathBuf>,
+    /// Folders of `gaitopt import-frost` (each holding `import.csv`, or subfolders that do).
+    #[arg(long)]
+    pub imports: Vec<PathBuf>,
     /// The authors' library (CSV); default: the study file's `reference_library`.
     #[arg(long)]
     pub authors: Option<PathBuf>,
@@ -42,8 +47,10 @@ pub fn run(args: &ReportArgs) -> anyhow::Result<bool> {
         },
     };
     let authors = authors_file.as_deref().map(AuthorsLibrary::load).transpose()?;
-    let paper_settings = if args.paper_settings.is_empty() { None } else { Some(Study::load(&args.paper_settings)?) };
-    let input = ReportInput { study, authors, authors_file, paper_settings };
+    let authors_problem =
+        if args.authors_problem.is_empty() { None } else { Some(Study::load(&args.authors_problem)?) };
+    let imports = ImportTable::read_all(&args.imports)?;
+    let input = ReportInput { study, authors, authors_file, authors_problem, imports };
     let written = write_report(&input, &args.output).context("the report")?;
     for file in &written {
         println!("wrote {}", file.display());

@@ -179,12 +179,14 @@ pub fn import_library(
     Ok(rows)
 }
 
-/// The table as CSV: the columns of the import, then the details behind them.
-pub fn to_csv(rows: &[ImportRow]) -> String {
+/// The table as CSV: the columns of the import, the details behind them, then the gait and the
+/// design (`variant`: `nominal`, `f10`, ... as a study names it) on every row, so that a report
+/// can tell tables apart.
+pub fn to_csv(rows: &[ImportRow], gait: &str, variant: &str) -> String {
     let mut out = String::from(
         "speed,cost_value,cost_their_objective,max_violation_their_problem,cost_exact,verify_exact,\
          resolved_exact_cot,resolved_their_problem_cot,max_violation_their_problem_family,resolved_exact_status,\
-         resolved_their_problem_status,cost_value_offset_joule,left_right_asymmetry_rad,lateral_max\n",
+         resolved_their_problem_status,cost_value_offset_joule,left_right_asymmetry_rad,lateral_max,gait,variant\n",
     );
     let quote = |s: &str| {
         if s.contains(',') || s.contains('"') {
@@ -204,7 +206,7 @@ pub fn to_csv(rows: &[ImportRow]) -> String {
             None => (String::new(), String::new()),
         };
         out.push_str(&format!(
-            "{:.2},{:.6},{:.6},{violation},{:.6},{},{},{},{family},{},{},{:.6},{:.3e},{:.3e}\n",
+            "{:.2},{:.6},{:.6},{violation},{:.6},{},{},{},{family},{},{},{:.6},{:.3e},{:.3e},{},{}\n",
             r.speed,
             r.cost_value,
             r.cost_their_objective,
@@ -217,6 +219,8 @@ pub fn to_csv(rows: &[ImportRow]) -> String {
             r.cost_value_offset,
             r.left_right_asymmetry,
             r.lateral,
+            quote(gait),
+            quote(variant),
         ));
     }
     out

@@ -46,6 +46,15 @@ pub struct Check {
     pub core: bool,
 }
 
+/// The claims judged on the exact study and, when given, on the study of the authors' problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Claims {
+    /// On the exact problem's study.
+    pub exact: Vec<Claim>,
+    /// On the authors' problem's study.
+    pub authors_problem: Option<Vec<Claim>>,
+}
+
 /// A claim of the paper and its evaluation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Claim {

@@ -10,9 +10,10 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::library::{AuthorsLibrary, PAPER_GAITS};
+use super::library::{AuthorsLibrary, GAIT_ORDER, PAPER_GAITS};
 use super::{ReportError, Study};
 use crate::solution::SolutionFile;
+use crate::study::spec::NOMINAL;
 
 /// What became of one figure: the files written, and what was missing from it.
 #[derive(Clone, Debug, Default)]
@@ -28,21 +29,23 @@ pub struct FigureNote {
 pub struct Figures {
     /// Fig. 2, key frames.
     pub fig2: FigureNote,
-    /// Fig. 3, duty factor, stride time and COT against speed.
-    pub fig3: FigureNote,
+    /// Fig. 3, duty factor, stride time and COT against speed: one per design, nominal first.
+    pub fig3: Vec<(String, FigureNote)>,
     /// Fig. 4, joint work.
     pub fig4: FigureNote,
     /// Fig. 5, angular momentum.
     pub fig5: FigureNote,
 }
 
-/// The colour of a gait in every figure (the paper's: PF purple, BE green, BG red, B2 blue).
+/// The colour of a gait in every figure (the paper's: PF purple, BE green, BG red, B2 blue; the
+/// authors' B0 orange).
 pub fn gait_colour(gait: &str) -> RGBColor {
     match gait {
         "PF" => RGBColor(128, 40, 160),
         "BE" => RGBColor(20, 140, 40),
         "BG" => RGBColor(210, 30, 30),
         "B2" => RGBColor(30, 80, 210),
+        "B0" => RGBColor(230, 130, 20),
         _ => RGBColor(90, 90, 90),
     }
 }
@@ -186,22 +189,25 @@ pub struct SpeedSeries {
 type Pick = fn(&SpeedSeries) -> &Vec<(f64, f64)>;
 
 struct Fig3 {
+    design: String,
     ours: Vec<SpeedSeries>,
     authors: Vec<SpeedSeries>,
 }
 
-/// The authors' curves of Fig. 3 for the paper's gaits; their duty factors use the stance sets
-/// of our solution of the same gait (the domain order of the paper's hybrid models).
+/// The authors' curves of Fig. 3 on the study's design (`study.library.variant`) only; their
+/// duty factors use the stance sets of our solution of the same gait (the domain order of the
+/// paper's hybrid models).
 pub fn authors_series(study: &Study, authors: &AuthorsLibrary) -> Result<Vec<SpeedSeries>, ReportError> {
+    let design = study.library.variant.as_str();
     let mut out = Vec::new();
-    for gait in PAPER_GAITS {
+    for gait in GAIT_ORDER {
         let mut series = SpeedSeries { gait: gait.to_string(), ..SpeedSeries::default() };
         let stance = match study.library.converged(gait).iter().find(|r| r.solution.is_some()) {
             Some(row) => study.solution(gait, row.speed)?.map(|s| stance_sets(&s)),
             None => None,
         };
-        for speed in authors.speeds(gait) {
-            let Some(p) = authors.point(gait, speed) else { continue };
+        for speed in authors.speeds(gait, design) {
+            let Some(p) = authors.point(gait, design, speed) else { continue };
             series.cot.push((speed, p.cost_of_transport));
             if let Some(t) = p.stride_time {
                 series.stride.push((speed, t));
@@ -257,7 +263,7 @@ impl Figure for Fig3 {
         let (title, body) = root.split_vertically(70);
         title
             .draw_text(
-                "Duty factor, stride time and cost of transport against speed",
+                &format!("Duty factor, stride time and cost of transport against speed: {}", design_words(&self.design)),
                 &(FONT, 20).into_text_style(&title),
                 (20, 10),
             )
@@ -269,12 +275,12 @@ impl Figure for Fig3 {
             }
         }
         // The paper's order first, then any other gait.
-        gaits.sort_by_key(|g| PAPER_GAITS.iter().position(|p| p == g).unwrap_or(PAPER_GAITS.len()));
+        gaits.sort_by_key(|g| GAIT_ORDER.iter().position(|p| p == g).unwrap_or(GAIT_ORDER.len()));
         let mut entries: Vec<(&str, RGBColor, Stroke)> =
             gaits.iter().map(|g| (*g, gait_colour(g), Stroke::Solid)).collect();
         if !self.authors.is_empty() {
             entries.push((
-                "authors, dashed (BG, B2: mean of trunk COM +-100 mm)",
+                "authors' library of the same design, dashed",
                 RGBColor(60, 60, 60),
                 Stroke::Dashed(8, 5),
             ));
@@ -328,29 +334,46 @@ impl Figure for Fig3 {
     }
 }
 
-/// Fig. 3: duty factor, stride time and cost of transport against speed, every gait of the
-/// study, the authors' library dashed.
+/// The design (study variant) in words, for titles and tables.
+pub fn design_words(variant: &str) -> String {
+    match variant {
+        "nominal" => "the A1 as built".into(),
+        "f10" => "trunk centre of mass 100 mm forward (f10)".into(),
+        "b10" => "trunk centre of mass 100 mm back (b10)".into(),
+        "f20" => "trunk centre of mass 200 mm forward (f20)".into(),
+        "b20" => "trunk centre of mass 200 mm back (b20)".into(),
+        other => format!("design `{other}`"),
+    }
+}
+
+/// Fig. 3 of one design: duty factor, stride time and cost of transport against speed, every
+/// gait of the study on that design (`study.library.variant`), the authors' library of the same
+/// design dashed. The nominal design's files are `fig3_speed.*`, another's
+/// `fig3_speed_<variant>.*`.
 pub fn fig3_speed(
     study: &Study,
     authors: Option<&AuthorsLibrary>,
     out: &Path,
     written: &mut Vec<PathBuf>,
 ) -> Result<FigureNote, ReportError> {
+    let design = study.library.variant.clone();
     let ours = our_series(study);
     let authors = match authors {
         Some(a) => authors_series(study, a)?,
         None => Vec::new(),
     };
-    let mut missing: Vec<String> = PAPER_GAITS
+    let expected: &[&str] = if design == NOMINAL { &PAPER_GAITS } else { &[] };
+    let mut missing: Vec<String> = expected
         .iter()
         .filter(|g| !ours.iter().any(|s| s.gait == **g))
         .map(|g| format!("{g}: no converged speed in the study"))
         .collect();
     if authors.is_empty() {
-        missing.push("the authors' library: not given".into());
+        missing.push(format!("the authors' library of this design ({design}): not given or none published"));
     }
-    let figure = Fig3 { ours, authors };
-    Ok(FigureNote { files: render(&figure, out, "fig3_speed", written)?, missing })
+    let stem = if design == NOMINAL { "fig3_speed".to_string() } else { format!("fig3_speed_{design}") };
+    let figure = Fig3 { design, ours, authors };
+    Ok(FigureNote { files: render(&figure, out, &stem, written)?, missing })
 }
 
 /// The bounding gaits and speeds of Fig. 4.

@@ -10,6 +10,9 @@ use crate::study::spec::NOMINAL;
 /// The paper's gaits in the order its figures and tables use.
 pub const PAPER_GAITS: [&str; 4] = ["PF", "BE", "BG", "B2"];
 
+/// Every gait the report orders by name: the paper's, then the authors' B0.
+pub const GAIT_ORDER: [&str; 5] = ["PF", "BE", "BG", "B2", "B0"];
+
 /// Speeds are written with two decimals; two speeds closer than this are the same speed.
 const SPEED_TOLERANCE: f64 = 1e-6;
 
@@ -39,14 +42,16 @@ pub struct Row {
     pub solution: Option<PathBuf>,
 }
 
-/// A study's rows of the unchanged robot (variant `nominal`), merged over its shards: per gait
-/// and speed, the converged row of lowest cost. Rows of other design variants are only counted:
-/// the report does not mix them with the nominal ones.
+/// One design's rows of a study (variant `nominal`, the unchanged robot, or another), merged
+/// over its shards: per gait and speed, the converged row of lowest cost. Rows of the other
+/// designs are only counted: a library never mixes designs.
 #[derive(Clone, Debug, Default)]
 pub struct Library {
-    /// Every nominal row, sorted by gait then speed; a gait and speed appear once.
+    /// The design (study variant) the rows are of, e.g. `nominal` or `f10`.
+    pub variant: String,
+    /// Every row of the design, sorted by gait then speed; a gait and speed appear once.
     pub rows: Vec<Row>,
-    /// The rows of every other variant the files hold, counted per variant.
+    /// The rows of every other design the files hold, counted per design.
     pub other_variants: BTreeMap<String, usize>,
 }
 
@@ -70,14 +75,15 @@ pub fn split_csv_line(line: &str) -> Vec<String> {
 }
 
 /// A CSV file's rows as maps from its header's names to the fields.
-struct Table {
+pub(super) struct Table {
     file: PathBuf,
     header: Vec<String>,
-    lines: Vec<(usize, Vec<String>)>,
+    /// Line number (from 1) and fields of each row.
+    pub(super) lines: Vec<(usize, Vec<String>)>,
 }
 
 impl Table {
-    fn read(file: &Path, required: &[&str]) -> Result<Table, ReportError> {
+    pub(super) fn read(file: &Path, required: &[&str]) -> Result<Table, ReportError> {
         let text = std::fs::read_to_string(file)
             .map_err(|e| ReportError::Input { file: file.to_path_buf(), reason: format!("cannot read: {e}") })?;
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
@@ -97,16 +103,16 @@ impl Table {
         Ok(Table { file: file.to_path_buf(), header, lines })
     }
 
-    fn error(&self, line: usize, column: &str, reason: String) -> ReportError {
+    pub(super) fn error(&self, line: usize, column: &str, reason: String) -> ReportError {
         ReportError::Input { file: self.file.clone(), reason: format!("line {line}, column `{column}`: {reason}") }
     }
 
-    fn field<'a>(&self, line: usize, fields: &'a [String], column: &str) -> Result<&'a str, ReportError> {
+    pub(super) fn field<'a>(&self, line: usize, fields: &'a [String], column: &str) -> Result<&'a str, ReportError> {
         self.optional_field(line, fields, column).map(|f| f.expect("required columns were checked"))
     }
 
     /// A column the file may lack (`None` then).
-    fn optional_field<'a>(
+    pub(super) fn optional_field<'a>(
         &self,
         line: usize,
         fields: &'a [String],
@@ -117,12 +123,12 @@ impl Table {
         field.map(Some).ok_or_else(|| self.error(line, column, "the line is too short".into()))
     }
 
-    fn number(&self, line: usize, fields: &[String], column: &str) -> Result<f64, ReportError> {
+    pub(super) fn number(&self, line: usize, fields: &[String], column: &str) -> Result<f64, ReportError> {
         let text = self.field(line, fields, column)?;
         text.parse::<f64>().map_err(|_| self.error(line, column, format!("`{text}` is not a number")))
     }
 
-    fn boolean(&self, line: usize, fields: &[String], column: &str) -> Result<bool, ReportError> {
+    pub(super) fn boolean(&self, line: usize, fields: &[String], column: &str) -> Result<bool, ReportError> {
         match self.field(line, fields, column)? {
             "true" => Ok(true),
             "false" => Ok(false),
@@ -136,13 +142,18 @@ const LIBRARY_COLUMNS: [&str; 7] =
     ["gait", "speed", "converged", "cost_of_transport", "stride_time", "duty_factor", "solution"];
 
 impl Library {
-    /// Reads `library.csv` of each study directory and merges them.
-    pub fn load(dirs: &[PathBuf]) -> Result<Library, ReportError> {
+    /// Reads `library.csv` of each study directory and merges the rows of design `variant`.
+    pub fn load(dirs: &[PathBuf], variant: &str) -> Result<Library, ReportError> {
+        Ok(Self::from_rows(Self::read_all(dirs)?, variant))
+    }
+
+    /// Every row (all designs) of each study directory's `library.csv`.
+    pub fn read_all(dirs: &[PathBuf]) -> Result<Vec<Row>, ReportError> {
         let mut rows = Vec::new();
         for dir in dirs {
             rows.extend(Self::read_csv(&dir.join("library.csv"), dir)?);
         }
-        Ok(Self::from_rows(rows))
+        Ok(rows)
     }
 
     /// Reads one `library.csv` (every variant's rows); solution paths resolve against `dir`.
@@ -174,13 +185,13 @@ impl Library {
         Ok(rows)
     }
 
-    /// Merges the nominal rows: per gait and speed a converged row beats a failed one, a lower
-    /// cost a higher; the other variants' rows are counted.
-    pub fn from_rows(rows: Vec<Row>) -> Library {
+    /// Merges the rows of one design (`variant`): per gait and speed a converged row beats a
+    /// failed one, a lower cost a higher; the other designs' rows are counted.
+    pub fn from_rows(rows: Vec<Row>, variant: &str) -> Library {
         let mut best: BTreeMap<(String, i64), Row> = BTreeMap::new();
         let mut other_variants = BTreeMap::new();
         for row in rows {
-            if row.variant != NOMINAL {
+            if row.variant != variant {
                 *other_variants.entry(row.variant).or_insert(0) += 1;
                 continue;
             }
@@ -196,13 +207,13 @@ impl Library {
                 best.insert(key, row);
             }
         }
-        Library { rows: best.into_values().collect(), other_variants }
+        Library { variant: variant.to_string(), rows: best.into_values().collect(), other_variants }
     }
 
-    /// The gaits of the library: the paper's first, in its order, then any other by name.
+    /// The gaits of the library: the paper's first, in its order, then B0, then any other.
     pub fn gaits(&self) -> Vec<String> {
         let mut gaits: Vec<String> =
-            PAPER_GAITS.iter().filter(|g| self.rows.iter().any(|r| r.gait == **g)).map(|g| g.to_string()).collect();
+            GAIT_ORDER.iter().filter(|g| self.rows.iter().any(|r| r.gait == **g)).map(|g| g.to_string()).collect();
         for r in &self.rows {
             if !gaits.contains(&r.gait) {
                 gaits.push(r.gait.clone());
@@ -270,22 +281,6 @@ pub struct AuthorsLibrary {
     pub rows: Vec<AuthorsRow>,
 }
 
-/// What the authors' library gives for one gait at one speed.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AuthorsPoint {
-    /// Cost of transport: the nominal one, or the mean of the trunk's centre of mass shifted
-    /// 100 mm forward and 100 mm back.
-    pub cost_of_transport: f64,
-    /// Stride time (nominal libraries only), s.
-    pub stride_time: Option<f64>,
-    /// Domain durations (nominal libraries only), s.
-    pub durations: Vec<f64>,
-    /// Which rows the numbers come from: `nominal` or `mean of f10, b10`.
-    pub source: &'static str,
-    /// For the shifted estimate, the two costs it averages.
-    pub spread: Option<(f64, f64)>,
-}
-
 impl AuthorsLibrary {
     /// Reads the authors' CSV (`gait,variant,speed,cot,stride_time,domain_durations`).
     pub fn load(file: &Path) -> Result<AuthorsLibrary, ReportError> {
@@ -317,38 +312,19 @@ impl AuthorsLibrary {
         self.rows.iter().find(|r| r.gait == gait && r.variant == variant && same_speed(r.speed, speed))
     }
 
-    /// The authors' numbers for a gait at a speed: the nominal library where it exists, else the
-    /// mean of the libraries with the trunk's centre of mass 100 mm forward and 100 mm back (the
-    /// nominal BG and B2 libraries were not published).
-    pub fn point(&self, gait: &str, speed: f64) -> Option<AuthorsPoint> {
-        if let Some(r) = self.find(gait, "nominal", speed) {
-            return Some(AuthorsPoint {
-                cost_of_transport: r.cost_of_transport,
-                stride_time: r.stride_time,
-                durations: r.durations.clone(),
-                source: "nominal",
-                spread: None,
-            });
-        }
-        let (f, b) = (self.find(gait, "f10", speed)?, self.find(gait, "b10", speed)?);
-        Some(AuthorsPoint {
-            cost_of_transport: 0.5 * (f.cost_of_transport + b.cost_of_transport),
-            stride_time: None,
-            durations: Vec::new(),
-            source: "mean of f10, b10",
-            spread: Some((f.cost_of_transport, b.cost_of_transport)),
-        })
+    /// The authors' numbers for a gait on one design (`variant`: `nominal`, `f10`, ...) at a
+    /// speed: their library of that design only (the nominal BG and B2 libraries were not
+    /// published, so those have none on the nominal robot).
+    pub fn point(&self, gait: &str, variant: &str, speed: f64) -> Option<&AuthorsRow> {
+        self.find(gait, variant, speed)
     }
 
-    /// The speeds at which [`AuthorsLibrary::point`] has a gait, ascending.
-    pub fn speeds(&self, gait: &str) -> Vec<f64> {
-        let mut speeds: Vec<f64> = Vec::new();
-        for r in self.rows.iter().filter(|r| r.gait == gait) {
-            if !speeds.iter().any(|&s| same_speed(s, r.speed)) && self.point(gait, r.speed).is_some() {
-                speeds.push(r.speed);
-            }
-        }
+    /// The speeds of the authors' library of a gait on one design, ascending.
+    pub fn speeds(&self, gait: &str, variant: &str) -> Vec<f64> {
+        let mut speeds: Vec<f64> =
+            self.rows.iter().filter(|r| r.gait == gait && r.variant == variant).map(|r| r.speed).collect();
         speeds.sort_by(f64::total_cmp);
+        speeds.dedup_by(|a, b| same_speed(*a, *b));
         speeds
     }
 }
@@ -358,7 +334,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_library_keeps_the_nominal_rows_and_counts_the_others() {
+    fn a_library_keeps_one_designs_rows_and_counts_the_others() {
         let dir = std::env::temp_dir().join(format!("gaitopt-report-variants-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let columns = "speed,converged,cost_of_transport,stride_time,duty_factor,solution";
@@ -368,7 +344,7 @@ mod tests {
             format!("gait,{columns}\nPF,2.00,true,0.3,0.3,0.4,PF/2.00.solution.json\n"),
         )
         .unwrap();
-        let old = Library::from_rows(Library::read_csv(&dir.join("old.csv"), &dir).unwrap());
+        let old = Library::from_rows(Library::read_csv(&dir.join("old.csv"), &dir).unwrap(), NOMINAL);
         assert_eq!((old.rows.len(), old.rows[0].variant.as_str()), (1, NOMINAL));
         assert!(old.other_variants.is_empty());
         // A table with variants: the f10 row, cheaper, must not stand in for the nominal one.
@@ -380,10 +356,16 @@ mod tests {
             ),
         )
         .unwrap();
-        let new = Library::from_rows(Library::read_csv(&dir.join("new.csv"), &dir).unwrap());
+        let rows = Library::read_csv(&dir.join("new.csv"), &dir).unwrap();
+        let new = Library::from_rows(rows.clone(), NOMINAL);
         assert_eq!(new.rows.len(), 1);
         assert_eq!(new.at("PF", 2.0).unwrap().cost_of_transport, 0.3);
         assert_eq!(new.other_variants.get("f10"), Some(&1));
+        // The f10 design's library holds its own row only.
+        let f10 = Library::from_rows(rows, "f10");
+        assert_eq!((f10.variant.as_str(), f10.rows.len()), ("f10", 1));
+        assert_eq!(f10.at("PF", 2.0).unwrap().cost_of_transport, 0.2);
+        assert_eq!(f10.other_variants.get(NOMINAL), Some(&1));
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -1,10 +1,12 @@
-//! `report.md`: the figures, a summary per gait, the comparison with the authors' library, the
-//! claims table and, when given, the comparison of our settings with the paper's.
+//! `report.md`: the figures, a summary per gait and design, the comparison with the authors'
+//! library of the same design, the authors' own solutions imported with the split of each gap
+//! into measured parts, and the claims (on the exact problem and, when given, on the authors').
 
 use std::fmt::Write;
 
-use super::claims::{Claim, Verdict};
-use super::figures::{FigureNote, Figures};
+use super::claims::{Claim, Claims, Verdict};
+use super::figures::{design_words, FigureNote, Figures};
+use super::imports::{GapSplit, ImportTable};
 use super::library::{AuthorsLibrary, Library};
 use super::{ReportError, ReportInput, Study};
 
@@ -72,32 +74,34 @@ pub fn summary_table(library: &Library) -> String {
     out
 }
 
-/// The comparison with the authors' library at every speed both have, one table per gait, and
-/// a line per gait with the mean difference.
+/// The comparison with the authors' library of the same design (`library.variant`) at every
+/// speed both have, one table per gait, and a line per gait with the mean difference.
 pub fn authors_comparison(library: &Library, authors: &AuthorsLibrary) -> String {
     let mut out = String::new();
+    let design = library.variant.as_str();
     for gait in library.gaits() {
-        let speeds: Vec<f64> = authors.speeds(&gait).into_iter().filter(|&s| library.at(&gait, s).is_some()).collect();
+        let published = authors.speeds(&gait, design);
+        if published.is_empty() {
+            let _ = writeln!(out, "**{gait}**: the authors published no library of it on this design.\n");
+            continue;
+        }
+        let speeds: Vec<f64> = published.into_iter().filter(|&s| library.at(&gait, s).is_some()).collect();
         if speeds.is_empty() {
             let _ = writeln!(out, "**{gait}**: no speed in both libraries.\n");
             continue;
         }
         let mut diffs = Vec::new();
         let mut table = String::from(
-            "| speed (m/s) | COT ours | COT authors | difference | relative | stride ours (s) | stride authors (s) | authors' source |\n|---|---|---|---|---|---|---|---|\n",
+            "| speed (m/s) | COT ours | COT authors | difference | relative | stride ours (s) | stride authors (s) |\n|---|---|---|---|---|---|---|\n",
         );
         for s in &speeds {
             let ours = library.at(&gait, *s).expect("filtered");
-            let theirs = authors.point(&gait, *s).expect("listed");
+            let theirs = authors.point(&gait, design, *s).expect("listed");
             let d = ours.cost_of_transport - theirs.cost_of_transport;
             diffs.push(d / theirs.cost_of_transport);
-            let source = match theirs.spread {
-                Some((f, b)) => format!("{} ({f:.3}, {b:.3})", theirs.source),
-                None => theirs.source.to_string(),
-            };
             let _ = writeln!(
                 table,
-                "| {s:.2} | {:.3} | {:.3} | {d:+.3} | {:+.1} % | {:.3} | {} | {source} |",
+                "| {s:.2} | {:.3} | {:.3} | {d:+.3} | {:+.1} % | {:.3} | {} |",
                 ours.cost_of_transport,
                 theirs.cost_of_transport,
                 100.0 * d / theirs.cost_of_transport,
@@ -133,12 +137,7 @@ pub fn claims_table(claims: &[Claim]) -> String {
         // A `|` inside a cell would end it.
         let checks: Vec<String> =
             c.checks.iter().map(|k| format!("{} ({})", k.text.replace('|', "\\|"), mark(k.pass))).collect();
-        let verdict = match c.verdict {
-            Verdict::Holds => "**holds**",
-            Verdict::Partly => "**partly**",
-            Verdict::DoesNotHold => "**does not hold**",
-            Verdict::NoData => "no data",
-        };
+        let verdict = verdict_words(c.verdict);
         let _ = writeln!(out, "| {} | {} | {} | {verdict} |", c.number, c.statement, checks.join("<br>"));
     }
     let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
@@ -153,136 +152,209 @@ pub fn claims_table(claims: &[Claim]) -> String {
     out
 }
 
-/// Our problem against the authors' problem (the second study) and the authors' library: per
-/// gait and speed where both studies have a solution, and per gait the mean of each part of the
-/// difference with the authors,
-/// `ours - authors = (ours - theirs by Simpson) + (theirs by Simpson - their objective) + (their objective - authors)`:
-/// what the authors' problem changes (first part, in true cost), what the left Riemann sum
-/// understates (second), and what remains (other local minima, the solver).
-pub fn paper_settings_comparison(
-    ours: &Study,
-    paper: &Study,
-    authors: Option<&AuthorsLibrary>,
-) -> Result<String, ReportError> {
+/// The authors' own solutions, gait by gait and design by design (each an `import.csv`): their
+/// `CostValue`, their solution costed by our implementation of their objective and exactly, its
+/// worst violation in our exact model and of our implementation of their problem, our optimum of
+/// their problem and of the exact problem each re-solved from their solution, our study's exact
+/// optimum on the same design, and the gap between the last and `CostValue` split into three
+/// measured parts ([`GapSplit`]).
+pub fn like_with_like(tables: &[ImportTable], study: &Study) -> String {
     let mut out = String::new();
-    for gait in ours.library.gaits() {
-        let speeds: Vec<f64> = ours
-            .library
-            .converged(&gait)
-            .iter()
-            .map(|r| r.speed)
-            .filter(|&s| paper.library.at(&gait, s).is_some())
-            .collect();
-        if speeds.is_empty() {
-            let _ = writeln!(out, "**{gait}**: no speed converged in both settings.\n");
-            continue;
-        }
+    for t in tables {
+        let library = study.design(&t.variant).library;
+        let _ = writeln!(out, "### {} on {}\n", t.gait, design_words(&t.variant));
         let mut table = String::from(
-            "| speed (m/s) | COT ours | paper settings: objective | by Simpson | authors | ours - paper (Simpson) | rule: Simpson - objective | paper objective - authors |\n|---|---|---|---|---|---|---|---|\n",
+            "| speed (m/s) | their CostValue | their objective, ours | exact cost of their solution | its worst violation, exact model | its violation of their problem (ours) | our optimum of their problem, from their start | exact optimum from their start | our study's exact optimum | gap | = basin | + problem | + their solve |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
-        let mut parts = [0.0; 3];
-        let mut counted = 0usize;
-        for s in &speeds {
-            let a = ours.library.at(&gait, *s).expect("filtered").cost_of_transport;
-            let p = paper.library.at(&gait, *s).expect("filtered").cost_of_transport;
-            let simpson = paper.simpson_cost_of_transport(&gait, *s)?;
-            let theirs = authors.and_then(|l| l.point(&gait, *s)).map(|t| t.cost_of_transport);
-            if let (Some(ps), Some(t)) = (simpson, theirs) {
-                parts[0] += a - ps;
-                parts[1] += ps - p;
-                parts[2] += p - t;
-                counted += 1;
+        let mut splits: Vec<GapSplit> = Vec::new();
+        let mut objective_match = 0.0_f64;
+        let mut above: Vec<String> = Vec::new();
+        for s in &t.speeds {
+            let ours = library.at(&t.gait, s.speed).map(|r| r.cost_of_transport);
+            let split = ours.and_then(|o| GapSplit::new(o, s));
+            splits.extend(split);
+            objective_match = objective_match.max((s.cost_their_objective / s.cost_value - 1.0).abs());
+            match s.resolved_their_problem {
+                Some(r) if r > s.cost_value => above.push(format!("{:.2} ({r:.4} > {:.4})", s.speed, s.cost_value)),
+                None => above.push(format!("{:.2} (no converged re-solve)", s.speed)),
+                _ => {}
             }
+            let violation = s
+                .violation_their_problem
+                .as_ref()
+                .map_or_else(|| "-".into(), |(family, v)| format!("{v:.2e} ({family})"));
             let signed = |v: Option<f64>| v.map_or_else(|| "-".into(), |v| format!("{v:+.3}"));
             let _ = writeln!(
                 table,
-                "| {s:.2} | {a:.3} | {p:.3} | {} | {} | {} | {} | {} |",
-                cell(simpson, 3),
-                cell(theirs, 3),
-                signed(simpson.map(|ps| a - ps)),
-                signed(simpson.map(|ps| ps - p)),
-                signed(theirs.map(|t| p - t)),
+                "| {:.2} | {:.4} | {:.4} | {:.4} | {} | {violation} | {} | {} | {} | {} | {} | {} | {} |",
+                s.speed,
+                s.cost_value,
+                s.cost_their_objective,
+                s.cost_exact,
+                s.verify_exact.replace('|', "\\|"),
+                cell(s.resolved_their_problem, 4),
+                cell(s.resolved_exact, 4),
+                cell(ours, 4),
+                signed(split.map(|p| p.gap)),
+                signed(split.map(|p| p.basin)),
+                signed(split.map(|p| p.problem)),
+                signed(split.map(|p| p.their_solve)),
             );
         }
-        let _ = write!(out, "**{gait}**: {} speeds in both settings.", speeds.len());
-        if counted > 0 {
-            let [settings, rule, rest] = parts.map(|v| v / counted as f64);
-            let total = settings + rule + rest;
+        let _ = write!(
+            out,
+            "{} speeds of their library; our implementation of their objective matches their CostValue within \
+             {:.2} % at every one.",
+            t.speeds.len(),
+            100.0 * objective_match
+        );
+        if splits.is_empty() {
+            out.push_str(" No speed has all three runs (the study, both re-solves), so the gap is not split here.");
+        } else {
+            let n = splits.len() as f64;
+            let mean = |f: fn(&GapSplit) -> f64| splits.iter().map(f).sum::<f64>() / n;
             let _ = write!(
                 out,
-                " At the {counted} speeds the authors also have, the mean of ours - authors, {total:+.3}, is \
-                 {settings:+.3} from the authors' problem (in true cost), \
-                 {rule:+.3} from the left Riemann sum and {rest:+.3} that remains (other optima, their solver)."
+                " At the {} speeds with all three runs, our study's exact optimum minus their CostValue is on \
+                 average {:+.4} = {:+.4} (the study's start against theirs, same exact problem) {:+.4} (the exact \
+                 problem against theirs, both from their start) {:+.4} (our optimum of their problem from their \
+                 start against their CostValue).",
+                splits.len(),
+                mean(|p| p.gap),
+                mean(|p| p.basin),
+                mean(|p| p.problem),
+                mean(|p| p.their_solve),
+            );
+        }
+        if above.is_empty() {
+            out.push_str(" Under their problem our optimum is at or below their CostValue at every speed.");
+        } else {
+            let _ = write!(
+                out,
+                " Under their problem our optimum is not at or below their CostValue at {}: {}.",
+                above.len(),
+                above.join(", ")
             );
         }
         let _ = writeln!(out, "\n\n{table}");
     }
-    Ok(out)
+    out
+}
+
+/// The claims judged on two studies side by side: the exact problem's and the authors'.
+pub fn claims_side_by_side(exact: &[Claim], authors_problem: &[Claim]) -> String {
+    let mut out = String::from(
+        "| # | the paper says | exact problem | the authors' problem |\n|---|---|---|---|\n",
+    );
+    for c in exact {
+        let theirs = authors_problem.iter().find(|o| o.number == c.number).map_or("no data", |o| verdict_words(o.verdict));
+        let _ = writeln!(out, "| {} | {} | {} | {theirs} |", c.number, c.statement, verdict_words(c.verdict));
+    }
+    out
+}
+
+fn verdict_words(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Holds => "**holds**",
+        Verdict::Partly => "**partly**",
+        Verdict::DoesNotHold => "**does not hold**",
+        Verdict::NoData => "no data",
+    }
 }
 
 fn sources(out: &mut String, title: &str, study: &Study) {
     let dirs: Vec<String> = study.dirs.iter().map(|d| format!("`{}`", d.display())).collect();
-    let tried = study.library.rows.len();
-    let converged = study.library.rows.iter().filter(|r| r.converged).count();
-    let _ = write!(out, "- {title}: {} ({converged} of {tried} gait-speed pairs converged)", dirs.join(", "));
-    let others = &study.library.other_variants;
-    if others.is_empty() {
-        out.push('\n');
-    } else {
-        let named: Vec<String> = others.iter().map(|(v, n)| format!("{v} ({n} rows)")).collect();
-        let _ = writeln!(
-            out,
-            "; the nominal robot's rows only: the design variants {} are not drawn here",
-            named.join(", ")
-        );
-    }
+    let designs: Vec<String> = study
+        .designs()
+        .iter()
+        .map(|d| {
+            let library = study.design(d).library;
+            let converged = library.rows.iter().filter(|r| r.converged).count();
+            format!("{d}: {converged} of {} gait-speed pairs converged", library.rows.len())
+        })
+        .collect();
+    let _ = writeln!(out, "- {title}: {} ({})", dirs.join(", "), designs.join("; "));
 }
 
 /// The whole `report.md`.
-pub fn report(input: &ReportInput, figures: &Figures, claims: &[Claim]) -> Result<String, ReportError> {
+pub fn report(input: &ReportInput, figures: &Figures, claims: &Claims) -> Result<String, ReportError> {
     let mut out = String::from("# Optimal gaits of the A1: the paper's figures and claims from our study\n\n");
     out.push_str("Made by `gaitopt report` from the study's own numbers; nothing here is typed in by hand.\n\n");
-    sources(&mut out, "study", &input.study);
-    if let Some(p) = &input.paper_settings {
-        sources(&mut out, "paper settings", p);
+    sources(&mut out, "study (exact problem)", &input.study);
+    if let Some(p) = &input.authors_problem {
+        sources(&mut out, "study of the authors' problem", p);
+    }
+    for t in &input.imports {
+        let _ = writeln!(out, "- the authors' {} library on {}: `{}`", t.gait, t.variant, t.file.display());
     }
     match &input.authors_file {
         Some(f) => {
             let _ = writeln!(
                 out,
-                "- the authors' library: `{}` (published with the paper's code; nominal PF and BE libraries, \
-                 BG and B2 only with the trunk's centre of mass shifted, so their numbers here are the mean of \
-                 the 100 mm forward and 100 mm back libraries)",
+                "- the authors' published costs: `{}` (per gait and design; the nominal BG and B2 libraries \
+                 were not published, so those two are compared on the shifted designs only, never across designs)",
                 f.display()
             );
         }
         None => out.push_str("- the authors' library: not given (the study names none, or it was not found)\n"),
     }
+    out.push_str(
+        "\nDesigns: `nominal` is the A1 as built (`models/a1.urdf`); `f10`, `b10`, `f20`, `b20` move the \
+         trunk's centre of mass 100 or 200 mm forward or back (the authors' `a1f10` ... URDFs; the whole \
+         body's centre of mass moves 37.8 or 75.7 mm). Every comparison below is within one design.\n",
+    );
     out.push_str("\n## Figures\n\n");
     figure(&mut out, "Fig. 2: key frames at 3 m/s", &figures.fig2);
-    figure(&mut out, "Fig. 3: duty factor, stride time and cost of transport against speed", &figures.fig3);
+    for (design, note) in &figures.fig3 {
+        let title = format!(
+            "Fig. 3: duty factor, stride time and cost of transport against speed, {}",
+            design_words(design)
+        );
+        figure(&mut out, &title, note);
+    }
     figure(&mut out, "Fig. 4: joint work at 0.5, 2.0 and 3.5 m/s", &figures.fig4);
     figure(&mut out, "Fig. 5: angular momentum at 2 m/s", &figures.fig5);
     out.push_str("## The gaits\n\n");
-    out.push_str(&summary_table(&input.study.library));
-    out.push_str("\n## Against the authors' library\n\n");
+    for design in input.study.designs() {
+        let _ = writeln!(out, "**{}**\n", design_words(&design));
+        out.push_str(&summary_table(&input.study.design(&design).library));
+        out.push('\n');
+    }
+    out.push_str("## Against the authors' library, design by design\n\n");
     match &input.authors {
-        Some(a) => out.push_str(&authors_comparison(&input.study.library, a)),
+        Some(a) => {
+            for design in input.study.designs() {
+                let _ = writeln!(out, "### {}\n", design_words(&design));
+                out.push_str(&authors_comparison(&input.study.design(&design).library, a));
+            }
+        }
         None => out.push_str("No authors' library was given.\n"),
     }
-    out.push_str("\n## The paper's claims\n\n");
-    out.push_str(&claims_table(claims));
-    if let Some(p) = &input.paper_settings {
-        out.push_str("\n## Our settings against the paper's\n\n");
+    if !input.imports.is_empty() {
+        out.push_str("\n## The authors' own solutions, imported, checked and re-solved\n\n");
         out.push_str(
-            "The second study poses the authors' problem (`studies/authors_code.json`: their grid, friction \
-             pyramid, clearance windows, stance-calf rule, stance foot boxes, unbounded impulses, collocation, \
-             dynamics, stance-foot and virtual-constraint rows relaxed to 1e-3, a left Riemann sum for the \
-             cost integral). Its optima are costed twice: by its own objective and by Simpson's rule on the \
-             same trajectory. Each difference from the authors splits into what their problem changes, what \
-             the left sum understates, and the rest (other local minima, the solver).\n\n",
+            "Each of the authors' solutions is imported (`gaitopt import-frost`) and costed by our \
+             implementation of their objective (which must give their CostValue) and by our exact objective \
+             (Simpson's rule); `verify` judges it in our exact model, and its largest violation of our \
+             implementation of their problem is measured. From it, our implementation of their problem and our \
+             exact problem are each re-solved. The gap between our study's exact optimum and their CostValue \
+             then splits into three parts, each the difference of two runs: the start (our study's starts \
+             against theirs, on the exact problem), the problem (the exact problem against theirs, both from \
+             their start), and their solve (our optimum of their problem from their start against their \
+             CostValue). The parts add up to the gap at every speed.\n\n",
         );
-        out.push_str(&paper_settings_comparison(&input.study, p, input.authors.as_ref())?);
+        out.push_str(&like_with_like(&input.imports, &input.study));
+    }
+    out.push_str("\n## The paper's claims\n\n");
+    out.push_str(&claims_table(&claims.exact));
+    if let Some(theirs) = &claims.authors_problem {
+        out.push_str("\n### The claims on the exact problem and on the authors' problem\n\n");
+        out.push_str(
+            "The same checks on the study of the authors' problem (`studies/authors_code.json`, nominal design: \
+             their grid, friction pyramid, clearance windows, stance-calf rule, stance foot boxes, unbounded \
+             impulses, relaxed collocation, dynamics, stance-foot and virtual-constraint rows, their objective).\n\n",
+        );
+        out.push_str(&claims_side_by_side(&claims.exact, theirs));
     }
     Ok(out)
 }

@@ -10,6 +10,7 @@
 pub mod animate;
 pub mod claims;
 pub mod figures;
+pub mod imports;
 pub mod library;
 pub mod markdown;
 pub mod stick;
@@ -18,6 +19,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::solution::SolutionFile;
+use crate::study::spec::NOMINAL;
 use library::{AuthorsLibrary, Library};
 
 /// A report that could not be made.
@@ -41,22 +43,27 @@ pub enum ReportError {
     },
 }
 
-/// One study as the report sees it: its merged library and its kept solutions, loaded on demand.
+/// One design of a study as the report sees it: its merged library and its kept solutions,
+/// loaded on demand.
 pub struct Study {
     /// The study directories (shards) it was read from.
     pub dirs: Vec<PathBuf>,
-    /// The merged library.
+    /// The merged library of this design (the nominal robot's unless [`Study::design`] chose
+    /// another).
     pub library: Library,
     /// The study file's `reference_library` as written, if any.
     pub reference_library: Option<PathBuf>,
+    /// Every design's rows, as read.
+    rows: Vec<library::Row>,
     solutions: std::cell::RefCell<BTreeMap<PathBuf, std::rc::Rc<SolutionFile>>>,
 }
 
 impl Study {
-    /// Reads the shards of one study: every `DIR/library.csv`, and the first `DIR/study.json`
-    /// that names a reference library.
+    /// Reads the shards of one study: every `DIR/library.csv` (the nominal robot's rows make
+    /// [`Study::library`]), and the first `DIR/study.json` that names a reference library.
     pub fn load(dirs: &[PathBuf]) -> Result<Study, ReportError> {
-        let library = Library::load(dirs)?;
+        let rows = Library::read_all(dirs)?;
+        let library = Library::from_rows(rows.clone(), NOMINAL);
         let mut reference_library = None;
         for dir in dirs {
             let file = dir.join("study.json");
@@ -80,12 +87,33 @@ impl Study {
                 }
             }
         }
-        Ok(Study { dirs: dirs.to_vec(), library, reference_library, solutions: Default::default() })
+        Ok(Study { dirs: dirs.to_vec(), library, reference_library, rows, solutions: Default::default() })
     }
 
     /// A study made of rows alone (no directory, no solutions), e.g. for tests of the claims.
     pub fn from_library(library: Library) -> Study {
-        Study { dirs: Vec::new(), library, reference_library: None, solutions: Default::default() }
+        let rows = library.rows.clone();
+        Study { dirs: Vec::new(), library, reference_library: None, rows, solutions: Default::default() }
+    }
+
+    /// The designs (study variants) the study has rows of: `nominal` first, then the others by
+    /// name.
+    pub fn designs(&self) -> Vec<String> {
+        let mut names: Vec<String> = self.rows.iter().map(|r| r.variant.clone()).collect();
+        names.sort_by_key(|n| (n != NOMINAL, n.clone()));
+        names.dedup();
+        names
+    }
+
+    /// The same study seen through another of its designs (`nominal`, `f10`, ...).
+    pub fn design(&self, variant: &str) -> Study {
+        Study {
+            dirs: self.dirs.clone(),
+            library: Library::from_rows(self.rows.clone(), variant),
+            reference_library: self.reference_library.clone(),
+            rows: self.rows.clone(),
+            solutions: Default::default(),
+        }
     }
 
     /// The kept solution of a gait at a speed, if the study has one.
@@ -99,30 +127,6 @@ impl Study {
         let solution = std::rc::Rc::new(solution);
         self.solutions.borrow_mut().insert(path, solution.clone());
         Ok(Some(solution))
-    }
-
-    /// The cost of transport of a kept solution recomputed from its joint work (Simpson's rule,
-    /// whatever rule its problem optimised with): the work of every motor over the weight times
-    /// the distance.
-    pub fn simpson_cost_of_transport(&self, gait: &str, speed: f64) -> Result<Option<f64>, ReportError> {
-        let Some(solution) = self.solution(gait, speed)? else { return Ok(None) };
-        let path = self.library.at(gait, speed).and_then(|r| r.solution.clone()).expect("a loaded solution has a path");
-        let problem = stick::problem_of(&path, &solution)?;
-        let model =
-            problem.model(&[]).map_err(|e| ReportError::Input { file: problem.path.clone(), reason: e.to_string() })?;
-        let x = solution.coordinates.iter().position(|c| c == "x");
-        let first = solution.domains.first().and_then(|d| d.points.first());
-        let last = solution.domains.last().and_then(|d| d.points.last());
-        let (Some(x), Some(first), Some(last)) = (x, first, last) else {
-            return Err(ReportError::Input { file: path, reason: "no points or no coordinate `x`".into() });
-        };
-        let work: f64 = solution
-            .analysis
-            .joint_work
-            .iter()
-            .map(|w| w.stance_positive - w.stance_negative + w.swing_positive - w.swing_negative)
-            .sum();
-        Ok(Some(work / (model.total_mass() * crate::model::GRAVITY * (last.r[x] - first.r[x]))))
     }
 
     /// Finds the authors' library the study names: as written if absolute, else next to a study
@@ -150,14 +154,16 @@ impl Study {
 
 /// What to put in a report.
 pub struct ReportInput {
-    /// The study (our settings).
+    /// The study (our exact problem; every design it holds).
     pub study: Study,
     /// The authors' library, if found.
     pub authors: Option<AuthorsLibrary>,
     /// Where it came from (for the report's text).
     pub authors_file: Option<PathBuf>,
-    /// The same study run on the authors' problem (`studies/authors_code.json`), if given.
-    pub paper_settings: Option<Study>,
+    /// The same study on the authors' problem (`studies/authors_code.json`), if given.
+    pub authors_problem: Option<Study>,
+    /// The authors' own solutions imported by `gaitopt import-frost`, one table per gait and design.
+    pub imports: Vec<imports::ImportTable>,
 }
 
 /// Writes every figure and `report.md` into `out`; returns the files written.
@@ -165,11 +171,18 @@ pub fn write_report(input: &ReportInput, out: &Path) -> Result<Vec<PathBuf>, Rep
     std::fs::create_dir_all(out).map_err(|e| ReportError::Output { file: out.to_path_buf(), reason: e.to_string() })?;
     let mut written = Vec::new();
     let mut figures = figures::Figures::default();
-    figures.fig3 = figures::fig3_speed(&input.study, input.authors.as_ref(), out, &mut written)?;
+    for design in input.study.designs() {
+        let study = input.study.design(&design);
+        let note = figures::fig3_speed(&study, input.authors.as_ref(), out, &mut written)?;
+        figures.fig3.push((design, note));
+    }
     figures.fig4 = figures::fig4_joint_work(&input.study, out, &mut written)?;
     figures.fig5 = figures::fig5_angular_momentum(&input.study, out, &mut written)?;
     figures.fig2 = stick::fig2_keyframes(&input.study, out, &mut written)?;
-    let claims = claims::evaluate(&input.study)?;
+    let claims = claims::Claims {
+        exact: claims::evaluate(&input.study)?,
+        authors_problem: input.authors_problem.as_ref().map(claims::evaluate).transpose()?,
+    };
     let text = markdown::report(input, &figures, &claims)?;
     let file = out.join("report.md");
     std::fs::write(&file, text).map_err(|e| ReportError::Output { file: file.clone(), reason: e.to_string() })?;
