@@ -63,6 +63,15 @@ pub struct ProblemFile {
     /// Optional: how the friction coefficient bounds a stance force (default the cone).
     #[serde(default)]
     pub friction_model: FrictionModel,
+    /// Optional: the frame whose components the friction model and the unilateral bound
+    /// constrain (default the world's; `calf`: the pair's force rotated into its calf's frame, as
+    /// FROST's contact frames are fixed to the calves).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub friction_frame: FrictionFrame,
+    /// Optional: the force of a lifting group at its last stance point (default `zero`; `free`:
+    /// bounded like any stance point, as the authors' published code leaves it).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub lift_off_force: LiftOffForce,
     /// Bounds on the motion.
     pub bounds: BoundsSpec,
     /// Minimum height of every swing foot at the middle point of a flight domain, m.
@@ -93,6 +102,11 @@ pub struct ProblemFile {
     /// Optional: the rule that integrates `|tau v|` over each domain's points (default Simpson's).
     #[serde(default)]
     pub cost_integral: CostIntegral,
+    /// Optional: work added to the cost's numerator per domain, J (default 0). The authors'
+    /// published code adds 1 J per continuous phase (each phase's power vector starts as ones and
+    /// its last entry is never overwritten); divided by the distance, it favours long strides.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub cost_constant_per_domain: f64,
     /// Optional: equality rows (all, or those of `relaxed_families`) are met within +-this
     /// (default 0: exactly; the authors' code 1e-3).
     #[serde(default)]
@@ -119,6 +133,33 @@ pub enum FrictionModel {
     Cone,
     /// The pyramid inscribed in the cone, `|f_t| <= (mu / sqrt 2) f_n` (FROST's, the authors').
     Pyramid,
+}
+
+/// The frame of a stance force's components that the friction model and `f_n >= 0` bound.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionFrame {
+    /// The world's: normal along z.
+    #[default]
+    World,
+    /// The calf's of the pair (FROST's contact frame: fixed to the calf, identity rotation):
+    /// the world force `f` enters as `R_calf^T f`, normal along the calf's z.
+    Calf,
+}
+
+/// The force of a lifting group at its last stance point.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LiftOffForce {
+    /// Zero: the foot leaves the ground unloaded.
+    #[default]
+    Zero,
+    /// Bounded like any stance point's (friction and unilateral rows), as in the authors' code.
+    Free,
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
 }
 
 /// A minimum height of the swing feet (the contact groups not in stance) over a range of a
@@ -199,6 +240,9 @@ pub const MAX_DURATION: f64 = 100.0;
 /// The range of a domain's guessed duration, s (the start point differentiates over 0.1 ms).
 pub const GUESS_DURATION_RANGE: [f64; 2] = [1e-3, MAX_DURATION];
 
+/// The largest `cost_constant_per_domain`, J (the authors' code adds 1).
+pub const MAX_COST_CONSTANT: f64 = 1e3;
+
 /// The most domains a gait may have.
 pub const MAX_DOMAINS: usize = 32;
 
@@ -262,6 +306,16 @@ impl ProblemFile {
             StanceCalfRule::EveryStance => true,
             StanceCalfRule::SingleStance => gait.domains[d].stance.len() == 1,
         }
+    }
+
+    /// Whether group `g`'s force at point `k` of domain `d` must be zero: its last stance point
+    /// before it lifts off, unless `lift_off_force` is `free`.
+    pub fn zero_force_at_lift_off(&self, gait: &Gait, d: usize, k: usize, g: usize) -> bool {
+        let (domain, event) = (&gait.domains[d], &gait.events[d]);
+        self.lift_off_force == LiftOffForce::Zero
+            && k == 2 * domain.intervals
+            && event.kind == EventKind::LiftOff
+            && event.groups.contains(&g)
     }
 
     /// The stance foot box of contact group `g` of `gait`, if the problem sets one.
@@ -586,6 +640,14 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         return Err((
             "flight_clearance".into(),
             format!("must be a non-negative height, got {}", file.flight_clearance),
+        ));
+    }
+    if !(file.cost_constant_per_domain.is_finite()
+        && (0.0..=MAX_COST_CONSTANT).contains(&file.cost_constant_per_domain))
+    {
+        return Err((
+            "cost_constant_per_domain".into(),
+            format!("must be a number of joules from 0 to {MAX_COST_CONSTANT}, got {}", file.cost_constant_per_domain),
         ));
     }
     if !(file.equality_tolerance.is_finite() && file.equality_tolerance >= 0.0) {

@@ -80,6 +80,13 @@ impl Robot {
         self.mean(group, |c| model::contact_position(&self.model, &q, c))
     }
 
+    /// The world rotation of the body that carries the group's first foot (the calf: the feet
+    /// are fixed to it), rows `R[i][j]` with `world = R body`. A sagittal pair's feet share it.
+    pub fn group_body_rotation<T: Scalar>(&self, r: &[T], group: usize) -> [[T; 3]; 3] {
+        let q = self.map.position(r);
+        model::contact_body_rotation(&self.model, &q, self.groups[group][0])
+    }
+
     /// Mean velocity of the group's feet.
     pub fn group_velocity<T: Scalar>(&self, r: &[T], rd: &[T], group: usize) -> [T; 3] {
         let (q, v) = (self.map.position(r), self.map.velocity(rd));

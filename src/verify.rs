@@ -24,7 +24,7 @@ use serde::Serialize;
 
 use crate::gait::EventKind;
 use crate::model::{self, Model, ModelError};
-use crate::problem::{CostIntegral, Problem, ProblemError};
+use crate::problem::{CostIntegral, FrictionFrame, Problem, ProblemError};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
@@ -398,17 +398,33 @@ impl<'a> Verifier<'a> {
         }
     }
 
-    /// Friction cone and unilateral stance forces; zero force of a group as it lifts off.
+    /// Friction cone and unilateral stance forces (in the problem's friction frame); zero force of
+    /// a group as it lifts off where the problem asks for it.
     fn check_forces(&mut self, d: usize, k: usize, p: &PointSolution) {
         let gait = &self.problem.gait;
-        let (domain, event) = (&gait.domains[d], &gait.events[d]);
+        let domain = &gait.domains[d];
         let tol = Some(self.tol.bound);
+        let q = self.lift.full(&p.r);
         for (&g, f) in domain.stance.iter().zip(&p.forces) {
             let at = self.at(d, Some(k), Some(&gait.groups[g].name));
-            let violation = friction_violation(f[0], f[1], self.problem.file.friction_bound());
+            let [t, n] = self.friction_components(&q, g, f);
+            let violation = friction_violation(t, n, self.problem.file.friction_bound());
             self.checks.record("friction (the problem's model) and unilateral force", "N", tol, violation, at.clone());
-            if k == 2 * domain.intervals && event.kind == EventKind::LiftOff && event.groups.contains(&g) {
+            if self.problem.file.zero_force_at_lift_off(gait, d, k, g) {
                 self.checks.record("force of a lifting group at lift-off", "N", tol, inf_norm(f), at);
+            }
+        }
+    }
+
+    /// The tangential and normal components of group `g`'s world force (or impulse) `f` (x, z)
+    /// that the friction model bounds: the world's, or with `friction_frame: calf` those in the
+    /// frame of the group's calf at full configuration `q`.
+    fn friction_components(&self, q: &[f64], g: usize, f: &[f64]) -> [f64; 2] {
+        match self.problem.file.friction_frame {
+            FrictionFrame::World => [f[0], f[1]],
+            FrictionFrame::Calf => {
+                let r = model::contact_body_rotation(&self.model, q, self.feet[g][0]);
+                [r[0][0] * f[0] + r[2][0] * f[1], r[0][2] * f[0] + r[2][2] * f[1]]
             }
         }
     }
@@ -649,7 +665,10 @@ impl<'a> Verifier<'a> {
                     "impulse friction (the problem's model)",
                     "N s",
                     tol_b.filter(|_| file.impulse_bounds),
-                    friction_violation(imp[0], imp[1], file.friction_bound()),
+                    {
+                        let [t, n] = self.friction_components(&s.q, g, imp);
+                        friction_violation(t, n, file.friction_bound())
+                    },
                     at,
                 );
             }
@@ -727,6 +746,8 @@ impl<'a> Verifier<'a> {
         }
         let distance = self.x_end() - self.domain(0).points[0].r[self.x_index()];
         let weight = self.model.total_mass() * model::GRAVITY * distance;
+        let constant = self.problem.file.cost_constant_per_domain * self.solution.domains.len() as f64;
+        let (simpson, trapezoid, left) = (simpson + constant, trapezoid + constant, left + constant);
         let cot = CostOfTransport {
             summary: self.solution.summary.cost_of_transport,
             simpson: simpson / weight,

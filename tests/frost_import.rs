@@ -85,13 +85,13 @@ fn their_objective_recomputed_from_the_trajectory_is_their_cost_value() {
     for (file, gait) in [("PF_GaitLibrary.mat", "PF"), ("BE_GaitLibrary.mat", "BE")] {
         let library = Library::read(&data(file), gait).unwrap();
         for entry in &library.entries {
-            let ratio = their_objective(&entry.stride, weight) / entry.cost_value;
+            let ratio = their_objective(&entry.stride, weight, 0.0) / entry.cost_value;
             assert!((ratio - 1.0).abs() < 5e-3, "{file} {} at {} m/s: ratio {ratio}", entry.field, entry.velocity);
         }
     }
     let pf = Library::read(&data("PF_GaitLibrary.mat"), "PF").unwrap();
     let slow = pf.entries.iter().find(|e| (e.velocity - 0.5).abs() < 1e-9).unwrap();
-    assert!((their_objective(&slow.stride, weight) - 0.4617).abs() < 1e-4);
+    assert!((their_objective(&slow.stride, weight, 0.0) - 0.4617).abs() < 1e-4);
 }
 
 #[test]
@@ -108,7 +108,7 @@ fn the_other_libraries_cost_values_hold_four_joules_more() {
         for entry in &library.entries {
             let offset = cost_value_offset(&entry.stride, weight, entry.cost_value);
             assert!((offset - 4.0).abs() < 1e-5, "{file} {}: {offset} J", entry.field);
-            assert!(their_objective(&entry.stride, weight) < 0.99 * entry.cost_value);
+            assert!(their_objective(&entry.stride, weight, 0.0) < 0.99 * entry.cost_value);
         }
     }
 }

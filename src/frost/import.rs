@@ -158,9 +158,11 @@ pub fn distance(stride: &Stride) -> f64 {
     last.x.last().expect("a phase has nodes")[0] - first.x[0][0]
 }
 
-/// Their objective at a stride: [`their_work`] over `weight` times the [`distance`].
-pub fn their_objective(stride: &Stride, weight: f64) -> f64 {
-    their_work(stride) / (weight * distance(stride))
+/// Their objective at a stride: [`their_work`], plus `joules_per_phase` for each continuous
+/// phase (their published code's 1 J, see `cost_constant_per_domain`; 0 for the nominal PF and
+/// BE libraries' version), over `weight` times the [`distance`].
+pub fn their_objective(stride: &Stride, weight: f64, joules_per_phase: f64) -> f64 {
+    (their_work(stride) + joules_per_phase * stride.phases.len() as f64) / (weight * distance(stride))
 }
 
 /// What `cost_value` holds beyond their objective, as work: `cost_value * weight * distance`
@@ -177,7 +179,8 @@ pub struct Imported {
     pub solution: SolutionFile,
     /// The problem on their grid.
     pub problem: Problem,
-    /// Their objective recomputed from the imported trajectory (12 motors, our model's weight).
+    /// Their objective recomputed from the imported trajectory (12 motors, our model's weight,
+    /// the constant per phase the import was given).
     pub cost_their_objective: f64,
     /// Their `CostValue` beyond it, as work (see [`cost_value_offset`]), J.
     pub cost_value_offset: f64,
@@ -188,13 +191,15 @@ pub struct Imported {
 }
 
 /// Imports one speed of a library: writes `<dir>/<speed>.problem.json` (their grid, `model`) and
-/// returns the solution, which the caller saves as `<dir>/<speed>.solution.json`.
+/// returns the solution, which the caller saves as `<dir>/<speed>.solution.json`; their objective
+/// counts `joules_per_phase` per phase (see [`their_objective`]).
 pub fn import_entry(
     gait: &FrostGait,
     entry: &LibraryEntry,
     library_file: &Path,
     model_path: &Path,
     dir: &Path,
+    joules_per_phase: f64,
 ) -> Result<Imported, ImportError> {
     let speed = (entry.velocity * 100.0).round() / 100.0;
     let label = speed_label(speed);
@@ -288,7 +293,7 @@ pub fn import_entry(
     Ok(Imported {
         solution,
         problem,
-        cost_their_objective: their_objective(stride, weight),
+        cost_their_objective: their_objective(stride, weight, joules_per_phase),
         cost_value_offset: cost_value_offset(stride, weight, entry.cost_value),
         left_right_asymmetry: asymmetry,
         lateral,

@@ -120,6 +120,14 @@ impl FrostGait {
         Ok(FrostGait { name: name.to_string(), phases, first })
     }
 
+    /// The phase a cycle of domains called `names` starts with: the `first` whose rotation of
+    /// the phases has these names, in this order (`None` when none has).
+    pub fn cycle_start(&self, names: &[&str]) -> Option<usize> {
+        let n = self.phases.len();
+        (names.len() == n).then_some(())?;
+        (0..n).find(|&first| (0..n).all(|d| self.phases[(first + d) % n].name == names[d]))
+    }
+
     /// The feet in stance after the jump that ends phase `i`.
     pub fn stance_after(&self, i: usize) -> &[usize] {
         &self.phases[(i + 1) % self.phases.len()].stance

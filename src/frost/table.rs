@@ -48,7 +48,8 @@ pub struct ImportRow {
     pub speed: f64,
     /// Their `CostValue`.
     pub cost_value: f64,
-    /// Their objective recomputed from the imported trajectory.
+    /// Their objective recomputed from the imported trajectory (with the authors' problem's
+    /// `cost_constant_per_domain` per phase where one is given).
     pub cost_their_objective: f64,
     /// Their `CostValue` beyond their objective, as work, J.
     pub cost_value_offset: f64,
@@ -120,9 +121,24 @@ pub fn import_library(
             })
             .collect::<Result<_, _>>()?,
     };
+    // With the authors' problem, the stride starts where its cycle does and their objective
+    // counts its constant work.
+    let mut gait = library.gait.clone();
+    let mut joules_per_phase = 0.0;
+    if let Some(problem) = &options.their_problem {
+        let names: Vec<&str> = problem.file.gait.domains.iter().map(|d| d.name.as_str()).collect();
+        gait.first = gait.cycle_start(&names).ok_or_else(|| {
+            let theirs: Vec<&str> = gait.phases.iter().map(|p| p.name).collect();
+            file_error(
+                &problem.path,
+                format!("its domains {names:?} are not a rotation of the authors' phases {theirs:?}"),
+            )
+        })?;
+        joules_per_phase = problem.file.cost_constant_per_domain;
+    }
     let mut rows = Vec::new();
     for entry in entries {
-        let imported = import::import_entry(&library.gait, entry, &library.file, &model, &options.output)?;
+        let imported = import::import_entry(&gait, entry, &library.file, &model, &options.output, joules_per_phase)?;
         let speed = imported.solution.speed;
         let label = import::speed_label(speed);
         let path = options.output.join(format!("{label}.solution.json"));

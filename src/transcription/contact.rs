@@ -58,6 +58,42 @@ impl BlockFunction for ContactVelocity {
     }
 }
 
+/// The friction rows and the unilateral bound on a group's world force rotated into the frame of
+/// its calf (FROST's contact frame): with `b = R_calf^T f` along the force axes, `±b_t - mu b_n
+/// <= 0` and `-b_n <= 0`. Inputs `[r, f]` (the configuration, then the force or impulse).
+pub struct BodyFrameFriction {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The contact group.
+    pub group: usize,
+    /// The bound on `|b_t| / b_n` (as in [`Friction`]).
+    pub mu: f64,
+}
+
+impl BlockFunction for BodyFrameFriction {
+    fn key(&self) -> String {
+        format!("body_frame_friction(group={}, mu={})", self.group, self.mu)
+    }
+    fn num_inputs(&self) -> usize {
+        self.robot.dim() + self.robot.force_dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let n = self.robot.dim();
+        let rotation = self.robot.group_body_rotation(&x[..n], self.group);
+        let axes = &self.robot.force_axes;
+        let body: Vec<T> = axes
+            .iter()
+            .map(|&a| axes.iter().enumerate().fold(T::zero(), |sum, (k, &b)| sum + rotation[b][a] * x[n + k]))
+            .collect();
+        let normal = body[body.len() - 1];
+        for &t in &body[..body.len() - 1] {
+            out.push(t - normal * self.mu);
+            out.push(-t - normal * self.mu);
+        }
+        out.push(-normal);
+    }
+}
+
 /// The linearised friction cone `±f_t - mu f_n <= 0` for each tangential component; the normal
 /// component is the last. Inputs `[f]` (a force or an impulse).
 pub struct Friction {

@@ -21,13 +21,13 @@ use std::sync::Arc;
 use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
-use crate::problem::{CostIntegral, ProblemFile, VariableScalingSpec};
+use crate::problem::{CostIntegral, FrictionFrame, ProblemFile, VariableScalingSpec};
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
 use bezier::{AccelerationDifference, ORDER};
 use collocation::Collocation;
-use contact::{ContactPosition, ContactVelocity, Friction, FORWARD, VERTICAL};
+use contact::{BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FORWARD, VERTICAL};
 use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
 use layout::Layout;
@@ -102,7 +102,6 @@ impl Transcription {
         let mut b = AssemblerBuilder::new(layout.len);
         let run = Layout::run;
         let x_index = robot.map.index_of("x").expect("problem coordinates start with x");
-        let friction = Friction { dim: fd, mu: file.friction_bound() };
         let power = MechanicalPower { joints: m };
         let joints = robot.map.joints().to_vec();
         let num_domains = gait.domains.len();
@@ -129,17 +128,8 @@ impl Transcription {
                 for (i, &g) in domain.stance.iter().enumerate() {
                     let acc = ContactAcceleration { robot: robot.clone(), group: g };
                     b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
-                    let lifts_here = k == last && event.kind == EventKind::LiftOff && event.groups.contains(&g);
-                    if !lifts_here {
-                        let rows = 2 * (fd - 1);
-                        b.constrain(
-                            "friction",
-                            &friction,
-                            run(p.forces[i], fd),
-                            vec![],
-                            &vec![-INF; rows],
-                            &vec![0.0; rows],
-                        );
+                    if !file.zero_force_at_lift_off(gait, d, k, g) {
+                        constrain_friction(&mut b, file, &robot, g, "friction", p.r, p.forces[i]);
                     }
                 }
                 let mut inputs: Vec<usize> = joints.iter().map(|j| p.rd + j.coord).collect();
@@ -225,16 +215,9 @@ impl Transcription {
                         inputs.extend(run(imp, fd));
                     }
                     b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
-                    for &imp in impulses.iter().filter(|_| file.impulse_bounds) {
-                        let rows = 2 * (fd - 1);
-                        b.constrain(
-                            "impulse friction",
-                            &friction,
-                            run(imp, fd),
-                            vec![],
-                            &vec![-INF; rows],
-                            &vec![0.0; rows],
-                        );
+                    let stance = &gait.domains[event.to].stance;
+                    for (&g, &imp) in stance.iter().zip(impulses).filter(|_| file.impulse_bounds) {
+                        constrain_friction(&mut b, file, &robot, g, "impulse friction", before.r, imp);
                     }
                 }
             }
@@ -259,6 +242,7 @@ impl Transcription {
         let cot = CostOfTransport {
             intervals: gait.domains.iter().map(|d| d.intervals).collect(),
             weight: robot.model.total_mass() * crate::model::GRAVITY,
+            constant_work: file.cost_constant_per_domain * num_domains as f64,
         };
         b.minimize(&cot, inputs, vec![]);
         let assembler = b.finish();
@@ -300,6 +284,35 @@ impl Transcription {
     }
 }
 
+/// The friction rows of group `g`'s force (or impulse) at variable offset `force`, in the problem's
+/// frame: on the world components (the unilateral bound is then the variable's, see
+/// [`variable_bounds`]), or on the calf-frame ones with the unilateral row, at the configuration at
+/// offset `r`.
+fn constrain_friction(
+    b: &mut AssemblerBuilder,
+    file: &ProblemFile,
+    robot: &Arc<Robot>,
+    g: usize,
+    family: &str,
+    r: usize,
+    force: usize,
+) {
+    let (n, fd, mu) = (robot.dim(), robot.force_dim(), file.friction_bound());
+    let rows = 2 * (fd - 1);
+    match file.friction_frame {
+        FrictionFrame::World => {
+            let friction = Friction { dim: fd, mu };
+            b.constrain(family, &friction, Layout::run(force, fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
+        }
+        FrictionFrame::Calf => {
+            let friction = BodyFrameFriction { robot: robot.clone(), group: g, mu };
+            let mut inputs = Layout::run(r, n);
+            inputs.extend(Layout::run(force, fd));
+            b.constrain(family, &friction, inputs, vec![], &vec![-INF; rows + 1], &vec![0.0; rows + 1]);
+        }
+    }
+}
+
 fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layout) -> (Vec<f64>, Vec<f64>) {
     let mut lo = vec![-INF; layout.len];
     let mut hi = vec![INF; layout.len];
@@ -313,10 +326,10 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
     let limits = robot.model.joint_limits();
     let fd = layout.force_dim;
     let (z, pitch) = (map.index_of("z"), map.index_of("pitch"));
+    // The world normal component is bounded here; a calf-frame one by its friction row.
+    let world_normal = file.friction_frame == FrictionFrame::World;
     for (d, domain) in gait.domains.iter().enumerate() {
         let vars = &layout.domains[d];
-        let last = vars.points.len() - 1;
-        let event = &gait.events[d];
         for (k, p) in vars.points.iter().enumerate() {
             if let Some(z) = z {
                 set(p.r + z, b.height[0], b.height[1]);
@@ -354,11 +367,10 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
                 set(p.power_neg + j, 0.0, INF);
             }
             for (i, &g) in domain.stance.iter().enumerate() {
-                let lifts_here = k == last && event.kind == EventKind::LiftOff && event.groups.contains(&g);
                 for c in 0..fd {
-                    if lifts_here {
+                    if file.zero_force_at_lift_off(gait, d, k, g) {
                         set(p.forces[i] + c, 0.0, 0.0);
-                    } else if c == fd - 1 {
+                    } else if c == fd - 1 && world_normal {
                         set(p.forces[i] + c, 0.0, INF);
                     }
                 }
@@ -366,7 +378,7 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
         }
         set(vars.duration, domain.duration_bounds.0, domain.duration_bounds.1);
     }
-    for ev in layout.events.iter().filter(|_| file.impulse_bounds) {
+    for ev in layout.events.iter().filter(|_| file.impulse_bounds && world_normal) {
         for &imp in &ev.impulses {
             set(imp + fd - 1, 0.0, INF);
         }

@@ -79,7 +79,8 @@ impl BlockFunction for DomainEnergy {
     }
 }
 
-/// `COT = sum_d T_d E_d / (6 N_d) / (m g (x_end - x_start))`: every motor's `|tau v|` integrated by
+/// `COT = (W_0 + sum_d T_d E_d / (6 N_d)) / (m g (x_end - x_start))`: a constant work `W_0`
+/// (0 but in the authors' problem, see `cost_constant_per_domain`) and every motor's `|tau v|` integrated by
 /// the problem's rule (the weights of [`cost_weight`], in sixths of an interval, summed into
 /// `E_d` by [`DomainEnergy`]), over the weight times the distance.
 /// Inputs `[x_end, x_start, T_0..T_{D-1}, E_0..E_{D-1}]`.
@@ -88,18 +89,23 @@ pub struct CostOfTransport {
     pub intervals: Vec<usize>,
     /// Weight `m g` of the robot, N.
     pub weight: f64,
+    /// Work added to the numerator, J (`cost_constant_per_domain` times the domains; 0 exact).
+    pub constant_work: f64,
 }
 
 impl BlockFunction for CostOfTransport {
     fn key(&self) -> String {
-        format!("cost_of_transport(N={:?}, weight={})", self.intervals, self.weight)
+        format!(
+            "cost_of_transport(N={:?}, weight={}, constant_work={})",
+            self.intervals, self.weight, self.constant_work
+        )
     }
     fn num_inputs(&self) -> usize {
         2 + 2 * self.intervals.len()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let domains = self.intervals.len();
-        let mut work = T::zero();
+        let mut work = T::constant(self.constant_work);
         for (d, &n) in self.intervals.iter().enumerate() {
             work += x[2 + d] * x[2 + domains + d] * (1.0 / (6.0 * n as f64));
         }

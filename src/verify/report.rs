@@ -70,7 +70,8 @@ pub struct HeldJointTorque {
 pub struct CostOfTransport {
     /// The solution summary's value (the NLP's objective).
     pub summary: f64,
-    /// `sum |tau v| dt / (m g d)` over all motors, Simpson's rule on each interval.
+    /// `(W_0 + sum |tau v| dt) / (m g d)` over all motors (`W_0` the problem's
+    /// `cost_constant_per_domain` times the domains), Simpson's rule on each interval.
     pub simpson: f64,
     /// The same by the trapezoid rule over all points.
     pub trapezoid: f64,
