@@ -165,9 +165,17 @@ fn two_all_leg_stances_derivatives_match_finite_differences() {
 }
 
 /// The authors' problem (`problems/authors_code/b0_1ms.json`, with the authors' B0 on 2 intervals
-/// per domain and its windows moved onto those points): the pyramid, the stance foot boxes, the
+/// per domain and its windows moved onto those points): the pyramid on calf-frame forces, the
+/// free lift-off forces, the constant work per domain, FROST's model, the stance foot boxes, the
 /// clearance windows and the left Riemann sum keep the derivatives exact; only the relaxed
 /// families' equality rows widen; the impulses lose their friction rows.
+/// `json` with `field` set to `value`, as text.
+fn json_with(json: &serde_json::Value, field: &str, value: serde_json::Value) -> String {
+    let mut json = json.clone();
+    json[field] = value;
+    json.to_string()
+}
+
 #[test]
 fn authors_problem_derivatives_match_finite_differences() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/b0_1ms.json");
@@ -199,19 +207,56 @@ fn authors_problem_derivatives_match_finite_differences() {
             assert_eq!((lower[r], upper[r]), (exact_lower[r], exact_upper[r]), "row {r} ({family})");
         }
     }
-    // The pyramid: `±f_x - (0.6 / sqrt 2) f_z` at a force of (1, 2).
+    // The pyramid on the calf-frame force: at pitch 0.1, thigh 0.8, calf -1.5 (the calf's pitch
+    // theta = -0.6 about y) a world force (1, 2) of the front pair is `b = R_y(theta)^T f` in the
+    // calf's frame, and its rows are `±b_x - (0.6 / sqrt 2) b_z` and `-b_z`.
     let friction = families.iter().position(|f| f == "friction").unwrap();
     let row = t.assembler.row_family().iter().position(|&f| f == friction).unwrap();
-    let force = t.assembler.jacobian_structure().iter().filter(|&&(r, _)| r == row).count();
-    assert_eq!(force, 2, "a friction row reads the force's two components");
+    let point = t.layout.domains[0].points[0].clone();
+    let robot = t.robot.clone();
+    let map = &robot.map;
+    let at = |name: &str| point.r + map.index_of(name).unwrap();
     let mut x = vec![0.0; n];
-    let columns: Vec<usize> =
-        t.assembler.jacobian_structure().iter().filter(|&&(r, _)| r == row).map(|&(_, c)| c).collect();
-    x[columns[0].min(columns[1])] = 1.0;
-    x[columns[0].max(columns[1])] = 2.0;
+    let stance = &problem.gait.groups[problem.gait.domains[0].stance[0]].name;
+    for (name, value) in
+        [("pitch".to_string(), 0.1), (format!("{stance}_thigh"), 0.8), (format!("{stance}_calf"), -1.5)]
+    {
+        x[at(&name)] = value;
+    }
+    x[point.forces[0]] = 1.0;
+    x[point.forces[0] + 1] = 2.0;
     let mut g = vec![0.0; m];
     t.constraints(&x, &mut g).unwrap();
-    assert!((g[row] - (1.0 - 2.0 * 0.6 / 2f64.sqrt())).abs() < 1e-12, "{}", g[row]);
+    let (s, c) = (-0.6f64).sin_cos();
+    let (bx, bz) = (c * 1.0 - s * 2.0, s * 1.0 + c * 2.0);
+    let mu = 0.6 / 2f64.sqrt();
+    for (i, expected) in [bx - mu * bz, -bx - mu * bz, -bz].into_iter().enumerate() {
+        assert_eq!(t.assembler.row_family()[row + i], friction);
+        assert!((g[row + i] - expected).abs() < 1e-12, "row {i}: {} vs {expected}", g[row + i]);
+    }
+    // The world normal component is free (the calf-frame row bounds it), also at lift-off, where
+    // the published code leaves the force free.
+    let forces: Vec<usize> =
+        t.layout.domains.iter().flat_map(|d| d.points.iter().flat_map(|p| p.forces.clone())).collect();
+    assert!(forces.iter().all(|&f| xl[f + 1] == f64::NEG_INFINITY && xu[f + 1] == f64::INFINITY));
+    let friction_rows = t.assembler.row_family().iter().filter(|&&f| f == friction).count();
+    let stance_points: usize = problem.gait.domains.iter().map(|d| (2 * d.intervals + 1) * d.stance.len()).sum();
+    assert_eq!(friction_rows, 3 * stance_points, "three rows at every stance point, lift-off included");
+    // The constant work: 1 J per domain over m g d.
+    let start = t.start.clone();
+    let objective_with = t.objective(&start).unwrap();
+    let zero = Problem::from_json(&json_with(&json, "cost_constant_per_domain", 0.0.into()), &path).unwrap();
+    let mut t0 = prepare(&zero, &SolveOptions::default()).unwrap();
+    let objective_without = t0.objective(&start).unwrap();
+    let x_of = |p: &gaitopt::transcription::layout::PointVars| start[p.r + map.index_of("x").unwrap()];
+    let last = t.layout.domains.last().unwrap().points.last().unwrap().clone();
+    let distance = x_of(&last) - x_of(&t.layout.domains[0].points[0]);
+    let weight = robot.model.total_mass() * gaitopt::model::GRAVITY;
+    let expected = 4.0 / (weight * distance);
+    assert!(
+        (objective_with - objective_without - expected).abs() < 1e-9 * expected.abs(),
+        "{objective_with} {objective_without} {expected}"
+    );
     // Simpson's rule and the left sum weigh the points differently; the rule enters only the
     // domain energy rows, so the derivatives above cover it.
     let simpson: f64 = (0..=4).map(|k| cost_weight(CostIntegral::Simpson, k, 2)).sum();
