@@ -67,7 +67,7 @@ pub struct ProblemFile {
     /// constrain (default the world's; `calf`: the pair's force rotated into its calf's frame, as
     /// FROST's contact frames are fixed to the calves).
     #[serde(default, skip_serializing_if = "is_default")]
-    pub friction_frame: FrictionFrame,
+    pub friction_frame: ContactFrame,
     /// Optional: the force of a lifting group at its last stance point (default `zero`; `free`:
     /// bounded like any stance point, as the authors' published code leaves it).
     #[serde(default, skip_serializing_if = "is_default")]
@@ -135,15 +135,16 @@ pub enum FrictionModel {
     Pyramid,
 }
 
-/// The frame of a stance force's components that the friction model and `f_n >= 0` bound.
+/// The frame in which a contact's components are bounded: a stance force's by the friction model
+/// and `f_n >= 0`, a landing foot's velocity by its window.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum FrictionFrame {
+pub enum ContactFrame {
     /// The world's: normal along z.
     #[default]
     World,
     /// The calf's of the pair (FROST's contact frame: fixed to the calf, identity rotation):
-    /// the world force `f` enters as `R_calf^T f`, normal along the calf's z.
+    /// the world force `f` (or velocity `v`) enters as `R_calf^T f`, normal along the calf's z.
     Calf,
 }
 
@@ -453,6 +454,14 @@ pub struct TouchdownVelocitySpec {
     pub horizontal: [f64; 2],
     /// `[lower, upper]` vertical velocity, m/s.
     pub vertical: [f64; 2],
+    /// The frame of the two components (default `world`; FROST bounds the foot's body velocity,
+    /// `calf`, with the same numbers).
+    #[serde(default, skip_serializing_if = "is_world")]
+    pub frame: ContactFrame,
+}
+
+fn is_world(frame: &ContactFrame) -> bool {
+    *frame == ContactFrame::World
 }
 
 /// Where the solver starts.

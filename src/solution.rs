@@ -482,8 +482,10 @@ impl SolutionFile {
     }
 
     /// A start point for a problem of the same gait, resampled by phase where the node counts
-    /// differ; multipliers come along only when the variable vectors line up exactly, and then
-    /// `point` says which iterate of the earlier solve is the start.
+    /// differ, and rotated when the problem's cycle starts at another of its domains (forward
+    /// positions then shifted so that the start is at the new first point); multipliers come
+    /// along only when the variable vectors line up exactly, and then `point` says which iterate
+    /// of the earlier solve is the start.
     pub fn warm_start(
         &self,
         file: &Path,
@@ -501,14 +503,24 @@ impl SolutionFile {
                 gait.domains.len()
             )));
         }
-        for (d, (old, new)) in self.domains.iter().zip(&gait.domains).enumerate() {
-            let stance: Vec<String> = new.stance.iter().map(|&g| gait.groups[g].name.clone()).collect();
-            if old.stance != stance {
-                return Err(mismatch(format!(
-                    "domain {d} of gait `{}` has stance {:?}, the problem's gait `{}` {:?}",
-                    self.gait, old.stance, gait.name, stance
-                )));
-            }
+        let stance_of =
+            |d: usize| -> Vec<String> { gait.domains[d].stance.iter().map(|&g| gait.groups[g].name.clone()).collect() };
+        let n = gait.domains.len();
+        // The problem's cycle may start at another domain of the same cycle (the authors' BG
+        // starts at R): old domain `(d + rotation) % n` is the problem's domain `d`.
+        let rotation = (0..n).find(|&k| (0..n).all(|d| self.domains[(d + k) % n].stance == stance_of(d)));
+        let Some(rotation) = rotation else {
+            let d = (0..n).find(|&d| self.domains[d].stance != stance_of(d)).unwrap_or(0);
+            return Err(mismatch(format!(
+                "domain {d} of gait `{}` has stance {:?}, the problem's gait `{}` {:?} (nor does any rotation of \
+                 its cycle match)",
+                self.gait,
+                self.domains[d].stance,
+                gait.name,
+                stance_of(d)
+            )));
+        };
+        for (d, old) in self.domains.iter().enumerate() {
             let ok = old.points.iter().all(|p| {
                 p.r.len() == layout.dim
                     && p.rd.len() == layout.dim
@@ -524,7 +536,8 @@ impl SolutionFile {
                 )));
             }
         }
-        for (e, (old, new)) in self.events.iter().zip(&layout.events).enumerate() {
+        for (e, new) in layout.events.iter().enumerate() {
+            let old = &self.events[(e + rotation) % n];
             if old.impulses.len() != new.impulses.len() || old.impulses.iter().any(|i| i.len() != layout.force_dim) {
                 return Err(mismatch(format!(
                     "event {e} has {} impulses, the problem {} of {} components",
@@ -537,7 +550,7 @@ impl SolutionFile {
         let raw_fits = self.raw.x.len() == layout.len
             && self.raw.z_lower.len() == layout.len
             && self.raw.z_upper.len() == layout.len;
-        if raw_fits && self.same_nodes(gait) {
+        if raw_fits && rotation == 0 && self.same_nodes(gait) {
             let raw = &self.raw;
             // (a kept iterate has the optimum's lengths: `load` checks them)
             let start = match raw.central.as_ref().filter(|_| point == WarmStartPoint::KeptIterate) {
@@ -552,17 +565,30 @@ impl SolutionFile {
             };
             return Ok((start.x.clone(), Some(start)));
         }
+        // Forward positions move with the rotation: the problem's stride starts where old domain
+        // `rotation` starts, and the old domains before it come one stride later.
+        let x_coord = self.coordinates.iter().position(|c| c == "x");
+        let x_at = |d: usize, k: usize| x_coord.map_or(0.0, |c| self.domains[d].points[k].r[c]);
+        let last_domain = &self.domains[n - 1];
+        let stride = x_at(n - 1, last_domain.points.len() - 1) - x_at(0, 0);
+        let x0 = x_at(rotation, 0);
         let mut x = vec![0.0; layout.len];
-        for (d, old) in self.domains.iter().enumerate() {
-            let vars = &layout.domains[d];
+        for (d, vars) in layout.domains.iter().enumerate() {
+            let od = (d + rotation) % n;
+            let old = &self.domains[od];
             x[vars.duration] = old.duration;
             let last = vars.points.len() - 1;
+            let shift = if od < rotation { stride - x0 } else { -x0 };
             for (k, p) in vars.points.iter().enumerate() {
                 resample_point(old, k as f64 / last as f64, p, &mut x);
+                if let Some(c) = x_coord.filter(|_| rotation > 0) {
+                    x[p.r + c] += shift;
+                }
             }
         }
-        for (e, old) in self.events.iter().enumerate() {
-            for (imp, value) in layout.events[e].impulses.iter().zip(&old.impulses) {
+        for (e, new) in layout.events.iter().enumerate() {
+            let old = &self.events[(e + rotation) % n];
+            for (imp, value) in new.impulses.iter().zip(&old.impulses) {
                 x[*imp..*imp + value.len()].copy_from_slice(value);
             }
         }

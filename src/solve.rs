@@ -118,6 +118,7 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
             // the slacks are rebuilt under this problem's integration rule (which may differ).
             if transcription.start_multipliers.is_none() {
                 guess::fill_power_slacks(&transcription.robot, &transcription.layout, file.cost_integral, &mut x);
+                translate_to_pinned_start(&transcription, &mut x);
             }
             transcription.start = x;
         }
@@ -133,6 +134,24 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
         (None, InitialGuessSpec::WarmStart { .. }) => unreachable!("a warm-start guess always names a solution"),
     }
     Ok(transcription)
+}
+
+/// Moves a start along x, every point alike, to where the problem pins the stride's first point
+/// (0 without stance-foot boxes), so that a solution placed elsewhere in the world (the authors'
+/// have their stride where their boxes put it) starts from the same motion, not from a jump.
+fn translate_to_pinned_start(transcription: &Transcription, x: &mut [f64]) {
+    let Some(c) = transcription.robot.map.index_of("x") else { return };
+    let first = transcription.layout.first(0).r + c;
+    let (lower, upper) = (transcription.x_lower[first], transcription.x_upper[first]);
+    if lower != upper || x[first] == lower {
+        return;
+    }
+    let shift = lower - x[first];
+    for domain in &transcription.layout.domains {
+        for p in &domain.points {
+            x[p.r + c] += shift;
+        }
+    }
 }
 
 /// An upper bound on the average speed any motion of the problem can have (`None` for a gait

@@ -24,7 +24,7 @@ use serde::Serialize;
 
 use crate::gait::EventKind;
 use crate::model::{self, Model, ModelError};
-use crate::problem::{CostIntegral, FrictionFrame, Problem, ProblemError};
+use crate::problem::{ContactFrame, CostIntegral, Problem, ProblemError};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
@@ -421,8 +421,8 @@ impl<'a> Verifier<'a> {
     /// frame of the group's calf at full configuration `q`.
     fn friction_components(&self, q: &[f64], g: usize, f: &[f64]) -> [f64; 2] {
         match self.problem.file.friction_frame {
-            FrictionFrame::World => [f[0], f[1]],
-            FrictionFrame::Calf => {
+            ContactFrame::World => [f[0], f[1]],
+            ContactFrame::Calf => {
                 let r = model::contact_body_rotation(&self.model, q, self.feet[g][0]);
                 [r[0][0] * f[0] + r[2][0] * f[1], r[0][2] * f[0] + r[2][2] * f[1]]
             }
@@ -615,8 +615,15 @@ impl<'a> Verifier<'a> {
                     let at = self.at(d, Some(last), Some(&foot));
                     let z = model::contact_position(&self.model, &s.q, c)[2];
                     self.checks.record("touch-down guard (landing foot height)", "m", tol_eq, z.abs(), at.clone());
-                    let vel = model::contact_velocity(&self.model, &s.q, &s.v, c);
+                    let world = model::contact_velocity(&self.model, &s.q, &s.v, c);
                     let w = &file.touchdown_velocity;
+                    let vel = match w.frame {
+                        ContactFrame::World => world,
+                        ContactFrame::Calf => {
+                            let rotation = model::contact_body_rotation(&self.model, &s.q, c);
+                            std::array::from_fn(|a| (0..3).map(|b| rotation[b][a] * world[b]).sum::<f64>())
+                        }
+                    };
                     let violation = outside(vel[0], w.horizontal).max(outside(vel[2], w.vertical));
                     self.checks.record("touch-down velocity window", "m/s", tol_b, violation, at);
                 }

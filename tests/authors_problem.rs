@@ -1,11 +1,12 @@
 //! The authors' problem (`problems/authors_code/`): a solution meets its own settings, checked
-//! from the solution's numbers (the friction pyramid, the left Riemann cost) and by `verify`'s
+//! from the solution's numbers (the friction pyramid on calf-frame forces, the left Riemann cost
+//! with its constant work) and by `verify`'s
 //! full-model kinematics (clearance windows, stance foot boxes); only the relaxed families use
 //! their slack.
 
 use std::path::Path;
 
-use gaitopt::problem::{CostIntegral, FrictionModel, Problem};
+use gaitopt::problem::{ContactFrame, CostIntegral, FrictionModel, LiftOffForce, Problem};
 use gaitopt::solve::{solve, SolveOptions};
 use gaitopt::transcription::objective::cost_weight;
 use gaitopt::verify::{verify_against, Tolerances};
@@ -30,18 +31,33 @@ fn an_authors_problem_solution_meets_its_pyramid_windows_boxes_and_left_sum() {
     let solution = solve(&problem, &SolveOptions::default(), |_| true).unwrap();
     assert!(solution.converged, "{}", solution.status);
 
-    // The pyramid |f_x| <= 0.6 / sqrt 2 f_z, not the cone.
+    // The pyramid |b_x| <= 0.6 / sqrt 2 b_z, not the cone, on the force in the calf's frame
+    // (`b = R_y(theta)^T f`, theta = pitch + thigh + calf of the pair), also at lift-off, where the
+    // force is free (the published code's): somewhere a pair lifts off loaded.
+    assert_eq!((file.friction_frame, file.lift_off_force), (ContactFrame::Calf, LiftOffForce::Free));
     let bound = 0.6 / 2f64.sqrt();
+    let index = |name: &str| solution.coordinates.iter().position(|c| c == name).unwrap();
+    let mut loaded_lift_off = 0.0f64;
     for d in &solution.domains {
-        for p in &d.points {
-            for f in &p.forces {
-                assert!(f[0].abs() <= bound * f[1] + 1e-6, "{}: force {f:?} outside the pyramid", d.name);
+        let spec = file.gait.domains.iter().find(|s| s.name == d.name).unwrap();
+        for (k, p) in d.points.iter().enumerate() {
+            for (group, f) in spec.stance.iter().zip(&p.forces) {
+                let theta =
+                    p.r[index("pitch")] + p.r[index(&format!("{group}_thigh"))] + p.r[index(&format!("{group}_calf"))];
+                let (s, c) = theta.sin_cos();
+                let (bx, bz) = (c * f[0] - s * f[1], s * f[0] + c * f[1]);
+                assert!(bx.abs() <= bound * bz + 1e-6, "{}: calf-frame force ({bx}, {bz}) outside the pyramid", d.name);
+                if k == d.points.len() - 1 {
+                    loaded_lift_off = loaded_lift_off.max(f[1].abs());
+                }
             }
         }
     }
+    assert!(loaded_lift_off > 1.0, "a last stance point carries {loaded_lift_off} N");
 
     // The objective is the left Riemann sum over every point but the last of each domain, each
-    // weighing h / 2, of every motor's |tau v|, over m g times the distance.
+    // weighing h / 2, of every motor's |tau v|, over m g times the distance (12.454 kg: their
+    // COT's hard-coded masses, the URDF's total).
     let mass = 12.454;
     let mut work = 0.0;
     for d in &solution.domains {
@@ -57,7 +73,9 @@ fn an_authors_problem_solution_meets_its_pyramid_windows_boxes_and_left_sum() {
     let x = |p: &gaitopt::solution::PointSolution| p.r[0];
     let first = &solution.domains[0].points[0];
     let last = solution.domains.last().unwrap().points.last().unwrap();
-    let cot = work / (mass * 9.81 * (x(last) - x(first)));
+    // Plus the published code's 1 J per domain (its work vectors start as ones).
+    assert_eq!(file.cost_constant_per_domain, 1.0);
+    let cot = (work + 4.0) / (mass * 9.81 * (x(last) - x(first)));
     let objective = solution.summary.cost_of_transport;
     assert!((cot - objective).abs() < 1e-6 * objective, "left sum {cot} vs objective {objective}");
 

@@ -160,6 +160,18 @@ fn bad_problem_files_name_the_field_and_the_limit() {
             Box::new(|p| p["friction_model"] = json!("ellipse")),
             &["friction_model", "ellipse"],
         ),
+        ("unknown_friction_frame", Box::new(|p| p["friction_frame"] = json!("foot")), &["friction_frame", "foot"]),
+        ("unknown_lift_off_force", Box::new(|p| p["lift_off_force"] = json!("small")), &["lift_off_force", "small"]),
+        (
+            "negative_cost_constant",
+            Box::new(|p| p["cost_constant_per_domain"] = json!(-1.0)),
+            &["cost_constant_per_domain", "joules"],
+        ),
+        (
+            "huge_cost_constant",
+            Box::new(|p| p["cost_constant_per_domain"] = json!(1e9)),
+            &["cost_constant_per_domain", "1000"],
+        ),
         (
             "relaxed_without_tolerance",
             Box::new(|p| p["relaxed_families"] = json!(["collocation"])),

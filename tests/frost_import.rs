@@ -155,25 +155,20 @@ fn stance_feet_are_on_the_ground_in_our_models_kinematics() {
 
 /// The authors' URDF as FROST models it: FROST merges each foot link (0.06 kg) into its calf at
 /// the calf joint, not at the foot (measured: with this model the flight phases' equations of
-/// motion hold to 1e-2, with the URDF's they miss by up to 40 N).
-fn frost_like_model(dir: &Path) -> Model {
-    let mut text = std::fs::read_to_string(data("a1Default.urdf")).unwrap();
-    for foot in FEET {
-        let link = text.find(&format!("<link name=\"{foot}_foot\">")).unwrap();
-        let mass = link + text[link..].find("<mass value=\"0.06\"/>").unwrap();
-        text.insert_str(mass, "<origin rpy=\"0 0 0\" xyz=\"0 0 0.2\"/>");
-    }
-    let path = dir.join("a1_feet_at_knees.urdf");
-    std::fs::write(&path, text).unwrap();
+/// motion hold to 1e-2, with the URDF's they miss by up to 40 N). The model changes are those of
+/// the authors' problem files (`problems/authors_code`), so that the two agree.
+fn frost_like_model() -> Model {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/pf_2ms.json");
+    let problem = gaitopt::problem::Problem::load(&path).unwrap();
     let feet: Vec<String> = FEET.iter().map(|f| format!("{f}_foot")).collect();
-    Model::from_urdf_file(&path, &feet.iter().map(String::as_str).collect::<Vec<_>>()).unwrap()
+    let feet: Vec<&str> = feet.iter().map(String::as_str).collect();
+    Model::from_urdf_file_with_changes(&data("a1Default.urdf"), &feet, &problem.file.model_changes).unwrap()
 }
 
 #[test]
 fn forces_taken_from_the_calf_frames_balance_the_equations_of_motion() {
     // In the full 18-coordinate model, node by node: M a + h = B u + sum_feet J^T R_calf f.
-    let dir = fresh_dir("eom");
-    let model = frost_like_model(&dir);
+    let model = frost_like_model();
     let order = coordinate_order(&model).unwrap();
     for (file, gait, speed) in [("PF_GaitLibrary.mat", "PF", 0.5), ("BE_GaitLibrary.mat", "BE", 2.0)] {
         let frost = FrostGait::named(gait).unwrap();
@@ -327,4 +322,152 @@ fn bad_libraries_and_gaits_are_refused_with_the_file_and_field() {
     let urdf = data("a1Default.urdf");
     let args = [library_s, "--gait", "PF", "--model", urdf.to_str().unwrap(), "-o", out_dir, "--speeds", "9.9"];
     expect(&args, "has no speed 9.9 m/s");
+}
+
+/// The per-family violations of the authors' problem file `problem` (retargeted by the import) at
+/// the imported speeds of `library`.
+fn their_problem_violations(
+    name: &str,
+    library: &str,
+    gait: &str,
+    urdf: &str,
+    problem: &str,
+    speeds: &str,
+) -> Vec<(String, Vec<(String, f64)>)> {
+    let dir = fresh_dir(name);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (library, urdf) = (data(library), data(urdf));
+    let their = root.join("problems/authors_code").join(problem);
+    let args = [
+        library.to_str().unwrap(),
+        "--gait",
+        gait,
+        "--model",
+        urdf.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--speeds",
+        speeds,
+        "--their-problem",
+        their.to_str().unwrap(),
+        "--no-resolve",
+    ];
+    let out = import(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let rows = csv_rows(&dir.join("import.csv"));
+    rows.iter()
+        .map(|row| {
+            let label = &row["speed"];
+            let solution_path = dir.join(format!("{label}.solution.json"));
+            let solution = gaitopt::solution::SolutionFile::load(&solution_path).unwrap();
+            let problem = gaitopt::problem::Problem::load(&dir.join(format!("{label}.their.problem.json"))).unwrap();
+            let families = gaitopt::frost::import::violations_by_family(&problem, &solution, &solution_path).unwrap();
+            // Their objective with the problem's constant per phase is their CostValue.
+            let ratio = row["cost_their_objective"].parse::<f64>().unwrap() / row["cost_value"].parse::<f64>().unwrap();
+            assert!((ratio - 1.0).abs() < 5e-3, "{name} {label}: ratio {ratio}");
+            (label.clone(), families)
+        })
+        .collect()
+}
+
+/// What our implementation of the authors' problem cannot hold of their solutions, with the
+/// largest value measured on these libraries (PF, BE nominal, BG f10, B2 b10 at 0.5 to 3 m/s) and
+/// why: our sagittal reduction drops the hips' accelerations and the left-right differences
+/// (dynamics, N or N m; and since a pair is one point, one force and one velocity, the pyramid on
+/// the pair's force in one calf frame, N, and the landing window on the pair's mean velocity, m/s,
+/// are off where the left and right calves differ, by up to 4e-3 rad), our virtual constraints and stance feet are rows on accelerations where
+/// FROST's are on positions relaxed by 1e-3 (rad/s^2, m/s^2), FROST's lift-off is a rigid impact
+/// of the feet that stay (its velocity jump, rad/s, is our continuity row), its impact map is
+/// the full model's, and its boxes hold each foot's anchor, a parameter, where ours hold the foot,
+/// which their relaxed rows let drift from the anchor by up to 2 cm (m).
+const DEPARTURES: [(&str, f64); 8] = [
+    ("dynamics", 40.0),
+    ("friction", 0.5),
+    ("touch-down velocity", 0.05),
+    ("virtual constraint", 20.0),
+    ("stance foot acceleration", 3.0),
+    ("continuity", 1.0),
+    ("impact", 0.1),
+    ("stance foot box", 0.03),
+];
+
+#[test]
+fn imported_authors_solutions_meet_the_matching_authors_problem_but_for_the_reduced_dynamics() {
+    // Their relaxation is 1e-3 and their Ipopt stops with up to 1.3e-3 left (measured on PF's
+    // touch-down window): every other family of ours holds within 2e-3.
+    for (name, library, gait, urdf, problem, speeds) in [
+        ("pf-their", "PF_GaitLibrary.mat", "PF", "a1Default.urdf", "pf_2ms.json", "0.5,2"),
+        ("be-their", "BE_GaitLibrary.mat", "BE", "a1Default.urdf", "be_2ms.json", "1,3"),
+        ("bg-their", "GaitLibrary_BG_f10.mat", "BG", "a1f10.urdf", "bg_2ms.json", "1,2"),
+        ("b2-their", "GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf", "b2_2ms.json", "2,3"),
+    ] {
+        for (speed, families) in their_problem_violations(name, library, gait, urdf, problem, speeds) {
+            assert!(families.iter().any(|(f, _)| f == "friction") && families.len() > 8, "{families:?}");
+            for (family, value) in &families {
+                let limit = DEPARTURES.iter().find(|(f, _)| f == family).map_or(2e-3, |&(_, limit)| limit);
+                assert!(*value <= limit, "{gait} {speed} m/s: {family} {value:.3e} beyond {limit:.1e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_solution_whose_cycle_starts_elsewhere_warm_starts_the_rotated_cycle() {
+    // The authors' BG starts at the rear stance (R, A, F, T); our exact BG at the front stance
+    // (F, T, R, A). Their solution, imported in their order, starts our problem rotated: each of
+    // our domains gets theirs of the same stance, the stride starts at 0 and ends one stride on.
+    let dir = fresh_dir("rotated");
+    let (library, urdf) = (data("GaitLibrary_BG_f10.mat"), data("a1f10.urdf"));
+    let their = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/bg_2ms.json");
+    let args = [
+        library.to_str().unwrap(),
+        "--gait",
+        "BG",
+        "--model",
+        urdf.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--speeds",
+        "2",
+        "--their-problem",
+        their.to_str().unwrap(),
+        "--no-resolve",
+    ];
+    let out = import(&args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let path = dir.join("2.00.solution.json");
+    let solution = gaitopt::solution::SolutionFile::load(&path).unwrap();
+    let names: Vec<&str> = solution.domains.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(names, ["R", "A", "F", "T"]);
+
+    let ours =
+        gaitopt::problem::Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/bg_2ms.json")).unwrap();
+    let ours_names: Vec<&str> = ours.gait.domains.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(ours_names, ["F", "T", "R", "A"]);
+    let robot = std::sync::Arc::new(ours.robot().unwrap());
+    let transcription = gaitopt::transcription::Transcription::new(&ours.file, &ours.gait, robot);
+    let layout = &transcription.layout;
+    let (x, multipliers) =
+        solution.warm_start(&path, &ours.gait, layout, gaitopt::solution::WarmStartPoint::Optimum).unwrap();
+    assert!(multipliers.is_none(), "a rotated start has no multipliers");
+    let forward = |p: &gaitopt::solution::PointSolution| p.r[0];
+    let first_x = forward(&solution.domains[2].points[0]);
+    let stride = forward(solution.domains[3].points.last().unwrap()) - forward(&solution.domains[0].points[0]);
+    for (d, vars) in layout.domains.iter().enumerate() {
+        let old = &solution.domains[(d + 2) % 4];
+        assert_eq!(x[vars.duration], old.duration, "domain {d}");
+        // Endpoints carry over exactly (resampling by phase keeps them), x shifted.
+        let shift = if d < 2 { -first_x } else { stride - first_x };
+        let (start, end) = (&vars.points[0], vars.points.last().unwrap());
+        assert!((x[start.r] - (forward(&old.points[0]) + shift)).abs() < 1e-12, "domain {d}");
+        assert!((x[end.r] - (forward(old.points.last().unwrap()) + shift)).abs() < 1e-12, "domain {d}");
+        for c in 1..layout.dim {
+            assert!((x[start.r + c] - old.points[0].r[c]).abs() < 1e-12, "domain {d} coordinate {c}");
+        }
+    }
+    assert!(x[layout.first(0).r].abs() < 1e-12);
+    // (their A ends within their 1e-3 continuity slack of where their F starts)
+    assert!((x[layout.last(3).r] - stride).abs() < 2e-3);
+    // Impulses follow their events: ours after T lands the rear (their event after T, index 3).
+    assert_eq!(x[layout.events[1].impulses[0]..][..2], solution.events[3].impulses[0][..]);
 }

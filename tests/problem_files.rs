@@ -136,16 +136,28 @@ fn variable_scaling_needs_positive_factors_and_user_scaling() {
 
 #[test]
 fn the_authors_problem_files_load_with_their_settings() {
-    use gaitopt::problem::{CostIntegral, FrictionModel, StanceCalfRule};
-    for (file, calf_rule) in [
-        ("pf_2ms.json", StanceCalfRule::EveryStance),
-        ("be_2ms.json", StanceCalfRule::SingleStance),
-        ("bg_2ms.json", StanceCalfRule::SingleStance),
-        ("b2_2ms.json", StanceCalfRule::SingleStance),
-        ("b0_1ms.json", StanceCalfRule::SingleStance),
+    use gaitopt::problem::{ContactFrame, CostIntegral, FrictionModel, LiftOffForce, StanceCalfRule};
+    // The nominal PF and BE libraries' code version (zero force at lift-off, no constant work);
+    // the published code (BG, B2, B0, the shifted BE libraries: free, 1 J per domain).
+    for (file, calf_rule, published) in [
+        ("pf_2ms.json", StanceCalfRule::EveryStance, false),
+        ("be_2ms.json", StanceCalfRule::SingleStance, false),
+        ("be_shifted_2ms.json", StanceCalfRule::SingleStance, true),
+        ("bg_2ms.json", StanceCalfRule::SingleStance, true),
+        ("b2_2ms.json", StanceCalfRule::SingleStance, true),
+        ("b0_1ms.json", StanceCalfRule::SingleStance, true),
     ] {
         let problem = Problem::load(&problems_dir().join("authors_code").join(file)).unwrap();
         let f = &problem.file;
+        assert_eq!(f.friction_frame, ContactFrame::Calf, "{file}");
+        let lift_off = if published { LiftOffForce::Free } else { LiftOffForce::Zero };
+        assert_eq!(f.lift_off_force, lift_off, "{file}");
+        assert_eq!(f.cost_constant_per_domain, if published { 1.0 } else { 0.0 }, "{file}");
+        // FROST's model: each foot's mass at its calf joint (the foot frame is 0.2 m below it).
+        assert_eq!(f.model_changes.len(), 4, "{file}");
+        for change in &f.model_changes {
+            assert!(change.link.ends_with("_foot") && change.com == Some([0.0, 0.0, 0.2]), "{file}: {change:?}");
+        }
         assert_eq!(f.friction_model, FrictionModel::Pyramid, "{file}");
         assert!((f.friction_bound() - 0.6 / 2f64.sqrt()).abs() < 1e-15, "{file}");
         assert_eq!(f.cost_integral, CostIntegral::LeftRiemann, "{file}");
@@ -165,4 +177,70 @@ fn the_shipped_study_files_load_with_their_problems() {
         let study = gaitopt::study::Study::load(&studies.join(file)).unwrap();
         assert_eq!(study.gaits.len(), gaits, "{file}");
     }
+}
+
+#[test]
+fn bad_study_files_name_the_field_and_the_reason() {
+    let problems = problems_dir();
+    let dir = std::env::temp_dir().join(format!("gaitopt-bad-studies-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = serde_json::json!({
+        "gaits": { "BE": problems.join("be_2ms.json") },
+        "variants": { "nominal": [], "f10": [{ "link": "trunk", "com_shift": [0.1, 0.0, 0.0] }] },
+        "speeds": { "from": 1.0, "to": 2.0, "step": 0.5 },
+        "seed_speed": 2.0,
+        "cold_starts": 1,
+        "option_sets": { "shipped": {} },
+        "budget": { "warm": { "max_iterations": 10 }, "cold": { "max_iterations": 10 }, "hang_guard_seconds": 60 }
+    });
+    let shifted = problems.join("authors_code/be_shifted_2ms.json");
+    let cases: [(&str, serde_json::Value, &[&str]); 6] = [
+        (
+            "variant_problems_unknown_gait",
+            serde_json::json!({ "variant_problems": { "BG": { "f10": shifted } } }),
+            &["variant_problems.BG", "no gait `BG`"],
+        ),
+        (
+            "variant_problems_unknown_variant",
+            serde_json::json!({ "variant_problems": { "BE": { "f20": shifted } } }),
+            &["variant_problems.BE.f20", "no variant `f20`"],
+        ),
+        (
+            "variant_problems_other_gait",
+            serde_json::json!({ "variant_problems": { "BE": { "f10": problems.join("bg_2ms.json") } } }),
+            &["variant_problems.BE.f10", "gait `BG`"],
+        ),
+        (
+            "variant_problems_missing_file",
+            serde_json::json!({ "variant_problems": { "BE": { "f10": dir.join("nowhere.json") } } }),
+            &["variant_problems.BE.f10", "cannot read"],
+        ),
+        (
+            "gait_variants_unknown_variant",
+            serde_json::json!({ "gait_variants": { "BE": ["b10"] } }),
+            &["gait_variants.BE", "no variant `b10`"],
+        ),
+        ("seed_off_grid", serde_json::json!({ "seed_speed": 1.7 }), &["seed_speed", "not a speed of the grid"]),
+    ];
+    for (name, change, expected) in cases {
+        let mut study = base.clone();
+        for (key, value) in change.as_object().unwrap() {
+            study[key] = value.clone();
+        }
+        let path = dir.join(format!("{name}.json"));
+        std::fs::write(&path, study.to_string()).unwrap();
+        let message = gaitopt::study::Study::load(&path).err().unwrap_or_else(|| panic!("{name} loads")).to_string();
+        assert!(message.contains(&format!("{name}.json")), "{name}: {message}");
+        for part in expected {
+            assert!(message.contains(part), "{name}: `{message}` lacks `{part}`");
+        }
+    }
+    // The base itself loads, with the override in place where asked.
+    let mut study = base.clone();
+    study["variant_problems"] = serde_json::json!({ "BE": { "f10": shifted } });
+    let path = dir.join("good.json");
+    std::fs::write(&path, study.to_string()).unwrap();
+    let loaded = gaitopt::study::Study::load(&path).unwrap();
+    let sources: Vec<bool> = loaded.gaits.iter().map(|g| g.problem.path.ends_with("be_shifted_2ms.json")).collect();
+    assert_eq!(sources, [false, true]);
 }

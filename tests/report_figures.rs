@@ -230,11 +230,13 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
     // The gap at 2 m/s, ours 0.34 against their 0.48, splits into the measured parts:
     // 0.34 - 0.33 (basin) + 0.33 - 0.27 (problem) + 0.27 - 0.48 (their solve) = -0.14.
     let section = md.split("### BG on trunk centre of mass 100 mm forward (f10)").nth(1).unwrap();
-    let row: Vec<&str> = section.lines().find(|l| l.starts_with("| 2.00 |")).unwrap().split('|').map(str::trim).collect();
+    let row: Vec<&str> =
+        section.lines().find(|l| l.starts_with("| 2.00 |")).unwrap().split('|').map(str::trim).collect();
     assert_eq!(&row[10..14], ["-0.140", "+0.010", "+0.060", "-0.210"], "{row:?}");
     // 3 m/s has no converged re-solve of their problem: named, and its gap not split.
     assert!(section.contains("not at or below their CostValue at 1: 3.00 (no converged re-solve)"), "{section}");
-    let row_3: Vec<&str> = section.lines().find(|l| l.starts_with("| 3.00 |")).unwrap().split('|').map(str::trim).collect();
+    let row_3: Vec<&str> =
+        section.lines().find(|l| l.starts_with("| 3.00 |")).unwrap().split('|').map(str::trim).collect();
     assert_eq!(row_3[10], "-");
     std::fs::remove_dir_all(&dir).ok();
 }

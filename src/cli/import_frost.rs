@@ -21,7 +21,7 @@ pub struct ImportFrostArgs {
     /// shifted libraries).
     #[arg(long, default_value = "models/a1.urdf")]
     pub model: PathBuf,
-    /// Folder for `<speed>.solution.json`, `<speed>.problem.json` and `import.csv`.
+    /// Folder for `<speed>.solution.json`, `<speed>.problem.json`, `import.csv` and (with `--their-problem`) `their_problem_families.csv`, the violation of each family of their problem per speed.
     #[arg(short, long)]
     pub output: PathBuf,
     /// Our exact problem, re-solved from each speed (its speed and model replaced by the row's).
@@ -73,6 +73,12 @@ pub fn run(args: &ImportFrostArgs) -> anyhow::Result<()> {
     let csv = args.output.join("import.csv");
     gaitopt::solution::write_atomically(&csv, table::to_csv(&rows, &args.gait, &args.variant).as_bytes())
         .with_context(|| format!("cannot write {}", csv.display()))?;
+    let families = table::families_to_csv(&rows);
+    if !families.is_empty() {
+        let path = args.output.join("their_problem_families.csv");
+        gaitopt::solution::write_atomically(&path, families.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
     println!("{} speeds imported; table written to {}", rows.len(), csv.display());
     Ok(())
 }

@@ -192,7 +192,8 @@ pub struct Imported {
 
 /// Imports one speed of a library: writes `<dir>/<speed>.problem.json` (their grid, `model`) and
 /// returns the solution, which the caller saves as `<dir>/<speed>.solution.json`; their objective
-/// counts `joules_per_phase` per phase (see [`their_objective`]).
+/// counts `joules_per_phase` per phase (see [`their_objective`]). With `world_x` the stride stays
+/// where FROST put it in the world (where their stance-foot boxes hold it), else it starts at 0.
 pub fn import_entry(
     gait: &FrostGait,
     entry: &LibraryEntry,
@@ -200,6 +201,7 @@ pub fn import_entry(
     model_path: &Path,
     dir: &Path,
     joules_per_phase: f64,
+    world_x: bool,
 ) -> Result<Imported, ImportError> {
     let speed = (entry.velocity * 100.0).round() / 100.0;
     let label = speed_label(speed);
@@ -216,7 +218,7 @@ pub fn import_entry(
     let n = gait.phases.len();
     let phase_of = |d: usize| (gait.first + d) % n;
     // Our stride starts at FROST's phase `first`: the phases before it come a stride later.
-    let x0 = stride.phases[phase_of(0)].x[0][0];
+    let x0 = if world_x { 0.0 } else { stride.phases[phase_of(0)].x[0][0] };
     let shift = |fp: usize| if fp < gait.first { distance(stride) - x0 } else { -x0 };
     let mut x = vec![0.0; layout.len];
     let (mut asymmetry, mut lateral) = (0.0f64, 0.0f64);
@@ -359,15 +361,16 @@ fn group_sum(
     Ok(sum)
 }
 
-/// The largest violation, in the rows' own units, of `problem`'s constraints and variable bounds
-/// at the point of `solution` (read from `solution_path`): its variables placed as a warm start
-/// places them (resampled by phase where the grids differ), the power slacks rebuilt from its
-/// torques and speeds under the problem's rule. Returns the worst family and its value.
-pub fn largest_violation(
+/// The violation, in the rows' own units, of each family of `problem`'s constraints, and of its
+/// variable bounds (last, `variable bounds`), at the point of `solution` (read from
+/// `solution_path`): its variables placed as a warm start places them (resampled by phase where
+/// the grids differ), the power slacks rebuilt from its torques and speeds under the problem's
+/// rule. A relaxed family's rows count only beyond their slack.
+pub fn violations_by_family(
     problem: &Problem,
     solution: &SolutionFile,
     solution_path: &Path,
-) -> Result<(String, f64), ImportError> {
+) -> Result<Vec<(String, f64)>, ImportError> {
     let robot =
         problem.robot().map_err(|e| ImportError::Model { file: problem.file.model.clone(), reason: e.to_string() })?;
     let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
@@ -383,7 +386,7 @@ pub fn largest_violation(
         .map(|(v, (l, u))| (l - v).max(v - u).max(0.0))
         .fold(0.0, f64::max);
     families.push(("variable bounds".into(), bounds));
-    Ok(families.into_iter().fold(("none".into(), 0.0), |worst, f| if f.1 > worst.1 { f } else { worst }))
+    Ok(families)
 }
 
 /// A problem file with another speed and model, written to `path` and loaded.

@@ -53,8 +53,9 @@ pub struct ImportRow {
     pub cost_their_objective: f64,
     /// Their `CostValue` beyond their objective, as work, J.
     pub cost_value_offset: f64,
-    /// The worst family of the authors' problem at the imported point and its violation.
-    pub max_violation_their_problem: Option<(String, f64)>,
+    /// Every family of the authors' problem at the imported point with its violation (see
+    /// [`import::violations_by_family`]; empty without the authors' problem).
+    pub their_problem_families: Vec<(String, f64)>,
     /// Our objective (Simpson's rule on their grid) at the imported point.
     pub cost_exact: f64,
     /// `passed`, or the worst failed check of `verify` against our exact problem on their grid.
@@ -125,6 +126,7 @@ pub fn import_library(
     // counts its constant work.
     let mut gait = library.gait.clone();
     let mut joules_per_phase = 0.0;
+    let mut world_x = false;
     if let Some(problem) = &options.their_problem {
         let names: Vec<&str> = problem.file.gait.domains.iter().map(|d| d.name.as_str()).collect();
         gait.first = gait.cycle_start(&names).ok_or_else(|| {
@@ -135,10 +137,12 @@ pub fn import_library(
             )
         })?;
         joules_per_phase = problem.file.cost_constant_per_domain;
+        world_x = !problem.file.stance_foot_boxes.is_empty();
     }
     let mut rows = Vec::new();
     for entry in entries {
-        let imported = import::import_entry(&gait, entry, &library.file, &model, &options.output, joules_per_phase)?;
+        let imported =
+            import::import_entry(&gait, entry, &library.file, &model, &options.output, joules_per_phase, world_x)?;
         let speed = imported.solution.speed;
         let label = import::speed_label(speed);
         let path = options.output.join(format!("{label}.solution.json"));
@@ -170,7 +174,7 @@ pub fn import_library(
             cost_value: entry.cost_value,
             cost_their_objective: imported.cost_their_objective,
             cost_value_offset: imported.cost_value_offset,
-            max_violation_their_problem: None,
+            their_problem_families: Vec::new(),
             cost_exact: imported.solution.summary.cost_of_transport,
             verify_exact,
             resolved_exact: None,
@@ -181,7 +185,7 @@ pub fn import_library(
         };
         if let Some(template) = &options.their_problem {
             let problem = retarget(template, "their")?;
-            row.max_violation_their_problem = Some(import::largest_violation(&problem, &imported.solution, &path)?);
+            row.their_problem_families = import::violations_by_family(&problem, &imported.solution, &path)?;
             if options.resolve {
                 row.resolved_their_problem = Some(resolve(&problem, "their")?);
             }
@@ -193,6 +197,36 @@ pub fn import_library(
         rows.push(row);
     }
     Ok(rows)
+}
+
+impl ImportRow {
+    /// The worst family of the authors' problem at the imported point and its violation.
+    pub fn worst_family_their_problem(&self) -> Option<(&str, f64)> {
+        let worst = self.their_problem_families.iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
+        Some((worst.0.as_str(), worst.1))
+    }
+}
+
+/// The violation of every family of the authors' problem, one row per speed and one column per
+/// family (the families of the first row, in its order), as CSV; empty without the authors'
+/// problem.
+pub fn families_to_csv(rows: &[ImportRow]) -> String {
+    let Some(first) = rows.iter().find(|r| !r.their_problem_families.is_empty()) else {
+        return String::new();
+    };
+    let names: Vec<&str> = first.their_problem_families.iter().map(|(f, _)| f.as_str()).collect();
+    let mut out = format!("speed,{}\n", names.join(","));
+    for r in rows {
+        out.push_str(&format!("{:.2}", r.speed));
+        for name in &names {
+            match r.their_problem_families.iter().find(|(f, _)| f == name) {
+                Some((_, value)) => out.push_str(&format!(",{value:.3e}")),
+                None => out.push(','),
+            }
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// The table as CSV: the columns of the import, the details behind them, then the gait and the
@@ -217,7 +251,7 @@ pub fn to_csv(rows: &[ImportRow], gait: &str, variant: &str) -> String {
     };
     let status = |r: &Option<Resolved>| r.as_ref().map_or(String::new(), |r| quote(&r.status));
     for r in rows {
-        let (family, violation) = match &r.max_violation_their_problem {
+        let (family, violation) = match r.worst_family_their_problem() {
             Some((family, value)) => (quote(family), format!("{value:.3e}")),
             None => (String::new(), String::new()),
         };

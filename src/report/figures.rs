@@ -263,7 +263,10 @@ impl Figure for Fig3 {
         let (title, body) = root.split_vertically(70);
         title
             .draw_text(
-                &format!("Duty factor, stride time and cost of transport against speed: {}", design_words(&self.design)),
+                &format!(
+                    "Duty factor, stride time and cost of transport against speed: {}",
+                    design_words(&self.design)
+                ),
                 &(FONT, 20).into_text_style(&title),
                 (20, 10),
             )
@@ -279,11 +282,7 @@ impl Figure for Fig3 {
         let mut entries: Vec<(&str, RGBColor, Stroke)> =
             gaits.iter().map(|g| (*g, gait_colour(g), Stroke::Solid)).collect();
         if !self.authors.is_empty() {
-            entries.push((
-                "authors' library of the same design, dashed",
-                RGBColor(60, 60, 60),
-                Stroke::Dashed(8, 5),
-            ));
+            entries.push(("authors' library of the same design, dashed", RGBColor(60, 60, 60), Stroke::Dashed(8, 5)));
         }
         legend_row(&title, (20, 42), 110, &entries)?;
         let panels = body.split_evenly((3, 1));

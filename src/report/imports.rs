@@ -80,7 +80,9 @@ impl ImportTable {
                     return Err(table.error(
                         *n,
                         "gait",
-                        format!("`{gait}` on `{variant}`: the table began with `{g}` on `{v}`; one table holds one library"),
+                        format!(
+                            "`{gait}` on `{variant}`: the table began with `{g}` on `{v}`; one table holds one library"
+                        ),
                     ))
                 }
             }
@@ -121,10 +123,8 @@ impl ImportTable {
                 file: dir.clone(),
                 reason: format!("holds no import.csv and cannot be listed: {e}"),
             })?;
-            let mut found: Vec<PathBuf> = entries
-                .filter_map(|e| e.ok().map(|e| e.path().join("import.csv")))
-                .filter(|f| f.is_file())
-                .collect();
+            let mut found: Vec<PathBuf> =
+                entries.filter_map(|e| e.ok().map(|e| e.path().join("import.csv"))).filter(|f| f.is_file()).collect();
             if found.is_empty() {
                 return Err(ReportError::Input {
                     file: dir.clone(),

@@ -243,11 +243,10 @@ pub fn like_with_like(tables: &[ImportTable], study: &Study) -> String {
 
 /// The claims judged on two studies side by side: the exact problem's and the authors'.
 pub fn claims_side_by_side(exact: &[Claim], authors_problem: &[Claim]) -> String {
-    let mut out = String::from(
-        "| # | the paper says | exact problem | the authors' problem |\n|---|---|---|---|\n",
-    );
+    let mut out = String::from("| # | the paper says | exact problem | the authors' problem |\n|---|---|---|---|\n");
     for c in exact {
-        let theirs = authors_problem.iter().find(|o| o.number == c.number).map_or("no data", |o| verdict_words(o.verdict));
+        let theirs =
+            authors_problem.iter().find(|o| o.number == c.number).map_or("no data", |o| verdict_words(o.verdict));
         let _ = writeln!(out, "| {} | {} | {} | {theirs} |", c.number, c.statement, verdict_words(c.verdict));
     }
     out
@@ -306,10 +305,8 @@ pub fn report(input: &ReportInput, figures: &Figures, claims: &Claims) -> Result
     out.push_str("\n## Figures\n\n");
     figure(&mut out, "Fig. 2: key frames at 3 m/s", &figures.fig2);
     for (design, note) in &figures.fig3 {
-        let title = format!(
-            "Fig. 3: duty factor, stride time and cost of transport against speed, {}",
-            design_words(design)
-        );
+        let title =
+            format!("Fig. 3: duty factor, stride time and cost of transport against speed, {}", design_words(design));
         figure(&mut out, &title, note);
     }
     figure(&mut out, "Fig. 4: joint work at 0.5, 2.0 and 3.5 m/s", &figures.fig4);

@@ -65,6 +65,11 @@ pub struct StudyFile {
     /// Gait name -> the variants it runs on (default: a gait not named here runs on every variant).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub gait_variants: BTreeMap<String, Vec<String>>,
+    /// Gait name -> variant name -> the problem file that gait runs on that variant instead of
+    /// the one in `gaits` (default: none), for a design whose reference was solved with another
+    /// version of a problem (the authors' shifted BE libraries).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub variant_problems: BTreeMap<String, BTreeMap<String, PathBuf>>,
     /// The speed grid.
     pub speeds: SpeedGrid,
     /// The speed every gait's continuation starts from (a grid speed), m/s.
@@ -296,18 +301,43 @@ impl Study {
             seeds.insert(gait.clone(), grid_index(speed, &format!("seed_speeds.{gait}"))?);
         }
         let base = path.parent().unwrap_or(Path::new(""));
-        let mut problems = BTreeMap::new();
-        for (name, problem) in &file.gaits {
+        let read_problem = |at: &str, problem: &Path| {
             let problem_path = base.join(problem);
             let text = std::fs::read_to_string(&problem_path)
-                .map_err(|e| field(&format!("gaits.{name}"), format!("cannot read {}: {e}", problem_path.display())))?;
-            let problem =
-                Problem::from_json(&text, &problem_path).map_err(|e| field(&format!("gaits.{name}"), e.to_string()))?;
-            problems.insert(name.clone(), (problem, text));
+                .map_err(|e| field(at, format!("cannot read {}: {e}", problem_path.display())))?;
+            let problem = Problem::from_json(&text, &problem_path).map_err(|e| field(at, e.to_string()))?;
+            Ok::<_, StudyError>((problem, text))
+        };
+        // (gait, variant) -> its problem; variant "" is the gait's problem in `gaits`.
+        let mut problems = BTreeMap::new();
+        for (name, problem) in &file.gaits {
+            problems.insert((name.clone(), String::new()), read_problem(&format!("gaits.{name}"), problem)?);
+        }
+        let all_variants: Vec<String> = variants.keys().cloned().collect();
+        for (gait, by_variant) in &file.variant_problems {
+            let at = format!("variant_problems.{gait}");
+            if !file.gaits.contains_key(gait) {
+                return Err(field(&at, format!("`gaits` has no gait `{gait}`")));
+            }
+            for (variant, problem) in by_variant {
+                if !all_variants.contains(variant) {
+                    return Err(field(&format!("{at}.{variant}"), format!("`variants` has no variant `{variant}`")));
+                }
+                let loaded = read_problem(&format!("{at}.{variant}"), problem)?;
+                if loaded.0.gait.name != problems[&(gait.clone(), String::new())].0.gait.name {
+                    return Err(field(
+                        &format!("{at}.{variant}"),
+                        format!("its gait `{}` is not the gait of `gaits.{gait}`", loaded.0.gait.name),
+                    ));
+                }
+                problems.insert((gait.clone(), variant.clone()), loaded);
+            }
         }
         let mut gaits = Vec::new();
         for (gait, variant) in runs {
-            let (problem, text) = &problems[&gait];
+            let (problem, text) = problems
+                .get(&(gait.clone(), variant.clone()))
+                .unwrap_or_else(|| &problems[&(gait.clone(), String::new())]);
             let mut problem = problem.clone();
             let own = problem.file.model_changes.len();
             problem.file.model_changes.extend(variants[&variant].iter().cloned());
@@ -407,6 +437,12 @@ mod tests {
             let study = Study::load(&root.join("studies").join(name)).unwrap();
             check_design_study(&study, name);
         }
+        // The authors' shifted BE libraries came from the published code, the nominal one not.
+        let study = Study::load(&root.join("studies/authors_code.json")).unwrap();
+        let lift_off =
+            |folder: &str| study.gaits.iter().find(|g| g.folder == folder).unwrap().problem.file.lift_off_force;
+        assert_eq!(lift_off("BE"), crate::problem::LiftOffForce::Zero);
+        assert_eq!(lift_off("BE.f10"), crate::problem::LiftOffForce::Free);
     }
 
     /// The authors' design studies: five designs of BE, BG, B2 and B0, PF on the nominal robot.
@@ -415,7 +451,8 @@ mod tests {
         assert_eq!(folders.len(), 4 * 5 + 1, "{folders:?}");
         assert!(folders.contains(&"PF") && !folders.contains(&"PF.f10") && folders.contains(&"B0.b20"), "{folders:?}");
         let b20 = study.gaits.iter().find(|g| g.folder == "BG.b20").unwrap();
-        assert_eq!(b20.problem.file.model_changes[0].com_shift, Some([-0.2, 0.0, 0.0]));
+        let variant_change = b20.problem.file.model_changes.last().unwrap();
+        assert_eq!((variant_change.link.as_str(), variant_change.com_shift), ("trunk", Some([-0.2, 0.0, 0.0])));
         let seeds: Vec<(&str, f64)> = study.gaits.iter().map(|g| (g.gait.as_str(), study.speeds[g.seed])).collect();
         assert!(seeds.iter().all(|&(g, v)| v == if g == "B0" { 1.0 } else { 2.0 }), "{seeds:?}");
         assert_eq!((study.speeds.len(), study.speeds[0], study.speeds[49]), (50, 0.1, 5.0), "{name}");

@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
+use crate::problem::ContactFrame;
 use crate::robot::Robot;
 
 /// The world axis of a foot height.
@@ -42,11 +43,13 @@ pub struct ContactVelocity {
     pub robot: Arc<Robot>,
     /// The contact group.
     pub group: usize,
+    /// The frame of the components: the world's, or the calf's (`R_calf^T v`).
+    pub frame: ContactFrame,
 }
 
 impl BlockFunction for ContactVelocity {
     fn key(&self) -> String {
-        format!("contact_velocity(group={})", self.group)
+        format!("contact_velocity(group={}, frame={:?})", self.group, self.frame)
     }
     fn num_inputs(&self) -> usize {
         2 * self.robot.dim()
@@ -54,7 +57,18 @@ impl BlockFunction for ContactVelocity {
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let n = self.robot.dim();
         let vel = self.robot.group_velocity(&x[..n], &x[n..], self.group);
-        out.extend(self.robot.force_axes.iter().map(|&a| vel[a]));
+        match self.frame {
+            ContactFrame::World => out.extend(self.robot.force_axes.iter().map(|&a| vel[a])),
+            ContactFrame::Calf => {
+                let rotation = self.robot.group_body_rotation(&x[..n], self.group);
+                out.extend(
+                    self.robot
+                        .force_axes
+                        .iter()
+                        .map(|&a| (0..3).fold(T::zero(), |sum, b| sum + rotation[b][a] * vel[b])),
+                );
+            }
+        }
     }
 }
 

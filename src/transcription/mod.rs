@@ -21,7 +21,7 @@ use std::sync::Arc;
 use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
-use crate::problem::{CostIntegral, FrictionFrame, ProblemFile, VariableScalingSpec};
+use crate::problem::{ContactFrame, CostIntegral, ProblemFile, VariableScalingSpec};
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
@@ -196,8 +196,8 @@ impl Transcription {
                     for &g in &event.groups {
                         let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
                         b.equal("touch-down guard", &height, run(before.r, n), vec![]);
-                        let velocity = ContactVelocity { robot: robot.clone(), group: g };
                         let tv = &file.touchdown_velocity;
+                        let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: tv.frame };
                         b.constrain(
                             "touch-down velocity",
                             &velocity,
@@ -300,11 +300,11 @@ fn constrain_friction(
     let (n, fd, mu) = (robot.dim(), robot.force_dim(), file.friction_bound());
     let rows = 2 * (fd - 1);
     match file.friction_frame {
-        FrictionFrame::World => {
+        ContactFrame::World => {
             let friction = Friction { dim: fd, mu };
             b.constrain(family, &friction, Layout::run(force, fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
         }
-        FrictionFrame::Calf => {
+        ContactFrame::Calf => {
             let friction = BodyFrameFriction { robot: robot.clone(), group: g, mu };
             let mut inputs = Layout::run(r, n);
             inputs.extend(Layout::run(force, fd));
@@ -327,7 +327,7 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
     let fd = layout.force_dim;
     let (z, pitch) = (map.index_of("z"), map.index_of("pitch"));
     // The world normal component is bounded here; a calf-frame one by its friction row.
-    let world_normal = file.friction_frame == FrictionFrame::World;
+    let world_normal = file.friction_frame == ContactFrame::World;
     for (d, domain) in gait.domains.iter().enumerate() {
         let vars = &layout.domains[d];
         for (k, p) in vars.points.iter().enumerate() {
