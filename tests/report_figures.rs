@@ -89,13 +89,18 @@ fn import_dir(dir: &Path) -> PathBuf {
     let imports = dir.join("imports");
     std::fs::create_dir_all(imports.join("BG.f10")).unwrap();
     let header = "speed,cost_value,cost_their_objective,max_violation_their_problem,cost_exact,verify_exact,\
-                  resolved_exact_cot,resolved_their_problem_cot,max_violation_their_problem_family,gait,variant";
+                  resolved_exact_cot,resolved_their_problem_cot,max_violation_their_problem_family,gait,variant,\
+                  resolved_their_problem_status";
     let rows = [
-        "1.00,0.50,0.50,8.0e-4,0.52,stance foot height 1.2e-2 m,0.36,0.30,collocation,BG,f10",
-        "2.00,0.48,0.48,9.0e-4,0.50,passed,0.33,0.27,dynamics,BG,f10",
-        "3.00,0.55,0.55,,0.57,passed,0.43,,,BG,f10",
+        "1.00,0.50,0.50,8.0e-4,0.52,stance foot height 1.2e-2 m,0.36,0.30,collocation,BG,f10,optimal",
+        "2.00,0.48,0.48,9.0e-4,0.50,passed,0.33,0.27,dynamics,BG,f10,optimal",
+        "3.00,0.55,0.55,,0.57,passed,0.43,,,BG,f10,maximum iterations exceeded",
     ];
     std::fs::write(imports.join("BG.f10/import.csv"), format!("{header}\n{}\n", rows.join("\n"))).unwrap();
+    // The B2 b10 library imported without re-solves: nothing to name.
+    std::fs::create_dir_all(imports.join("B2.b10")).unwrap();
+    let row = "2.00,0.40,0.40,9.0e-4,0.42,passed,,,dynamics,B2,b10,";
+    std::fs::write(imports.join("B2.b10/import.csv"), format!("{header}\n{row}\n")).unwrap();
     imports
 }
 
@@ -238,6 +243,10 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
     let row_3: Vec<&str> =
         section.lines().find(|l| l.starts_with("| 3.00 |")).unwrap().split('|').map(str::trim).collect();
     assert_eq!(row_3[10], "-");
+    // A library imported without re-solves is not said to have failed them.
+    let b2 = md.split("### B2 on trunk centre of mass 100 mm back (b10)").nth(1).unwrap();
+    let b2 = b2.split("\n### ").next().unwrap();
+    assert!(b2.contains("was not re-solved") && !b2.contains("no converged re-solve"), "{b2}");
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -28,6 +28,8 @@ pub struct ImportedSpeed {
     pub resolved_exact: Option<f64>,
     /// Our implementation of their problem re-solved from their solution (when it converged).
     pub resolved_their_problem: Option<f64>,
+    /// Whether that re-solve was run (its status is in the table; `--no-resolve` runs none).
+    pub their_problem_resolve_run: bool,
 }
 
 /// One imported library: a gait on a design.
@@ -41,6 +43,53 @@ pub struct ImportTable {
     pub variant: String,
     /// Its speeds, ascending.
     pub speeds: Vec<ImportedSpeed>,
+    /// From `their_problem_families.csv` beside the table (empty without it): each family of our
+    /// implementation of their problem, its largest violation at their solutions and at how
+    /// many speeds it exceeds [`FAMILY_TOLERANCE`].
+    pub families: Vec<FamilyViolation>,
+}
+
+/// Their relaxation (1e-3) and what their Ipopt leaves (up to 1.3e-3 measured): a family beyond
+/// this at their solution is one our implementation of their problem does not hold.
+pub const FAMILY_TOLERANCE: f64 = 2e-3;
+
+/// One family of the authors' problem over an imported library.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FamilyViolation {
+    /// Family name, e.g. `dynamics`.
+    pub family: String,
+    /// Its largest violation over the speeds, in the rows' units.
+    pub largest: f64,
+    /// The speed of the largest, m/s.
+    pub at_speed: f64,
+    /// Speeds where it exceeds [`FAMILY_TOLERANCE`].
+    pub speeds_beyond: usize,
+}
+
+/// Reads `their_problem_families.csv` (speed, then one column per family).
+fn read_families(file: &Path) -> Result<Vec<FamilyViolation>, ReportError> {
+    let table = Table::read(file, &["speed"])?;
+    let names: Vec<String> = table.columns().iter().filter(|c| *c != "speed").cloned().collect();
+    let mut families: Vec<FamilyViolation> = names
+        .iter()
+        .map(|f| FamilyViolation { family: f.clone(), largest: 0.0, at_speed: f64::NAN, speeds_beyond: 0 })
+        .collect();
+    for (n, fields) in &table.lines {
+        let speed = table.number(*n, fields, "speed")?;
+        for family in &mut families {
+            if table.field(*n, fields, &family.family)?.is_empty() {
+                continue;
+            }
+            let value = table.number(*n, fields, &family.family)?;
+            if value > FAMILY_TOLERANCE {
+                family.speeds_beyond += 1;
+            }
+            if value > family.largest || family.at_speed.is_nan() {
+                (family.largest, family.at_speed) = (value, speed);
+            }
+        }
+    }
+    Ok(families)
 }
 
 /// The columns of `import.csv` the report reads.
@@ -100,13 +149,18 @@ impl ImportTable {
                 violation_their_problem: violation,
                 resolved_exact: optional("resolved_exact_cot")?,
                 resolved_their_problem: optional("resolved_their_problem_cot")?,
+                their_problem_resolve_run: table
+                    .optional_field(*n, fields, "resolved_their_problem_status")?
+                    .is_some_and(|status| !status.is_empty()),
             });
         }
         let Some((gait, variant)) = names else {
             return Err(ReportError::Input { file: file.to_path_buf(), reason: "the table has no rows".into() });
         };
         speeds.sort_by(|a, b| a.speed.total_cmp(&b.speed));
-        Ok(ImportTable { file: file.to_path_buf(), gait, variant, speeds })
+        let families_file = file.with_file_name("their_problem_families.csv");
+        let families = if families_file.is_file() { read_families(&families_file)? } else { Vec::new() };
+        Ok(ImportTable { file: file.to_path_buf(), gait, variant, speeds, families })
     }
 
     /// The tables under each directory: `DIR/import.csv`, or else every `DIR/*/import.csv`;
@@ -214,6 +268,7 @@ mod tests {
             violation_their_problem: None,
             resolved_exact: exact,
             resolved_their_problem: theirs,
+            their_problem_resolve_run: true,
         }
     }
 
@@ -243,6 +298,18 @@ mod tests {
         assert_eq!(tables[0].speeds[0].speed, 0.4);
         assert_eq!(tables[0].at(0.5).unwrap().resolved_exact, Some(0.53));
         assert_eq!(tables[1].speeds[0].violation_their_problem, Some(("collocation".into(), 1e-4)));
+        assert!(tables[0].families.is_empty());
+        // The families beside a table: the largest, where, and how many speeds beyond tolerance.
+        let families = "speed,dynamics,friction\n0.40,3.0e0,0.0e0\n0.50,9.0e0,\n0.60,1.0e-3,1.5e-3\n";
+        std::fs::write(dir.join("PF/their_problem_families.csv"), families).unwrap();
+        let pf = ImportTable::read(&dir.join("PF/import.csv")).unwrap();
+        let summary: Vec<(&str, f64, f64, usize)> =
+            pf.families.iter().map(|f| (f.family.as_str(), f.largest, f.at_speed, f.speeds_beyond)).collect();
+        assert_eq!(summary, [("dynamics", 9.0, 0.5, 2), ("friction", 1.5e-3, 0.6, 0)]);
+        std::fs::write(dir.join("PF/their_problem_families.csv"), "speed,dynamics\n0.40,lots\n").unwrap();
+        let e = ImportTable::read(&dir.join("PF/import.csv")).unwrap_err().to_string();
+        assert!(e.contains("their_problem_families.csv") && e.contains("dynamics"), "{e}");
+        std::fs::remove_file(dir.join("PF/their_problem_families.csv")).unwrap();
         write("mixed", &["2.00,0.48,0.48,0.50,passed,,,,,BG,f10", "2.10,0.48,0.48,0.50,passed,,,,,BG,b10"]);
         let e = ImportTable::read(&dir.join("mixed/import.csv")).unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("one table holds one library"), "{e}");

@@ -103,6 +103,11 @@ impl Table {
         Ok(Table { file: file.to_path_buf(), header, lines })
     }
 
+    /// The header's column names, in order.
+    pub(super) fn columns(&self) -> &[String] {
+        &self.header
+    }
+
     pub(super) fn error(&self, line: usize, column: &str, reason: String) -> ReportError {
         ReportError::Input { file: self.file.clone(), reason: format!("line {line}, column `{column}`: {reason}") }
     }

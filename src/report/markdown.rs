@@ -176,7 +176,7 @@ pub fn like_with_like(tables: &[ImportTable], study: &Study) -> String {
             objective_match = objective_match.max((s.cost_their_objective / s.cost_value - 1.0).abs());
             match s.resolved_their_problem {
                 Some(r) if r > s.cost_value => above.push(format!("{:.2} ({r:.4} > {:.4})", s.speed, s.cost_value)),
-                None => above.push(format!("{:.2} (no converged re-solve)", s.speed)),
+                None if s.their_problem_resolve_run => above.push(format!("{:.2} (no converged re-solve)", s.speed)),
                 _ => {}
             }
             let violation = s
@@ -226,14 +226,50 @@ pub fn like_with_like(tables: &[ImportTable], study: &Study) -> String {
                 mean(|p| p.their_solve),
             );
         }
-        if above.is_empty() {
-            out.push_str(" Under their problem our optimum is at or below their CostValue at every speed.");
+        let departures: Vec<String> = t
+            .families
+            .iter()
+            .filter(|f| f.speeds_beyond > 0)
+            .map(|f| {
+                format!(
+                    "{} (at {} speeds, at most {:.2e}, at {:.2} m/s)",
+                    f.family, f.speeds_beyond, f.largest, f.at_speed
+                )
+            })
+            .collect();
+        let resolved = t.speeds.iter().filter(|s| s.their_problem_resolve_run).count();
+        if resolved == 0 {
+            out.push_str(" Their problem was not re-solved from these solutions (imported with `--no-resolve`).");
+        } else if above.is_empty() {
+            let _ = write!(
+                out,
+                " Under their problem our optimum is at or below their CostValue at every speed re-solved ({resolved})."
+            );
         } else {
             let _ = write!(
                 out,
                 " Under their problem our optimum is not at or below their CostValue at {}: {}.",
                 above.len(),
                 above.join(", ")
+            );
+            if !departures.is_empty() {
+                out.push_str(
+                    " There their solution is not a point of our implementation of their problem (below), so \
+                     our re-solve starts from a point it must first make feasible, and may end above their cost.",
+                );
+            }
+        }
+        if !departures.is_empty() {
+            let _ = write!(
+                out,
+                " Families of our implementation of their problem that their solutions break by more than {:.0e} \
+                 (their relaxation and what their Ipopt leaves): {}. The causes, measured in BENCHMARKS.md: our \
+                 sagittal reduction (the hips' accelerations and the left-right differences are dropped: the dynamics, \
+                 and the pyramid and the landing window on a pair's one force and velocity), rows on accelerations \
+                 where FROST's are on positions (virtual constraints, stance feet), FROST's impact map at lift-off \
+                 (continuity) and its full-model impacts, and boxes on the feet where FROST's hold their anchors.",
+                super::imports::FAMILY_TOLERANCE,
+                departures.join("; ")
             );
         }
         let _ = writeln!(out, "\n\n{table}");
