@@ -80,6 +80,16 @@ fn a_library_that_says_what_the_paper_says_makes_claims_1_to_8_hold() {
 }
 
 #[test]
+fn a_study_without_one_of_the_papers_gaits_judges_no_comparison() {
+    // A cut of the design study holding PF and BE only on this design: the comparisons have no
+    // data (not "does not hold" for want of BG and B2); PF's own claim 5 still holds.
+    let rows: Vec<Row> = paper_like().into_iter().filter(|r| r.gait == "PF" || r.gait == "BE").collect();
+    let v = verdicts(rows);
+    assert_eq!(v[4], Verdict::Holds, "{v:?}");
+    assert!(v.iter().enumerate().all(|(i, &x)| i == 4 || x == Verdict::NoData), "{v:?}");
+}
+
+#[test]
 fn changing_the_numbers_changes_the_verdicts() {
     // PF fails at 0.1 m/s: the study tried it, but no gait is feasible there.
     let mut rows = paper_like();

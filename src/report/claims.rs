@@ -586,7 +586,7 @@ pub fn evaluate(study: &Study) -> Result<Vec<Claim>, ReportError> {
     let (work2, work35) = (work(2.0)?, work(3.5)?);
     let solutions: Vec<(String, Option<std::rc::Rc<SolutionFile>>)> =
         FIG4_GAITS.iter().map(|g| Ok((g.to_string(), study.solution(g, 2.0)?))).collect::<Result<_, ReportError>>()?;
-    Ok(vec![
+    let claims = vec![
         claim1(study),
         claim2(study),
         claim3(study),
@@ -599,5 +599,27 @@ pub fn evaluate(study: &Study) -> Result<Vec<Claim>, ReportError> {
         claim10(&work35),
         claim11(&solutions),
         claim12(&solutions),
-    ])
+    ];
+    // The paper compares its four gaits: a study without one of them (a cut of the design study
+    // on other designs) cannot judge a comparison, only PF's own claim 5.
+    let missing: Vec<&str> = FIG4_GAITS
+        .iter()
+        .chain(["PF"].iter())
+        .copied()
+        .filter(|g| !study.library.rows.iter().any(|r| r.gait == *g))
+        .collect();
+    if missing.is_empty() {
+        return Ok(claims);
+    }
+    Ok(claims
+        .into_iter()
+        .map(|c| {
+            if c.number == 5 {
+                return c;
+            }
+            let mut checks = vec![check(format!("the study has no {} on this design", missing.join(", ")), None, true)];
+            checks.extend(c.checks);
+            claim(c.number, c.statement, checks)
+        })
+        .collect())
 }

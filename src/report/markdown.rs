@@ -255,7 +255,10 @@ pub fn like_with_like(tables: &[ImportTable], study: &Study) -> String {
             if !departures.is_empty() {
                 out.push_str(
                     " There their solution is not a point of our implementation of their problem (below), so \
-                     our re-solve starts from a point it must first make feasible, and may end above their cost.",
+                     our re-solve starts from a point it must first make feasible, and may end above their cost; and their \
+                     cost turns on what the 1e-3 relaxation admits, which their rows (the full model, on positions) and \
+                     ours (reduced, on accelerations) measure differently (BENCHMARKS.md: relaxed to 3e-3 instead, the \
+                     same re-solves of B2 b10 cost 28-29 % less).",
                 );
             }
         }
