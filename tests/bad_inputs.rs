@@ -163,6 +163,11 @@ fn bad_problem_files_name_the_field_and_the_limit() {
         ("unknown_friction_frame", Box::new(|p| p["friction_frame"] = json!("foot")), &["friction_frame", "foot"]),
         ("unknown_lift_off_force", Box::new(|p| p["lift_off_force"] = json!("small")), &["lift_off_force", "small"]),
         (
+            "unknown_touchdown_frame",
+            Box::new(|p| p["touchdown_velocity"]["frame"] = json!("foot")),
+            &["touchdown_velocity.frame", "foot"],
+        ),
+        (
             "negative_cost_constant",
             Box::new(|p| p["cost_constant_per_domain"] = json!(-1.0)),
             &["cost_constant_per_domain", "joules"],
