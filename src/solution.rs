@@ -221,8 +221,9 @@ pub fn check_writable(path: &Path) -> std::io::Result<()> {
     std::fs::remove_file(&probe)
 }
 
-/// Writes `bytes` to a temporary file in the folder of `path`, flushes it to disk, then renames
-/// it over `path`: a reader sees the old file or the new one, never a part of one.
+/// Writes `bytes` to a temporary file in the folder of `path`, flushes it to disk, renames it
+/// over `path` and flushes the folder: a reader sees the old file or the new one, never a part
+/// of one, and the rename survives a power cut. gaitopt's one way of writing a file.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     use std::io::Write;
     let temporary = temporary_beside(path);
@@ -235,7 +236,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     if written.is_err() {
         let _ = std::fs::remove_file(&temporary);
     }
-    written
+    written?;
+    let folder = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    std::fs::File::open(folder)?.sync_all()
 }
 
 /// A temporary name in the folder of `path`: `.<name>.<pid>.tmp`.
@@ -249,6 +252,19 @@ fn slice(x: &[f64], start: usize, n: usize) -> Vec<f64> {
 }
 
 impl SolutionFile {
+    /// Where this solution's problem file is, the one rule every reader follows: its `problem`
+    /// path as written (absolute, or relative to the working folder) if that is a file, else
+    /// relative to the folder of the solution file (`solution_path`) or of one of its parents;
+    /// `None` when none is a file.
+    pub fn problem_file(&self, solution_path: &Path) -> Option<PathBuf> {
+        let written = &self.problem;
+        let mut candidates = vec![written.clone()];
+        if written.is_relative() {
+            candidates.extend(solution_path.ancestors().skip(1).map(|dir| dir.join(written)));
+        }
+        candidates.into_iter().find(|c| c.is_file())
+    }
+
     /// Reads a solution file and checks that its parts agree with each other (vector lengths,
     /// counts, durations); numbers that are not finite cannot be in JSON and fail to parse.
     pub fn load(path: &Path) -> Result<SolutionFile, SolutionError> {

@@ -17,8 +17,6 @@
 mod physics;
 mod report;
 
-use std::path::PathBuf;
-
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -856,17 +854,4 @@ fn outside(v: f64, [lo, hi]: [f64; 2]) -> f64 {
 
 fn inf_norm(v: &[f64]) -> f64 {
     v.iter().map(|x| x.abs()).fold(0.0, f64::max)
-}
-
-/// Where a solution's problem file is: as written if it exists (relative to the current
-/// folder), else relative to the solution file's folder.
-pub fn problem_path(solution: &SolutionFile, solution_path: &std::path::Path) -> PathBuf {
-    if solution.problem.is_absolute() || solution.problem.exists() {
-        return solution.problem.clone();
-    }
-    solution_path
-        .parent()
-        .map(|dir| dir.join(&solution.problem))
-        .filter(|p| p.exists())
-        .unwrap_or_else(|| solution.problem.clone())
 }

@@ -439,6 +439,14 @@ fn a_solution_whose_cycle_starts_elsewhere_warm_starts_the_rotated_cycle() {
     let solution = gaitopt::solution::SolutionFile::load(&path).unwrap();
     let names: Vec<&str> = solution.domains.iter().map(|d| d.name.as_str()).collect();
     assert_eq!(names, ["R", "A", "F", "T"]);
+    // Its problem, named relative to its folder, is found from there and from a folder below
+    // (the one rule of every reader), and not when it is gone.
+    assert_eq!(solution.problem, Path::new("2.00.problem.json"));
+    assert_eq!(solution.problem_file(&path), Some(dir.join("2.00.problem.json")));
+    assert_eq!(solution.problem_file(&dir.join("deeper/copy.solution.json")), Some(dir.join("2.00.problem.json")));
+    let mut elsewhere = solution.clone();
+    elsewhere.problem = "nowhere.problem.json".into();
+    assert_eq!(elsewhere.problem_file(&path), None);
 
     let ours =
         gaitopt::problem::Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/bg_2ms.json")).unwrap();

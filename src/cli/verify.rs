@@ -28,7 +28,8 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<bool> {
             .with_context(|| format!("{}: cannot write the report there", out.display()))?;
     }
     let solution = SolutionFile::load(&args.solution)?;
-    let problem = Problem::load(&verify::problem_path(&solution, &args.solution))?;
+    let problem_file = solution.problem_file(&args.solution).unwrap_or_else(|| solution.problem.clone());
+    let problem = Problem::load(&problem_file)?;
     let report = verify::verify_against(&solution, &problem, &Tolerances::default())
         .with_context(|| format!("cannot verify {}", args.solution.display()))?;
     let mut stdout = std::io::stdout().lock();

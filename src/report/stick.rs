@@ -48,19 +48,10 @@ pub struct Pose {
     pub legs: Vec<Leg>,
 }
 
-/// The problem a solution was solved from: its `problem` path as written (absolute or relative
-/// to the working directory), else relative to the solution's folder or one of its parents.
+/// The problem a solution was solved from, found by [`SolutionFile::problem_file`].
 pub fn problem_of(solution_path: &Path, solution: &SolutionFile) -> Result<Problem, ReportError> {
     let written = &solution.problem;
-    let mut candidates = vec![written.clone()];
-    if written.is_relative() {
-        let mut dir = solution_path.parent();
-        while let Some(d) = dir {
-            candidates.push(d.join(written));
-            dir = d.parent();
-        }
-    }
-    let Some(found) = candidates.iter().find(|c| c.is_file()) else {
+    let Some(found) = solution.problem_file(solution_path) else {
         return Err(ReportError::Input {
             file: solution_path.to_path_buf(),
             reason: format!(
@@ -69,7 +60,7 @@ pub fn problem_of(solution_path: &Path, solution: &SolutionFile) -> Result<Probl
             ),
         });
     };
-    Problem::load(found).map_err(|e| ReportError::Input { file: found.clone(), reason: e.to_string() })
+    Problem::load(&found).map_err(|e| ReportError::Input { file: found.clone(), reason: e.to_string() })
 }
 
 /// What it takes to draw a solution: the robot and the frames of each group's first leg.

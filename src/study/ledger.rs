@@ -132,14 +132,9 @@ fn io_error(file: &Path, e: impl std::fmt::Display) -> StudyError {
     StudyError::Io { file: file.to_path_buf(), reason: e.to_string() }
 }
 
-/// Writes `bytes` to `path` atomically (`solution::write_atomically`: a temporary file beside it,
-/// flushed to disk, renamed over `path`), then flushes the folder so that the rename survives a
-/// power cut.
+/// [`crate::solution::write_atomically`] with the study's error, naming the file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    crate::solution::write_atomically(path, bytes)
-        .and_then(|()| std::fs::File::open(dir)?.sync_all())
-        .map_err(|e| io_error(path, format!("cannot write: {e}")))
+    crate::solution::write_atomically(path, bytes).map_err(|e| io_error(path, format!("cannot write: {e}")))
 }
 
 /// Points `link` at the same file as `target` atomically (a hard link renamed into place; a copy
