@@ -506,6 +506,7 @@ pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRec
             gait: gait.gait.clone(),
             variant: gait.variant.clone(),
             joints: lifter.joints().to_vec(),
+            groups: lifter.groups(),
             feasible_range: feasible_range(&results, g, gait.seed).map(|(lo, hi)| [study.speeds[lo], study.speeds[hi]]),
             points: Vec::new(),
         };
