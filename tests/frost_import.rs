@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gaitopt::frost::library::{Library, Stride};
+use gaitopt::frost::library::{FrostLibrary, Stride};
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/authors").join(name)
@@ -47,7 +47,7 @@ fn unpacking_sol_reproduces_frosts_own_parse_on_the_nominal_libraries() {
     for (file, gait, speeds) in
         [("PF_GaitLibrary.mat", "PF", 47), ("BE_GaitLibrary.mat", "BE", 32), ("B0_GaitLibrary.mat", "B0", 15)]
     {
-        let library = Library::read(&data(file), gait).unwrap();
+        let library = FrostLibrary::read(&data(file), gait).unwrap();
         assert_eq!(library.entries.len(), speeds, "{file}");
         for entry in &library.entries {
             let recorded = entry.recorded.as_ref().unwrap_or_else(|| panic!("{file} {}: no gait", entry.field));
@@ -83,13 +83,13 @@ fn their_objective_recomputed_from_the_trajectory_is_their_cost_value() {
     // The left Riemann sum of sum_k |u_k qdot_k| dt over m g times the distance, at every speed.
     let weight = a1("a1Default.urdf").total_mass() * model::GRAVITY;
     for (file, gait) in [("PF_GaitLibrary.mat", "PF"), ("BE_GaitLibrary.mat", "BE")] {
-        let library = Library::read(&data(file), gait).unwrap();
+        let library = FrostLibrary::read(&data(file), gait).unwrap();
         for entry in &library.entries {
             let ratio = their_objective(&entry.stride, weight, 0.0) / entry.cost_value;
             assert!((ratio - 1.0).abs() < 5e-3, "{file} {} at {} m/s: ratio {ratio}", entry.field, entry.velocity);
         }
     }
-    let pf = Library::read(&data("PF_GaitLibrary.mat"), "PF").unwrap();
+    let pf = FrostLibrary::read(&data("PF_GaitLibrary.mat"), "PF").unwrap();
     let slow = pf.entries.iter().find(|e| (e.velocity - 0.5).abs() < 1e-9).unwrap();
     assert!((their_objective(&slow.stride, weight, 0.0) - 0.4617).abs() < 1e-4);
 }
@@ -104,7 +104,7 @@ fn the_other_libraries_cost_values_hold_four_joules_more() {
         ("GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf"),
     ] {
         let weight = a1(urdf).total_mass() * model::GRAVITY;
-        let library = Library::read(&data(file), gait).unwrap();
+        let library = FrostLibrary::read(&data(file), gait).unwrap();
         for entry in &library.entries {
             let offset = cost_value_offset(&entry.stride, weight, entry.cost_value);
             assert!((offset - 4.0).abs() < 1e-5, "{file} {}: {offset} J", entry.field);
@@ -129,7 +129,7 @@ fn stance_feet_are_on_the_ground_in_our_models_kinematics() {
         let model = a1(urdf);
         let order = coordinate_order(&model).unwrap();
         let frost = FrostGait::named(gait).unwrap();
-        let library = Library::read(&data(file), gait).unwrap();
+        let library = FrostLibrary::read(&data(file), gait).unwrap();
         let (mut first, mut any) = (0.0f64, 0.0f64);
         for entry in &library.entries {
             for (spec, phase) in frost.phases.iter().zip(&entry.stride.phases) {
@@ -172,7 +172,7 @@ fn forces_taken_from_the_calf_frames_balance_the_equations_of_motion() {
     let order = coordinate_order(&model).unwrap();
     for (file, gait, speed) in [("PF_GaitLibrary.mat", "PF", 0.5), ("BE_GaitLibrary.mat", "BE", 2.0)] {
         let frost = FrostGait::named(gait).unwrap();
-        let library = Library::read(&data(file), gait).unwrap();
+        let library = FrostLibrary::read(&data(file), gait).unwrap();
         let entry = library.entries.iter().find(|e| (e.velocity - speed).abs() < 1e-6).unwrap();
         let (mut with_rotation, mut world) = (0.0f64, 0.0f64);
         for (spec, phase) in frost.phases.iter().zip(&entry.stride.phases) {

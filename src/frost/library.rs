@@ -279,9 +279,10 @@ pub struct LibraryEntry {
     pub recorded: Option<Stride>,
 }
 
-/// A gait library.
+/// One of the authors' gait libraries: a FROST (MATLAB) `.mat` file of one gait's solutions
+/// over speed (not the controller's [`crate::library::GaitLibrary`]).
 #[derive(Clone, Debug)]
-pub struct Library {
+pub struct FrostLibrary {
     /// The MAT file.
     pub file: PathBuf,
     /// The gait.
@@ -290,16 +291,16 @@ pub struct Library {
     pub entries: Vec<LibraryEntry>,
 }
 
-impl Library {
+impl FrostLibrary {
     /// Reads a library of gait `gait` (PF, BE, BG, B2, B0): one variable holding a struct with a
     /// field `V`, a cell array of structs with `Velocity`, `CostValue`, `sol` and optionally `gait`.
-    pub fn read(path: &Path, gait: &str) -> Result<Library, LibraryError> {
+    pub fn read(path: &Path, gait: &str) -> Result<FrostLibrary, LibraryError> {
         let gait = FrostGait::named(gait)?;
         Self::from_mat(&MatFile::read(path)?, gait)
     }
 
-    /// The library of gait `gait` held by a MAT file already read (see [`Library::read`]).
-    pub fn from_mat(mat: &MatFile, gait: FrostGait) -> Result<Library, LibraryError> {
+    /// The library of gait `gait` held by a MAT file already read (see [`FrostLibrary::read`]).
+    pub fn from_mat(mat: &MatFile, gait: FrostGait) -> Result<FrostLibrary, LibraryError> {
         let path = mat.path.as_path();
         let field = |field: String, reason: String| LibraryError::Field { file: path.to_path_buf(), field, reason };
         let (name, top) = match &mat.variables[..] {
@@ -355,7 +356,7 @@ impl Library {
             };
             entries.push(LibraryEntry { field: at, velocity, cost_value, stride, recorded });
         }
-        Ok(Library { file: path.to_path_buf(), gait, entries })
+        Ok(FrostLibrary { file: path.to_path_buf(), gait, entries })
     }
 }
 
@@ -509,14 +510,14 @@ mod tests {
     fn a_speed_without_its_fields_or_with_a_short_sol_is_named() {
         let pf = || FrostGait::named("PF").unwrap();
         let mat = one_speed(vec![("Velocity", number(0.5)), ("sol", number(1.0))]);
-        let err = Library::from_mat(&mat, pf()).unwrap_err().to_string();
+        let err = FrostLibrary::from_mat(&mat, pf()).unwrap_err().to_string();
         assert!(err.starts_with("lib.mat: field `PF.V{1}.CostValue`: missing"), "{err}");
         let mat = one_speed(vec![("Velocity", number(0.5)), ("CostValue", number(0.4)), ("sol", number(1.0))]);
-        let err = Library::from_mat(&mat, pf()).unwrap_err().to_string();
+        let err = FrostLibrary::from_mat(&mat, pf()).unwrap_err().to_string();
         assert!(err.starts_with("lib.mat: field `PF.V{1}.sol`: has 1 entries; gait PF"), "{err}");
         let text = Value::Char { dims: vec![1, 2], text: "hi".into() };
         let mat = one_speed(vec![("Velocity", text), ("CostValue", number(0.4)), ("sol", number(1.0))]);
-        let err = Library::from_mat(&mat, pf()).unwrap_err().to_string();
+        let err = FrostLibrary::from_mat(&mat, pf()).unwrap_err().to_string();
         assert!(err.contains("`PF.V{1}.Velocity`: is a 1x2 char array, expected a numeric array"), "{err}");
     }
 

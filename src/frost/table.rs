@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use super::import::{self, ImportError};
-use super::library::{Library, LibraryEntry, LibraryError};
+use super::library::{FrostLibrary, LibraryEntry, LibraryError};
 use crate::problem::Problem;
 use crate::verify::{self, Tolerances};
 
@@ -104,7 +104,7 @@ pub fn import_library(
     options: &ImportOptions,
     mut progress: impl FnMut(&ImportRow),
 ) -> Result<Vec<ImportRow>, TableError> {
-    let library = Library::read(&options.library, &options.gait)?;
+    let library = FrostLibrary::read(&options.library, &options.gait)?;
     let file_error = |file: &Path, reason: String| TableError::File { file: file.to_path_buf(), reason };
     let model = std::fs::canonicalize(&options.model)
         .map_err(|e| file_error(&options.model, format!("the model cannot be found: {e}")))?;
