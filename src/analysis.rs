@@ -2,61 +2,14 @@
 //! leg's stance and swing; the whole body's angular momentum about its centre of mass on the
 //! pitch axis, split into the torso and each leg pair; and the kinetic energy the impacts take.
 //!
-//! It reads a solution and the robot; it changes neither.
-
-use serde::{Deserialize, Serialize};
+//! It reads a solution and the robot; it changes neither. The numbers' types ([`Analysis`]) are
+//! part of the solution file, in [`crate::solution`].
 
 use crate::gait::{EventKind, Gait};
 use crate::model;
 use crate::robot::Robot;
-use crate::solution::SolutionFile;
+use crate::solution::{Analysis, DomainMomentum, JointWork, SolutionFile};
 use crate::transcription::objective::simpson_weight;
-
-/// Work of one joint over the stride, summed over the motors it drives, J.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct JointWork {
-    /// The joint (reduced coordinate) name.
-    pub joint: String,
-    /// Positive work while its leg is on the ground.
-    pub stance_positive: f64,
-    /// Negative work while its leg is on the ground (a negative number).
-    pub stance_negative: f64,
-    /// Positive work while its leg swings.
-    pub swing_positive: f64,
-    /// Negative work while its leg swings (a negative number).
-    pub swing_negative: f64,
-}
-
-/// Angular momentum about the centre of mass, pitch (y) axis, N m s, at every point of a domain.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DomainMomentum {
-    /// Domain name.
-    pub domain: String,
-    /// Time of each point, s.
-    pub t: Vec<f64>,
-    /// The whole body.
-    pub total: Vec<f64>,
-    /// The torso (the root body).
-    pub torso: Vec<f64>,
-    /// Each contact group's legs, in group order.
-    pub groups: Vec<Vec<f64>>,
-}
-
-/// The analysis of a solution.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Analysis {
-    /// Per joint.
-    pub joint_work: Vec<JointWork>,
-    /// Net work of all motors over the stride, J.
-    pub net_work: f64,
-    /// Kinetic energy lost in each touch-down's impact, J (positive when lost).
-    pub impact_losses: Vec<f64>,
-    /// Per domain.
-    pub angular_momentum: Vec<DomainMomentum>,
-}
 
 /// Analyses a solution of `gait` on `robot`.
 pub fn analyze(robot: &Robot, gait: &Gait, solution: &SolutionFile) -> Analysis {

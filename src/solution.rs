@@ -6,7 +6,6 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::Analysis;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::CentralIterate;
 use crate::robot::Robot;
@@ -32,7 +31,8 @@ pub struct SolutionFile {
     pub stopped: Option<Stop>,
     /// Numbers a reader wants first.
     pub summary: Summary,
-    /// Joint work, impact losses and angular momentum (absent in files of older versions).
+    /// Joint work, impact losses and angular momentum (absent in files of older versions), as
+    /// [`crate::analysis::analyze`] finds them.
     #[serde(default)]
     pub analysis: Analysis,
     /// Names of the problem coordinates.
@@ -636,4 +636,50 @@ fn resample_point(old: &DomainSolution, s: f64, p: &PointVars, x: &mut [f64]) {
     for (k, &f) in p.forces.iter().enumerate() {
         mix(&a.forces[k], &b.forces[k], f, x);
     }
+}
+
+/// Work of one joint over the stride, summed over the motors it drives, J.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointWork {
+    /// The joint (reduced coordinate) name.
+    pub joint: String,
+    /// Positive work while its leg is on the ground.
+    pub stance_positive: f64,
+    /// Negative work while its leg is on the ground (a negative number).
+    pub stance_negative: f64,
+    /// Positive work while its leg swings.
+    pub swing_positive: f64,
+    /// Negative work while its leg swings (a negative number).
+    pub swing_negative: f64,
+}
+
+/// Angular momentum about the centre of mass, pitch (y) axis, N m s, at every point of a domain.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainMomentum {
+    /// Domain name.
+    pub domain: String,
+    /// Time of each point, s.
+    pub t: Vec<f64>,
+    /// The whole body.
+    pub total: Vec<f64>,
+    /// The torso (the root body).
+    pub torso: Vec<f64>,
+    /// Each contact group's legs, in group order.
+    pub groups: Vec<Vec<f64>>,
+}
+
+/// The analysis of a solution.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Analysis {
+    /// Per joint.
+    pub joint_work: Vec<JointWork>,
+    /// Net work of all motors over the stride, J.
+    pub net_work: f64,
+    /// Kinetic energy lost in each touch-down's impact, J (positive when lost).
+    pub impact_losses: Vec<f64>,
+    /// Per domain.
+    pub angular_momentum: Vec<DomainMomentum>,
 }

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use crate::analysis;
+use crate::gait::duty_factors;
 use crate::guess::{self, HeuristicGuess};
 use crate::ipopt::{IpoptError, IterationInfo, LinearSolver, Nlp, Solver};
 use crate::problem::{self, InitialGuessSpec, LinearSolverSpec, Problem};
@@ -327,11 +328,7 @@ pub fn summarize(transcription: &Transcription, solution: &SolutionFile, objecti
     let gait = &transcription.gait;
     let durations: Vec<f64> = solution.domains.iter().map(|d| d.duration).collect();
     let stride: f64 = durations.iter().sum();
-    let duty: Vec<f64> = (0..gait.groups.len())
-        .map(|g| {
-            gait.domains.iter().zip(&durations).filter(|(d, _)| d.in_stance(g)).map(|(_, t)| t).sum::<f64>() / stride
-        })
-        .collect();
+    let (duty, mean_duty) = duty_factors(&durations, gait.groups.len(), |d, g| gait.domains[d].in_stance(g));
     let mut g = vec![0.0; transcription.assembler.num_constraints()];
     transcription.assembler.constraints(x, &mut g);
     let mut violations = transcription.assembler.violations(&g);
@@ -361,7 +358,7 @@ pub fn summarize(transcription: &Transcription, solution: &SolutionFile, objecti
         cost_of_transport: objective,
         stride_time: stride,
         domain_durations: durations,
-        mean_duty_factor: duty.iter().sum::<f64>() / duty.len() as f64,
+        mean_duty_factor: mean_duty,
         duty_factor: duty,
         max_violation,
         violations,

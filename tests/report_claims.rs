@@ -3,11 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
-use gaitopt::analysis::{Analysis, DomainMomentum, JointWork};
 use gaitopt::report::claims::{evaluate, Claim, Verdict};
-use gaitopt::report::library::{Library, Row};
+use gaitopt::report::library::{LibraryTable, Row};
 use gaitopt::report::Study;
-use gaitopt::solution::{DomainSolution, EventSolution, PointSolution, RawSolution, SolutionFile, Summary};
+use gaitopt::solution::{
+    Analysis, DomainMomentum, DomainSolution, EventSolution, JointWork, PointSolution, RawSolution, SolutionFile,
+    Summary,
+};
 
 fn speeds(from: f64, to: f64) -> Vec<f64> {
     let n = ((to - from) / 0.1).round() as usize;
@@ -62,7 +64,7 @@ fn paper_like() -> Vec<Row> {
 }
 
 fn verdicts(rows: Vec<Row>) -> Vec<Verdict> {
-    let claims = evaluate(&Study::from_library(Library::from_rows(rows, "nominal"))).unwrap();
+    let claims = evaluate(&Study::from_library(LibraryTable::from_rows(rows, "nominal"))).unwrap();
     claims.iter().map(|c| c.verdict).collect()
 }
 
@@ -240,7 +242,7 @@ fn study_with_solutions(
             edit(&mut rows, gait, speed, |r| r.solution = Some(file.clone()));
         }
     }
-    Study::from_library(Library::from_rows(rows, "nominal"))
+    Study::from_library(LibraryTable::from_rows(rows, "nominal"))
 }
 
 fn claims_9_to_12(study: &Study) -> Vec<Claim> {

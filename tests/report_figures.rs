@@ -76,7 +76,17 @@ fn study_dir(name: &str) -> PathBuf {
         csv.push_str(&format!("BG,f10,{v:.2},true,{},0.3,0.45,50,3,0,1.0,{rel}\n", F10_COT[k]));
     }
     std::fs::write(dir.join("library.csv"), csv).unwrap();
-    std::fs::write(dir.join("study.json"), r#"{"gaits": {}, "reference_library": "authors_gaitlib.csv"}"#).unwrap();
+    // The study file as a study writes it (the report reads only `reference_library`).
+    let study = serde_json::json!({
+        "gaits": { "BG": "bg_2ms.json" },
+        "speeds": { "from": 1.0, "to": 3.0, "step": 0.5 },
+        "seed_speed": 2.0,
+        "cold_starts": 1,
+        "option_sets": { "shipped": {} },
+        "budget": { "warm": { "max_iterations": 100 }, "cold": { "max_iterations": 200 }, "hang_guard_seconds": 60 },
+        "reference_library": "authors_gaitlib.csv"
+    });
+    std::fs::write(dir.join("study.json"), study.to_string()).unwrap();
     dir
 }
 

@@ -11,8 +11,8 @@ use std::process::{Command, Output};
 use std::time::{Duration, Instant, SystemTime};
 
 use gaitopt::library::GaitLibrary;
-use gaitopt::report::library::split_csv_line;
 use gaitopt::solution::SolutionFile;
+use gaitopt::study::table::split_line;
 use gaitopt::transcription::bezier;
 
 const EXE: &str = env!("CARGO_BIN_EXE_gaitopt");
@@ -90,12 +90,10 @@ fn library_rows(dir: &Path) -> Vec<String> {
 /// The lines of a CSV file of the study as fields, without the named columns.
 fn rows_without(file: &Path, columns: &[&str]) -> Vec<Vec<String>> {
     let text = std::fs::read_to_string(file).unwrap();
-    let header = split_csv_line(text.lines().next().unwrap());
+    let header = split_line(text.lines().next().unwrap());
     let dropped: Vec<usize> = columns.iter().map(|c| header.iter().position(|h| h == c).unwrap()).collect();
     text.lines()
-        .map(|l| {
-            split_csv_line(l).into_iter().enumerate().filter(|(i, _)| !dropped.contains(i)).map(|(_, f)| f).collect()
-        })
+        .map(|l| split_line(l).into_iter().enumerate().filter(|(i, _)| !dropped.contains(i)).map(|(_, f)| f).collect())
         .collect()
 }
 
@@ -412,7 +410,7 @@ fn a_study_runs_every_gait_on_its_variants_in_folders_and_rows_of_their_own() {
 
     // The report reads one design at a time and counts the others.
     let dirs = std::slice::from_ref(&out);
-    let table = gaitopt::report::library::Library::load(dirs, "nominal").unwrap();
+    let table = gaitopt::report::library::LibraryTable::load(dirs, "nominal").unwrap();
     assert_eq!(table.rows.len(), 1);
     assert_eq!(table.rows[0].variant, "nominal");
     assert!((table.rows[0].cost_of_transport - c0).abs() < 1e-6);
@@ -449,8 +447,8 @@ fn a_slowed_down_study_gives_the_same_library() {
     // It was slowed: by 10 ms per iteration at least (nine tenths of it, for the clock's grain).
     let column = |file: &Path, name: &str| -> Vec<f64> {
         let text = std::fs::read_to_string(file).unwrap();
-        let i = split_csv_line(text.lines().next().unwrap()).iter().position(|h| h == name).unwrap();
-        text.lines().skip(1).map(|l| split_csv_line(l)[i].parse().unwrap()).collect()
+        let i = split_line(text.lines().next().unwrap()).iter().position(|h| h == name).unwrap();
+        text.lines().skip(1).map(|l| split_line(l)[i].parse().unwrap()).collect()
     };
     let iterations: f64 = column(&fast.join("starts.csv"), "iterations").iter().sum();
     let (fast_wall, slow_wall): (f64, f64) = (

@@ -44,6 +44,18 @@ impl Domain {
     }
 }
 
+/// The duty factor of each of `groups` contact groups (its stance time over the stride) and
+/// their mean over the groups, the authors' definition: `durations[d]` is domain `d`'s duration,
+/// `in_stance(d, g)` whether group `g` stands in it. A group that never stands counts 0.
+pub fn duty_factors(durations: &[f64], groups: usize, in_stance: impl Fn(usize, usize) -> bool) -> (Vec<f64>, f64) {
+    let stride: f64 = durations.iter().sum();
+    let each: Vec<f64> = (0..groups)
+        .map(|g| (0..durations.len()).filter(|&d| in_stance(d, g)).map(|d| durations[d]).sum::<f64>() / stride)
+        .collect();
+    let mean = each.iter().sum::<f64>() / groups as f64;
+    (each, mean)
+}
+
 /// What happens between two consecutive domains.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EventKind {

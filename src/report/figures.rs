@@ -12,6 +12,7 @@ use plotters::prelude::*;
 
 use super::library::{AuthorsLibrary, GAIT_ORDER, PAPER_GAITS};
 use super::{ReportError, Study};
+use crate::gait::duty_factors;
 use crate::solution::SolutionFile;
 use crate::study::spec::NOMINAL;
 
@@ -151,25 +152,6 @@ fn runs(points: &[(f64, f64)], failed: &[f64]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-/// Each contact group's duty factor, averaged: the share of the stride its domains have it in stance.
-pub fn mean_duty_factor(durations: &[f64], stance: &[Vec<String>]) -> Option<f64> {
-    if durations.len() != stance.len() {
-        return None;
-    }
-    let stride: f64 = durations.iter().sum();
-    let mut groups: Vec<&String> = stance.iter().flatten().collect();
-    groups.sort();
-    groups.dedup();
-    if groups.is_empty() || stride <= 0.0 {
-        return None;
-    }
-    let total: f64 = groups
-        .iter()
-        .map(|g| durations.iter().zip(stance).filter(|(_, s)| s.contains(g)).map(|(d, _)| d).sum::<f64>())
-        .sum();
-    Some(total / (groups.len() as f64 * stride))
-}
-
 /// One gait's curve in Fig. 3.
 #[derive(Clone, Debug, Default)]
 pub struct SpeedSeries {
@@ -202,8 +184,8 @@ pub fn authors_series(study: &Study, authors: &AuthorsLibrary) -> Result<Vec<Spe
     let mut out = Vec::new();
     for gait in GAIT_ORDER {
         let mut series = SpeedSeries { gait: gait.to_string(), ..SpeedSeries::default() };
-        let stance = match study.library.converged(gait).iter().find(|r| r.solution.is_some()) {
-            Some(row) => study.solution(gait, row.speed)?.map(|s| stance_sets(&s)),
+        let ours = match study.library.converged(gait).iter().find(|r| r.solution.is_some()) {
+            Some(row) => study.solution(gait, row.speed)?,
             None => None,
         };
         for speed in authors.speeds(gait, design) {
@@ -212,8 +194,9 @@ pub fn authors_series(study: &Study, authors: &AuthorsLibrary) -> Result<Vec<Spe
             if let Some(t) = p.stride_time {
                 series.stride.push((speed, t));
             }
-            if let Some(d) = stance.as_ref().and_then(|s| mean_duty_factor(&p.durations, s)) {
-                series.duty.push((speed, d));
+            if let Some(s) = ours.as_ref().filter(|s| s.domains.len() == p.durations.len()) {
+                let stands = |d: usize, g: usize| s.domains[d].stance.contains(&s.groups[g]);
+                series.duty.push((speed, duty_factors(&p.durations, s.groups.len(), stands).1));
             }
         }
         if !series.cot.is_empty() {
@@ -221,11 +204,6 @@ pub fn authors_series(study: &Study, authors: &AuthorsLibrary) -> Result<Vec<Spe
         }
     }
     Ok(out)
-}
-
-/// The stance groups of each domain of a solution.
-pub fn stance_sets(solution: &SolutionFile) -> Vec<Vec<String>> {
-    solution.domains.iter().map(|d| d.stance.clone()).collect()
 }
 
 /// Our curves of Fig. 3, one per gait of the library.
@@ -416,7 +394,7 @@ pub fn leg_joint_work(solution: &SolutionFile, joint: &str, legs_per_pair: usize
 /// Legs per contact group of a solution's problem: the sagittal map copies each pair's right leg
 /// to its left, so every A1 pair has two.
 pub fn legs_per_pair(solution_path: &Path, solution: &SolutionFile) -> Result<usize, ReportError> {
-    let problem = super::stick::problem_of(solution_path, solution)?;
+    let problem = super::problem_of(solution_path, solution)?;
     let legs: Vec<usize> = problem.file.contact_groups.iter().map(|g| g.legs.len()).collect();
     match legs.first() {
         Some(&n) if legs.iter().all(|&l| l == n) => Ok(n),

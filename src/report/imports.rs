@@ -4,9 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use super::library::{same_speed, Table, GAIT_ORDER};
+use super::library::{same_speed, GAIT_ORDER};
 use super::ReportError;
 use crate::study::spec::NOMINAL;
+use crate::study::table::Table;
 
 /// One speed of an imported authors' library.
 #[derive(Clone, Debug, PartialEq)]
@@ -117,7 +118,7 @@ impl ImportTable {
             let optional = |column: &str| -> Result<Option<f64>, ReportError> {
                 match table.field(*n, fields, column)? {
                     "" => Ok(None),
-                    _ => table.number(*n, fields, column).map(Some),
+                    _ => Ok(Some(table.number(*n, fields, column)?)),
                 }
             };
             let gait = table.field(*n, fields, "gait")?.to_string();
@@ -126,13 +127,15 @@ impl ImportTable {
                 None => names = Some((gait, variant)),
                 Some(first) if *first == (gait.clone(), variant.clone()) => {}
                 Some((g, v)) => {
-                    return Err(table.error(
-                        *n,
-                        "gait",
-                        format!(
+                    return Err(table
+                        .error(
+                            *n,
+                            "gait",
+                            format!(
                             "`{gait}` on `{variant}`: the table began with `{g}` on `{v}`; one table holds one library"
                         ),
-                    ))
+                        )
+                        .into())
                 }
             }
             let violation = optional("max_violation_their_problem")?

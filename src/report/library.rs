@@ -1,11 +1,12 @@
-//! The numbers a report reads: the study's gait library (`DIR/library.csv`, one or several shards)
-//! and the authors' published library (their CSV, kept in `studies/`).
+//! The numbers a report reads: the study's table of results (`DIR/library.csv`, one or several
+//! shards, read as [`LibraryRow`]s) and the authors' published library (their CSV, kept in
+//! `studies/`).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use super::ReportError;
-use crate::study::spec::NOMINAL;
+use crate::study::table::{LibraryRow, Table, TableError};
 
 /// The paper's gaits in the order its figures and tables use.
 pub const PAPER_GAITS: [&str; 4] = ["PF", "BE", "BG", "B2"];
@@ -21,7 +22,8 @@ pub fn same_speed(a: f64, b: f64) -> bool {
     (a - b).abs() < SPEED_TOLERANCE
 }
 
-/// One gait at one speed of a study.
+/// One gait at one speed of a study, as the report uses it (a [`LibraryRow`] with its numbers
+/// NaN when empty and its solution resolved against the study directory).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     /// Gait name, e.g. `BG`.
@@ -42,11 +44,11 @@ pub struct Row {
     pub solution: Option<PathBuf>,
 }
 
-/// One design's rows of a study (variant `nominal`, the unchanged robot, or another), merged
-/// over its shards: per gait and speed, the converged row of lowest cost. Rows of the other
+/// The study's `library.csv` as a report reads it: one design's rows (variant `nominal`, the
+/// unchanged robot, or another), merged over its shards: per gait and speed, the converged row of lowest cost. Rows of the other
 /// designs are only counted: a library never mixes designs.
 #[derive(Clone, Debug, Default)]
-pub struct Library {
+pub struct LibraryTable {
     /// The design (study variant) the rows are of, e.g. `nominal` or `f10`.
     pub variant: String,
     /// Every row of the design, sorted by gait then speed; a gait and speed appear once.
@@ -55,100 +57,9 @@ pub struct Library {
     pub other_variants: BTreeMap<String, usize>,
 }
 
-/// Splits one CSV line into fields (double quotes group a field and `""` is a quote).
-pub fn split_csv_line(line: &str) -> Vec<String> {
-    let mut fields = vec![String::new()];
-    let mut quoted = false;
-    let mut chars = line.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '"' if quoted && chars.peek() == Some(&'"') => {
-                chars.next();
-                fields.last_mut().expect("fields start non-empty").push('"');
-            }
-            '"' => quoted = !quoted,
-            ',' if !quoted => fields.push(String::new()),
-            _ => fields.last_mut().expect("fields start non-empty").push(c),
-        }
-    }
-    fields
-}
-
-/// A CSV file's rows as maps from its header's names to the fields.
-pub(super) struct Table {
-    file: PathBuf,
-    header: Vec<String>,
-    /// Line number (from 1) and fields of each row.
-    pub(super) lines: Vec<(usize, Vec<String>)>,
-}
-
-impl Table {
-    pub(super) fn read(file: &Path, required: &[&str]) -> Result<Table, ReportError> {
-        let text = std::fs::read_to_string(file)
-            .map_err(|e| ReportError::Input { file: file.to_path_buf(), reason: format!("cannot read: {e}") })?;
-        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
-        let header: Vec<String> = match lines.next() {
-            Some((_, h)) => split_csv_line(h).into_iter().map(|s| s.trim().to_string()).collect(),
-            None => return Err(ReportError::Input { file: file.to_path_buf(), reason: "the file is empty".into() }),
-        };
-        for name in required {
-            if !header.iter().any(|h| h == name) {
-                return Err(ReportError::Input {
-                    file: file.to_path_buf(),
-                    reason: format!("the header has no column `{name}` (it needs {})", required.join(",")),
-                });
-            }
-        }
-        let lines = lines.map(|(n, l)| (n + 1, split_csv_line(l))).collect();
-        Ok(Table { file: file.to_path_buf(), header, lines })
-    }
-
-    /// The header's column names, in order.
-    pub(super) fn columns(&self) -> &[String] {
-        &self.header
-    }
-
-    pub(super) fn error(&self, line: usize, column: &str, reason: String) -> ReportError {
-        ReportError::Input { file: self.file.clone(), reason: format!("line {line}, column `{column}`: {reason}") }
-    }
-
-    pub(super) fn field<'a>(&self, line: usize, fields: &'a [String], column: &str) -> Result<&'a str, ReportError> {
-        self.optional_field(line, fields, column).map(|f| f.expect("required columns were checked"))
-    }
-
-    /// A column the file may lack (`None` then).
-    pub(super) fn optional_field<'a>(
-        &self,
-        line: usize,
-        fields: &'a [String],
-        column: &str,
-    ) -> Result<Option<&'a str>, ReportError> {
-        let Some(i) = self.header.iter().position(|h| h == column) else { return Ok(None) };
-        let field = fields.get(i).map(|s| s.trim());
-        field.map(Some).ok_or_else(|| self.error(line, column, "the line is too short".into()))
-    }
-
-    pub(super) fn number(&self, line: usize, fields: &[String], column: &str) -> Result<f64, ReportError> {
-        let text = self.field(line, fields, column)?;
-        text.parse::<f64>().map_err(|_| self.error(line, column, format!("`{text}` is not a number")))
-    }
-
-    pub(super) fn boolean(&self, line: usize, fields: &[String], column: &str) -> Result<bool, ReportError> {
-        match self.field(line, fields, column)? {
-            "true" => Ok(true),
-            "false" => Ok(false),
-            other => Err(self.error(line, column, format!("`{other}` is neither true nor false"))),
-        }
-    }
-}
-
-/// The columns of `library.csv` the report reads.
-const LIBRARY_COLUMNS: [&str; 7] =
-    ["gait", "speed", "converged", "cost_of_transport", "stride_time", "duty_factor", "solution"];
-
-impl Library {
+impl LibraryTable {
     /// Reads `library.csv` of each study directory and merges the rows of design `variant`.
-    pub fn load(dirs: &[PathBuf], variant: &str) -> Result<Library, ReportError> {
+    pub fn load(dirs: &[PathBuf], variant: &str) -> Result<LibraryTable, ReportError> {
         Ok(Self::from_rows(Self::read_all(dirs)?, variant))
     }
 
@@ -163,36 +74,25 @@ impl Library {
 
     /// Reads one `library.csv` (every variant's rows); solution paths resolve against `dir`.
     pub fn read_csv(file: &Path, dir: &Path) -> Result<Vec<Row>, ReportError> {
-        let table = Table::read(file, &LIBRARY_COLUMNS)?;
-        let mut rows = Vec::new();
-        for (n, fields) in &table.lines {
-            let converged = table.boolean(*n, fields, "converged")?;
-            let number = |column: &str| -> Result<f64, ReportError> {
-                // A speed that did not converge may leave its numbers empty.
-                if !converged && column != "speed" && table.field(*n, fields, column)?.is_empty() {
-                    return Ok(f64::NAN);
-                }
-                table.number(*n, fields, column)
-            };
-            let solution = table.field(*n, fields, "solution")?;
-            rows.push(Row {
-                gait: table.field(*n, fields, "gait")?.to_string(),
-                // Tables of earlier versions have no variant column: the nominal robot's.
-                variant: table.optional_field(*n, fields, "variant")?.unwrap_or(NOMINAL).to_string(),
-                speed: number("speed")?,
-                converged,
-                cost_of_transport: number("cost_of_transport")?,
-                stride_time: number("stride_time")?,
-                duty_factor: number("duty_factor")?,
-                solution: (!solution.is_empty()).then(|| dir.join(solution)),
-            });
-        }
-        Ok(rows)
+        let rows = LibraryRow::read_csv(file)?;
+        Ok(rows
+            .into_iter()
+            .map(|row| Row {
+                cost_of_transport: row.cost_of_transport.unwrap_or(f64::NAN),
+                stride_time: row.stride_time.unwrap_or(f64::NAN),
+                duty_factor: row.duty_factor.unwrap_or(f64::NAN),
+                solution: row.solution.map(|s| dir.join(s)),
+                gait: row.gait,
+                variant: row.variant,
+                speed: row.speed,
+                converged: row.converged,
+            })
+            .collect())
     }
 
     /// Merges the rows of one design (`variant`): per gait and speed a converged row beats a
     /// failed one, a lower cost a higher; the other designs' rows are counted.
-    pub fn from_rows(rows: Vec<Row>, variant: &str) -> Library {
+    pub fn from_rows(rows: Vec<Row>, variant: &str) -> LibraryTable {
         let mut best: BTreeMap<(String, i64), Row> = BTreeMap::new();
         let mut other_variants = BTreeMap::new();
         for row in rows {
@@ -212,7 +112,7 @@ impl Library {
                 best.insert(key, row);
             }
         }
-        Library { variant: variant.to_string(), rows: best.into_values().collect(), other_variants }
+        LibraryTable { variant: variant.to_string(), rows: best.into_values().collect(), other_variants }
     }
 
     /// The gaits of the library: the paper's first, in its order, then B0, then any other.
@@ -299,7 +199,7 @@ impl AuthorsLibrary {
                 .map(|d| {
                     d.parse::<f64>().map_err(|_| table.error(*n, "domain_durations", format!("`{d}` is not a number")))
                 })
-                .collect::<Result<Vec<f64>, _>>()?;
+                .collect::<Result<Vec<f64>, TableError>>()?;
             rows.push(AuthorsRow {
                 gait: table.field(*n, fields, "gait")?.to_string(),
                 variant: table.field(*n, fields, "variant")?.to_string(),
@@ -337,6 +237,7 @@ impl AuthorsLibrary {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::study::spec::NOMINAL;
 
     #[test]
     fn a_library_keeps_one_designs_rows_and_counts_the_others() {
@@ -349,7 +250,7 @@ mod tests {
             format!("gait,{columns}\nPF,2.00,true,0.3,0.3,0.4,PF/2.00.solution.json\n"),
         )
         .unwrap();
-        let old = Library::from_rows(Library::read_csv(&dir.join("old.csv"), &dir).unwrap(), NOMINAL);
+        let old = LibraryTable::from_rows(LibraryTable::read_csv(&dir.join("old.csv"), &dir).unwrap(), NOMINAL);
         assert_eq!((old.rows.len(), old.rows[0].variant.as_str()), (1, NOMINAL));
         assert!(old.other_variants.is_empty());
         // A table with variants: the f10 row, cheaper, must not stand in for the nominal one.
@@ -361,13 +262,13 @@ mod tests {
             ),
         )
         .unwrap();
-        let rows = Library::read_csv(&dir.join("new.csv"), &dir).unwrap();
-        let new = Library::from_rows(rows.clone(), NOMINAL);
+        let rows = LibraryTable::read_csv(&dir.join("new.csv"), &dir).unwrap();
+        let new = LibraryTable::from_rows(rows.clone(), NOMINAL);
         assert_eq!(new.rows.len(), 1);
         assert_eq!(new.at("PF", 2.0).unwrap().cost_of_transport, 0.3);
         assert_eq!(new.other_variants.get("f10"), Some(&1));
         // The f10 design's library holds its own row only.
-        let f10 = Library::from_rows(rows, "f10");
+        let f10 = LibraryTable::from_rows(rows, "f10");
         assert_eq!((f10.variant.as_str(), f10.rows.len()), ("f10", 1));
         assert_eq!(f10.at("PF", 2.0).unwrap().cost_of_transport, 0.2);
         assert_eq!(f10.other_variants.get(NOMINAL), Some(&1));

@@ -7,7 +7,7 @@ use std::fmt::Write;
 use super::claims::{Claim, Claims, Verdict};
 use super::figures::{design_words, FigureNote, Figures};
 use super::imports::{GapSplit, ImportTable};
-use super::library::{AuthorsLibrary, Library};
+use super::library::{AuthorsLibrary, LibraryTable};
 use super::{ReportError, ReportInput, Study};
 
 /// The speeds of the summary table's COT columns, m/s.
@@ -37,7 +37,7 @@ fn cell(value: Option<f64>, digits: usize) -> String {
 
 /// The summary table: per gait its feasible range, speeds that failed inside it, the least COT
 /// and its speed, and the COT at [`SUMMARY_SPEEDS`].
-pub fn summary_table(library: &Library) -> String {
+pub fn summary_table(library: &LibraryTable) -> String {
     let mut out = String::from(
         "| gait | feasible range (m/s) | converged / tried | failed inside the range | min COT | at (m/s) |",
     );
@@ -76,7 +76,7 @@ pub fn summary_table(library: &Library) -> String {
 
 /// The comparison with the authors' library of the same design (`library.variant`) at every
 /// speed both have, one table per gait, and a line per gait with the mean difference.
-pub fn authors_comparison(library: &Library, authors: &AuthorsLibrary) -> String {
+pub fn authors_comparison(library: &LibraryTable, authors: &AuthorsLibrary) -> String {
     let mut out = String::new();
     let design = library.variant.as_str();
     for gait in library.gaits() {

@@ -18,9 +18,11 @@ pub mod stick;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::problem::Problem;
 use crate::solution::SolutionFile;
-use crate::study::spec::NOMINAL;
-use library::{AuthorsLibrary, Library};
+use crate::study::spec::{StudyError, StudyFile, NOMINAL};
+use crate::study::table::TableError;
+use library::{AuthorsLibrary, LibraryTable};
 
 /// A report that could not be made.
 #[derive(Debug, thiserror::Error)]
@@ -33,6 +35,9 @@ pub enum ReportError {
         /// What is wrong.
         reason: String,
     },
+    /// A study file could not be read.
+    #[error(transparent)]
+    StudyFile(#[from] StudyError),
     /// An output could not be written or drawn.
     #[error("{file}: cannot write: {reason}")]
     Output {
@@ -43,6 +48,27 @@ pub enum ReportError {
     },
 }
 
+/// The problem a solution was solved from, found by [`SolutionFile::problem_file`].
+pub fn problem_of(solution_path: &Path, solution: &SolutionFile) -> Result<Problem, ReportError> {
+    let written = &solution.problem;
+    let Some(found) = solution.problem_file(solution_path) else {
+        return Err(ReportError::Input {
+            file: solution_path.to_path_buf(),
+            reason: format!(
+                "its problem file `{}` is neither found as written nor next to the solution or in its parent folders",
+                written.display()
+            ),
+        });
+    };
+    Problem::load(&found).map_err(|e| ReportError::Input { file: found.clone(), reason: e.to_string() })
+}
+
+impl From<TableError> for ReportError {
+    fn from(e: TableError) -> ReportError {
+        ReportError::Input { file: e.file, reason: e.reason }
+    }
+}
+
 /// One design of a study as the report sees it: its merged library and its kept solutions,
 /// loaded on demand.
 pub struct Study {
@@ -50,7 +76,7 @@ pub struct Study {
     pub dirs: Vec<PathBuf>,
     /// The merged library of this design (the nominal robot's unless [`Study::design`] chose
     /// another).
-    pub library: Library,
+    pub library: LibraryTable,
     /// The study file's `reference_library` as written, if any.
     pub reference_library: Option<PathBuf>,
     /// Every design's rows, as read.
@@ -62,36 +88,23 @@ impl Study {
     /// Reads the shards of one study: every `DIR/library.csv` (the nominal robot's rows make
     /// [`Study::library`]), and the first `DIR/study.json` that names a reference library.
     pub fn load(dirs: &[PathBuf]) -> Result<Study, ReportError> {
-        let rows = Library::read_all(dirs)?;
-        let library = Library::from_rows(rows.clone(), NOMINAL);
+        let rows = LibraryTable::read_all(dirs)?;
+        let library = LibraryTable::from_rows(rows.clone(), NOMINAL);
         let mut reference_library = None;
         for dir in dirs {
             let file = dir.join("study.json");
             if !file.exists() {
                 continue;
             }
-            let text = std::fs::read_to_string(&file)
-                .map_err(|e| ReportError::Input { file: file.clone(), reason: format!("cannot read: {e}") })?;
-            let json: serde_json::Value = serde_json::from_str(&text)
-                .map_err(|e| ReportError::Input { file: file.clone(), reason: format!("not JSON: {e}") })?;
-            match json.get("reference_library") {
-                None | Some(serde_json::Value::Null) => {}
-                Some(serde_json::Value::String(s)) => {
-                    reference_library.get_or_insert_with(|| PathBuf::from(s));
-                }
-                Some(_) => {
-                    return Err(ReportError::Input {
-                        file,
-                        reason: "field `reference_library`: expected a path (a string)".into(),
-                    })
-                }
+            if let Some(reference) = StudyFile::read(&file)?.reference_library {
+                reference_library.get_or_insert(reference);
             }
         }
         Ok(Study { dirs: dirs.to_vec(), library, reference_library, rows, solutions: Default::default() })
     }
 
     /// A study made of rows alone (no directory, no solutions), e.g. for tests of the claims.
-    pub fn from_library(library: Library) -> Study {
+    pub fn from_library(library: LibraryTable) -> Study {
         let rows = library.rows.clone();
         Study { dirs: Vec::new(), library, reference_library: None, rows, solutions: Default::default() }
     }
@@ -109,7 +122,7 @@ impl Study {
     pub fn design(&self, variant: &str) -> Study {
         Study {
             dirs: self.dirs.clone(),
-            library: Library::from_rows(self.rows.clone(), variant),
+            library: LibraryTable::from_rows(self.rows.clone(), variant),
             reference_library: self.reference_library.clone(),
             rows: self.rows.clone(),
             solutions: Default::default(),

@@ -8,7 +8,6 @@ use super::figures::{gait_colour_hex, FigureNote};
 use super::library::PAPER_GAITS;
 use super::{ReportError, Study};
 use crate::model::frame_position;
-use crate::problem::Problem;
 use crate::robot::Robot;
 use crate::solution::{PointSolution, SolutionFile};
 
@@ -48,21 +47,6 @@ pub struct Pose {
     pub legs: Vec<Leg>,
 }
 
-/// The problem a solution was solved from, found by [`SolutionFile::problem_file`].
-pub fn problem_of(solution_path: &Path, solution: &SolutionFile) -> Result<Problem, ReportError> {
-    let written = &solution.problem;
-    let Some(found) = solution.problem_file(solution_path) else {
-        return Err(ReportError::Input {
-            file: solution_path.to_path_buf(),
-            reason: format!(
-                "its problem file `{}` is neither found as written nor next to the solution or in its parent folders",
-                written.display()
-            ),
-        });
-    };
-    Problem::load(&found).map_err(|e| ReportError::Input { file: found.clone(), reason: e.to_string() })
-}
-
 /// What it takes to draw a solution: the robot and the frames of each group's first leg.
 pub struct StickModel {
     robot: Robot,
@@ -75,7 +59,7 @@ pub struct StickModel {
 impl StickModel {
     /// Builds the model of a solution's problem.
     pub fn of(solution_path: &Path, solution: &SolutionFile) -> Result<StickModel, ReportError> {
-        let problem = problem_of(solution_path, solution)?;
+        let problem = super::problem_of(solution_path, solution)?;
         let file = problem.path.clone();
         let bad = |reason: String| ReportError::Input { file: file.clone(), reason };
         let robot = problem.robot().map_err(|e| bad(e.to_string()))?;

@@ -25,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use super::plan::{best, fnv1a, Outcome, Plan, Shard, StartId, StartKind};
 use super::spec::{folder_name, speed_label, Study, StudyError, NOMINAL};
+use super::table::LibraryRow;
 use crate::library::{GaitEntry, GaitLibrary, Lifter};
 use crate::problem::InitialGuessSpec;
 use crate::solution::SolutionFile;
@@ -467,30 +468,29 @@ pub fn write_tables(dir: &Path, study: &Study, done: &HashMap<StartId, StartReco
     }
     write_atomic(&dir.join("starts.csv"), starts.as_bytes())?;
     let results = results(done);
-    let mut library = String::from(
-        "gait,variant,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution,in_feasible_range,intervals\n",
-    );
+    let mut library = LibraryRow::header();
     for r in &results {
         let range = feasible_range(&results, r.gait, study.gaits[r.gait].seed);
-        let inside = range.is_some_and(|(lo, hi)| (lo..=hi).contains(&r.speed));
         let gait = &study.gaits[r.gait];
         let speed = study.speeds[r.speed];
         let b = r.best.as_ref();
-        library.push_str(&format!(
-            "{},{},{speed:.2},{},{},{},{},{},{},{},{:.3},{},{inside},{}\n",
-            gait.gait,
-            gait.variant,
-            b.is_some(),
-            csv_number(b.and_then(|b| b.cost_of_transport)),
-            csv_number(b.and_then(|b| b.stride_time)),
-            csv_number(b.and_then(|b| b.duty_factor)),
-            b.map(|b| b.iterations.to_string()).unwrap_or_default(),
-            r.starts,
-            b.map(|b| b.start.clone()).unwrap_or_default(),
-            r.wall_s,
-            if b.is_some() { Names::kept(&gait.folder, speed) } else { String::new() },
-            b.map(|b| intervals_label(&b.intervals)).unwrap_or_default(),
-        ));
+        let row = LibraryRow {
+            gait: gait.gait.clone(),
+            variant: gait.variant.clone(),
+            speed,
+            converged: b.is_some(),
+            cost_of_transport: b.and_then(|b| b.cost_of_transport),
+            stride_time: b.and_then(|b| b.stride_time),
+            duty_factor: b.and_then(|b| b.duty_factor),
+            iterations: b.map(|b| b.iterations),
+            starts: Some(r.starts),
+            best_start: b.map(|b| b.start.clone()),
+            wall_s: Some(r.wall_s),
+            solution: b.map(|_| Names::kept(&gait.folder, speed)),
+            in_feasible_range: Some(range.is_some_and(|(lo, hi)| (lo..=hi).contains(&r.speed))),
+            intervals: b.map(|b| b.intervals.clone()).unwrap_or_default(),
+        };
+        library.push_str(&row.to_line());
     }
     write_atomic(&dir.join("library.csv"), library.as_bytes())
 }

@@ -5,6 +5,7 @@
 //! - [`plan`]: which starts, from what, in which order (continuation outward from the seed speed
 //!   and back, cold starts, shards);
 //! - [`ledger`]: the study directory, what is finished, the tables and the library, atomic files;
+//! - [`table`]: the row of `library.csv` (written here, read by the report) and a CSV reader;
 //! - [`worker`]: the child processes, one per start.
 //!
 //! A start is one `solve::solve` and one `verify::verify_against`; the study never reaches into
@@ -15,6 +16,7 @@
 pub mod ledger;
 pub mod plan;
 pub mod spec;
+pub mod table;
 pub mod worker;
 
 use std::collections::HashMap;

@@ -207,7 +207,26 @@ fn usable_name(name: &str) -> bool {
     !name.is_empty() && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
 }
 
+fn read_text(path: &Path) -> Result<String, StudyError> {
+    std::fs::read_to_string(path).map_err(|e| StudyError::Read { file: path.to_path_buf(), reason: e.to_string() })
+}
+
 impl StudyFile {
+    /// Reads a study file as written (its fields typed, nothing it names loaded or checked).
+    pub fn read(path: &Path) -> Result<StudyFile, StudyError> {
+        Self::parse(&read_text(path)?, path)
+    }
+
+    /// Parses the text of a study file (`path` names it in errors).
+    pub fn parse(text: &str, path: &Path) -> Result<StudyFile, StudyError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| StudyError::Field {
+            file: path.to_path_buf(),
+            field: e.path().to_string(),
+            reason: e.inner().to_string(),
+        })
+    }
+
     /// Every (gait, variant) the study runs, gaits by name, each one's `nominal` variant first
     /// and then the others by name; `Err((field, reason))` for a variant or gait that is not there.
     pub fn runs(&self) -> Result<Vec<(String, String)>, (String, String)> {
@@ -250,13 +269,10 @@ pub fn speed_label(speed: f64) -> String {
 impl Study {
     /// Reads and validates a study file and the problem files it names.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
-        let read = |reason: String| StudyError::Read { file: path.to_path_buf(), reason };
-        let text = std::fs::read_to_string(path).map_err(|e| read(e.to_string()))?;
+        let text = read_text(path)?;
+        let file = StudyFile::parse(&text, path)?;
         let field =
             |field: &str, reason: String| StudyError::Field { file: path.to_path_buf(), field: field.into(), reason };
-        let de = &mut serde_json::Deserializer::from_str(&text);
-        let file: StudyFile =
-            serde_path_to_error::deserialize(de).map_err(|e| field(&e.path().to_string(), e.inner().to_string()))?;
         if file.gaits.is_empty() {
             return Err(field("gaits", "names no gait".into()));
         }
