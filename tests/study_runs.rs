@@ -294,6 +294,14 @@ fn two_shards_merge_into_the_whole_grid_and_the_library_keeps_each_speeds_best_s
             }
         }
     }
+    // A controller evaluates the merged library between its speeds (tests/gait_library.rs checks
+    // the references themselves).
+    assert_eq!(pf.groups, ["front", "rear"]);
+    let evaluator = library.evaluator("PF", "nominal").unwrap();
+    let mut reference = evaluator.reference();
+    evaluator.evaluate(2.04, 0.05, &mut reference).unwrap();
+    assert!(reference.positions.iter().chain(&reference.torques).all(|v| v.is_finite()));
+    assert!(evaluator.evaluate(2.2, 0.05, &mut reference).is_err());
     std::fs::remove_dir_all(&dir).ok();
 }
 
