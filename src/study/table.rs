@@ -319,6 +319,18 @@ mod tests {
     }
 
     #[test]
+    fn the_shipped_tables_read_and_write_back_byte_for_byte() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        for table in ["results/paper", "results/authors/like_code", "results/authors/like_exact"] {
+            let file = root.join(table).join("library.csv");
+            let rows = LibraryRow::read_csv(&file).unwrap();
+            assert!(rows.len() > 10, "{table}: {} rows", rows.len());
+            let written: String = LibraryRow::header() + &rows.iter().map(LibraryRow::to_line).collect::<String>();
+            assert_eq!(written, std::fs::read_to_string(&file).unwrap(), "{table}");
+        }
+    }
+
+    #[test]
     fn a_malformed_field_is_named_by_line_and_column() {
         let dir = std::env::temp_dir().join(format!("gaitopt-library-row-bad-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
