@@ -452,18 +452,19 @@ fn a_slowed_down_study_gives_the_same_library() {
     assert_eq!(library_rows(&slow), library_rows(&fast));
     let timing = ["wall_s", "cpu_s"];
     assert_eq!(rows_without(&slow.join("starts.csv"), &timing), rows_without(&fast.join("starts.csv"), &timing));
-    // It was slowed: by 10 ms per iteration at least (nine tenths of it, for the clock's grain).
+    // It was slowed: every start of the slow run took at least 10 ms per iteration (nine tenths
+    // of it, for the clock's grain). A lower bound that load on the machine cannot break, whereas
+    // the fast run, on a quiet machine, takes a few ms per iteration.
     let column = |file: &Path, name: &str| -> Vec<f64> {
         let text = std::fs::read_to_string(file).unwrap();
         let i = split_line(text.lines().next().unwrap()).iter().position(|h| h == name).unwrap();
         text.lines().skip(1).map(|l| split_line(l)[i].parse().unwrap()).collect()
     };
-    let iterations: f64 = column(&fast.join("starts.csv"), "iterations").iter().sum();
-    let (fast_wall, slow_wall): (f64, f64) = (
-        column(&fast.join("starts.csv"), "wall_s").iter().sum(),
-        column(&slow.join("starts.csv"), "wall_s").iter().sum(),
-    );
-    assert!(slow_wall > fast_wall + 0.009 * iterations, "{slow_wall} s vs {fast_wall} s over {iterations} iterations");
+    let iterations = column(&slow.join("starts.csv"), "iterations");
+    let walls = column(&slow.join("starts.csv"), "wall_s");
+    for (it, wall) in iterations.iter().zip(&walls) {
+        assert!(*wall >= 0.009 * it, "a slowed start took {wall} s over {it} iterations");
+    }
     // And no start met the hang guard.
     let starts = std::fs::read_to_string(slow.join("starts.csv")).unwrap();
     assert!(starts.lines().skip(1).all(|l| l.ends_with(",false")), "{starts}");
