@@ -1,7 +1,9 @@
 //! Build script: finds Debian's Ipopt 3.11 through pkg-config, compiles the small C++ shim under
 //! `ffi/` with `cc`, and runs bindgen over `ffi/ipopt_shim.h` (Ipopt's C interface plus the shim)
-//! into `$OUT_DIR/ipopt_bindings.rs`, which only `src/ipopt/sys.rs` includes; and bindgen over
-//! MUMPS's C interface into `$OUT_DIR/mumps_bindings.rs` for `benches/kkt.rs` alone.
+//! into `$OUT_DIR/ipopt_bindings.rs`, which only `src/ipopt/sys.rs` includes. With the feature
+//! `mumps-bench` only, bindgen also runs over MUMPS's C interface into
+//! `$OUT_DIR/mumps_bindings.rs` for `benches/kkt.rs` (MUMPS ships no pkg-config file: its
+//! sequential headers are looked for in `GAITOPT_MUMPS_INCLUDE`, else Debian's folder).
 //!
 //! Only `-lipopt` is linked: Debian's shared libipopt brings MUMPS, LAPACK, BLAS and gfortran
 //! with it, whereas the full `pkg-config --libs ipopt` line needs BLAS/LAPACK development links
@@ -63,17 +65,39 @@ fn main() {
         .write_to_file(out.join("ipopt_bindings.rs"))
         .expect("could not write the Ipopt bindings into OUT_DIR");
 
-    // benches/kkt.rs times MUMPS itself (sequential build, its dummy MPI headers).
+    if env::var_os("CARGO_FEATURE_MUMPS_BENCH").is_some() {
+        mumps_bindings(&out);
+    }
+}
+
+/// Where Debian's libmumps-seq-dev puts the sequential build's headers (its dummy `mpi.h`).
+const DEBIAN_MUMPS_INCLUDE: &str = "/usr/include/mumps_seq";
+
+/// The variable that names the folder of MUMPS's sequential headers, when not Debian's.
+const MUMPS_INCLUDE_VARIABLE: &str = "GAITOPT_MUMPS_INCLUDE";
+
+/// benches/kkt.rs times MUMPS itself (sequential build, its dummy MPI headers).
+fn mumps_bindings(out: &std::path::Path) {
     println!("cargo:rerun-if-changed=ffi/mumps_bench.h");
+    println!("cargo:rerun-if-env-changed={MUMPS_INCLUDE_VARIABLE}");
+    let include =
+        env::var_os(MUMPS_INCLUDE_VARIABLE).map_or_else(|| PathBuf::from(DEBIAN_MUMPS_INCLUDE), PathBuf::from);
+    if !include.join("mpi.h").is_file() {
+        panic!(
+            "the feature `mumps-bench` needs MUMPS's sequential headers (their dummy mpi.h), not found in {}: \
+             install libmumps-seq-dev (coinor-libipopt-dev brings it, scripts/setup) or set {MUMPS_INCLUDE_VARIABLE} to their folder",
+            include.display()
+        );
+    }
     println!("cargo:rustc-link-arg-benches=-ldmumps_seq");
     bindgen::Builder::default()
         .header("ffi/mumps_bench.h")
-        .clang_arg("-I/usr/include/mumps_seq")
+        .clang_arg(format!("-I{}", include.display()))
         .allowlist_function("dmumps_c")
         .allowlist_type("DMUMPS_STRUC_C")
         .layout_tests(false)
         .generate()
-        .expect("bindgen could not read ffi/mumps_bench.h (MUMPS's headers come with coinor-libipopt-dev)")
+        .expect("bindgen could not read ffi/mumps_bench.h (MUMPS's headers come with libmumps-seq-dev)")
         .write_to_file(out.join("mumps_bindings.rs"))
         .expect("could not write the MUMPS bindings into OUT_DIR");
 }

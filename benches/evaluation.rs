@@ -76,7 +76,7 @@ fn main() {
 
     time_per_call("summary (constraints, violations)", || solve::summarize(&t, &solution, 0.0).max_violation);
     time_per_call("analysis (work, momentum, impacts)", || {
-        analysis::analyze(&t.robot, &problem.gait, &solution).net_work
+        analysis::analyze(&t.robot, problem.gait(), &solution).net_work
     });
     let out = std::env::temp_dir().join(format!("gaitopt-bench-{name}-{}.json", std::process::id()));
     time_per_call("solution file: write", || solution.save(&out).is_ok());

@@ -11,7 +11,8 @@
 //! percent), CNTL(1)=mumps_pivtol of the problem file (1e-6 in the shipped ones). Both analyse
 //! once on the first matrix, as they do inside Ipopt.
 //!
-//! `cargo bench --bench kkt [-- NAME]`.
+//! `cargo bench --features mumps-bench --bench kkt [-- NAME]` (the feature runs bindgen over
+//! MUMPS's header, see `build.rs`).
 
 #[allow(non_upper_case_globals, non_camel_case_types, non_snake_case, dead_code, clippy::all)]
 mod mumps_sys {

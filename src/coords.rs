@@ -7,6 +7,17 @@
 use crate::ad::Scalar;
 use crate::model::{Model, BASE_DOF};
 
+/// Why a model's joints do not fit the coordinates asked of it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum CoordinateError {
+    /// A joint the coordinates need is not an actuated joint of the model.
+    #[error("the model has no actuated joint named `{0}`")]
+    NoSuchJoint(String),
+    /// A leg is named by two contact groups.
+    #[error("leg `{0}` appears in more than one pair")]
+    LegInTwoPairs(String),
+}
+
 /// A linear map from reduced coordinates into the full model's 18 (or `nq`) coordinates.
 #[derive(Clone, Debug)]
 pub struct CoordinateMap {
@@ -94,14 +105,14 @@ impl CoordinateMap {
     ///
     /// Each pair is `(name, leg prefixes)`, e.g. `("front", ["FR", "FL"])`; the joints are found
     /// as `<prefix>_hip_joint`, `<prefix>_thigh_joint`, `<prefix>_calf_joint`.
-    pub fn sagittal(model: &Model, pairs: &[(&str, &[String])]) -> Result<Self, String> {
-        let joint_index = |name: String| -> Result<usize, String> {
+    pub fn sagittal(model: &Model, pairs: &[(&str, &[String])]) -> Result<Self, CoordinateError> {
+        let joint_index = |name: String| -> Result<usize, CoordinateError> {
             model
                 .actuated_joint_names()
                 .iter()
                 .position(|n| *n == name)
                 .map(|j| j + BASE_DOF)
-                .ok_or_else(|| format!("the model has no actuated joint named `{name}`"))
+                .ok_or(CoordinateError::NoSuchJoint(name))
         };
         let nq = model.nq();
         let mut source = vec![None; nq];
@@ -120,7 +131,7 @@ impl CoordinateMap {
                     joint_index(format!("{leg}_hip_joint"))?;
                     let full = joint_index(format!("{leg}_{}_joint", kind.name()))?;
                     if source[full].is_some() {
-                        return Err(format!("leg `{leg}` appears in more than one pair"));
+                        return Err(CoordinateError::LegInTwoPairs(leg.clone()));
                     }
                     source[full] = Some(coord);
                     motors.push(full - BASE_DOF);
@@ -245,7 +256,10 @@ mod tests {
         assert_eq!(map.actuation(&[1.0, 2.0, 3.0, 4.0]), vec![0.0, 0.0, 0.0, 2.0, 4.0, 6.0, 8.0]);
         assert!(CoordinateMap::sagittal(&model, &[("front", &front), ("again", &front)]).is_err());
         let missing = vec!["XX".to_string()];
-        assert!(CoordinateMap::sagittal(&model, &[("front", &missing)]).unwrap_err().contains("XX_hip_joint"));
+        assert!(CoordinateMap::sagittal(&model, &[("front", &missing)])
+            .unwrap_err()
+            .to_string()
+            .contains("XX_hip_joint"));
     }
 
     #[test]

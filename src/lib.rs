@@ -1,9 +1,55 @@
 //! gaitopt: optimal gaits of legged robots by trajectory optimization of their full-body hybrid
-//! dynamics.
+//! dynamics (multi-domain direct collocation, solved with Ipopt).
 //!
-//! The modules mirror the pipeline:
-//! URDF -> [`model`] -> [`coords`] -> [`gait`] -> [`transcription`] -> [`ipopt`] -> solution,
-//! checked by `verify` and summarised by `analysis`.
+//! # The pipeline
+//!
+//! URDF -> [`model`] (rigid-body model) -> [`robot`] (the model in the problem's reduced
+//! [`coords`], its contact groups) -> [`problem`] (the problem data and the [`gait`] built from
+//! them) -> [`transcription`] (the NLP) -> [`solve`] (start point, [`ipopt`] with the [`kkt`]
+//! solver) -> [`solution`] (the solution value, its summary and [`analysis`]) -> [`verify`]
+//! (its physics re-checked in the full model). Around it: [`sweep`] (one problem over many
+//! speeds, warm-started), [`study`] (a resumable grid of starts on disk), [`library`] (a gait
+//! library from a study) and, with the `report` feature, `report` (the paper's figures).
+//!
+//! # Entry points
+//!
+//! - [`Problem`]: [`Problem::load`] a JSON file, or [`Problem::new`] from a [`ProblemFile`]
+//!   value (the file's data), its robot from a [`ModelSource`] (a URDF path, URDF text or a
+//!   parsed [`Model`]); edit with [`Problem::with_speed`], [`Problem::refined`],
+//!   [`Problem::edited`].
+//! - [`solve()`] with [`SolveOptions`] (a [`WarmStart`] from a file or a solution value) returns
+//!   a [`SolutionFile`] with its [`Summary`]; nothing is written unless you
+//!   [`SolutionFile::save`] it.
+//! - [`verify_against`] re-checks a solution's physics against its problem.
+//! - [`sweep()`] solves a problem over speeds, each warm-started from the previous solution.
+//! - [`GaitLibrary`] is the library a study produces, for controllers.
+//!
+//! # Example: solve pronking in memory
+//!
+//! ```
+//! use gaitopt::{solve, verify_against, ModelSource, Problem, ProblemFile, SolveOptions, Tolerances};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let json = include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/problems/pf_2ms.json"));
+//! let mut file = ProblemFile::from_json(json, "pf_2ms.json".as_ref())?;
+//! file.model = ModelSource::urdf(include_str!(concat!(env!("CARGO_MANIFEST_DIR"), "/models/a1.urdf")));
+//! file.ipopt.insert("print_level".into(), 0.into());
+//! let problem = Problem::new(file, "pf_2ms (in memory)")?;
+//!
+//! let solution = solve(&problem, &SolveOptions::default(), |_| true)?;
+//! assert!(solution.converged);
+//! println!("{solution}");
+//! let report = verify_against(&solution, &problem, &Tolerances::default())?;
+//! assert!(report.passed, "{report}");
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! # Features
+//!
+//! `cli` (the `gaitopt` binary: clap, anyhow, indicatif, signal-hook) and `report` (the `report`
+//! module and command, with plotters) are on by default; a crate that links gaitopt as a library
+//! leaves both out with `default-features = false`. `mumps-bench` builds the MUMPS bindings of
+//! `benches/kkt.rs` only.
 
 pub mod ad;
 pub mod analysis;
@@ -16,6 +62,7 @@ pub mod kkt;
 pub mod library;
 pub mod model;
 pub mod problem;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod robot;
 pub mod solution;
@@ -24,3 +71,12 @@ pub mod study;
 pub mod sweep;
 pub mod transcription;
 pub mod verify;
+
+pub use library::GaitLibrary;
+pub use model::{Model, ModelError};
+pub use problem::{ModelSource, Problem, ProblemError, ProblemFile};
+pub use robot::Robot;
+pub use solution::{SolutionError, SolutionFile, Summary, WarmStartPoint};
+pub use solve::{solve, SolveError, SolveOptions, WarmStart};
+pub use sweep::{sweep, SweepPoint};
+pub use verify::{verify_against, Tolerances, VerifyError, VerifyReport};

@@ -131,7 +131,7 @@ impl Lifter {
     /// The lifter of `problem`'s solutions (loads its model).
     pub fn new(problem: &Problem) -> Result<Lifter, String> {
         let model = problem.contact_model().map_err(|e| e.to_string())?;
-        Ok(Lifter { model, groups: problem.gait.groups.clone() })
+        Ok(Lifter { model, groups: problem.gait().groups.clone() })
     }
 
     /// The rows of the Bezier matrices: the model's actuated joints, in URDF order.

@@ -29,8 +29,10 @@ enum Command {
     /// Re-check a solution's physics in the full model and simulate it; fails if it does not hold.
     Verify(cli::verify::VerifyArgs),
     /// Draw the paper's figures and evaluate its claims from study directories.
+    #[cfg(feature = "report")]
     Report(cli::report::ReportArgs),
     /// Animate a solution (SVG or HTML, for any browser).
+    #[cfg(feature = "report")]
     Animate(cli::animate::AnimateArgs),
     /// Import the authors' FROST gait library as solution files, with their costs and checks.
     #[command(name = "import-frost")]
@@ -53,7 +55,9 @@ fn main() {
         Command::StudyWorker(args) => cli::study::run_worker(&args).map(Outcome::from),
         Command::Sweep(args) => cli::sweep::run(&args).map(Outcome::from),
         Command::Verify(args) => cli::verify::run(&args).map(Outcome::from),
+        #[cfg(feature = "report")]
         Command::Report(args) => cli::report::run(&args).map(Outcome::from),
+        #[cfg(feature = "report")]
         Command::Animate(args) => cli::animate::run(&args).map(Outcome::from),
         Command::ImportFrost(args) => cli::import_frost::run(&args).map(|()| Outcome::Reached),
     };

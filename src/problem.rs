@@ -1,12 +1,20 @@
-//! The problem file: its JSON schema, validation and path resolution.
+//! The problem: its data ([`ProblemFile`], of which the JSON file is the serialisation), its
+//! validation, and the validated [`Problem`] that solves, verification and studies take.
 //!
-//! A problem file carries every number of the formulation explicitly (there are no hidden
-//! defaults): the model, the contact groups, the gait's domains, the speed and the bounds, Ipopt's
-//! options and the initial guess. Unknown fields are errors, and every error names the file, the
-//! field and the reason. Relative paths resolve against the problem file's folder.
+//! A problem carries every number of the formulation explicitly (there are no hidden defaults):
+//! the model, the contact groups, the gait's domains, the speed and the bounds, Ipopt's options
+//! and the initial guess. Unknown fields are errors, and every error names the file (or the name
+//! an in-memory problem was given), the field and the reason. In a file, relative paths resolve
+//! against the file's folder.
+//!
+//! A problem is built from a file ([`Problem::load`]), from JSON text ([`Problem::from_json`]) or
+//! from a value ([`Problem::new`]), and edited as a value ([`Problem::with_speed`],
+//! [`Problem::refined`], [`Problem::edited`]): every edit is validated again, and the gait is
+//! always the one built from the data.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
@@ -44,8 +52,8 @@ pub struct ProblemFile {
     /// Free text shown in reports.
     #[serde(default)]
     pub description: String,
-    /// URDF of the robot, relative to the problem file.
-    pub model: PathBuf,
+    /// The robot: in a file, a URDF path relative to the file (or `{"urdf": TEXT}`).
+    pub model: ModelSource,
     /// Optional: changes of the model's inertials, applied in order to the URDF as read (the
     /// file is untouched), e.g. a shifted trunk centre of mass or a payload (default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -482,15 +490,108 @@ pub enum InitialGuessSpec {
     },
 }
 
-/// A validated problem: the file's content, paths resolved, the gait built.
+/// Where a problem's robot comes from (the problem file's `model` field).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(untagged, expecting = "a URDF file's path, or {\"urdf\": the URDF text}")]
+pub enum ModelSource {
+    /// A URDF file; in a problem file a string, relative to the file's folder.
+    File(PathBuf),
+    /// URDF text, e.g. `include_str!`'d; in a problem file `{"urdf": "<robot ...>"}`.
+    Urdf {
+        /// The URDF text.
+        urdf: String,
+    },
+    /// A model already parsed, used with the contact groups' frames as its contacts. It takes no
+    /// `model_changes` (apply them to its URDF) and has no file form: a problem holding one
+    /// cannot be serialised.
+    #[serde(skip)]
+    Parsed(Arc<Model>),
+}
+
+impl ModelSource {
+    /// URDF text as a source.
+    pub fn urdf(text: impl Into<String>) -> ModelSource {
+        ModelSource::Urdf { urdf: text.into() }
+    }
+
+    /// The model with `contact_frames` as its contacts and `changes` applied to its inertials;
+    /// `name` names URDF text in errors.
+    pub fn build(&self, name: &str, contact_frames: &[&str], changes: &[ModelChange]) -> Result<Model, ModelError> {
+        match self {
+            ModelSource::File(path) => Model::from_urdf_file_with_changes(path, contact_frames, changes),
+            ModelSource::Urdf { urdf } => Model::from_urdf_str_with_changes(urdf, name, contact_frames, changes),
+            ModelSource::Parsed(model) => model.with_contacts(contact_frames),
+        }
+    }
+
+    /// How messages name it: the path, or what kind of value it is.
+    pub fn describe(&self) -> String {
+        match self {
+            ModelSource::File(path) => path.display().to_string(),
+            ModelSource::Urdf { .. } => "(URDF text)".into(),
+            ModelSource::Parsed(_) => "(parsed model)".into(),
+        }
+    }
+}
+
+impl From<Model> for ModelSource {
+    fn from(model: Model) -> Self {
+        ModelSource::Parsed(Arc::new(model))
+    }
+}
+
+impl From<PathBuf> for ModelSource {
+    fn from(path: PathBuf) -> Self {
+        ModelSource::File(path)
+    }
+}
+
+impl ProblemFile {
+    /// Parses problem JSON into its data, checking only the schema (see [`Problem::new`] for
+    /// the rest); `name` names it in messages. Paths stay as written.
+    pub fn from_json(text: &str, name: &Path) -> Result<ProblemFile, ProblemError> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let inner = e.into_inner();
+            let reason = if inner.is_syntax() || inner.is_eof() {
+                format!("malformed JSON: {inner}")
+            } else {
+                inner.to_string()
+            };
+            let field = if field == "." { "(top level)".into() } else { field };
+            ProblemError::Schema { file: name.to_path_buf(), field, reason }
+        })
+    }
+
+    /// The data as pretty JSON, the problem file's format; `name` names it in the error of a
+    /// problem whose model is a [`ModelSource::Parsed`] value (which has no file form).
+    pub fn to_json(&self, name: &Path) -> Result<String, ProblemError> {
+        serde_json::to_string_pretty(self).map_err(|e| ProblemError::Schema {
+            file: name.to_path_buf(),
+            field: "model".into(),
+            reason: format!("cannot be written as JSON ({e}): a parsed model has no file form, give its URDF"),
+        })
+    }
+
+    /// Joins the relative paths (the model's, a warm start's solution) to `base`.
+    fn resolve_paths(&mut self, base: &Path) {
+        if let ModelSource::File(path) = &mut self.model {
+            *path = base.join(&*path);
+        }
+        if let InitialGuessSpec::WarmStart { solution } = &mut self.initial_guess {
+            *solution = base.join(&*solution);
+        }
+    }
+}
+
+/// A validated problem: its data and the gait built from them. Its fields are read through
+/// accessors and changed only through edits that validate again, so the gait always matches.
 #[derive(Clone, Debug)]
 pub struct Problem {
-    /// Where it was read from (for messages).
-    pub path: PathBuf,
-    /// The file as written, with paths made absolute.
-    pub file: ProblemFile,
-    /// The gait described by the file.
-    pub gait: Gait,
+    path: PathBuf,
+    file: ProblemFile,
+    gait: Gait,
 }
 
 impl Problem {
@@ -503,31 +604,32 @@ impl Problem {
 
     /// Parses and validates problem JSON; `path` names it in messages and anchors relative paths.
     pub fn from_json(text: &str, path: &Path) -> Result<Problem, ProblemError> {
-        let schema = |field: String, reason: String| ProblemError::Schema { file: path.to_path_buf(), field, reason };
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let mut file: ProblemFile = serde_path_to_error::deserialize(de).map_err(|e| {
-            let field = e.path().to_string();
-            let inner = e.into_inner();
-            let reason = if inner.is_syntax() || inner.is_eof() {
-                format!("malformed JSON: {inner}")
-            } else {
-                inner.to_string()
-            };
-            schema(if field == "." { "(top level)".into() } else { field }, reason)
-        })?;
-        let base = path.parent().unwrap_or(Path::new(""));
-        file.model = base.join(&file.model);
-        if let InitialGuessSpec::WarmStart { solution } = &mut file.initial_guess {
-            *solution = base.join(&*solution);
-        }
+        let mut file = ProblemFile::from_json(text, path)?;
+        file.resolve_paths(path.parent().unwrap_or(Path::new("")));
+        Problem::new(file, path)
+    }
+
+    /// Validates problem data built in memory; `name` names the problem in messages and in its
+    /// solutions (e.g. `pf_2ms.json`: it need not be a file). Relative paths in `file` are taken
+    /// as they are (against the working folder).
+    pub fn new(file: ProblemFile, name: impl Into<PathBuf>) -> Result<Problem, ProblemError> {
+        let path = name.into();
+        let schema = |field: String, reason: String| ProblemError::Schema { file: path.clone(), field, reason };
         validate(&file).map_err(|(field, reason)| schema(field, reason))?;
-        if !file.model.is_file() {
-            let what = if file.model.is_dir() { "a folder, not a file" } else { "no such file" };
-            return Err(schema("model".into(), format!("{what}: {}", file.model.display())));
+        match &file.model {
+            ModelSource::File(model) if !model.is_file() => {
+                let what = if model.is_dir() { "a folder, not a file" } else { "no such file" };
+                return Err(schema("model".into(), format!("{what}: {}", model.display())));
+            }
+            ModelSource::Parsed(_) if !file.model_changes.is_empty() => {
+                let reason = "a parsed model takes no changes: apply them to its URDF".to_string();
+                return Err(schema("model_changes".into(), reason));
+            }
+            _ => {}
         }
         let gait = build_gait(&file).map_err(|(field, reason)| schema(field, reason))?;
         check_clearance_windows(&file, &gait).map_err(|(field, reason)| schema(field, reason))?;
-        let problem = Problem { path: path.to_path_buf(), file, gait };
+        let problem = Problem { path, file, gait };
         if !problem.file.model_changes.is_empty() {
             // The changes' links exist and their results are inertials: checked once, here.
             problem.model(&[])?;
@@ -535,22 +637,62 @@ impl Problem {
         Ok(problem)
     }
 
+    /// Where it was read from, or the name it was given (for messages and its solutions).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Its data, paths resolved.
+    pub fn file(&self) -> &ProblemFile {
+        &self.file
+    }
+
+    /// The gait built from its data.
+    pub fn gait(&self) -> &Gait {
+        &self.gait
+    }
+
+    /// Its data, for editing into another problem ([`Problem::new`]).
+    pub fn into_file(self) -> ProblemFile {
+        self.file
+    }
+
+    /// This problem with its data changed by `edit`, validated again under the same name.
+    pub fn edited(&self, edit: impl FnOnce(&mut ProblemFile)) -> Result<Problem, ProblemError> {
+        let mut file = self.file.clone();
+        edit(&mut file);
+        Problem::new(file, self.path.clone())
+    }
+
+    /// This problem at another average speed, m/s.
+    pub fn with_speed(&self, speed: f64) -> Result<Problem, ProblemError> {
+        self.edited(|file| file.speed = speed)
+    }
+
+    /// This problem on a grid `factor` times finer: every domain's intervals multiplied (within
+    /// [`MAX_INTERVALS_PER_DOMAIN`] and [`MAX_INTERVALS`], else an error).
+    pub fn refined(&self, factor: usize) -> Result<Problem, ProblemError> {
+        self.edited(|file| {
+            for domain in &mut file.gait.domains {
+                domain.intervals = domain.intervals.saturating_mul(factor);
+            }
+        })
+    }
+
     /// The problem's model: its URDF with its `model_changes` applied, `contact_frames` as its
     /// contacts. Every consumer of a problem's model (solve, verify, the guess, reports, the
-    /// library) builds it here. A change that cannot be applied is an error of this problem file,
+    /// library) builds it here. A change that cannot be applied is an error of this problem,
     /// field `model_changes[i]....`.
     pub fn model(&self, contact_frames: &[&str]) -> Result<Model, ProblemError> {
-        Model::from_urdf_file_with_changes(&self.file.model, contact_frames, &self.file.model_changes).map_err(|e| {
-            match e {
-                ModelError::BadChange { index, field, reason, .. } => ProblemError::Schema {
-                    file: self.path.clone(),
-                    field: format!("model_changes[{index}].{field}"),
-                    reason: format!("{reason} (model {})", self.file.model.display()),
-                },
-                other => {
-                    ProblemError::Schema { file: self.path.clone(), field: "model".into(), reason: other.to_string() }
-                }
-            }
+        let name = self.path.display().to_string();
+        let source = &self.file.model;
+        source.build(&name, contact_frames, &self.file.model_changes).map_err(|e| match e {
+            ModelError::BadChange { index, field, reason, .. } => ProblemError::Schema {
+                file: self.path.clone(),
+                field: format!("model_changes[{index}].{field}"),
+                reason: format!("{reason} (model {})", source.describe()),
+            },
+            other => ProblemError::Schema { file: self.path.clone(), field: "model".into(), reason: other.to_string() },
         })
     }
 
@@ -562,10 +704,10 @@ impl Problem {
 
     /// The problem's robot ([`Robot::sagittal`] of its [`Problem::contact_model`]).
     pub fn robot(&self) -> Result<Robot, ProblemError> {
-        Robot::sagittal(self.contact_model()?, &self.gait.groups).map_err(|reason| ProblemError::Schema {
+        Robot::sagittal(self.contact_model()?, &self.gait.groups).map_err(|e| ProblemError::Schema {
             file: self.path.clone(),
             field: "contact_groups".into(),
-            reason,
+            reason: e.to_string(),
         })
     }
 }
@@ -588,12 +730,17 @@ fn check_positive(field: &str, v: f64) -> Result<(), FieldError> {
     }
 }
 
-/// A time limit in seconds: positive, finite and at most [`MAX_TIME_LIMIT`]; `Err` says why not.
-pub fn check_time_limit(seconds: f64) -> Result<f64, String> {
+/// A time limit that is not a positive, finite number of seconds up to [`MAX_TIME_LIMIT`].
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("must be a number of seconds in (0, {MAX_TIME_LIMIT}] (a week), got {0}")]
+pub struct TimeLimitError(pub f64);
+
+/// A time limit in seconds: positive, finite and at most [`MAX_TIME_LIMIT`].
+pub fn check_time_limit(seconds: f64) -> Result<f64, TimeLimitError> {
     if seconds.is_finite() && seconds > 0.0 && seconds <= MAX_TIME_LIMIT {
         Ok(seconds)
     } else {
-        Err(format!("must be a number of seconds in (0, {MAX_TIME_LIMIT}] (a week), got {seconds}"))
+        Err(TimeLimitError(seconds))
     }
 }
 
@@ -634,7 +781,7 @@ fn check_sizes(file: &ProblemFile) -> Result<(), FieldError> {
 
 fn validate(file: &ProblemFile) -> Result<(), FieldError> {
     check_sizes(file)?;
-    check_time_limit(file.time_limit).map_err(|reason| ("time_limit".to_string(), reason))?;
+    check_time_limit(file.time_limit).map_err(|e| ("time_limit".to_string(), e.to_string()))?;
     if !(file.speed.is_finite() && file.speed > 0.0) {
         return Err((
             "speed".into(),

@@ -7,9 +7,20 @@
 use std::sync::Arc;
 
 use crate::ad::Scalar;
-use crate::coords::CoordinateMap;
+use crate::coords::{CoordinateError, CoordinateMap};
 use crate::gait::ContactGroup;
 use crate::model::{self, Model};
+
+/// Why a model cannot be a problem's robot.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum RobotError {
+    /// The model's contact frames are not those of the groups (see [`Model::with_contacts`]).
+    #[error("the model's contacts are not the contact groups' frames, in group order")]
+    ContactsOutOfOrder,
+    /// The model's joints do not fit the coordinates.
+    #[error(transparent)]
+    Coordinates(#[from] CoordinateError),
+}
 
 /// The model, its coordinate map and its contact groups.
 #[derive(Clone, Debug)]
@@ -26,11 +37,11 @@ pub struct Robot {
 
 impl Robot {
     /// Builds the sagittal robot of a model whose contacts are every group's frames, in group
-    /// order (`Problem::contact_model`).
-    pub fn sagittal(model: Model, groups: &[ContactGroup]) -> Result<Robot, String> {
+    /// order (`Problem::contact_model`, or [`Model::with_contacts`] of any parsed model).
+    pub fn sagittal(model: Model, groups: &[ContactGroup]) -> Result<Robot, RobotError> {
         let frames = groups.iter().flat_map(|g| g.frames.iter());
         if !frames.clone().eq(model.contact_names().iter()) {
-            return Err("the model's contacts are not the contact groups' frames, in group order".into());
+            return Err(RobotError::ContactsOutOfOrder);
         }
         let pairs: Vec<(&str, &[String])> = groups.iter().map(|g| (g.name.as_str(), g.legs.as_slice())).collect();
         let map = CoordinateMap::sagittal(&model, &pairs)?;

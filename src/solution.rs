@@ -251,6 +251,44 @@ fn slice(x: &[f64], start: usize, n: usize) -> Vec<f64> {
     x[start..start + n].to_vec()
 }
 
+/// The summary block `gaitopt solve` prints: status, size, iterations, times, cost of transport,
+/// durations, duty factors, violation and the joints' work.
+impl std::fmt::Display for SolutionFile {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let s = &self.summary;
+        writeln!(f, "status              {}{}", self.status, if self.converged { "" } else { "  (NOT CONVERGED)" })?;
+        writeln!(f, "gait                {} at {} m/s", self.gait, self.speed)?;
+        writeln!(f, "NLP size            {} variables, {} constraints", s.size.0, s.size.1)?;
+        writeln!(f, "iterations          {}", s.iterations)?;
+        writeln!(
+            f,
+            "wall time           {:.3} s = set-up {:.3} s + Ipopt {:.3} s + evaluations {:.3} s",
+            s.setup_seconds + s.ipopt_seconds + s.evaluation_seconds,
+            s.setup_seconds,
+            s.ipopt_seconds,
+            s.evaluation_seconds
+        )?;
+        writeln!(f, "cost of transport   {:.4}", s.cost_of_transport)?;
+        writeln!(f, "stride time         {:.4} s", s.stride_time)?;
+        let durations: Vec<String> = self.domains.iter().map(|d| format!("{} {:.4}", d.name, d.duration)).collect();
+        writeln!(f, "domain durations    {}", durations.join(", "))?;
+        let duty: Vec<String> = self.groups.iter().zip(&s.duty_factor).map(|(g, d)| format!("{g} {d:.3}")).collect();
+        writeln!(f, "duty factor         {} (mean {:.3})", duty.join(", "), s.mean_duty_factor)?;
+        writeln!(f, "max violation       {:.2e}", s.max_violation)?;
+        let a = &self.analysis;
+        writeln!(f, "joint work (J)      stance +/-        swing +/-")?;
+        for w in &a.joint_work {
+            writeln!(
+                f,
+                "  {:<16} {:>7.2} {:>7.2}   {:>7.2} {:>7.2}",
+                w.joint, w.stance_positive, w.stance_negative, w.swing_positive, w.swing_negative
+            )?;
+        }
+        let losses: f64 = a.impact_losses.iter().sum();
+        write!(f, "net motor work      {:.3} J, kinetic energy lost in impacts {:.3} J", a.net_work, losses)
+    }
+}
+
 impl SolutionFile {
     /// Where this solution's problem file is, the one rule every reader follows: its `problem`
     /// path as written (absolute, or relative to the working folder) if that is a file, else

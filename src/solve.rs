@@ -1,8 +1,9 @@
-//! One solve, end to end: problem file -> robot -> transcription -> start point -> Ipopt ->
-//! solution file with its summary. This is the library's entry point for planners and scripts.
+//! One solve, end to end: problem -> robot -> transcription -> start point -> Ipopt -> solution
+//! with its summary, all in memory (writing the solution is the caller's choice:
+//! [`SolutionFile::save`]). This is the library's entry point for planners and scripts.
 
 use std::cell::Cell;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Instant;
@@ -25,23 +26,15 @@ const WARM_START_ITERATE: (f64, f64) = (1e-3, 1e-2);
 /// Why a solve could not run (a solve that ran but did not converge is not an error).
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
-    /// The robot could not be built from the problem's model (and its changes).
+    /// The problem is not valid, e.g. its robot cannot be built from its model (and changes).
     #[error(transparent)]
-    Robot(#[from] crate::problem::ProblemError),
+    Problem(#[from] crate::problem::ProblemError),
     /// An Ipopt option has a value of the wrong type.
     #[error("{file}: {reason}")]
     Option {
         /// The problem file.
         file: PathBuf,
         /// What is wrong.
-        reason: String,
-    },
-    /// A result file could not be written.
-    #[error("{file}: cannot write: {reason}")]
-    Output {
-        /// The file.
-        file: PathBuf,
-        /// Why.
         reason: String,
     },
     /// A problem that no motion of its model can satisfy (known before solving).
@@ -67,11 +60,46 @@ pub enum SolveError {
     },
 }
 
-/// Choices of one solve beyond the problem file.
+/// An earlier solution to start a solve from (of the same gait; resampled where the grids
+/// differ, see [`SolutionFile::warm_start`]).
+#[derive(Clone, Debug)]
+pub enum WarmStart {
+    /// A solution file, read when the solve starts.
+    File(PathBuf),
+    /// A solution value, e.g. the previous solve's (shared, not copied).
+    Solution(Arc<SolutionFile>),
+}
+
+impl WarmStart {
+    /// The solution and how messages name it (the file, or the problem it solved).
+    fn load(&self) -> Result<(Arc<SolutionFile>, PathBuf), SolutionError> {
+        match self {
+            WarmStart::File(path) => Ok((Arc::new(SolutionFile::load(path)?), path.clone())),
+            WarmStart::Solution(solution) => {
+                let name = format!("(warm-start solution of {})", solution.problem.display());
+                Ok((Arc::clone(solution), PathBuf::from(name)))
+            }
+        }
+    }
+}
+
+impl From<SolutionFile> for WarmStart {
+    fn from(solution: SolutionFile) -> Self {
+        WarmStart::Solution(Arc::new(solution))
+    }
+}
+
+impl From<Arc<SolutionFile>> for WarmStart {
+    fn from(solution: Arc<SolutionFile>) -> Self {
+        WarmStart::Solution(solution)
+    }
+}
+
+/// Choices of one solve beyond the problem.
 #[derive(Clone, Debug, Default)]
 pub struct SolveOptions {
-    /// Start from this solution file instead of the problem's initial guess.
-    pub warm_start: Option<PathBuf>,
+    /// Start from this solution instead of the problem's initial guess.
+    pub warm_start: Option<WarmStart>,
     /// Which of its iterates a warm start begins from.
     pub warm_start_point: WarmStartPoint,
     /// Extra Ipopt options, applied after the problem file's.
@@ -86,12 +114,12 @@ pub struct SolveOptions {
 
 /// The transcription and start point of a problem, ready for Ipopt.
 pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcription, SolveError> {
-    let file = &problem.file;
+    let file = problem.file();
     let robot = problem.robot()?;
     if let Some(bound) = speed_bound(&robot, problem) {
         if file.speed > bound {
             return Err(SolveError::Infeasible {
-                file: problem.path.clone(),
+                file: problem.path().to_path_buf(),
                 field: "speed".into(),
                 reason: format!(
                     "{} m/s cannot be reached: with the stance foot fixed the model's legs and the domains' \
@@ -102,15 +130,16 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
             });
         }
     }
-    let mut transcription = Transcription::new(file, &problem.gait, Arc::new(robot));
+    let mut transcription = Transcription::new(file, problem.gait(), Arc::new(robot));
     let warm = options.warm_start.clone().or(match &file.initial_guess {
-        InitialGuessSpec::WarmStart { solution } => Some(solution.clone()),
+        InitialGuessSpec::WarmStart { solution } => Some(WarmStart::File(solution.clone())),
         InitialGuessSpec::Heuristic { .. } => None,
     });
     match (warm, &file.initial_guess) {
-        (Some(path), _) => {
-            let old = SolutionFile::load(&path)?;
-            let (mut x, raw) = old.warm_start(&path, &problem.gait, &transcription.layout, options.warm_start_point)?;
+        (Some(start), _) => {
+            let (old, name) = start.load()?;
+            let (mut x, raw) =
+                old.warm_start(&name, problem.gait(), &transcription.layout, options.warm_start_point)?;
             transcription.start_multipliers = raw
                 .filter(|r| r.lambda.len() == transcription.num_constraints())
                 .map(|r| (r.z_lower, r.z_upper, r.lambda));
@@ -187,13 +216,13 @@ pub fn speed_bound(robot: &Robot, problem: &Problem) -> Option<f64> {
         .fold(0.0, f64::max);
     let mass = model.total_mass();
     let com_reach = model.inertias.iter().zip(&chain).map(|(i, r)| i.mass * (r + norm(&i.com))).sum::<f64>() / mass;
-    if !problem.file.impulse_bounds {
+    if !problem.file().impulse_bounds {
         return None;
     }
-    let domains = &problem.gait.domains;
+    let domains = &problem.gait().domains;
     let stance = domains.iter().filter(|d| !d.is_flight()).map(|d| d.duration_bounds.0).reduce(f64::max)?;
     let stride: f64 = domains.iter().map(|d| d.duration_bounds.1).sum();
-    let push = problem.file.friction_bound() * crate::model::GRAVITY * stride / 2.0;
+    let push = problem.file().friction_bound() * crate::model::GRAVITY * stride / 2.0;
     let bound = 2.0 * (foot_reach + com_reach) / stance + push;
     (bound.is_finite() && mass > 0.0).then_some(bound)
 }
@@ -236,15 +265,15 @@ pub fn solve_prepared(
 ) -> Result<SolutionFile, SolveError> {
     let time_limit = match options.time_limit {
         Some(t) => problem::check_time_limit(t).map_err(|reason| SolveError::Option {
-            file: problem.path.clone(),
+            file: problem.path().to_path_buf(),
             reason: format!("time limit {reason}"),
         })?,
-        None => problem.file.time_limit,
+        None => problem.file().time_limit,
     };
     // The small barrier of a warm start only suits a start with multipliers (the same nodes);
     // a resampled start has none and begins like a cold one, from a better point.
     let warm = transcription.start_multipliers.is_some();
-    let mut solver = Solver::new().linear_solver(match problem.file.linear_solver {
+    let mut solver = Solver::new().linear_solver(match problem.file().linear_solver {
         LinearSolverSpec::Mumps => LinearSolver::Mumps,
         LinearSolverSpec::Faer => LinearSolver::Faer,
     });
@@ -252,20 +281,20 @@ pub fn solve_prepared(
         // The warm-start block is checked even by a start that does not use it, so that a bad
         // entry is reported by the file's first solve rather than by a later warm start.
         let invalid = |reason: String| SolveError::Option {
-            file: problem.path.clone(),
+            file: problem.path().to_path_buf(),
             reason: format!("field warm_start_ipopt: {reason}"),
         };
         let mut check = Solver::new();
-        for (name, value) in &problem.file.warm_start_ipopt {
+        for (name, value) in &problem.file().warm_start_ipopt {
             check = apply_option(check, name, value).map_err(invalid)?;
         }
         check.check_options().map_err(|e| invalid(e.to_string()))?;
     }
-    let warm_options = if warm { problem.file.warm_start_ipopt.iter().collect() } else { Vec::new() };
+    let warm_options = if warm { problem.file().warm_start_ipopt.iter().collect() } else { Vec::new() };
     let overrides = options.ipopt_overrides.iter().map(|(n, v)| (n, v));
-    for (name, value) in problem.file.ipopt.iter().chain(warm_options).chain(overrides) {
+    for (name, value) in problem.file().ipopt.iter().chain(warm_options).chain(overrides) {
         solver = apply_option(solver, name, value)
-            .map_err(|reason| SolveError::Option { file: problem.path.clone(), reason })?;
+            .map_err(|reason| SolveError::Option { file: problem.path().to_path_buf(), reason })?;
     }
     let setup_seconds = setup_start.elapsed().as_secs_f64();
     let stop = Cell::new(None);
@@ -281,7 +310,7 @@ pub fn solve_prepared(
         .keep_central_iterate(WARM_START_ITERATE.0, WARM_START_ITERATE.1)
         .on_iteration(watch)
         .solve(&mut transcription)
-        .map_err(|source| SolveError::Ipopt { file: problem.path.clone(), source })?;
+        .map_err(|source| SolveError::Ipopt { file: problem.path().to_path_buf(), source })?;
     let stop = stop.get().filter(|_| result.status == crate::ipopt::Status::UserRequestedStop);
     let stopped_at = |what: String| {
         format!("{what} at iteration {} (Ipopt stopped by the iteration callback, status {})", result.iterations, {
@@ -301,10 +330,10 @@ pub fn solve_prepared(
         central: result.central,
     };
     let mut solution = SolutionFile::from_vectors(
-        &problem.path,
-        problem.file.speed,
+        problem.path(),
+        problem.file().speed,
         &transcription.robot,
-        &problem.gait,
+        problem.gait(),
         &transcription.layout,
         &transcription.bezier_joints,
         raw,
@@ -313,7 +342,7 @@ pub fn solve_prepared(
     );
     solution.stopped = stop;
     solution.summary = summarize(&transcription, &solution, result.objective);
-    solution.analysis = analysis::analyze(&transcription.robot, &problem.gait, &solution);
+    solution.analysis = analysis::analyze(&transcription.robot, problem.gait(), &solution);
     solution.summary.iterations = result.iterations;
     solution.summary.setup_seconds = setup_seconds;
     solution.summary.evaluation_seconds = result.callback_seconds;
@@ -369,11 +398,4 @@ pub fn summarize(transcription: &Transcription, solution: &SolutionFile, objecti
         size: (transcription.num_variables(), transcription.num_constraints()),
         ..Summary::default()
     }
-}
-
-/// Where `gaitopt solve` writes a problem's solution by default: `<stem>.solution.json` in the
-/// current folder.
-pub fn default_output(problem: &Path) -> PathBuf {
-    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
-    PathBuf::from(format!("{stem}.solution.json"))
 }

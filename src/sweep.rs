@@ -6,21 +6,20 @@
 //! against 54), so it gets [`WARM_ITERATION_LIMIT`] iterations before the cold retry. It starts
 //! from the previous speed's optimum ([`WarmStartPoint::Optimum`]), as studies do.
 //!
-//! It owns the order of the solves and the table of results; each solve is `solve::solve`.
+//! It owns the order of the solves and the table of results; each solve is `solve::solve`, warm
+//! started from the previous solution's value. Nothing is written: the rows carry the solutions.
 
-use std::path::{Path, PathBuf};
-
-use serde::Serialize;
+use std::sync::Arc;
 
 use crate::problem::Problem;
 use crate::solution::{SolutionFile, WarmStartPoint};
-use crate::solve::{solve, SolveError, SolveOptions};
+use crate::solve::{solve, SolveError, SolveOptions, WarmStart};
 
 /// Iterations a warm start may take before the sweep retries the speed from a cold start.
 pub const WARM_ITERATION_LIMIT: i64 = 100;
 
 /// One row of a sweep.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug)]
 pub struct SweepPoint {
     /// Average speed, m/s.
     pub speed: f64,
@@ -38,29 +37,25 @@ pub struct SweepPoint {
     pub stride_time: f64,
     /// Domain durations, s.
     pub domain_durations: Vec<f64>,
-    /// Where its solution file was written.
-    pub solution: PathBuf,
+    /// The solution kept (of the problem at this speed).
+    pub solution: Arc<SolutionFile>,
 }
 
-/// Solves `problem` at each of `speeds` in order, writing `<stem>_<speed>.solution.json` files
-/// into `out_dir`; `report` sees every finished row.
+/// Solves `problem` at each of `speeds` in order; `report` sees every finished row (e.g. to
+/// write its solution as it comes), and returning false stops the sweep after that row.
 pub fn sweep(
     problem: &Problem,
     speeds: &[f64],
-    out_dir: &Path,
-    mut report: impl FnMut(&SweepPoint),
+    mut report: impl FnMut(&SweepPoint) -> bool,
 ) -> Result<Vec<SweepPoint>, SolveError> {
-    let stem = problem.path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
     let quiet = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
-    let mut previous: Option<PathBuf> = None;
+    let mut previous: Option<Arc<SolutionFile>> = None;
     let mut rows = Vec::new();
     for &speed in speeds {
-        let mut at_speed = problem.clone();
-        at_speed.file.speed = speed;
-        let path = out_dir.join(format!("{stem}_{speed:.2}ms.solution.json"));
+        let at_speed = problem.with_speed(speed)?;
         let warm = previous.as_ref().map(|p| {
             let mut options = SolveOptions {
-                warm_start: Some(p.clone()),
+                warm_start: Some(WarmStart::Solution(Arc::clone(p))),
                 warm_start_point: WarmStartPoint::Optimum,
                 ..quiet.clone()
             };
@@ -80,10 +75,9 @@ pub fn sweep(
             iterations += s.summary.iterations;
             solution = Some(s);
         }
-        let solution = solution.expect("one of the two solves ran");
-        solution.save(&path).map_err(|e| SolveError::Output { file: path.clone(), reason: e.to_string() })?;
+        let solution = Arc::new(solution.expect("one of the two solves ran"));
         if solution.converged {
-            previous = Some(path.clone());
+            previous = Some(Arc::clone(&solution));
         }
         let row = SweepPoint {
             speed,
@@ -94,10 +88,13 @@ pub fn sweep(
             cost_of_transport: solution.summary.cost_of_transport,
             stride_time: solution.summary.stride_time,
             domain_durations: solution.summary.domain_durations.clone(),
-            solution: path,
+            solution,
         };
-        report(&row);
+        let go_on = report(&row);
         rows.push(row);
+        if !go_on {
+            break;
+        }
     }
     Ok(rows)
 }

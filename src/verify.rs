@@ -139,7 +139,7 @@ pub fn verify_against(
     // the relaxed distance by the stride), the cost of transport (its slack rows relaxed too) to
     // ten times it. Where the stance feet are follows from relaxed collocation rows integrated
     // over the stance (measured: 1 to 4 cm and 6 cm/s of drift at 1e-3), so it is not judged.
-    let relax = problem.file.equality_tolerance;
+    let relax = problem.file().equality_tolerance;
     let tolerances = &if relax > 0.0 {
         Tolerances {
             equation: tolerances.equation.max(10.0 * relax),
@@ -158,7 +158,7 @@ pub fn verify_against(
     v.check_cycle();
     let (held_joint_torques, cost_of_transport) = (v.held_joint_torques(), v.cost_of_transport());
     // Judged against the motor's limit only where the problem bounds it (report-only otherwise).
-    let held_tol = problem.file.bounds.held_joint_torque_limits.then_some(tolerances.bound);
+    let held_tol = problem.file().bounds.held_joint_torque_limits.then_some(tolerances.bound);
     for h in &held_joint_torques {
         let excess = (h.max_abs - h.effort_limit).max(0.0);
         v.checks.record("held joint torque limits (URDF)", "N m", held_tol, excess, h.at.clone());
@@ -167,7 +167,7 @@ pub fn verify_against(
     let checks = v.checks.finish();
     Ok(VerifyReport {
         gait: solution.gait.clone(),
-        speed: problem.file.speed,
+        speed: problem.file().speed,
         solver_status: solution.status.clone(),
         passed: checks.iter().all(|c| c.passed),
         tolerances: tolerances.clone(),
@@ -180,7 +180,7 @@ pub fn verify_against(
 
 impl<'a> Verifier<'a> {
     fn new(solution: &'a SolutionFile, problem: &'a Problem, tol: Tolerances) -> Result<Self, VerifyError> {
-        let groups = &problem.gait.groups;
+        let groups = &problem.gait().groups;
         let model = problem.contact_model()?;
         let lift = SagittalLift::new(&model, &solution.coordinates, &solution.joints, groups)?;
         let feet = groups
@@ -199,7 +199,7 @@ impl<'a> Verifier<'a> {
 
     /// The solution has the problem's cycle and every vector its length.
     fn check_shape(&self) -> Result<(), VerifyError> {
-        let (sol, gait) = (self.solution, &self.problem.gait);
+        let (sol, gait) = (self.solution, self.problem.gait());
         let names: Vec<&str> = gait.groups.iter().map(|g| g.name.as_str()).collect();
         if sol.groups != names {
             return Err(mismatch(
@@ -295,7 +295,7 @@ impl<'a> Verifier<'a> {
 
     /// The full-model residual at a point, its forces shared over the stance feet.
     fn point_residual(&self, d: usize, p: &PointSolution, s: &FullState) -> Vec<f64> {
-        let stance = &self.problem.gait.domains[d].stance;
+        let stance = &self.problem.gait().domains[d].stance;
         let forces: Vec<(usize, [f64; 3])> =
             stance.iter().zip(&p.forces).flat_map(|(&g, f)| split_over_feet(&self.feet[g], f)).collect();
         equations_of_motion_residual(&self.model, &s.q, &s.v, &s.a, &self.lift.full_torque(&p.tau), &forces)
@@ -306,7 +306,7 @@ impl<'a> Verifier<'a> {
     fn check_points(&mut self) {
         let joint_limits: Vec<model::JointLimits> =
             (0..self.solution.joints.len()).map(|j| self.lift.tightest_limits(&self.model, j)).collect();
-        for d in 0..self.problem.gait.domains.len() {
+        for d in 0..self.problem.gait().domains.len() {
             let ds = self.domain(d);
             for (k, p) in ds.points.iter().enumerate() {
                 let s = self.state(p);
@@ -316,7 +316,7 @@ impl<'a> Verifier<'a> {
                 self.check_bounds(d, k, p, &joint_limits);
             }
             self.check_virtual_constraints(d);
-            let (lo, hi) = self.problem.gait.domains[d].duration_bounds;
+            let (lo, hi) = self.problem.gait().domains[d].duration_bounds;
             self.checks.record(
                 "duration bounds",
                 "s",
@@ -358,7 +358,7 @@ impl<'a> Verifier<'a> {
     /// Stance feet do not accelerate; swing feet stay above the ground and clear it at the
     /// middle of a flight.
     fn check_feet(&mut self, d: usize, k: usize, s: &FullState) {
-        let gait = &self.problem.gait;
+        let gait = self.problem.gait();
         let domain = &gait.domains[d];
         let last = 2 * domain.intervals;
         let (event, previous) = (&gait.events[d], &gait.events[(d + gait.domains.len() - 1) % gait.domains.len()]);
@@ -385,10 +385,10 @@ impl<'a> Verifier<'a> {
                     self.checks.record("swing foot below ground", "m", Some(self.tol.bound), (-z).max(0.0), at.clone());
                 }
                 if domain.is_flight() && k == domain.intervals {
-                    let short = (self.problem.file.flight_clearance - z).max(0.0);
+                    let short = (self.problem.file().flight_clearance - z).max(0.0);
                     self.checks.record("flight clearance at mid-flight", "m", Some(self.tol.bound), short, at.clone());
                 }
-                if let Some(height) = self.problem.file.window_clearance(gait, d, k) {
+                if let Some(height) = self.problem.file().window_clearance(gait, d, k) {
                     let short = (height - z).max(0.0);
                     self.checks.record("clearance windows", "m", Some(self.tol.bound), short, at);
                 }
@@ -399,16 +399,16 @@ impl<'a> Verifier<'a> {
     /// Friction cone and unilateral stance forces (in the problem's friction frame); zero force of
     /// a group as it lifts off where the problem asks for it.
     fn check_forces(&mut self, d: usize, k: usize, p: &PointSolution) {
-        let gait = &self.problem.gait;
+        let gait = self.problem.gait();
         let domain = &gait.domains[d];
         let tol = Some(self.tol.bound);
         let q = self.lift.full(&p.r);
         for (&g, f) in domain.stance.iter().zip(&p.forces) {
             let at = self.at(d, Some(k), Some(&gait.groups[g].name));
             let [t, n] = self.friction_components(&q, g, f);
-            let violation = friction_violation(t, n, self.problem.file.friction_bound());
+            let violation = friction_violation(t, n, self.problem.file().friction_bound());
             self.checks.record("friction (the problem's model) and unilateral force", "N", tol, violation, at.clone());
-            if self.problem.file.zero_force_at_lift_off(gait, d, k, g) {
+            if self.problem.file().zero_force_at_lift_off(gait, d, k, g) {
                 self.checks.record("force of a lifting group at lift-off", "N", tol, inf_norm(f), at);
             }
         }
@@ -418,7 +418,7 @@ impl<'a> Verifier<'a> {
     /// that the friction model bounds: the world's, or with `friction_frame: calf` those in the
     /// frame of the group's calf at full configuration `q`.
     fn friction_components(&self, q: &[f64], g: usize, f: &[f64]) -> [f64; 2] {
-        match self.problem.file.friction_frame {
+        match self.problem.file().friction_frame {
             ContactFrame::World => [f[0], f[1]],
             ContactFrame::Calf => {
                 let r = model::contact_body_rotation(&self.model, q, self.feet[g][0]);
@@ -431,8 +431,8 @@ impl<'a> Verifier<'a> {
     /// problem's ranges; joint speeds and torques against the URDF (checked where the problem
     /// imposes them, reported otherwise).
     fn check_bounds(&mut self, d: usize, k: usize, p: &PointSolution, joint_limits: &[model::JointLimits]) {
-        let b = &self.problem.file.bounds;
-        let gait = &self.problem.gait;
+        let b = &self.problem.file().bounds;
+        let gait = self.problem.gait();
         let domain = &gait.domains[d];
         let tol = Some(self.tol.bound);
         let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
@@ -464,7 +464,7 @@ impl<'a> Verifier<'a> {
             );
             let range = match self.lift.leg(c) {
                 Some((_, "thigh")) => Some(deg(b.thigh_deg)),
-                Some((g, "calf")) if domain.in_stance(g) && self.problem.file.stance_calf_applies(gait, d) => {
+                Some((g, "calf")) if domain.in_stance(g) && self.problem.file().stance_calf_applies(gait, d) => {
                     Some(deg(b.stance_calf_deg))
                 }
                 Some((_, "calf")) => Some(deg(b.calf_deg)),
@@ -515,7 +515,7 @@ impl<'a> Verifier<'a> {
     /// Where the stance of group `g` that is under way in domain `d` began: the first point of
     /// that domain, and whether it lies in the previous stride (its x then is one stride back).
     fn stance_start(&self, d: usize, g: usize) -> (usize, bool) {
-        let domains = &self.problem.gait.domains;
+        let domains = &self.problem.gait().domains;
         let count = domains.len();
         let (mut start, mut previous_stride) = (d, false);
         for _ in 1..count {
@@ -531,7 +531,7 @@ impl<'a> Verifier<'a> {
 
     /// Every stance foot stays where it touched down, on the ground, at rest.
     fn check_stance_feet(&mut self) {
-        let gait = &self.problem.gait;
+        let gait = self.problem.gait();
         let x = self.x_index();
         let stride_distance = self.x_end() - self.domain(0).points[0].r[x];
         let (tol_p, tol_v) = (Some(self.tol.stance_position), Some(self.tol.stance_velocity));
@@ -551,7 +551,7 @@ impl<'a> Verifier<'a> {
                         let vel = model::contact_velocity(&self.model, &s.q, &s.v, c);
                         let at = self.at(d, Some(k), Some(&foot));
                         self.checks.record("stance foot height", "m", tol_p, pos[2].abs(), at.clone());
-                        if let Some(range) = self.problem.file.stance_foot_box(gait, g) {
+                        if let Some(range) = self.problem.file().stance_foot_box(gait, g) {
                             let tol = Some(self.tol.bound);
                             self.checks.record("stance foot boxes (x)", "m", tol, outside(pos[0], range), at.clone());
                         }
@@ -571,8 +571,8 @@ impl<'a> Verifier<'a> {
 
     /// Continuity, periodicity, touch-down guards and velocity windows, and impacts.
     fn check_events(&mut self) -> Result<(), VerifyError> {
-        let gait = &self.problem.gait;
-        let file = &self.problem.file;
+        let gait = self.problem.gait();
+        let file = self.problem.file();
         let x = self.x_index();
         let names = self.solution.coordinates.clone();
         let (tol_eq, tol_b) = (Some(self.tol.equation), Some(self.tol.bound));
@@ -701,7 +701,7 @@ impl<'a> Verifier<'a> {
     fn check_cycle(&mut self) {
         let stride: f64 = self.solution.domains.iter().map(|d| d.duration).sum();
         let distance = self.x_end() - self.domain(0).points[0].r[self.x_index()];
-        let error = (distance / stride - self.problem.file.speed).abs();
+        let error = (distance / stride - self.problem.file().speed).abs();
         self.checks.record("average speed (x_end - x_start) / stride", "m/s", Some(self.tol.equation), error, None);
     }
 
@@ -751,7 +751,7 @@ impl<'a> Verifier<'a> {
         }
         let distance = self.x_end() - self.domain(0).points[0].r[self.x_index()];
         let weight = self.model.total_mass() * model::GRAVITY * distance;
-        let constant = self.problem.file.cost_constant_per_domain * self.solution.domains.len() as f64;
+        let constant = self.problem.file().cost_constant_per_domain * self.solution.domains.len() as f64;
         let (simpson, trapezoid, left) = (simpson + constant, trapezoid + constant, left + constant);
         let cot = CostOfTransport {
             summary: self.solution.summary.cost_of_transport,
@@ -759,7 +759,7 @@ impl<'a> Verifier<'a> {
             trapezoid: trapezoid / weight,
         };
         // Against the rule the problem integrates with.
-        let (name, by_rule) = match self.problem.file.cost_integral {
+        let (name, by_rule) = match self.problem.file().cost_integral {
             CostIntegral::Simpson => ("cost of transport: Simpson vs summary (relative)", cot.simpson),
             CostIntegral::LeftRiemann => ("cost of transport: left Riemann sum vs summary (relative)", left / weight),
         };
@@ -779,7 +779,7 @@ impl<'a> Verifier<'a> {
 
     /// Simulates domain `d` and measures its drift from the solution.
     fn simulate_domain(&self, d: usize, ds: &DomainSolution) -> Result<DomainDrift, VerifyError> {
-        let gait = &self.problem.gait;
+        let gait = self.problem.gait();
         let dynamics = ReducedDynamics {
             model: &self.model,
             lift: &self.lift,

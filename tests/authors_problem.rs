@@ -13,15 +13,18 @@ use gaitopt::verify::{verify_against, Tolerances};
 
 fn authors(name: &str) -> Problem {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code").join(name);
-    let mut problem = Problem::load(&path).unwrap();
-    problem.file.ipopt.insert("print_level".into(), 0.into());
+    let problem = Problem::load(&path).unwrap();
     problem
+        .edited(|file| {
+            file.ipopt.insert("print_level".into(), 0.into());
+        })
+        .unwrap()
 }
 
 #[test]
 fn an_authors_problem_solution_meets_its_pyramid_windows_boxes_and_left_sum() {
     let problem = authors("bg_2ms.json");
-    let file = &problem.file;
+    let file = problem.file();
     assert_eq!(file.friction_model, FrictionModel::Pyramid);
     assert_eq!(file.cost_integral, CostIntegral::LeftRiemann);
     assert!(!file.impulse_bounds);

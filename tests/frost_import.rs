@@ -162,7 +162,7 @@ fn frost_like_model() -> Model {
     let problem = gaitopt::problem::Problem::load(&path).unwrap();
     let feet: Vec<String> = FEET.iter().map(|f| format!("{f}_foot")).collect();
     let feet: Vec<&str> = feet.iter().map(String::as_str).collect();
-    Model::from_urdf_file_with_changes(&data("a1Default.urdf"), &feet, &problem.file.model_changes).unwrap()
+    Model::from_urdf_file_with_changes(&data("a1Default.urdf"), &feet, &problem.file().model_changes).unwrap()
 }
 
 #[test]
@@ -450,13 +450,13 @@ fn a_solution_whose_cycle_starts_elsewhere_warm_starts_the_rotated_cycle() {
 
     let ours =
         gaitopt::problem::Problem::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/bg_2ms.json")).unwrap();
-    let ours_names: Vec<&str> = ours.gait.domains.iter().map(|d| d.name.as_str()).collect();
+    let ours_names: Vec<&str> = ours.gait().domains.iter().map(|d| d.name.as_str()).collect();
     assert_eq!(ours_names, ["F", "T", "R", "A"]);
     let robot = std::sync::Arc::new(ours.robot().unwrap());
-    let transcription = gaitopt::transcription::Transcription::new(&ours.file, &ours.gait, robot);
+    let transcription = gaitopt::transcription::Transcription::new(ours.file(), ours.gait(), robot);
     let layout = &transcription.layout;
     let (x, multipliers) =
-        solution.warm_start(&path, &ours.gait, layout, gaitopt::solution::WarmStartPoint::Optimum).unwrap();
+        solution.warm_start(&path, ours.gait(), layout, gaitopt::solution::WarmStartPoint::Optimum).unwrap();
     assert!(multipliers.is_none(), "a rotated start has no multipliers");
     let forward = |p: &gaitopt::solution::PointSolution| p.r[0];
     let first_x = forward(&solution.domains[2].points[0]);

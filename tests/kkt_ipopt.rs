@@ -80,12 +80,12 @@ fn the_problem_file_names_the_solver_and_rejects_a_conflicting_or_unknown_one() 
         Problem::from_json(&j.to_string(), &path)
     };
     use gaitopt::problem::LinearSolverSpec;
-    assert_eq!(load(&|j| j["linear_solver"] = "mumps".into()).unwrap().file.linear_solver, LinearSolverSpec::Mumps);
-    assert_eq!(load(&|j| j["linear_solver"] = "faer".into()).unwrap().file.linear_solver, LinearSolverSpec::Faer);
+    assert_eq!(load(&|j| j["linear_solver"] = "mumps".into()).unwrap().file().linear_solver, LinearSolverSpec::Mumps);
+    assert_eq!(load(&|j| j["linear_solver"] = "faer".into()).unwrap().file().linear_solver, LinearSolverSpec::Faer);
     let without = load(&|j| {
         j.as_object_mut().unwrap().remove("linear_solver");
     });
-    assert_eq!(without.unwrap().file.linear_solver, LinearSolverSpec::Mumps, "the default is MUMPS");
+    assert_eq!(without.unwrap().file().linear_solver, LinearSolverSpec::Mumps, "the default is MUMPS");
     let unknown = load(&|j| j["linear_solver"] = "ma57".into()).unwrap_err().to_string();
     assert!(unknown.contains("linear_solver") && unknown.contains("ma57"), "{unknown}");
     let conflict = load(&|j| j["ipopt"]["linear_solver"] = "mumps".into()).unwrap_err().to_string();

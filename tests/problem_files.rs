@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use gaitopt::problem::{Problem, ProblemError};
+use gaitopt::problem::{ModelSource, Problem, ProblemError};
 
 fn problems_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("problems")
@@ -43,8 +43,9 @@ fn every_shipped_problem_loads_and_describes_its_cycle() {
     ];
     for (file, cycle) in expected {
         let problem = Problem::load(&problems_dir().join(file)).unwrap();
-        assert_eq!(problem.gait.describe(), cycle, "{file}");
-        assert!(problem.file.model.is_file(), "{file}: the model path resolves against the problem file");
+        assert_eq!(problem.gait().describe(), cycle, "{file}");
+        let ModelSource::File(model) = &problem.file().model else { panic!("{file}: the model is not a file") };
+        assert!(model.is_file(), "{file}: the model path resolves against the problem file");
     }
 }
 
@@ -148,7 +149,7 @@ fn the_authors_problem_files_load_with_their_settings() {
         ("b0_1ms.json", StanceCalfRule::SingleStance, true),
     ] {
         let problem = Problem::load(&problems_dir().join("authors_code").join(file)).unwrap();
-        let f = &problem.file;
+        let f = problem.file();
         assert_eq!(f.friction_frame, ContactFrame::Calf, "{file}");
         let lift_off = if published { LiftOffForce::Free } else { LiftOffForce::Zero };
         assert_eq!(f.lift_off_force, lift_off, "{file}");
@@ -241,6 +242,6 @@ fn bad_study_files_name_the_field_and_the_reason() {
     let path = dir.join("good.json");
     std::fs::write(&path, study.to_string()).unwrap();
     let loaded = gaitopt::study::Study::load(&path).unwrap();
-    let sources: Vec<bool> = loaded.gaits.iter().map(|g| g.problem.path.ends_with("be_shifted_2ms.json")).collect();
+    let sources: Vec<bool> = loaded.gaits.iter().map(|g| g.problem.path().ends_with("be_shifted_2ms.json")).collect();
     assert_eq!(sources, [false, true]);
 }

@@ -306,7 +306,7 @@ fn key_frames_and_animation_show_the_solved_positions() {
                         domain.name
                     );
                 }
-                let on_ground = problem.gait.domains[d].in_stance(g);
+                let on_ground = problem.gait().domains[d].in_stance(g);
                 assert_eq!(leg.stance, on_ground);
                 if on_ground {
                     assert!(leg.foot.1.abs() < 1e-3, "{} foot of {} at height {}", leg.group, domain.name, leg.foot.1);

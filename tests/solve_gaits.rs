@@ -6,7 +6,7 @@ use std::path::Path;
 
 use gaitopt::problem::Problem;
 use gaitopt::solution::WarmStartPoint;
-use gaitopt::solve::{prepare, solve, SolveOptions};
+use gaitopt::solve::{prepare, solve, SolveOptions, WarmStart};
 use gaitopt::verify::{verify_against, Tolerances};
 
 fn problem_with(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Problem {
@@ -95,7 +95,7 @@ fn pronking_at_two_metres_per_second_converges_from_a_cold_start() {
     // resampled to other node counts, it still leads to an optimum.
     let file = std::env::temp_dir().join(format!("gaitopt-pf-{}.solution.json", std::process::id()));
     solution.save(&file).unwrap();
-    let options = SolveOptions { warm_start: Some(file.clone()), ..SolveOptions::default() };
+    let options = SolveOptions { warm_start: Some(WarmStart::File(file.clone())), ..SolveOptions::default() };
     let faster = problem_with("pf_2ms.json", |j| {
         j["ipopt"]["print_level"] = 0.into();
         j["speed"] = 2.05.into();

@@ -217,7 +217,7 @@ fn authors_problem_derivatives_match_finite_differences() {
     let map = &robot.map;
     let at = |name: &str| point.r + map.index_of(name).unwrap();
     let mut x = vec![0.0; n];
-    let stance = &problem.gait.groups[problem.gait.domains[0].stance[0]].name;
+    let stance = &problem.gait().groups[problem.gait().domains[0].stance[0]].name;
     for (name, value) in
         [("pitch".to_string(), 0.1), (format!("{stance}_thigh"), 0.8), (format!("{stance}_calf"), -1.5)]
     {
@@ -240,7 +240,7 @@ fn authors_problem_derivatives_match_finite_differences() {
         t.layout.domains.iter().flat_map(|d| d.points.iter().flat_map(|p| p.forces.clone())).collect();
     assert!(forces.iter().all(|&f| xl[f + 1] == f64::NEG_INFINITY && xu[f + 1] == f64::INFINITY));
     let friction_rows = t.assembler.row_family().iter().filter(|&&f| f == friction).count();
-    let stance_points: usize = problem.gait.domains.iter().map(|d| (2 * d.intervals + 1) * d.stance.len()).sum();
+    let stance_points: usize = problem.gait().domains.iter().map(|d| (2 * d.intervals + 1) * d.stance.len()).sum();
     assert_eq!(friction_rows, 3 * stance_points, "three rows at every stance point, lift-off included");
     // The constant work: 1 J per domain over m g d.
     let start = t.start.clone();

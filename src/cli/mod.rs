@@ -1,8 +1,10 @@
 //! One module per subcommand of the binary.
 
+#[cfg(feature = "report")]
 pub mod animate;
 pub mod import_frost;
 pub mod model;
+#[cfg(feature = "report")]
 pub mod report;
 pub mod solve;
 pub mod study;
@@ -34,5 +36,5 @@ impl From<bool> for Outcome {
 /// (for `--time-limit`).
 pub fn parse_seconds(text: &str) -> Result<f64, String> {
     let seconds: f64 = text.trim().parse().map_err(|_| format!("`{text}` is not a number of seconds"))?;
-    gaitopt::problem::check_time_limit(seconds)
+    gaitopt::problem::check_time_limit(seconds).map_err(|e| e.to_string())
 }

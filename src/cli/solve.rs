@@ -2,7 +2,7 @@
 //! solution file. Ctrl-C stops Ipopt at its next iteration and writes the iterate marked
 //! interrupted; a second Ctrl-C exits at once.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
@@ -11,8 +11,8 @@ use clap::Args;
 
 use super::Outcome;
 use gaitopt::problem::Problem;
-use gaitopt::solution::{SolutionFile, Stop, WarmStartPoint};
-use gaitopt::solve::{self, SolveOptions};
+use gaitopt::solution::{Stop, WarmStartPoint};
+use gaitopt::solve::{self, SolveOptions, WarmStart};
 use gaitopt::verify::{self, Tolerances};
 
 /// Arguments of `gaitopt solve`.
@@ -79,12 +79,12 @@ fn interrupt_flag() -> anyhow::Result<Arc<AtomicBool>> {
 /// Runs the subcommand.
 pub fn run(args: &SolveArgs) -> anyhow::Result<Outcome> {
     let problem = Problem::load(&args.problem)?;
-    let output = args.output.clone().unwrap_or_else(|| solve::default_output(&args.problem));
+    let output = args.output.clone().unwrap_or_else(|| default_output(&args.problem));
     gaitopt::solution::check_writable(&output)
         .with_context(|| format!("{}: cannot write the solution there", output.display()))?;
     let cancel = interrupt_flag()?;
     let mut options = SolveOptions {
-        warm_start: args.warm_start.clone(),
+        warm_start: args.warm_start.clone().map(WarmStart::File),
         warm_start_point: match args.warm_start_from {
             StartPoint::Kept => WarmStartPoint::KeptIterate,
             StartPoint::Optimum => WarmStartPoint::Optimum,
@@ -97,10 +97,10 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<Outcome> {
         options.ipopt_overrides.push(("print_level".into(), level.into()));
     }
     options.ipopt_overrides.extend(args.ipopt.iter().cloned());
-    eprintln!("gaitopt: solving {} ({})", args.problem.display(), problem.gait.describe());
+    eprintln!("gaitopt: solving {} ({})", args.problem.display(), problem.gait().describe());
     let solution = solve::solve(&problem, &options, |_| true)?;
     solution.save(&output).with_context(|| format!("cannot write the solution to {}", output.display()))?;
-    print_summary(&solution);
+    println!("\n{solution}");
     println!("solution written to {}", output.display());
     if solution.stopped == Some(Stop::Interrupted) {
         eprintln!("gaitopt: interrupted (Ctrl-C); the iterate is written, marked interrupted");
@@ -121,36 +121,9 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<Outcome> {
     }
 }
 
-/// Prints the summary block of a solution.
-pub fn print_summary(solution: &SolutionFile) {
-    let s = &solution.summary;
-    println!();
-    println!("status              {}{}", solution.status, if solution.converged { "" } else { "  (NOT CONVERGED)" });
-    println!("gait                {} at {} m/s", solution.gait, solution.speed);
-    println!("NLP size            {} variables, {} constraints", s.size.0, s.size.1);
-    println!("iterations          {}", s.iterations);
-    println!(
-        "wall time           {:.3} s = set-up {:.3} s + Ipopt {:.3} s + evaluations {:.3} s",
-        s.setup_seconds + s.ipopt_seconds + s.evaluation_seconds,
-        s.setup_seconds,
-        s.ipopt_seconds,
-        s.evaluation_seconds
-    );
-    println!("cost of transport   {:.4}", s.cost_of_transport);
-    println!("stride time         {:.4} s", s.stride_time);
-    let durations: Vec<String> = solution.domains.iter().map(|d| format!("{} {:.4}", d.name, d.duration)).collect();
-    println!("domain durations    {}", durations.join(", "));
-    let duty: Vec<String> = solution.groups.iter().zip(&s.duty_factor).map(|(g, d)| format!("{g} {d:.3}")).collect();
-    println!("duty factor         {} (mean {:.3})", duty.join(", "), s.mean_duty_factor);
-    println!("max violation       {:.2e}", s.max_violation);
-    let a = &solution.analysis;
-    println!("joint work (J)      stance +/-        swing +/-");
-    for w in &a.joint_work {
-        println!(
-            "  {:<16} {:>7.2} {:>7.2}   {:>7.2} {:>7.2}",
-            w.joint, w.stance_positive, w.stance_negative, w.swing_positive, w.swing_negative
-        );
-    }
-    let losses: f64 = a.impact_losses.iter().sum();
-    println!("net motor work      {:.3} J, kinetic energy lost in impacts {:.3} J", a.net_work, losses);
+/// Where `gaitopt solve` writes a problem's solution by default: `<stem>.solution.json` in the
+/// current folder.
+fn default_output(problem: &Path) -> PathBuf {
+    let stem = problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    PathBuf::from(format!("{stem}.solution.json"))
 }

@@ -59,8 +59,7 @@ pub fn run(args: &StudyArgs) -> anyhow::Result<bool> {
         println!("merged {} starts from {} directories into {}", done.len(), args.merge.len(), dir.display());
         return Ok(print_summary(&study, &done));
     }
-    let shard =
-        args.shard.as_deref().map(Shard::parse).transpose().map_err(anyhow::Error::msg)?.unwrap_or(Shard::WHOLE);
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?.unwrap_or(Shard::WHOLE);
     let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     if jobs == 0 {
         anyhow::bail!("--jobs: needs at least 1");

@@ -63,7 +63,11 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<bool> {
     let speeds = &args.speeds.0;
     std::fs::create_dir_all(&args.output).with_context(|| format!("cannot create {}", args.output.display()))?;
     println!("{:>7} {:>6} {:>5} {:>8} {:>8}  durations", "speed", "iters", "warm", "COT", "stride");
-    let rows = sweep::sweep(&problem, speeds, &args.output, |r| {
+    let stem = args.problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    let mut written = Ok(());
+    let rows = sweep::sweep(&problem, speeds, |r| {
+        let path = args.output.join(format!("{stem}_{:.2}ms.solution.json", r.speed));
+        written = r.solution.save(&path).with_context(|| format!("cannot write the solution to {}", path.display()));
         let durations: Vec<String> = r.domain_durations.iter().map(|d| format!("{d:.3}")).collect();
         println!(
             "{:>7.2} {:>6} {:>5} {:>8.4} {:>8.4}  {}{}",
@@ -75,8 +79,9 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<bool> {
             durations.join(" "),
             if r.converged { String::new() } else { format!("  NOT CONVERGED: {}", r.status) }
         );
+        written.is_ok()
     })?;
-    let stem = args.problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
+    written?;
     let csv = args.output.join(format!("{stem}_sweep.csv"));
     std::fs::write(&csv, sweep::to_csv(&rows)).with_context(|| format!("cannot write {}", csv.display()))?;
     println!("table written to {}", csv.display());

@@ -17,10 +17,10 @@ use super::library::{FrostGait, LibraryEntry, Stride, FEET, JOINTS, MOTORS};
 use crate::gait::EventKind;
 use crate::guess;
 use crate::model::{Model, BASE_DOF, GRAVITY};
-use crate::problem::{DomainSpec, Problem, ProblemError, ProblemFile};
+use crate::problem::{DomainSpec, ModelSource, Problem, ProblemError, ProblemFile};
 use crate::robot::Robot;
 use crate::solution::{RawSolution, SolutionError, SolutionFile, WarmStartPoint};
-use crate::solve::{self, SolveError, SolveOptions};
+use crate::solve::{self, SolveError, SolveOptions, WarmStart};
 use crate::transcription::Transcription;
 
 /// Why an import could not be made.
@@ -102,14 +102,14 @@ pub fn problem_on_their_grid(gait: &FrostGait, speed: f64, model: &Path) -> Prob
     file.gait.name = gait.name.clone();
     file.gait.domains = domains;
     file.speed = speed;
-    file.model = model.to_path_buf();
+    file.model = ModelSource::File(model.to_path_buf());
     file
 }
 
 /// Writes a problem file as pretty JSON (atomically) and loads it back, validated.
 pub fn write_problem(file: &ProblemFile, path: &Path) -> Result<Problem, ImportError> {
     let error = |reason: String| ImportError::Problem { file: path.to_path_buf(), reason };
-    let text = serde_json::to_string_pretty(file).map_err(|e| error(e.to_string()))?;
+    let text = file.to_json(path)?;
     crate::solution::write_atomically(path, text.as_bytes()).map_err(|e| error(format!("cannot write: {e}")))?;
     Ok(Problem::load(path)?)
 }
@@ -211,7 +211,7 @@ pub fn import_entry(
     let model_error = |reason: String| ImportError::Model { file: model_path.to_path_buf(), reason };
     let robot = problem.robot().map_err(|e| model_error(e.to_string()))?;
     let order = coordinate_order(&robot.model).map_err(model_error)?;
-    let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
+    let transcription = Transcription::new(problem.file(), problem.gait(), Arc::new(robot));
     let robot = &transcription.robot;
     let layout = &transcription.layout;
     let stride = &entry.stride;
@@ -243,36 +243,36 @@ pub fn import_entry(
             }
             let held = robot.map.held_joints().into_iter().map(|j| q[BASE_DOF + j].abs());
             lateral = [q[1].abs(), q[3].abs(), q[5].abs()].into_iter().chain(held).fold(lateral, f64::max);
-            let domain = &problem.gait.domains[d];
+            let domain = &problem.gait().domains[d];
             for (i, &g) in domain.stance.iter().enumerate() {
                 let force_of = |f: usize| {
                     let i = spec.stance.iter().position(|&s| s == f)?;
                     world_force(&robot.model, &q, f, phase.forces[i][k])
                 };
                 let force = group_sum(robot, &problem, g, &spec.stance, force_of)
-                    .map_err(|reason| ImportError::Problem { file: problem.path.clone(), reason })?;
+                    .map_err(|reason| ImportError::Problem { file: problem.path().to_path_buf(), reason })?;
                 x[p.forces[i]..p.forces[i] + force.len()].copy_from_slice(&force);
             }
         }
     }
-    for (e, event) in problem.gait.events.iter().enumerate() {
+    for (e, event) in problem.gait().events.iter().enumerate() {
         if event.kind != EventKind::TouchDown {
             continue;
         }
         let jump = &stride.jumps[phase_of(e)];
         let q = full_coordinates(&order, &jump.x);
         let after = gait.stance_after(phase_of(e));
-        for (i, &g) in problem.gait.domains[event.to].stance.iter().enumerate() {
+        for (i, &g) in problem.gait().domains[event.to].stance.iter().enumerate() {
             let impulse = group_sum(robot, &problem, g, after, |f| {
                 let i = after.iter().position(|&a| a == f)?;
                 world_force(&robot.model, &q, f, jump.impulses[i])
             })
-            .map_err(|reason| ImportError::Problem { file: problem.path.clone(), reason })?;
+            .map_err(|reason| ImportError::Problem { file: problem.path().to_path_buf(), reason })?;
             let start = layout.events[e].impulses[i];
             x[start..start + impulse.len()].copy_from_slice(&impulse);
         }
     }
-    guess::fill_power_slacks(robot, layout, problem.file.cost_integral, &mut x);
+    guess::fill_power_slacks(robot, layout, problem.file().cost_integral, &mut x);
     let len = layout.len;
     let raw = RawSolution { x, z_lower: vec![0.0; len], z_upper: vec![0.0; len], lambda: Vec::new(), central: None };
     let status =
@@ -281,7 +281,7 @@ pub fn import_entry(
         &problem_name,
         speed,
         robot,
-        &problem.gait,
+        problem.gait(),
         layout,
         &transcription.bezier_joints,
         raw,
@@ -290,7 +290,7 @@ pub fn import_entry(
     );
     let objective = transcription.assembler.objective(&solution.raw.x);
     solution.summary = solve::summarize(&transcription, &solution, objective);
-    solution.analysis = crate::analysis::analyze(robot, &problem.gait, &solution);
+    solution.analysis = crate::analysis::analyze(robot, problem.gait(), &solution);
     let weight = robot.model.total_mass() * GRAVITY;
     Ok(Imported {
         solution,
@@ -343,7 +343,7 @@ fn group_sum(
     stance: &[usize],
     of: impl Fn(usize) -> Option<[f64; 3]>,
 ) -> Result<Vec<f64>, String> {
-    let group = &problem.gait.groups[g];
+    let group = &problem.gait().groups[g];
     let mut sum = vec![0.0; robot.force_axes.len()];
     for leg in &group.legs {
         let foot = FEET.iter().position(|f| f == leg).filter(|f| stance.contains(f));
@@ -371,12 +371,13 @@ pub fn violations_by_family(
     solution: &SolutionFile,
     solution_path: &Path,
 ) -> Result<Vec<(String, f64)>, ImportError> {
-    let robot =
-        problem.robot().map_err(|e| ImportError::Model { file: problem.file.model.clone(), reason: e.to_string() })?;
-    let transcription = Transcription::new(&problem.file, &problem.gait, Arc::new(robot));
+    let robot = problem
+        .robot()
+        .map_err(|e| ImportError::Model { file: problem.file().model.describe().into(), reason: e.to_string() })?;
+    let transcription = Transcription::new(problem.file(), problem.gait(), Arc::new(robot));
     let layout = &transcription.layout;
-    let (mut x, _) = solution.warm_start(solution_path, &problem.gait, layout, WarmStartPoint::Optimum)?;
-    guess::fill_power_slacks(&transcription.robot, layout, problem.file.cost_integral, &mut x);
+    let (mut x, _) = solution.warm_start(solution_path, problem.gait(), layout, WarmStartPoint::Optimum)?;
+    guess::fill_power_slacks(&transcription.robot, layout, problem.file().cost_integral, &mut x);
     let mut g = vec![0.0; transcription.assembler.num_constraints()];
     transcription.assembler.constraints(&x, &mut g);
     let mut families = transcription.assembler.violations_relaxed(&g, &transcription.equality_slack);
@@ -391,9 +392,9 @@ pub fn violations_by_family(
 
 /// A problem file with another speed and model, written to `path` and loaded.
 pub fn retarget(template: &Problem, speed: f64, model: &Path, path: &Path) -> Result<Problem, ImportError> {
-    let mut file = template.file.clone();
+    let mut file = template.file().clone();
     file.speed = speed;
-    file.model = model.to_path_buf();
+    file.model = ModelSource::File(model.to_path_buf());
     write_problem(&file, path)
 }
 
@@ -401,7 +402,7 @@ pub fn retarget(template: &Problem, speed: f64, model: &Path, path: &Path) -> Re
 /// grids differ), quietly.
 pub fn resolve(problem: &Problem, start: &Path) -> Result<SolutionFile, ImportError> {
     let options = SolveOptions {
-        warm_start: Some(start.to_path_buf()),
+        warm_start: Some(WarmStart::File(start.to_path_buf())),
         warm_start_point: WarmStartPoint::Optimum,
         ipopt_overrides: vec![("print_level".into(), serde_json::json!(0))],
         ..SolveOptions::default()
@@ -428,13 +429,14 @@ mod tests {
             let gait = FrostGait::named(name).unwrap();
             let problem = write_problem(&problem_on_their_grid(&gait, 1.5, &model), &dir.join(format!("{name}.json")))
                 .unwrap_or_else(|e| panic!("{name}: {e}"));
-            let got: Vec<(&str, usize)> = problem.gait.domains.iter().map(|d| (d.name.as_str(), d.intervals)).collect();
+            let got: Vec<(&str, usize)> =
+                problem.gait().domains.iter().map(|d| (d.name.as_str(), d.intervals)).collect();
             assert_eq!(got, domains, "{name}");
-            assert_eq!(problem.file.speed, 1.5);
+            assert_eq!(problem.file().speed, 1.5);
         }
         // B0: front stance, rear lands, front lifts, rear stance, front lands, rear lifts.
         let b0 = Problem::load(&dir.join("B0.json")).unwrap();
-        let kinds: Vec<EventKind> = b0.gait.events.iter().map(|e| e.kind).collect();
+        let kinds: Vec<EventKind> = b0.gait().events.iter().map(|e| e.kind).collect();
         use EventKind::{LiftOff, TouchDown};
         assert_eq!(kinds, [TouchDown, LiftOff, TouchDown, LiftOff]);
         std::fs::remove_dir_all(&dir).ok();

@@ -87,6 +87,20 @@ impl PhaseSpec {
     }
 }
 
+/// A FROST variable vector whose length does not fit its gait's grid.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("has {got} entries; gait {gait} ({phases}, with their jumps) has {expected}")]
+pub struct SolLengthError {
+    /// Entries of the vector.
+    pub got: usize,
+    /// The gait.
+    pub gait: String,
+    /// Its phases and their node counts.
+    pub phases: String,
+    /// Entries the gait's grid needs.
+    pub expected: usize,
+}
+
 /// One of the authors' gaits as their set-up code poses it.
 #[derive(Clone, Debug)]
 pub struct FrostGait {
@@ -143,16 +157,15 @@ impl FrostGait {
     }
 
     /// Unpacks FROST's variable vector into phases and jumps; `Err` says why it does not fit.
-    pub fn unpack(&self, sol: &[f64]) -> Result<Stride, String> {
+    pub fn unpack(&self, sol: &[f64]) -> Result<Stride, SolLengthError> {
         if sol.len() != self.sol_len() {
             let sizes: Vec<String> = self.phases.iter().map(|p| format!("{} {} nodes", p.name, p.nodes())).collect();
-            return Err(format!(
-                "has {} entries; gait {} ({}, with their jumps) has {}",
-                sol.len(),
-                self.name,
-                sizes.join(", "),
-                self.sol_len()
-            ));
+            return Err(SolLengthError {
+                got: sol.len(),
+                gait: self.name.to_string(),
+                phases: sizes.join(", "),
+                expected: self.sol_len(),
+            });
         }
         let mut next = 0;
         let mut take = |n: usize| {
@@ -346,7 +359,7 @@ impl Library {
             if let Some(bad) = sol.data.iter().position(|v| !v.is_finite()) {
                 return Err(field(format!("{at}.sol"), format!("entry {} is {}", bad + 1, sol.data[bad])));
             }
-            let stride = gait.unpack(&sol.data).map_err(|r| field(format!("{at}.sol"), r))?;
+            let stride = gait.unpack(&sol.data).map_err(|r| field(format!("{at}.sol"), r.to_string()))?;
             let recorded = match entry.s.get(0, "gait") {
                 Some(value) => {
                     Some(recorded_stride(&gait, value, &format!("{at}.gait")).map_err(|(f, r)| field(f, r))?)
@@ -532,6 +545,6 @@ mod tests {
         assert_eq!(stride.phases[0].foot_positions[3], [89.0, 90.0, 91.0]);
         assert_eq!(stride.jumps[0].x[0], 21.0 * 166.0);
         assert_eq!(stride.jumps[1].impulses[3], [5201.0, 5202.0, 5203.0]);
-        assert!(gait.unpack(&sol[1..]).unwrap_err().contains("has 5203 entries; gait PF"));
+        assert!(gait.unpack(&sol[1..]).unwrap_err().to_string().contains("has 5203 entries; gait PF"));
     }
 }

@@ -128,16 +128,16 @@ pub fn import_library(
     let mut joules_per_phase = 0.0;
     let mut world_x = false;
     if let Some(problem) = &options.their_problem {
-        let names: Vec<&str> = problem.file.gait.domains.iter().map(|d| d.name.as_str()).collect();
+        let names: Vec<&str> = problem.file().gait.domains.iter().map(|d| d.name.as_str()).collect();
         gait.first = gait.cycle_start(&names).ok_or_else(|| {
             let theirs: Vec<&str> = gait.phases.iter().map(|p| p.name).collect();
             file_error(
-                &problem.path,
+                problem.path(),
                 format!("its domains {names:?} are not a rotation of the authors' phases {theirs:?}"),
             )
         })?;
-        joules_per_phase = problem.file.cost_constant_per_domain;
-        world_x = !problem.file.stance_foot_boxes.is_empty();
+        joules_per_phase = problem.file().cost_constant_per_domain;
+        world_x = !problem.file().stance_foot_boxes.is_empty();
     }
     let mut rows = Vec::new();
     for entry in entries {

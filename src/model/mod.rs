@@ -334,6 +334,21 @@ impl Model {
         self.frames.iter().map(|f| f.name.as_str()).collect()
     }
 
+    /// This model with `frames` (names of URDF links) as its contact points, in that order.
+    pub fn with_contacts(&self, frames: &[&str]) -> Result<Model, ModelError> {
+        let contacts = frames
+            .iter()
+            .map(|&name| {
+                self.frame_index(name).ok_or_else(|| ModelError::UnknownContactFrame {
+                    file: "(parsed model)".into(),
+                    frame: name.to_string(),
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let contact_names = frames.iter().map(|s| s.to_string()).collect();
+        Ok(Model { contacts, contact_names, ..self.clone() })
+    }
+
     /// Internal joint index of a physical body.
     pub(crate) fn joint_of_body(body: usize) -> usize {
         body + BASE_DOF - 1

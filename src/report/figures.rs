@@ -417,11 +417,11 @@ pub fn leg_joint_work(solution: &SolutionFile, joint: &str, legs_per_pair: usize
 /// to its left, so every A1 pair has two.
 pub fn legs_per_pair(solution_path: &Path, solution: &SolutionFile) -> Result<usize, ReportError> {
     let problem = super::stick::problem_of(solution_path, solution)?;
-    let legs: Vec<usize> = problem.file.contact_groups.iter().map(|g| g.legs.len()).collect();
+    let legs: Vec<usize> = problem.file().contact_groups.iter().map(|g| g.legs.len()).collect();
     match legs.first() {
         Some(&n) if legs.iter().all(|&l| l == n) => Ok(n),
         _ => Err(ReportError::Input {
-            file: problem.path.clone(),
+            file: problem.path().to_path_buf(),
             reason: "the report needs contact groups of equal size (legs per pair)".into(),
         }),
     }

@@ -76,11 +76,11 @@ impl StickModel {
     /// Builds the model of a solution's problem.
     pub fn of(solution_path: &Path, solution: &SolutionFile) -> Result<StickModel, ReportError> {
         let problem = problem_of(solution_path, solution)?;
-        let file = problem.path.clone();
+        let file = problem.path().to_path_buf();
         let bad = |reason: String| ReportError::Input { file: file.clone(), reason };
         let robot = problem.robot().map_err(|e| bad(e.to_string()))?;
         let mut legs = Vec::new();
-        for group in &problem.gait.groups {
+        for group in &problem.gait().groups {
             let leg = group.legs.first().ok_or_else(|| bad(format!("contact group `{}` has no leg", group.name)))?;
             let frame = |part: &str| {
                 robot

@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 use super::plan::{best, fnv1a, Outcome, Plan, Shard, StartId, StartKind};
 use super::spec::{folder_name, speed_label, Study, StudyError, NOMINAL};
 use crate::library::{GaitEntry, GaitLibrary, Lifter};
-use crate::problem::InitialGuessSpec;
+use crate::problem::{InitialGuessSpec, ModelSource};
 use crate::solution::SolutionFile;
 
 /// The copy of a gait's model in its folder.
@@ -231,8 +231,14 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         std::fs::create_dir_all(dir.join(&gait.folder)).map_err(|e| io_error(dir, e))?;
         let model = dir.join(&gait.folder).join(MODEL_FILE);
         if !model.exists() {
-            let bytes = std::fs::read(&gait.problem.file.model).map_err(|e| io_error(&gait.problem.file.model, e))?;
-            write_atomic(&model, &bytes)?;
+            let text = match &gait.problem.file().model {
+                ModelSource::File(path) => std::fs::read_to_string(path).map_err(|e| io_error(path, e))?,
+                ModelSource::Urdf { urdf } => urdf.clone(),
+                ModelSource::Parsed(_) => {
+                    return Err(io_error(gait.problem.path(), "a parsed model has no URDF to copy into a study"))
+                }
+            };
+            write_atomic(&model, text.as_bytes())?;
         }
     }
     // The authors' library the study names goes along too, so a report finds it from anywhere.
@@ -253,9 +259,9 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
         let gait = &study.gaits[g];
         let path = dir.join(Names::problem(&gait.folder, study.speeds[i]));
         if !path.exists() {
-            let mut file = gait.problem.file.clone();
+            let mut file = gait.problem.file().clone();
             file.speed = study.speeds[i];
-            file.model = PathBuf::from(MODEL_FILE);
+            file.model = ModelSource::File(PathBuf::from(MODEL_FILE));
             if let InitialGuessSpec::WarmStart { solution } = &mut file.initial_guess {
                 *solution = std::path::absolute(&*solution).unwrap_or(solution.clone());
             }
@@ -501,7 +507,7 @@ pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRec
     let mut library = GaitLibrary { description: study.file.description.clone(), gaits: Vec::new() };
     for (g, gait) in study.gaits.iter().enumerate() {
         let lifter = Lifter::new(&gait.problem)
-            .map_err(|reason| io_error(&gait.problem.path, format!("cannot build the library: {reason}")))?;
+            .map_err(|reason| io_error(&gait.problem.path(), format!("cannot build the library: {reason}")))?;
         let mut entry = GaitEntry {
             gait: gait.gait.clone(),
             variant: gait.variant.clone(),

@@ -89,7 +89,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
             let sets = &study.cold_option_sets;
             let g = k;
             // The gait's name, not the variant's: every variant starts from the same guesses.
-            let guess = plan::varied_guess(&gait.gait, &speed_label(speed), g, gait.problem.gait.domains.len());
+            let guess = plan::varied_guess(&gait.gait, &speed_label(speed), g, gait.problem.gait().domains.len());
             let from = match &guess {
                 None => "guess 0 (the problem file's)".to_string(),
                 Some(v) => format!(

@@ -14,6 +14,20 @@ use std::collections::HashMap;
 
 use super::spec::Study;
 
+/// A `--shard` that is not `K/N` with `1 <= K <= N`.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    /// No `/`.
+    #[error("--shard: expected K/N, got `{0}`")]
+    NotAFraction(String),
+    /// A side is not a whole number.
+    #[error("--shard: `{0}` is not a whole number")]
+    NotANumber(String),
+    /// `K` is not from 1 to `N`.
+    #[error("--shard: needs 1 <= K <= N, got `{0}`")]
+    OutOfRange(String),
+}
+
 /// `K/N`: this process runs part `K` (1-based) of `N`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shard {
@@ -28,12 +42,12 @@ impl Shard {
     pub const WHOLE: Shard = Shard { index: 1, count: 1 };
 
     /// Parses `K/N`.
-    pub fn parse(text: &str) -> Result<Shard, String> {
-        let (k, n) = text.split_once('/').ok_or_else(|| format!("--shard: expected K/N, got `{text}`"))?;
-        let number = |s: &str| s.trim().parse::<usize>().map_err(|_| format!("--shard: `{s}` is not a whole number"));
+    pub fn parse(text: &str) -> Result<Shard, ShardError> {
+        let (k, n) = text.split_once('/').ok_or_else(|| ShardError::NotAFraction(text.to_string()))?;
+        let number = |s: &str| s.trim().parse::<usize>().map_err(|_| ShardError::NotANumber(s.to_string()));
         let (index, count) = (number(k)?, number(n)?);
         if count == 0 || index == 0 || index > count {
-            return Err(format!("--shard: needs 1 <= K <= N, got `{text}`"));
+            return Err(ShardError::OutOfRange(text.to_string()));
         }
         Ok(Shard { index, count })
     }
@@ -418,7 +432,7 @@ mod tests {
         let own = segments_of(&[3, 1], 5, Shard::WHOLE);
         assert_eq!((own[0].seed, own[1].seed), (3, 1));
         assert!(Shard::parse("2/3").is_ok() && Shard::parse("0/2").is_err() && Shard::parse("3/2").is_err());
-        assert!(Shard::parse("x").unwrap_err().contains("K/N"));
+        assert!(Shard::parse("x").unwrap_err().to_string().contains("K/N"));
     }
 
     #[test]

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{Model, ModelChange, ModelError};
+use crate::model::{ModelChange, ModelError};
 use crate::problem::Problem;
 
 /// A study that could not be read, started, resumed or written.
@@ -324,10 +324,10 @@ impl Study {
                     return Err(field(&format!("{at}.{variant}"), format!("`variants` has no variant `{variant}`")));
                 }
                 let loaded = read_problem(&format!("{at}.{variant}"), problem)?;
-                if loaded.0.gait.name != problems[&(gait.clone(), String::new())].0.gait.name {
+                if loaded.0.gait().name != problems[&(gait.clone(), String::new())].0.gait().name {
                     return Err(field(
                         &format!("{at}.{variant}"),
-                        format!("its gait `{}` is not the gait of `gaits.{gait}`", loaded.0.gait.name),
+                        format!("its gait `{}` is not the gait of `gaits.{gait}`", loaded.0.gait().name),
                     ));
                 }
                 problems.insert((gait.clone(), variant.clone()), loaded);
@@ -338,21 +338,23 @@ impl Study {
             let (problem, text) = problems
                 .get(&(gait.clone(), variant.clone()))
                 .unwrap_or_else(|| &problems[&(gait.clone(), String::new())]);
-            let mut problem = problem.clone();
-            let own = problem.file.model_changes.len();
-            problem.file.model_changes.extend(variants[&variant].iter().cloned());
+            let own = problem.file().model_changes.len();
+            let mut file = problem.file().clone();
+            file.model_changes.extend(variants[&variant].iter().cloned());
             // The variant's changes must apply to this gait's model.
-            if own < problem.file.model_changes.len() {
-                Model::from_urdf_file_with_changes(&problem.file.model, &[], &problem.file.model_changes).map_err(
+            if own < file.model_changes.len() {
+                file.model.build(&problem.path().display().to_string(), &[], &file.model_changes).map_err(
                     |e| match e {
                         ModelError::BadChange { index, field: f, reason, .. } if index >= own => field(
                             &format!("variants.{variant}[{}].{f}", index - own),
-                            format!("{reason} (model {} of gait {gait})", problem.file.model.display()),
+                            format!("{reason} (model {} of gait {gait})", file.model.describe()),
                         ),
                         other => field(&format!("gaits.{gait}"), other.to_string()),
                     },
                 )?;
             }
+            let problem =
+                Problem::new(file, problem.path()).map_err(|e| field(&format!("gaits.{gait}"), e.to_string()))?;
             let folder = folder_name(&gait, &variant);
             let seed = seeds.get(&gait).copied().unwrap_or(seed);
             gaits.push(StudyGait { folder, gait, variant, seed, problem, text: text.clone() });
@@ -402,7 +404,7 @@ impl Study {
             }
         }
         crate::problem::check_time_limit(file.budget.hang_guard_seconds)
-            .map_err(|reason| field("budget.hang_guard_seconds", reason))?;
+            .map_err(|e| field("budget.hang_guard_seconds", e.to_string()))?;
         Ok(Study { path: path.to_path_buf(), text, file, gaits, speeds, seed, warm_option_set, cold_option_sets })
     }
 }
@@ -440,7 +442,7 @@ mod tests {
         // The authors' shifted BE libraries came from the published code, the nominal one not.
         let study = Study::load(&root.join("studies/authors_code.json")).unwrap();
         let lift_off =
-            |folder: &str| study.gaits.iter().find(|g| g.folder == folder).unwrap().problem.file.lift_off_force;
+            |folder: &str| study.gaits.iter().find(|g| g.folder == folder).unwrap().problem.file().lift_off_force;
         assert_eq!(lift_off("BE"), crate::problem::LiftOffForce::Zero);
         assert_eq!(lift_off("BE.f10"), crate::problem::LiftOffForce::Free);
     }
@@ -451,7 +453,7 @@ mod tests {
         assert_eq!(folders.len(), 4 * 5 + 1, "{folders:?}");
         assert!(folders.contains(&"PF") && !folders.contains(&"PF.f10") && folders.contains(&"B0.b20"), "{folders:?}");
         let b20 = study.gaits.iter().find(|g| g.folder == "BG.b20").unwrap();
-        let variant_change = b20.problem.file.model_changes.last().unwrap();
+        let variant_change = b20.problem.file().model_changes.last().unwrap();
         assert_eq!((variant_change.link.as_str(), variant_change.com_shift), ("trunk", Some([-0.2, 0.0, 0.0])));
         let seeds: Vec<(&str, f64)> = study.gaits.iter().map(|g| (g.gait.as_str(), study.speeds[g.seed])).collect();
         assert!(seeds.iter().all(|&(g, v)| v == if g == "B0" { 1.0 } else { 2.0 }), "{seeds:?}");
@@ -515,7 +517,7 @@ mod tests {
         std::fs::write(&path, json.to_string()).unwrap();
         let study = Study::load(&path).unwrap();
         assert_eq!((study.gaits[0].folder.as_str(), study.gaits[0].seed, study.seed), ("PF.heavy", 5, 10));
-        assert_eq!(study.gaits[0].problem.file.model_changes.len(), 1);
+        assert_eq!(study.gaits[0].problem.file().model_changes.len(), 1);
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -8,8 +8,9 @@
 
 use std::io::Read;
 use std::os::unix::process::ExitStatusExt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -17,9 +18,9 @@ use serde::{Deserialize, Serialize};
 use super::ledger::{write_atomic, write_record, StartRecord};
 use super::plan::GuessVariation;
 use super::spec::StudyError;
-use crate::problem::{InitialGuessSpec, Problem};
-use crate::solution::{Stop, WarmStartPoint};
-use crate::solve::{solve, SolveOptions};
+use crate::problem::{InitialGuessSpec, ModelSource, Problem, ProblemError};
+use crate::solution::{SolutionFile, Stop, WarmStartPoint};
+use crate::solve::{solve, SolveOptions, WarmStart};
 use crate::verify::{verify_against, Tolerances};
 
 /// The subcommand name of the worker (hidden from the help).
@@ -50,17 +51,16 @@ pub struct Job {
     pub template: StartRecord,
 }
 
-/// Applies a guess variation to a problem: durations scaled (within their bounds), heights set.
-fn apply_guess(problem: &mut Problem, guess: &GuessVariation) {
-    for ((domain, spec), scale) in
-        problem.gait.domains.iter_mut().zip(&mut problem.file.gait.domains).zip(&guess.duration_scale)
-    {
-        let (lo, hi) = domain.duration_bounds;
-        domain.duration_guess = (domain.duration_guess * scale).clamp(lo, hi);
-        spec.duration_guess = domain.duration_guess;
-    }
-    problem.file.initial_guess =
-        InitialGuessSpec::Heuristic { mean_height: guess.mean_height, swing_height: guess.swing_height };
+/// A problem with a guess variation applied: durations scaled (within their bounds), heights set.
+fn with_guess(problem: &Problem, guess: &GuessVariation) -> Result<Problem, ProblemError> {
+    problem.edited(|file| {
+        for (domain, scale) in file.gait.domains.iter_mut().zip(&guess.duration_scale) {
+            let [lo, hi] = domain.duration_bounds;
+            domain.duration_guess = (domain.duration_guess * scale).clamp(lo, hi);
+        }
+        file.initial_guess =
+            InitialGuessSpec::Heuristic { mean_height: guess.mean_height, swing_height: guess.swing_height };
+    })
 }
 
 /// How many times finer the grid of a start's second solve is when its first solve converged
@@ -72,7 +72,7 @@ pub const REFINEMENT: usize = 2;
 
 /// One solve of a start and what `verify` said of it.
 struct Attempt {
-    solution: crate::solution::SolutionFile,
+    solution: Arc<SolutionFile>,
     /// `Ok(None)` when it passed, `Ok(Some(failures))` when not, `Err` when it could not be checked.
     verdict: Result<Option<String>, String>,
 }
@@ -88,7 +88,7 @@ fn iteration_pause() -> Option<std::time::Duration> {
 }
 
 impl Attempt {
-    fn run(problem: &Problem, options: &SolveOptions, problem_file: &std::path::Path) -> Result<Attempt, String> {
+    fn run(problem: &Problem, options: &SolveOptions, problem_file: &Path) -> Result<Attempt, String> {
         let pause = iteration_pause();
         let mut solution = solve(problem, options, |_| {
             if let Some(pause) = pause {
@@ -109,7 +109,7 @@ impl Attempt {
                 (!report.passed).then(|| failures.join(", "))
             })
             .map_err(|e| e.to_string());
-        Ok(Attempt { solution, verdict })
+        Ok(Attempt { solution: Arc::new(solution), verdict })
     }
 
     fn usable(&self) -> bool {
@@ -125,19 +125,19 @@ impl Attempt {
 /// The start of a status the hang guard set: what a reader of `starts.csv` must not miss.
 pub const HANG_GUARD_STATUS: &str = "HANG GUARD (wall clock, not the iteration budget)";
 
-/// The problem file with every domain's intervals multiplied by [`REFINEMENT`], written to `to`
-/// (beside the original, so its relative paths still hold), and loaded.
-fn refined_problem(from: &std::path::Path, to: &std::path::Path) -> Result<Problem, String> {
-    let text = std::fs::read_to_string(from).map_err(|e| format!("{}: {e}", from.display()))?;
-    let mut json: serde_json::Value = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", from.display()))?;
-    for domain in json["gait"]["domains"].as_array_mut().into_iter().flatten() {
-        if let Some(n) = domain["intervals"].as_u64() {
-            domain["intervals"] = (n * REFINEMENT as u64).into();
+/// `problem` on a grid [`REFINEMENT`] times finer, its file written to `to` (beside the original,
+/// whose model, a sibling file, it names by file name as the original does).
+fn refined_problem(problem: &Problem, to: &Path) -> Result<Problem, String> {
+    let refined = problem.refined(REFINEMENT).map_err(|e| e.to_string())?;
+    let mut file = refined.file().clone();
+    if let ModelSource::File(model) = &mut file.model {
+        if let (Some(name), true) = (model.file_name(), model.parent() == to.parent()) {
+            *model = PathBuf::from(name);
         }
     }
-    let text = serde_json::to_string_pretty(&json).expect("a problem serializes");
+    let text = file.to_json(to).map_err(|e| e.to_string())?;
     write_atomic(to, text.as_bytes()).map_err(|e| e.to_string())?;
-    Problem::from_json(&text, to).map_err(|e| e.to_string())
+    Problem::new(refined.into_file(), to).map_err(|e| e.to_string())
 }
 
 /// Runs a job in this process: solve and verify; when the solve converged but failed
@@ -146,20 +146,20 @@ fn refined_problem(from: &std::path::Path, to: &std::path::Path) -> Result<Probl
 pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
     let clock = Instant::now();
     let mut record = job.template.clone();
-    let mut problem =
-        Problem::load(&job.problem).map_err(|e| StudyError::Io { file: job.problem.clone(), reason: e.to_string() })?;
+    let problem_error = |e: ProblemError| StudyError::Io { file: job.problem.clone(), reason: e.to_string() };
+    let mut problem = Problem::load(&job.problem).map_err(problem_error)?;
     if let Some(guess) = &job.guess {
-        apply_guess(&mut problem, guess);
+        problem = with_guess(&problem, guess).map_err(problem_error)?;
     }
     let options = SolveOptions {
-        warm_start: job.warm_start.clone(),
+        warm_start: job.warm_start.clone().map(WarmStart::File),
         warm_start_point: WarmStartPoint::Optimum,
         ipopt_overrides: job.ipopt.clone(),
         time_limit: Some(job.time_limit),
         ..SolveOptions::default()
     };
     let write = |attempt: &Attempt| {
-        let json = serde_json::to_string(&attempt.solution).expect("a solution serializes");
+        let json = serde_json::to_string(&*attempt.solution).expect("a solution serializes");
         write_atomic(&job.solution, json.as_bytes())
     };
     match Attempt::run(&problem, &options, &job.problem) {
@@ -180,8 +180,11 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
                     Ok(failures) => failures.clone().unwrap_or_default(),
                     Err(e) => e.clone(),
                 };
-                let finer = SolveOptions { warm_start: Some(job.solution.clone()), ..options.clone() };
-                let second = refined_problem(&job.problem, refined_path)
+                let finer = SolveOptions {
+                    warm_start: Some(WarmStart::Solution(Arc::clone(&kept.solution))),
+                    ..options.clone()
+                };
+                let second = refined_problem(&problem, refined_path)
                     .and_then(|refined| Attempt::run(&refined, &finer, refined_path));
                 note = match second {
                     Ok(second) => {
