@@ -45,7 +45,8 @@ pub enum ProblemError {
     },
 }
 
-/// The problem file as written.
+/// The problem's data, as a problem file holds it (the file's JSON is its serialisation); a
+/// [`Problem`] is these data validated.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ProblemFile {

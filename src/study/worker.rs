@@ -131,7 +131,8 @@ fn refined_problem(problem: &Problem, to: &Path) -> Result<Problem, String> {
     let refined = problem.refined(REFINEMENT).map_err(|e| e.to_string())?;
     let mut file = refined.file().clone();
     if let ModelSource::File(model) = &mut file.model {
-        if let (Some(name), true) = (model.file_name(), model.parent() == to.parent()) {
+        let folder = |path: &Path| std::path::absolute(path).ok().and_then(|p| p.parent().map(Path::to_path_buf));
+        if let (Some(name), true) = (model.file_name(), folder(model) == folder(to)) {
             *model = PathBuf::from(name);
         }
     }
