@@ -5,11 +5,12 @@
 //!
 //! URDF -> [`model`] (rigid-body model) -> [`robot`] (the model in the problem's reduced
 //! [`coords`], its contact groups) -> [`problem`] (the problem data and the [`gait`] built from
-//! them) -> [`transcription`] (the NLP) -> [`solve`] (start point, [`ipopt`] with the [`kkt`]
-//! solver) -> [`solution`] (the solution value, its summary and [`analysis`]) -> [`verify`]
-//! (its physics re-checked in the full model). Around it: [`sweep`] (one problem over many
-//! speeds, warm-started), [`study`] (a resumable grid of starts on disk), [`library`] (a gait
-//! library from a study) and, with the `report` feature, `report` (the paper's figures).
+//! them) -> [`transcription`] (the NLP) -> [`solve`](mod@solve) (start point, [`ipopt`] with the
+//! [`kkt`] solver) -> [`solution`] (the solution value, its summary and [`analysis`]) ->
+//! [`verify`] (its physics re-checked in the full model). Around it: [`sweep`](mod@sweep) (one
+//! problem over many speeds, warm-started), [`study`] (a resumable grid of starts on disk),
+//! [`library`] (a gait library from a study) and, with the `report` feature, `report` (the
+//! paper's figures and claims).
 //!
 //! # Entry points
 //!
@@ -23,6 +24,10 @@
 //! - [`verify_against`] re-checks a solution's physics against its problem.
 //! - [`sweep()`] solves a problem over speeds, each warm-started from the previous solution.
 //! - [`GaitLibrary`] is the library a study produces, for controllers.
+//!
+//! `examples/` runs them (`cargo run --release --example NAME`): `solve_in_memory` builds a
+//! problem in memory, solves it and prints its summary; `sweep_in_memory` sweeps speeds with warm
+//! starts from solution values.
 //!
 //! # Example: solve pronking in memory
 //!

@@ -575,8 +575,9 @@ impl ProblemFile {
         })
     }
 
-    /// Joins the relative paths (the model's, a warm start's solution) to `base`.
-    fn resolve_paths(&mut self, base: &Path) {
+    /// Joins the relative paths (the model's, a warm start's solution) to `base`, as a problem
+    /// file's are to its folder ([`Problem::from_json`] does it).
+    pub fn resolve_paths(&mut self, base: &Path) {
         if let ModelSource::File(path) = &mut self.model {
             *path = base.join(&*path);
         }
@@ -612,7 +613,7 @@ impl Problem {
 
     /// Validates problem data built in memory; `name` names the problem in messages and in its
     /// solutions (e.g. `pf_2ms.json`: it need not be a file). Relative paths in `file` are taken
-    /// as they are (against the working folder).
+    /// as they are, against the working folder ([`ProblemFile::resolve_paths`] anchors them).
     pub fn new(file: ProblemFile, name: impl Into<PathBuf>) -> Result<Problem, ProblemError> {
         let path = name.into();
         let schema = |field: String, reason: String| ProblemError::Schema { file: path.clone(), field, reason };

@@ -507,7 +507,7 @@ pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRec
     let mut library = GaitLibrary { description: study.file.description.clone(), gaits: Vec::new() };
     for (g, gait) in study.gaits.iter().enumerate() {
         let lifter = Lifter::new(&gait.problem)
-            .map_err(|reason| io_error(&gait.problem.path(), format!("cannot build the library: {reason}")))?;
+            .map_err(|reason| io_error(gait.problem.path(), format!("cannot build the library: {reason}")))?;
         let mut entry = GaitEntry {
             gait: gait.gait.clone(),
             variant: gait.variant.clone(),

@@ -33,8 +33,9 @@ fn main() -> Result<(), Box<dyn Error>> {
     if !solution.converged {
         failures.push(format!("the solve did not converge: {}", solution.status));
     }
-    if !(solution.summary.max_violation <= MAX_VIOLATION) {
-        failures.push(format!("constraint violation {:.2e} > {MAX_VIOLATION:.0e}", solution.summary.max_violation));
+    let violation = solution.summary.max_violation;
+    if violation.is_nan() || violation > MAX_VIOLATION {
+        failures.push(format!("constraint violation {violation:.2e} > {MAX_VIOLATION:.0e}"));
     }
     let report = verify_against(&solution, &problem, &Tolerances::default())?;
     if !report.passed {
