@@ -265,7 +265,7 @@ pub fn open(dir: &Path, study: &Study, shard: &str, plan: &Plan, restart: bool) 
             if let InitialGuessSpec::WarmStart { solution } = &mut file.initial_guess {
                 *solution = std::path::absolute(&*solution).unwrap_or(solution.clone());
             }
-            let json = serde_json::to_string_pretty(&file).expect("a problem file serializes");
+            let json = file.to_json(&path).map_err(|e| io_error(&path, e))?;
             write_atomic(&path, json.as_bytes())?;
         }
     }
