@@ -1,12 +1,13 @@
 //! `gaitopt sweep PROBLEM --speeds LIST -o DIR`: the problem at many speeds, a table and a CSV.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::Args;
 
 use gaitopt::problem::Problem;
-use gaitopt::sweep;
+use gaitopt::solution::SolutionFile;
+use gaitopt::sweep::{self, SweepPoint};
 
 /// Arguments of `gaitopt sweep`.
 #[derive(Args)]
@@ -17,7 +18,8 @@ pub struct SweepArgs {
     /// most 1000.
     #[arg(long, allow_hyphen_values = true, value_parser = |s: &str| parse_speeds(s).map(Speeds).map_err(|e| e.to_string()))]
     pub speeds: Speeds,
-    /// Folder for the solution files and `<stem>_sweep.csv` (created if missing).
+    /// Folder for the solution files, the problem at each speed beside its solution, and
+    /// `<stem>_sweep.csv` (created if missing).
     #[arg(short, long, default_value = "sweep")]
     pub output: PathBuf,
 }
@@ -66,8 +68,7 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<bool> {
     let stem = args.problem.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "problem".into());
     let mut written = Ok(());
     let rows = sweep::sweep(&problem, speeds, |r| {
-        let path = args.output.join(format!("{stem}_{:.2}ms.solution.json", r.speed));
-        written = r.solution.save(&path).with_context(|| format!("cannot write the solution to {}", path.display()));
+        written = write_point(&problem, r, &args.output, &stem);
         let durations: Vec<String> = r.domain_durations.iter().map(|d| format!("{d:.3}")).collect();
         println!(
             "{:>7.2} {:>6} {:>5} {:>8.4} {:>8.4}  {}{}",
@@ -86,6 +87,23 @@ pub fn run(args: &SweepArgs) -> anyhow::Result<bool> {
     std::fs::write(&csv, sweep::to_csv(&rows)).with_context(|| format!("cannot write {}", csv.display()))?;
     println!("table written to {}", csv.display());
     Ok(rows.iter().all(|r| r.converged))
+}
+
+/// Writes a row's solution and, beside it, the problem at its speed that the solution names (so
+/// that `gaitopt verify` checks it against the problem it solves).
+fn write_point(problem: &Problem, row: &SweepPoint, folder: &Path, stem: &str) -> anyhow::Result<()> {
+    let name = format!("{stem}_{:.2}ms", row.speed);
+    let problem_name = PathBuf::from(format!("{name}.problem.json"));
+    let problem_path = folder.join(&problem_name);
+    // Its paths as resolved may be relative to the working folder: absolute, they hold anywhere.
+    let mut file = problem.with_speed(row.speed)?.into_file();
+    file.resolve_paths(&std::env::current_dir().context("cannot read the working folder")?);
+    let text = file.to_json(&problem_path)?;
+    gaitopt::solution::write_atomically(&problem_path, text.as_bytes())
+        .with_context(|| format!("cannot write the problem to {}", problem_path.display()))?;
+    let solution = SolutionFile { problem: problem_name, ..(*row.solution).clone() };
+    let path = folder.join(format!("{name}.solution.json"));
+    solution.save(&path).with_context(|| format!("cannot write the solution to {}", path.display()))
 }
 
 #[cfg(test)]

@@ -131,10 +131,13 @@ fn refined_problem(problem: &Problem, to: &Path) -> Result<Problem, String> {
     let refined = problem.refined(REFINEMENT).map_err(|e| e.to_string())?;
     let mut file = refined.file().clone();
     if let ModelSource::File(model) = &mut file.model {
-        let folder = |path: &Path| std::path::absolute(path).ok().and_then(|p| p.parent().map(Path::to_path_buf));
-        if let (Some(name), true) = (model.file_name(), folder(model) == folder(to)) {
-            *model = PathBuf::from(name);
-        }
+        // Absolute unless it sits beside `to`: a path relative to the working folder would not hold.
+        let absolute = |path: &Path| std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+        let sibling = absolute(model).parent() == absolute(to).parent();
+        *model = match model.file_name() {
+            Some(name) if sibling => PathBuf::from(name),
+            _ => absolute(model),
+        };
     }
     let text = file.to_json(to).map_err(|e| e.to_string())?;
     write_atomic(to, text.as_bytes()).map_err(|e| e.to_string())?;
