@@ -31,8 +31,7 @@ fn solved() -> &'static Solved {
         let solutions: Vec<SolutionFile> = SPEEDS
             .iter()
             .map(|&speed| {
-                let mut at_speed = problem.clone();
-                at_speed.file.speed = speed;
+                let at_speed = problem.with_speed(speed).unwrap();
                 let solution = solve(&at_speed, &quiet, |_| true).unwrap();
                 assert!(solution.converged, "PF at {speed} m/s: {}", solution.status);
                 solution
@@ -95,7 +94,7 @@ fn at_the_library_speeds_the_references_are_the_solutions() {
             .joints
             .iter()
             .map(|name| {
-                let group = problem.gait.groups.iter().find(|g| name.starts_with(&format!("{}_", g.name))).unwrap();
+                let group = problem.gait().groups.iter().find(|g| name.starts_with(&format!("{}_", g.name))).unwrap();
                 let kind = &name[group.name.len() + 1..];
                 group
                     .legs
