@@ -10,13 +10,33 @@ use gaitopt::solution::SolutionError as RustSolutionError;
 use gaitopt::solve::SolveError as RustSolveError;
 use gaitopt::study::StudyError as RustStudyError;
 
-create_exception!(gaitopt, GaitoptError, PyException, "Any error of gaitopt; the message names the file, the field and the reason.");
+create_exception!(
+    gaitopt,
+    GaitoptError,
+    PyException,
+    "Any error of gaitopt; the message names the file, the field and the reason."
+);
 create_exception!(gaitopt, ProblemError, GaitoptError, "A problem file or dict that cannot be used (unreadable, malformed, a field out of range, a model that does not load).");
 create_exception!(gaitopt, SolveError, GaitoptError, "A solve that could not run: an Ipopt option of the wrong type, an infeasible speed, Ipopt refusing the problem. A solve that ran but did not converge is not an error (see `Solution.converged`).");
-create_exception!(gaitopt, SolutionError, GaitoptError, "A solution file that cannot be read, is inconsistent, or does not fit the problem it should warm-start.");
+create_exception!(
+    gaitopt,
+    SolutionError,
+    GaitoptError,
+    "A solution file that cannot be read, is inconsistent, or does not fit the problem it should warm-start."
+);
 create_exception!(gaitopt, VerifyError, GaitoptError, "A solution that cannot be verified (it does not fit its problem or model). A solution that fails its checks is not an error (see `VerifyReport.passed`).");
-create_exception!(gaitopt, StudyError, GaitoptError, "A study file that cannot be used, or a study directory that cannot be read, written or resumed.");
-create_exception!(gaitopt, LibraryError, GaitoptError, "A gait library that cannot be read, or a reference it cannot give (unknown gait, a speed it does not hold).");
+create_exception!(
+    gaitopt,
+    StudyError,
+    GaitoptError,
+    "A study file that cannot be used, or a study directory that cannot be read, written or resumed."
+);
+create_exception!(
+    gaitopt,
+    LibraryError,
+    GaitoptError,
+    "A gait library that cannot be read, or a reference it cannot give (unknown gait, a speed it does not hold)."
+);
 
 /// Adds the exception classes to the module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -106,11 +106,10 @@ impl PyGaitLibrary {
     #[pyo3(signature = (gait, speed, variant = NOMINAL))]
     fn nearest(&self, gait: &str, speed: f64, variant: &str) -> PyResult<PyLibraryPoint> {
         let entry = self.entry(gait, variant)?;
-        let point = entry
-            .points
-            .iter()
-            .min_by(|a, b| (a.speed - speed).abs().total_cmp(&(b.speed - speed).abs()))
-            .ok_or_else(|| errors::library(format!("{}: gait `{gait}` ({variant}) has no points", self.path.display())))?;
+        let point =
+            entry.points.iter().min_by(|a, b| (a.speed - speed).abs().total_cmp(&(b.speed - speed).abs())).ok_or_else(
+                || errors::library(format!("{}: gait `{gait}` ({variant}) has no points", self.path.display())),
+            )?;
         Ok(PyLibraryPoint { inner: point.clone() })
     }
 
@@ -174,7 +173,10 @@ impl PyLibraryPoint {
     }
 
     fn __repr__(&self) -> String {
-        format!("<gaitopt.LibraryPoint {} m/s, COT {:.4}, stride {:.4} s>", self.inner.speed, self.inner.cost_of_transport, self.inner.stride_time)
+        format!(
+            "<gaitopt.LibraryPoint {} m/s, COT {:.4}, stride {:.4} s>",
+            self.inner.speed, self.inner.cost_of_transport, self.inner.stride_time
+        )
     }
 }
 
@@ -279,7 +281,9 @@ fn evaluate_point(point: &LibraryPoint, time: f64) -> Result<PyReference, (Strin
     if point.domains.is_empty() {
         return Err(("domains".into(), "is empty".into()));
     }
-    if let Some((d, domain)) = point.domains.iter().enumerate().find(|(_, d)| !(d.duration.is_finite() && d.duration > 0.0)) {
+    if let Some((d, domain)) =
+        point.domains.iter().enumerate().find(|(_, d)| !(d.duration.is_finite() && d.duration > 0.0))
+    {
         return Err((format!("domains[{d}].duration"), format!("must be positive, got {}", domain.duration)));
     }
     let stride: f64 = point.domains.iter().map(|d| d.duration).sum();

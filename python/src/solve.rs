@@ -97,7 +97,12 @@ impl PyProblem {
     }
 
     fn __repr__(&self) -> String {
-        format!("<gaitopt.Problem {} at {} m/s from {}>", self.inner.gait.name, self.inner.file.speed, self.inner.path.display())
+        format!(
+            "<gaitopt.Problem {} at {} m/s from {}>",
+            self.inner.gait.name,
+            self.inner.file.speed,
+            self.inner.path.display()
+        )
     }
 }
 
@@ -268,7 +273,11 @@ impl PySolution {
     fn __repr__(&self) -> String {
         format!(
             "<gaitopt.Solution {} at {} m/s: {}, COT {:.4}, {} iterations>",
-            self.inner.gait, self.inner.speed, self.inner.status, self.inner.summary.cost_of_transport, self.inner.summary.iterations
+            self.inner.gait,
+            self.inner.speed,
+            self.inner.status,
+            self.inner.summary.cost_of_transport,
+            self.inner.summary.iterations
         )
     }
 }
@@ -289,7 +298,12 @@ pub struct PyDomain {
 
 impl PyDomain {
     /// Rows of `field` of every point, as an array `points x width`.
-    fn rows<'py>(&self, py: Python<'py>, width: usize, field: impl Fn(&gaitopt::solution::PointSolution) -> &[f64]) -> Bound<'py, PyArray2<f64>> {
+    fn rows<'py>(
+        &self,
+        py: Python<'py>,
+        width: usize,
+        field: impl Fn(&gaitopt::solution::PointSolution) -> &[f64],
+    ) -> Bound<'py, PyArray2<f64>> {
         let points = &self.inner.points;
         let flat: Vec<f64> = points.iter().flat_map(|p| field(p).iter().copied()).collect();
         Array2::from_shape_vec((points.len(), width), flat).expect("the solution file was checked").into_pyarray(py)
@@ -372,11 +386,18 @@ impl PyDomain {
     fn bezier<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let rows = &self.inner.bezier;
         let width = rows.first().map_or(0, Vec::len);
-        Array2::from_shape_vec((rows.len(), width), rows.concat()).expect("the solution file was checked").into_pyarray(py)
+        Array2::from_shape_vec((rows.len(), width), rows.concat())
+            .expect("the solution file was checked")
+            .into_pyarray(py)
     }
 
     fn __repr__(&self) -> String {
-        format!("<gaitopt.Domain {} ({} points, {:.4} s)>", self.inner.name, self.inner.points.len(), self.inner.duration)
+        format!(
+            "<gaitopt.Domain {} ({} points, {:.4} s)>",
+            self.inner.name,
+            self.inner.points.len(),
+            self.inner.duration
+        )
     }
 }
 
@@ -389,7 +410,11 @@ struct TemporarySolution(PathBuf);
 impl TemporarySolution {
     fn write(solution: &SolutionFile) -> PyResult<TemporarySolution> {
         static COUNT: AtomicUsize = AtomicUsize::new(0);
-        let name = format!("gaitopt-warm-start-{}-{}.solution.json", std::process::id(), COUNT.fetch_add(1, Ordering::Relaxed));
+        let name = format!(
+            "gaitopt-warm-start-{}-{}.solution.json",
+            std::process::id(),
+            COUNT.fetch_add(1, Ordering::Relaxed)
+        );
         let path = std::env::temp_dir().join(name);
         solution.save(&path).map_err(|e| {
             errors::SolutionError::new_err(format!("cannot write the warm start to {}: {e}", path.display()))
@@ -421,7 +446,10 @@ fn option_value(name: &str, value: &Bound<'_, PyAny>) -> PyResult<serde_json::Va
     if value.is_instance_of::<PyString>() {
         return Ok(serde_json::Value::String(value.extract()?));
     }
-    Err(PyTypeError::new_err(format!("Ipopt option `{name}` must be a str, int or float, got {}", value.get_type().name()?)))
+    Err(PyTypeError::new_err(format!(
+        "Ipopt option `{name}` must be a str, int or float, got {}",
+        value.get_type().name()?
+    )))
 }
 
 /// Solves a problem and returns its solution (also when Ipopt did not converge: see
@@ -450,7 +478,11 @@ fn solve(
     let warm_start_point = match warm_start_from {
         "kept" => WarmStartPoint::KeptIterate,
         "optimum" => WarmStartPoint::Optimum,
-        other => return Err(PyValueError::new_err(format!("warm_start_from must be \"kept\" or \"optimum\", got {other:?}"))),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "warm_start_from must be \"kept\" or \"optimum\", got {other:?}"
+            )))
+        }
     };
     let mut options = SolveOptions { warm_start_point, time_limit, ..SolveOptions::default() };
     for (name, value) in ipopt.into_iter().flat_map(|d| d.iter()) {
@@ -529,7 +561,12 @@ impl PyVerifyReport {
 
     fn __repr__(&self) -> String {
         let failed = self.inner.failures().len();
-        format!("<gaitopt.VerifyReport {} at {} m/s: {}>", self.inner.gait, self.inner.speed, if failed == 0 { "passed".to_string() } else { format!("{failed} checks failed") })
+        format!(
+            "<gaitopt.VerifyReport {} at {} m/s: {}>",
+            self.inner.gait,
+            self.inner.speed,
+            if failed == 0 { "passed".to_string() } else { format!("{failed} checks failed") }
+        )
     }
 }
 
@@ -555,7 +592,10 @@ fn verify(py: Python<'_>, solution: &PySolution, problem: Option<&PyProblem>) ->
     let inner = py
         .detach(|| gaitopt::verify::verify_against(&solution.inner, &problem, &Tolerances::default()))
         .map_err(|e| {
-            let what = solution.source.as_deref().map_or_else(|| format!("the solution of {}", problem.path.display()), |p| p.display().to_string());
+            let what = solution
+                .source
+                .as_deref()
+                .map_or_else(|| format!("the solution of {}", problem.path.display()), |p| p.display().to_string());
             errors::VerifyError::new_err(format!("cannot verify {what}: {e}"))
         })?;
     Ok(PyVerifyReport { inner })
@@ -571,4 +611,3 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(verify, m)?)?;
     Ok(())
 }
-

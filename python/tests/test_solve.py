@@ -144,3 +144,22 @@ def test_bad_options_raise():
         gaitopt.solve(PF_FILE, warm_start=PF_FILE, warm_start_from="best")
     with pytest.raises(TypeError, match="problem must be"):
         gaitopt.solve(42)
+
+
+def test_verify_against_another_problem_raises(tmp_path, pf_cold):
+    saved = tmp_path / "pf.solution.json"
+    pf_cold.save(saved)
+    bounding = gaitopt.Problem.load(PROBLEMS / "bg_2ms.json")
+    with pytest.raises(gaitopt.VerifyError, match=f"cannot verify {saved}: solution field `domains`"):
+        gaitopt.verify(gaitopt.Solution.load(saved), bounding)
+
+
+def test_unwritable_solution_raises(tmp_path, pf_cold):
+    with pytest.raises(gaitopt.SolutionError, match="cannot write the solution to"):
+        pf_cold.save(tmp_path / "no such folder" / "pf.solution.json")
+
+
+def test_problem_dict_round_trips():
+    problem = gaitopt.Problem.load(PF_FILE)
+    again = gaitopt.Problem.from_dict(problem.to_dict())
+    assert again.to_dict() == problem.to_dict()
