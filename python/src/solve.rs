@@ -12,7 +12,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 use gaitopt::problem::Problem;
 use gaitopt::solution::{DomainSolution, SolutionFile, Stop, WarmStartPoint};
-use gaitopt::solve::SolveOptions;
+use gaitopt::solve::{SolveError, SolveOptions};
 use gaitopt::verify::{Tolerances, VerifyReport};
 
 use crate::{errors, to_python};
@@ -408,6 +408,10 @@ impl PyDomain {
 struct TemporarySolution(PathBuf);
 
 impl TemporarySolution {
+    /// What messages call a warm start from a `Solution` value instead of its temporary file.
+    const NAME: &'static str = "the warm-start Solution";
+
+    /// Writes `solution` to a new file in the temporary folder.
     fn write(solution: &SolutionFile) -> PyResult<TemporarySolution> {
         static COUNT: AtomicUsize = AtomicUsize::new(0);
         let name = format!(
@@ -420,6 +424,22 @@ impl TemporarySolution {
             errors::SolutionError::new_err(format!("cannot write the warm start to {}: {e}", path.display()))
         })?;
         Ok(TemporarySolution(path))
+    }
+}
+
+impl TemporarySolution {
+    /// `error` naming the warm start [`TemporarySolution::NAME`] instead of its temporary file.
+    fn rename_in(error: SolveError) -> SolveError {
+        use gaitopt::solution::SolutionError::{Invalid, Mismatch, Read};
+        let name = PathBuf::from(Self::NAME);
+        match error {
+            SolveError::WarmStart(Read { reason, .. }) => SolveError::WarmStart(Read { file: name, reason }),
+            SolveError::WarmStart(Invalid { field, reason, .. }) => {
+                SolveError::WarmStart(Invalid { file: name, field, reason })
+            }
+            SolveError::WarmStart(Mismatch { reason, .. }) => SolveError::WarmStart(Mismatch { file: name, reason }),
+            other => other,
+        }
     }
 }
 
@@ -513,11 +533,13 @@ fn solve(
         });
         (result, interrupt)
     });
-    drop(temporary);
     if let Some(e) = interrupt {
         return Err(e);
     }
-    let inner = result.map_err(errors::solve)?;
+    let inner = result.map_err(|e| match temporary {
+        Some(_) => errors::solve(TemporarySolution::rename_in(e)),
+        None => errors::solve(e),
+    })?;
     Ok(PySolution { inner, problem: Some(problem.clone()), source: None })
 }
 

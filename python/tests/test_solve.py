@@ -163,3 +163,8 @@ def test_problem_dict_round_trips():
     problem = gaitopt.Problem.load(PF_FILE)
     again = gaitopt.Problem.from_dict(problem.to_dict())
     assert again.to_dict() == problem.to_dict()
+
+
+def test_warm_start_of_another_gait_raises(pf_cold):
+    with pytest.raises(gaitopt.SolutionError, match="the warm-start Solution: cannot warm-start from it"):
+        gaitopt.solve(PROBLEMS / "bg_2ms.json", ipopt=QUIET, warm_start=pf_cold)
