@@ -23,11 +23,14 @@
 //!   [`SolutionFile::save`] it.
 //! - [`verify_against`] re-checks a solution's physics against its problem.
 //! - [`sweep()`] solves a problem over speeds, each warm-started from the previous solution.
-//! - [`GaitLibrary`] is the library a study produces, for controllers.
+//! - [`GaitLibrary`] is the library a study produces, for controllers:
+//!   [`GaitLibrary::evaluator`] gives an [`Evaluator`] whose [`Evaluator::evaluate`] fills a
+//!   [`Reference`] (domain, phase, joint positions, velocities, accelerations, feed-forward
+//!   torques, stance forces) at any speed of the feasible range and any time of the stride.
 //!
 //! `examples/` runs them (`cargo run --release --example NAME`): `solve_in_memory` builds a
 //! problem in memory, solves it and prints its summary; `sweep_in_memory` sweeps speeds with warm
-//! starts from solution values.
+//! starts from solution values; `controller` streams references from a gait library at 1 kHz.
 //!
 //! # Example: solve pronking in memory
 //!
@@ -77,7 +80,7 @@ pub mod sweep;
 pub mod transcription;
 pub mod verify;
 
-pub use library::GaitLibrary;
+pub use library::{Evaluator, GaitLibrary, LibraryError, Reference};
 pub use model::{Model, ModelError};
 pub use problem::{ModelSource, Problem, ProblemError, ProblemFile};
 pub use robot::Robot;

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use gaitopt::report::claims::{evaluate, Claim, Verdict};
 use gaitopt::report::library::{LibraryTable, Row};
-use gaitopt::report::Study;
+use gaitopt::report::StudyResults;
 use gaitopt::solution::{
     Analysis, DomainMomentum, DomainSolution, EventSolution, JointWork, PointSolution, RawSolution, SolutionFile,
     Summary,
@@ -64,7 +64,7 @@ fn paper_like() -> Vec<Row> {
 }
 
 fn verdicts(rows: Vec<Row>) -> Vec<Verdict> {
-    let claims = evaluate(&Study::from_library(LibraryTable::from_rows(rows, "nominal"))).unwrap();
+    let claims = evaluate(&StudyResults::from_library(LibraryTable::from_rows(rows, "nominal"))).unwrap();
     claims.iter().map(|c| c.verdict).collect()
 }
 
@@ -232,7 +232,7 @@ fn study_with_solutions(
     work2: [[(f64, f64); 4]; 3],
     work35: [[(f64, f64); 4]; 3],
     momenta: [[[Vec<f64>; 3]; 4]; 3],
-) -> Study {
+) -> StudyResults {
     std::fs::create_dir_all(dir).unwrap();
     let mut rows = paper_like();
     for (i, gait) in ["BE", "BG", "B2"].iter().enumerate() {
@@ -242,10 +242,10 @@ fn study_with_solutions(
             edit(&mut rows, gait, speed, |r| r.solution = Some(file.clone()));
         }
     }
-    Study::from_library(LibraryTable::from_rows(rows, "nominal"))
+    StudyResults::from_library(LibraryTable::from_rows(rows, "nominal"))
 }
 
-fn claims_9_to_12(study: &Study) -> Vec<Claim> {
+fn claims_9_to_12(study: &StudyResults) -> Vec<Claim> {
     evaluate(study).unwrap().into_iter().skip(8).collect()
 }
 

@@ -10,7 +10,7 @@ use gaitopt::problem::Problem;
 use gaitopt::report::animate::{frames, svg, AnimationOptions};
 use gaitopt::report::library::AuthorsLibrary;
 use gaitopt::report::stick::{poses, StickModel};
-use gaitopt::report::{write_report, ReportInput, Study};
+use gaitopt::report::{write_report, ReportInput, StudyResults};
 use gaitopt::solution::SolutionFile;
 use gaitopt::solve::{solve, SolveOptions};
 
@@ -131,13 +131,13 @@ fn solid_polylines(svg: &str, colour: &str) -> Vec<usize> {
 fn the_report_writes_every_figure_with_its_series_and_the_tables() {
     let dir = study_dir("full");
     let out = dir.join("report");
-    let study = Study::load(std::slice::from_ref(&dir)).unwrap();
+    let study = StudyResults::load(std::slice::from_ref(&dir)).unwrap();
     let authors_file = root().join("studies/authors_gaitlib.csv");
     let input = ReportInput {
         study,
         authors: Some(AuthorsLibrary::load(&authors_file).unwrap()),
         authors_file: Some(authors_file),
-        authors_problem: Some(Study::load(std::slice::from_ref(&dir)).unwrap()),
+        authors_problem: Some(StudyResults::load(std::slice::from_ref(&dir)).unwrap()),
         imports: gaitopt::report::imports::ImportTable::read_all(&[import_dir(&dir)]).unwrap(),
     };
     let written = write_report(&input, &out).unwrap();

@@ -423,7 +423,7 @@ fn a_study_runs_every_gait_on_its_variants_in_folders_and_rows_of_their_own() {
     assert_eq!(table.rows[0].variant, "nominal");
     assert!((table.rows[0].cost_of_transport - c0).abs() < 1e-6);
     assert_eq!(table.other_variants.get("f10"), Some(&1));
-    let study = gaitopt::report::Study::load(dirs).unwrap();
+    let study = gaitopt::report::StudyResults::load(dirs).unwrap();
     assert_eq!(study.designs(), ["nominal", "f10"]);
     let f10 = study.design("f10");
     assert_eq!((f10.library.rows.len(), f10.library.rows[0].variant.as_str()), (1, "f10"));

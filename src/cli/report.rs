@@ -9,7 +9,7 @@ use clap::Args;
 
 use gaitopt::report::imports::ImportTable;
 use gaitopt::report::library::AuthorsLibrary;
-use gaitopt::report::{write_report, ReportInput, Study};
+use gaitopt::report::{write_report, ReportInput, StudyResults};
 
 /// Arguments of `gaitopt report`.
 #[derive(Args)]
@@ -33,7 +33,7 @@ pub struct ReportArgs {
 
 /// Runs the subcommand.
 pub fn run(args: &ReportArgs) -> anyhow::Result<bool> {
-    let study = Study::load(&args.dirs)?;
+    let study = StudyResults::load(&args.dirs)?;
     let authors_file = match &args.authors {
         Some(f) => Some(f.clone()),
         None => match (&study.reference_library, study.find_reference_library()) {
@@ -48,7 +48,7 @@ pub fn run(args: &ReportArgs) -> anyhow::Result<bool> {
     };
     let authors = authors_file.as_deref().map(AuthorsLibrary::load).transpose()?;
     let authors_problem =
-        if args.authors_problem.is_empty() { None } else { Some(Study::load(&args.authors_problem)?) };
+        if args.authors_problem.is_empty() { None } else { Some(StudyResults::load(&args.authors_problem)?) };
     let imports = ImportTable::read_all(&args.imports)?;
     let input = ReportInput { study, authors, authors_file, authors_problem, imports };
     let written = write_report(&input, &args.output).context("the report")?;

@@ -7,7 +7,7 @@
 
 use super::figures::{fig4_work, LegJointWork, FIG4_GAITS};
 use super::library::{same_speed, Row};
-use super::{ReportError, Study};
+use super::{ReportError, StudyResults};
 use crate::solution::SolutionFile;
 
 /// The outcome of a claim.
@@ -105,12 +105,12 @@ fn claim(number: usize, statement: &'static str, checks: Vec<Check>) -> Claim {
 }
 
 /// The converged rows of every gait at a speed.
-fn converged_at(study: &Study, speed: f64) -> Vec<&Row> {
+fn converged_at(study: &StudyResults, speed: f64) -> Vec<&Row> {
     study.library.rows.iter().filter(|r| r.converged && same_speed(r.speed, speed)).collect()
 }
 
 /// Whether the study tried a speed at all (some gait has a row there).
-fn tried(study: &Study, speed: f64) -> bool {
+fn tried(study: &StudyResults, speed: f64) -> bool {
     study.library.rows.iter().any(|r| same_speed(r.speed, speed))
 }
 
@@ -120,7 +120,7 @@ fn most_and_least(rows: &[&Row]) -> Option<(String, String)> {
     Some((min.gait.clone(), max.gait.clone()))
 }
 
-fn claim1(study: &Study) -> Claim {
+fn claim1(study: &StudyResults) -> Claim {
     let speed = 0.1;
     let pf = study.library.at("PF", speed);
     let others: Vec<String> =
@@ -157,7 +157,7 @@ fn claim1(study: &Study) -> Claim {
 pub const PAPER_RANGES: [(&str, f64, f64); 4] =
     [("PF", 0.1, 4.7), ("BG", 0.4, 4.4), ("BE", 0.5, 3.6), ("B2", 0.3, 4.6)];
 
-fn claim2(study: &Study) -> Claim {
+fn claim2(study: &StudyResults) -> Claim {
     let checks = PAPER_RANGES
         .iter()
         .map(|&(gait, lo, hi)| {
@@ -175,7 +175,7 @@ fn claim2(study: &Study) -> Claim {
     claim(2, "Feasible ranges: PF 0.1-4.7, BG 0.4-4.4, BE 0.5-3.6, B2 0.3-4.6 m/s.", checks)
 }
 
-fn claim3(study: &Study) -> Claim {
+fn claim3(study: &StudyResults) -> Claim {
     let (b2, pf) = (study.library.at("B2", 0.3), study.library.at("PF", 0.3));
     let below = study.library.converged("B2").iter().any(|r| r.speed < 0.3 - 1e-6);
     let data = tried(study, 0.3).then_some(());
@@ -208,7 +208,7 @@ fn claim3(study: &Study) -> Claim {
     )
 }
 
-fn claim4(study: &Study) -> Claim {
+fn claim4(study: &StudyResults) -> Claim {
     let mut checks = Vec::new();
     for speed in [0.4, 0.5, 0.6] {
         let rows = converged_at(study, speed);
@@ -242,7 +242,7 @@ fn claim4(study: &Study) -> Claim {
     )
 }
 
-fn claim5(study: &Study) -> Claim {
+fn claim5(study: &StudyResults) -> Claim {
     let min = study.library.min_cot("PF");
     claim(
         5,
@@ -264,7 +264,7 @@ fn claim5(study: &Study) -> Claim {
 
 /// Share of `speeds` at which `gait` is the most (or least) efficient converged gait, with the
 /// speeds where it is not, among speeds where at least two gaits converged.
-fn share(study: &Study, gait: &str, speeds: &[f64], least: bool) -> (usize, usize, Vec<String>) {
+fn share(study: &StudyResults, gait: &str, speeds: &[f64], least: bool) -> (usize, usize, Vec<String>) {
     let (mut yes, mut total, mut not) = (0, 0, Vec::new());
     for &speed in speeds {
         let rows = converged_at(study, speed);
@@ -291,7 +291,7 @@ fn list(items: &[String]) -> String {
     }
 }
 
-fn claim6(study: &Study) -> Claim {
+fn claim6(study: &StudyResults) -> Claim {
     let speeds: Vec<f64> =
         study.library.speeds().into_iter().filter(|s| (1.3 - 1e-6..=4.5 + 1e-6).contains(s)).collect();
     let (yes, total, not) = share(study, "B2", &speeds, false);
@@ -304,7 +304,7 @@ fn claim6(study: &Study) -> Claim {
     )
 }
 
-fn claim7(study: &Study) -> Claim {
+fn claim7(study: &StudyResults) -> Claim {
     // Where BE exists: outside its range it cannot be the costliest.
     let speeds: Vec<f64> = study.library.converged("BE").iter().map(|r| r.speed).collect();
     let (yes, total, not) = share(study, "BE", &speeds, true);
@@ -358,7 +358,7 @@ fn spread(values: &[f64]) -> Option<(f64, f64, f64)> {
     Some((min, max, values.iter().sum::<f64>() / values.len() as f64))
 }
 
-fn claim8(study: &Study) -> Claim {
+fn claim8(study: &StudyResults) -> Claim {
     let rows = study.library.converged("B2");
     let duty = spread(&rows.iter().map(|r| r.duty_factor).collect::<Vec<_>>());
     let stride = spread(&rows.iter().map(|r| r.stride_time).collect::<Vec<_>>());
@@ -579,7 +579,7 @@ fn claim12(solutions: &[(String, Option<std::rc::Rc<SolutionFile>>)]) -> Claim {
 }
 
 /// Evaluates the twelve claims on a study.
-pub fn evaluate(study: &Study) -> Result<Vec<Claim>, ReportError> {
+pub fn evaluate(study: &StudyResults) -> Result<Vec<Claim>, ReportError> {
     let work = |speed: f64| -> Result<GaitWork, ReportError> {
         FIG4_GAITS.iter().map(|g| Ok((g.to_string(), fig4_work(study, g, speed)?))).collect()
     };

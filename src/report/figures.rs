@@ -11,7 +11,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::library::{AuthorsLibrary, GAIT_ORDER, PAPER_GAITS};
-use super::{ReportError, Study};
+use super::{ReportError, StudyResults};
 use crate::gait::duty_factors;
 use crate::solution::SolutionFile;
 use crate::study::spec::NOMINAL;
@@ -179,7 +179,7 @@ struct Fig3 {
 /// The authors' curves of Fig. 3 on the study's design (`study.library.variant`) only; their
 /// duty factors use the stance sets of our solution of the same gait (the domain order of the
 /// paper's hybrid models).
-pub fn authors_series(study: &Study, authors: &AuthorsLibrary) -> Result<Vec<SpeedSeries>, ReportError> {
+pub fn authors_series(study: &StudyResults, authors: &AuthorsLibrary) -> Result<Vec<SpeedSeries>, ReportError> {
     let design = study.library.variant.as_str();
     let mut out = Vec::new();
     for gait in GAIT_ORDER {
@@ -207,7 +207,7 @@ pub fn authors_series(study: &Study, authors: &AuthorsLibrary) -> Result<Vec<Spe
 }
 
 /// Our curves of Fig. 3, one per gait of the library.
-pub fn our_series(study: &Study) -> Vec<SpeedSeries> {
+pub fn our_series(study: &StudyResults) -> Vec<SpeedSeries> {
     study
         .library
         .gaits()
@@ -328,7 +328,7 @@ pub fn design_words(variant: &str) -> String {
 /// design dashed. The nominal design's files are `fig3_speed.*`, another's
 /// `fig3_speed_<variant>.*`.
 pub fn fig3_speed(
-    study: &Study,
+    study: &StudyResults,
     authors: Option<&AuthorsLibrary>,
     out: &Path,
     written: &mut Vec<PathBuf>,
@@ -501,7 +501,7 @@ impl Figure for Fig4 {
 }
 
 /// The work of the four joints of Fig. 4 in a gait's solution at a speed, if the study has it.
-pub fn fig4_work(study: &Study, gait: &str, speed: f64) -> Result<Option<[LegJointWork; 4]>, ReportError> {
+pub fn fig4_work(study: &StudyResults, gait: &str, speed: f64) -> Result<Option<[LegJointWork; 4]>, ReportError> {
     let Some(solution) = study.solution(gait, speed)? else { return Ok(None) };
     let path = study.library.at(gait, speed).and_then(|r| r.solution.clone()).expect("a loaded solution has a path");
     let legs = legs_per_pair(&path, &solution)?;
@@ -522,7 +522,11 @@ pub fn fig4_work(study: &Study, gait: &str, speed: f64) -> Result<Option<[LegJoi
 
 /// Fig. 4: positive and negative work of the front and rear thigh and calf in stance and swing,
 /// BE, BG and B2 at 0.5, 2.0 and 3.5 m/s.
-pub fn fig4_joint_work(study: &Study, out: &Path, written: &mut Vec<PathBuf>) -> Result<FigureNote, ReportError> {
+pub fn fig4_joint_work(
+    study: &StudyResults,
+    out: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<FigureNote, ReportError> {
     let mut panels = Vec::new();
     let mut missing = Vec::new();
     for gait in FIG4_GAITS {
@@ -672,7 +676,7 @@ impl Figure for Fig5 {
 pub const FIG5_SPEED: f64 = 2.0;
 
 /// A gait's angular momentum series at a speed, if the study has its solution.
-pub fn fig5_series(study: &Study, gait: &str, speed: f64) -> Result<Option<MomentumSeries>, ReportError> {
+pub fn fig5_series(study: &StudyResults, gait: &str, speed: f64) -> Result<Option<MomentumSeries>, ReportError> {
     let Some(solution) = study.solution(gait, speed)? else { return Ok(None) };
     let path = study.library.at(gait, speed).and_then(|r| r.solution.clone()).expect("a loaded solution has a path");
     momentum_series(&solution, &path).map(Some)
@@ -680,7 +684,11 @@ pub fn fig5_series(study: &Study, gait: &str, speed: f64) -> Result<Option<Momen
 
 /// Fig. 5: pitch angular momentum about the COM over one stride at 2 m/s, total, torso, front
 /// and rear legs, for BE, BG and B2, domain boundaries marked.
-pub fn fig5_angular_momentum(study: &Study, out: &Path, written: &mut Vec<PathBuf>) -> Result<FigureNote, ReportError> {
+pub fn fig5_angular_momentum(
+    study: &StudyResults,
+    out: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<FigureNote, ReportError> {
     let mut series = Vec::new();
     let mut missing = Vec::new();
     for gait in FIG4_GAITS {

@@ -8,7 +8,7 @@ use super::claims::{Claim, Claims, Verdict};
 use super::figures::{design_words, FigureNote, Figures};
 use super::imports::{GapSplit, ImportTable};
 use super::library::{AuthorsLibrary, LibraryTable};
-use super::{ReportError, ReportInput, Study};
+use super::{ReportError, ReportInput, StudyResults};
 
 /// The speeds of the summary table's COT columns, m/s.
 pub const SUMMARY_SPEEDS: [f64; 5] = [0.5, 1.0, 2.0, 3.0, 4.0];
@@ -158,7 +158,7 @@ pub fn claims_table(claims: &[Claim]) -> String {
 /// their problem and of the exact problem each re-solved from their solution, our study's exact
 /// optimum on the same design, and the gap between the last and `CostValue` split into three
 /// measured parts ([`GapSplit`]).
-pub fn like_with_like(tables: &[ImportTable], study: &Study) -> String {
+pub fn like_with_like(tables: &[ImportTable], study: &StudyResults) -> String {
     let mut out = String::new();
     for t in tables {
         let library = study.design(&t.variant).library;
@@ -300,7 +300,7 @@ fn verdict_words(v: Verdict) -> &'static str {
     }
 }
 
-fn sources(out: &mut String, title: &str, study: &Study) {
+fn sources(out: &mut String, title: &str, study: &StudyResults) {
     let dirs: Vec<String> = study.dirs.iter().map(|d| format!("`{}`", d.display())).collect();
     let designs: Vec<String> = study
         .designs()

@@ -69,12 +69,13 @@ impl From<TableError> for ReportError {
     }
 }
 
-/// One design of a study as the report sees it: its merged library and its kept solutions,
-/// loaded on demand.
-pub struct Study {
+/// The results of a study run as the report reads them (not [`crate::study::Study`], the study
+/// file to run), one design at a time: its merged library and its kept solutions, loaded on
+/// demand.
+pub struct StudyResults {
     /// The study directories (shards) it was read from.
     pub dirs: Vec<PathBuf>,
-    /// The merged library of this design (the nominal robot's unless [`Study::design`] chose
+    /// The merged library of this design (the nominal robot's unless [`StudyResults::design`] chose
     /// another).
     pub library: LibraryTable,
     /// The study file's `reference_library` as written, if any.
@@ -84,10 +85,10 @@ pub struct Study {
     solutions: std::cell::RefCell<BTreeMap<PathBuf, std::rc::Rc<SolutionFile>>>,
 }
 
-impl Study {
+impl StudyResults {
     /// Reads the shards of one study: every `DIR/library.csv` (the nominal robot's rows make
-    /// [`Study::library`]), and the first `DIR/study.json` that names a reference library.
-    pub fn load(dirs: &[PathBuf]) -> Result<Study, ReportError> {
+    /// [`StudyResults::library`]), and the first `DIR/study.json` that names a reference library.
+    pub fn load(dirs: &[PathBuf]) -> Result<StudyResults, ReportError> {
         let rows = LibraryTable::read_all(dirs)?;
         let library = LibraryTable::from_rows(rows.clone(), NOMINAL);
         let mut reference_library = None;
@@ -100,13 +101,13 @@ impl Study {
                 reference_library.get_or_insert(reference);
             }
         }
-        Ok(Study { dirs: dirs.to_vec(), library, reference_library, rows, solutions: Default::default() })
+        Ok(StudyResults { dirs: dirs.to_vec(), library, reference_library, rows, solutions: Default::default() })
     }
 
     /// A study made of rows alone (no directory, no solutions), e.g. for tests of the claims.
-    pub fn from_library(library: LibraryTable) -> Study {
+    pub fn from_library(library: LibraryTable) -> StudyResults {
         let rows = library.rows.clone();
-        Study { dirs: Vec::new(), library, reference_library: None, rows, solutions: Default::default() }
+        StudyResults { dirs: Vec::new(), library, reference_library: None, rows, solutions: Default::default() }
     }
 
     /// The designs (study variants) the study has rows of: `nominal` first, then the others by
@@ -119,8 +120,8 @@ impl Study {
     }
 
     /// The same study seen through another of its designs (`nominal`, `f10`, ...).
-    pub fn design(&self, variant: &str) -> Study {
-        Study {
+    pub fn design(&self, variant: &str) -> StudyResults {
+        StudyResults {
             dirs: self.dirs.clone(),
             library: LibraryTable::from_rows(self.rows.clone(), variant),
             reference_library: self.reference_library.clone(),
@@ -168,13 +169,13 @@ impl Study {
 /// What to put in a report.
 pub struct ReportInput {
     /// The study (our exact problem; every design it holds).
-    pub study: Study,
+    pub study: StudyResults,
     /// The authors' library, if found.
     pub authors: Option<AuthorsLibrary>,
     /// Where it came from (for the report's text).
     pub authors_file: Option<PathBuf>,
     /// The same study on the authors' problem (`studies/authors_code.json`), if given.
-    pub authors_problem: Option<Study>,
+    pub authors_problem: Option<StudyResults>,
     /// The authors' own solutions imported by `gaitopt import-frost`, one table per gait and design.
     pub imports: Vec<imports::ImportTable>,
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::figures::{gait_colour_hex, FigureNote};
 use super::library::PAPER_GAITS;
-use super::{ReportError, Study};
+use super::{ReportError, StudyResults};
 use crate::model::frame_position;
 use crate::robot::Robot;
 use crate::solution::{PointSolution, SolutionFile};
@@ -222,7 +222,7 @@ pub fn key_frames(model: &StickModel, solution: &SolutionFile) -> Vec<Pose> {
 }
 
 /// Fig. 2: key frames of one stride at 3 m/s of every gait as stick figures, one row per gait.
-pub fn fig2_keyframes(study: &Study, out: &Path, written: &mut Vec<PathBuf>) -> Result<FigureNote, ReportError> {
+pub fn fig2_keyframes(study: &StudyResults, out: &Path, written: &mut Vec<PathBuf>) -> Result<FigureNote, ReportError> {
     let (cell_w, cell_h, scale) = (260.0, 230.0, 400.0);
     let mut rows = Vec::new();
     let mut missing = Vec::new();
