@@ -5,6 +5,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
+use gaitopt::library::LibraryError as RustLibraryError;
 use gaitopt::problem::ProblemError as RustProblemError;
 use gaitopt::solution::SolutionError as RustSolutionError;
 use gaitopt::solve::SolveError as RustSolveError;
@@ -35,7 +36,7 @@ create_exception!(
     gaitopt,
     LibraryError,
     GaitoptError,
-    "A gait library that cannot be read, or a reference it cannot give (unknown gait, a speed it does not hold)."
+    "A gait library that cannot be read, or a reference it cannot give (unknown gait, a speed outside its feasible range)."
 );
 
 /// Adds the exception classes to the module.
@@ -65,7 +66,7 @@ pub fn solution(e: RustSolutionError) -> PyErr {
 /// unusable warm start a solution error, the rest solve errors.
 pub fn solve(e: RustSolveError) -> PyErr {
     match e {
-        RustSolveError::Robot(e) => problem(e),
+        RustSolveError::Problem(e) => problem(e),
         RustSolveError::WarmStart(e) => solution(e),
         other => SolveError::new_err(other.to_string()),
     }
@@ -76,7 +77,7 @@ pub fn study(e: RustStudyError) -> PyErr {
     StudyError::new_err(e.to_string())
 }
 
-/// A library error from gaitopt's message.
-pub fn library(message: String) -> PyErr {
-    LibraryError::new_err(message)
+/// A library error.
+pub fn library(e: RustLibraryError) -> PyErr {
+    LibraryError::new_err(e.to_string())
 }

@@ -1,9 +1,6 @@
-//! Gait libraries (`library.json` of a study) and the references a controller tracks.
-//!
-//! Seam: the references come from [`evaluate_point`], which evaluates a library point's Bezier
-//! polynomials at its own speeds. When gaitopt's library gains its evaluator (interpolation
-//! across speeds, torques and stance forces), `evaluate_point` calls it instead and `Reference`
-//! gains those fields; the Python API stays.
+//! Gait libraries (`library.json` of a study) and the references a controller tracks, from
+//! gaitopt's evaluator (`gaitopt::library::Evaluator`): interpolated linearly in speed between the
+//! library's points inside the feasible range, an error outside it.
 
 use std::path::PathBuf;
 
@@ -11,17 +8,14 @@ use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use gaitopt::library::{GaitEntry, GaitLibrary, LibraryDomain, LibraryPoint};
+use gaitopt::library::{Evaluator, GaitEntry, GaitLibrary, LibraryDomain, LibraryError, LibraryPoint, Reference};
 use gaitopt::study::spec::NOMINAL;
-use gaitopt::transcription::bezier;
 
 use crate::errors;
 
-/// How far a requested speed may be from a library speed and still be that speed, m/s.
-const SPEED_MATCH: f64 = 1e-9;
-
 /// A gait library: for each gait (on each design variant of its study) and speed, each
-/// domain's duration and the Bezier coefficients of every actuated joint of the full robot.
+/// domain's duration, the Bezier coefficients of every actuated joint of the full robot, and
+/// the feed-forward torques and stance forces.
 #[pyclass(name = "GaitLibrary", module = "gaitopt", frozen)]
 pub struct PyGaitLibrary {
     inner: GaitLibrary,
@@ -29,30 +23,24 @@ pub struct PyGaitLibrary {
 }
 
 impl PyGaitLibrary {
-    /// The entry of a gait on a variant, or an error listing what the library holds.
+    /// The entry of a gait on a variant, or the library's error listing what it holds.
     fn entry(&self, gait: &str, variant: &str) -> PyResult<&GaitEntry> {
         self.inner.entry(gait, variant).ok_or_else(|| {
             let held: Vec<String> = self.inner.gaits.iter().map(|g| format!("{}/{}", g.gait, g.variant)).collect();
-            errors::library(format!(
-                "{}: no gait `{gait}` on variant `{variant}` (it holds {})",
-                self.path.display(),
-                if held.is_empty() { "none".to_string() } else { held.join(", ") }
-            ))
+            self.error(LibraryError::UnknownGait {
+                gait: gait.into(),
+                variant: variant.into(),
+                available: if held.is_empty() { "none".into() } else { held.join(", ") },
+            })
         })
     }
 
-    /// The point of a gait at exactly `speed`, or an error naming the speeds it holds.
-    fn point_at(&self, gait: &str, speed: f64, variant: &str) -> PyResult<(usize, &LibraryPoint)> {
-        let entry = self.entry(gait, variant)?;
-        entry.points.iter().enumerate().find(|(_, p)| (p.speed - speed).abs() <= SPEED_MATCH).ok_or_else(|| {
-            let speeds: Vec<String> = entry.points.iter().map(|p| format!("{}", p.speed)).collect();
-            errors::library(format!(
-                "{}: gait `{gait}` ({variant}) has no point at {speed} m/s; references are given at the \
-                 library's speeds ({}) until interpolation across speeds is available",
-                self.path.display(),
-                speeds.join(", ")
-            ))
-        })
+    /// A library error, prefixed with the file when gaitopt's message does not name it.
+    fn error(&self, e: LibraryError) -> PyErr {
+        match e {
+            LibraryError::Read { .. } | LibraryError::Field { file: Some(_), .. } => errors::library(e),
+            other => errors::LibraryError::new_err(format!("{}: {other}", self.path.display())),
+        }
     }
 }
 
@@ -108,25 +96,29 @@ impl PyGaitLibrary {
         let entry = self.entry(gait, variant)?;
         let point =
             entry.points.iter().min_by(|a, b| (a.speed - speed).abs().total_cmp(&(b.speed - speed).abs())).ok_or_else(
-                || errors::library(format!("{}: gait `{gait}` ({variant}) has no points", self.path.display())),
+                || errors::LibraryError::new_err(format!("{}: gait `{gait}` ({variant}) has no points", self.path.display())),
             )?;
         Ok(PyLibraryPoint { inner: point.clone() })
     }
 
-    /// The reference of a gait at `speed` (one of the library's speeds) and `time` (s since
-    /// the start of a stride; any time, the stride repeats): the domain, its phase, and every
-    /// actuated joint's position, velocity and acceleration from the domain's Bezier
-    /// polynomials. Raises `LibraryError` for a gait or speed the library does not hold.
+    /// The evaluator of a gait on a variant: references at any speed of its feasible range,
+    /// converted once (use it in a control loop instead of `reference`). Raises `LibraryError`
+    /// for a gait the library does not hold or whose points cannot give references.
+    #[pyo3(signature = (gait, variant = NOMINAL))]
+    fn evaluator(&self, gait: &str, variant: &str) -> PyResult<PyEvaluator> {
+        let inner = self.inner.evaluator(gait, variant).map_err(|e| self.error(e))?;
+        Ok(PyEvaluator { inner, path: self.path.clone() })
+    }
+
+    /// The reference of a gait at `speed` (m/s, inside its feasible range; interpolated
+    /// linearly between the library's speeds) and `time` (s since the start of a stride; any
+    /// time, the stride repeats): the domain, its phase, every actuated joint's position,
+    /// velocity, acceleration and feed-forward torque, and each contact group's force. Raises
+    /// `LibraryError` for a gait the library does not hold, a speed outside the feasible range
+    /// or a time that is not finite.
     #[pyo3(signature = (gait, speed, time, variant = NOMINAL))]
     fn reference(&self, gait: &str, speed: f64, time: f64, variant: &str) -> PyResult<PyReference> {
-        let (index, point) = self.point_at(gait, speed, variant)?;
-        let g = self.inner.gaits.iter().position(|e| e.gait == gait && e.variant == variant).expect("found above");
-        if !time.is_finite() {
-            return Err(errors::library(format!("reference time must be a finite number of seconds, got {time}")));
-        }
-        evaluate_point(point, time).map_err(|(field, reason)| {
-            errors::library(format!("{}: field `gaits[{g}].points[{index}].{field}`: {reason}", self.path.display()))
-        })
+        self.evaluator(gait, variant)?.reference(speed, time)
     }
 
     fn __repr__(&self) -> String {
@@ -214,23 +206,92 @@ impl PyLibraryDomain {
         let width = rows.first().map_or(0, Vec::len);
         Array2::from_shape_vec((rows.len(), width), rows.concat())
             .map(|a| a.into_pyarray(py))
-            .map_err(|_| errors::library(format!("domain `{}`: its Bezier rows differ in length", self.inner.name)))
+            .map_err(|_| errors::LibraryError::new_err(format!("domain `{}`: its Bezier rows differ in length", self.inner.name)))
     }
 }
 
-/// What a controller tracks at one instant: the domain, its phase and the joints' references.
+/// The references of one gait and variant, for any speed of its feasible range and any time.
+/// Made by `GaitLibrary.evaluator(gait, variant)`.
+#[pyclass(name = "Evaluator", module = "gaitopt", frozen)]
+pub struct PyEvaluator {
+    inner: Evaluator,
+    /// The library file, for messages.
+    path: PathBuf,
+}
+
+#[pymethods]
+impl PyEvaluator {
+    /// The reference at `speed` (m/s, inside `speed_range`) and `time` (s since a stride began,
+    /// taken modulo the stride). Raises `LibraryError` outside the feasible range or for a time
+    /// that is not finite.
+    fn reference(&self, speed: f64, time: f64) -> PyResult<PyReference> {
+        let mut inner = self.inner.reference();
+        self.inner.evaluate(speed, time, &mut inner).map_err(|e| {
+            errors::LibraryError::new_err(format!("{}: {e}", self.path.display()))
+        })?;
+        Ok(PyReference { domain: self.inner.domain_name(inner.domain).to_string(), inner })
+    }
+
+    /// The joints of the references' `q`, `qd`, `qdd` and `tau`: the model's actuated joints,
+    /// in URDF order.
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.inner.joints().to_vec()
+    }
+
+    /// The contact groups of the references' `forces` and `in_stance`.
+    #[getter]
+    fn groups(&self) -> Vec<String> {
+        self.inner.groups().to_vec()
+    }
+
+    /// The feasible range, `(lowest, highest)` in m/s: the speeds it gives references at.
+    #[getter]
+    fn speed_range(&self) -> (f64, f64) {
+        let [lo, hi] = self.inner.speed_range();
+        (lo, hi)
+    }
+
+    /// The library's speeds inside the range, ascending, m/s.
+    #[getter]
+    fn speeds<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, self.inner.speeds().collect())
+    }
+
+    fn __repr__(&self) -> String {
+        let [lo, hi] = self.inner.speed_range();
+        format!("<gaitopt.Evaluator {lo} to {hi} m/s from {}>", self.path.display())
+    }
+}
+
+/// What a controller tracks at one instant: where in the cycle, the joints' references, the
+/// feed-forward torques and the contact forces.
 #[pyclass(name = "Reference", module = "gaitopt", frozen)]
 pub struct PyReference {
+    inner: Reference,
     domain: String,
-    domain_index: usize,
-    phase: f64,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
 }
 
 #[pymethods]
 impl PyReference {
+    /// The speed, m/s.
+    #[getter]
+    fn speed(&self) -> f64 {
+        self.inner.speed
+    }
+
+    /// The stride time at this speed (interpolated), s.
+    #[getter]
+    fn stride_time(&self) -> f64 {
+        self.inner.stride_time
+    }
+
+    /// The time modulo the stride, s.
+    #[getter]
+    fn time_in_stride(&self) -> f64 {
+        self.inner.time_in_stride
+    }
+
     /// Name of the domain the instant falls in.
     #[getter]
     fn domain(&self) -> String {
@@ -240,74 +301,71 @@ impl PyReference {
     /// Index of that domain in the cycle.
     #[getter]
     fn domain_index(&self) -> usize {
-        self.domain_index
+        self.inner.domain
     }
 
-    /// Phase in the domain, 0 to 1.
+    /// Phase in the domain, in [0, 1).
     #[getter]
     fn phase(&self) -> f64 {
-        self.phase
+        self.inner.phase
     }
 
-    /// Joint positions, rad, in the library's `joints` order.
+    /// Time since the domain began, s.
+    #[getter]
+    fn time_in_domain(&self) -> f64 {
+        self.inner.time_in_domain
+    }
+
+    /// The domain's duration at this speed (interpolated), s.
+    #[getter]
+    fn domain_duration(&self) -> f64 {
+        self.inner.domain_duration
+    }
+
+    /// Joint positions, rad, in the evaluator's `joints` order (shape `(joints,)`).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.q)
+        PyArray1::from_slice(py, &self.inner.positions)
     }
 
-    /// Joint velocities, rad/s.
+    /// Joint velocities, rad/s (shape `(joints,)`).
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.qd)
+        PyArray1::from_slice(py, &self.inner.velocities)
     }
 
-    /// Joint accelerations, rad/s^2.
+    /// Joint accelerations, rad/s^2 (shape `(joints,)`).
     #[getter]
     fn qdd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        PyArray1::from_slice(py, &self.qdd)
+        PyArray1::from_slice(py, &self.inner.accelerations)
+    }
+
+    /// Feed-forward joint torques, N m (shape `(joints,)`).
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.torques)
+    }
+
+    /// Per contact group (the evaluator's `groups`), the world force on it, forward x and
+    /// vertical z, N; zero in swing (shape `(groups, 2)`).
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let flat: Vec<f64> = self.inner.forces.iter().flatten().copied().collect();
+        Array2::from_shape_vec((self.inner.forces.len(), 2), flat).expect("two components per group").into_pyarray(py)
+    }
+
+    /// Per contact group, whether it is in stance.
+    #[getter]
+    fn in_stance(&self) -> Vec<bool> {
+        self.inner.in_stance.clone()
     }
 
     fn __repr__(&self) -> String {
-        format!("<gaitopt.Reference domain {} phase {:.4}>", self.domain, self.phase)
+        format!(
+            "<gaitopt.Reference {} m/s, domain {} phase {:.4}>",
+            self.inner.speed, self.domain, self.inner.phase
+        )
     }
-}
-
-/// The reference of a library point at `time` (wrapped into the stride): the domain holding it
-/// (an instant on a boundary belongs to the domain it starts), `s = (t - t0) / T`, and
-/// `B(s)`, `B'(s) / T`, `B''(s) / T^2` of every joint. `Err((field, reason))` (the field of the
-/// point) for a point without domains, a duration that is not positive or a Bezier row of the
-/// wrong length.
-fn evaluate_point(point: &LibraryPoint, time: f64) -> Result<PyReference, (String, String)> {
-    if point.domains.is_empty() {
-        return Err(("domains".into(), "is empty".into()));
-    }
-    if let Some((d, domain)) =
-        point.domains.iter().enumerate().find(|(_, d)| !(d.duration.is_finite() && d.duration > 0.0))
-    {
-        return Err((format!("domains[{d}].duration"), format!("must be positive, got {}", domain.duration)));
-    }
-    let stride: f64 = point.domains.iter().map(|d| d.duration).sum();
-    let mut t = time.rem_euclid(stride);
-    let last = point.domains.len() - 1;
-    let mut d = 0;
-    while d < last && t >= point.domains[d].duration {
-        t -= point.domains[d].duration;
-        d += 1;
-    }
-    let domain = &point.domains[d];
-    let phase = (t / domain.duration).clamp(0.0, 1.0);
-    let (mut q, mut qd, mut qdd) = (Vec::new(), Vec::new(), Vec::new());
-    for (j, row) in domain.bezier.iter().enumerate() {
-        if row.len() != bezier::COEFFICIENTS {
-            let reason = format!("has {} coefficients, expected {}", row.len(), bezier::COEFFICIENTS);
-            return Err((format!("domains[{d}].bezier[{j}]"), reason));
-        }
-        let [value, first, second] = bezier::evaluate(row, phase);
-        q.push(value);
-        qd.push(first / domain.duration);
-        qdd.push(second / (domain.duration * domain.duration));
-    }
-    Ok(PyReference { domain: domain.name.clone(), domain_index: d, phase, q, qd, qdd })
 }
 
 /// Adds the classes to the module.
@@ -315,6 +373,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyGaitLibrary>()?;
     m.add_class::<PyLibraryPoint>()?;
     m.add_class::<PyLibraryDomain>()?;
+    m.add_class::<PyEvaluator>()?;
     m.add_class::<PyReference>()?;
     Ok(())
 }

@@ -1,8 +1,7 @@
 //! Problems, solves, solutions and their verification.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
@@ -12,7 +11,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
 
 use gaitopt::problem::Problem;
 use gaitopt::solution::{DomainSolution, SolutionFile, Stop, WarmStartPoint};
-use gaitopt::solve::{SolveError, SolveOptions};
+use gaitopt::solve::{SolveOptions, WarmStart};
 use gaitopt::verify::{Tolerances, VerifyReport};
 
 use crate::{errors, to_python};
@@ -64,44 +63,44 @@ impl PyProblem {
     /// Where the problem was read from, or the name a dict was given (for messages).
     #[getter]
     fn path(&self) -> PathBuf {
-        self.inner.path.clone()
+        self.inner.path().to_path_buf()
     }
 
     /// The gait's name, e.g. `PF`.
     #[getter]
     fn gait(&self) -> String {
-        self.inner.gait.name.clone()
+        self.inner.gait().name.clone()
     }
 
     /// Average speed, m/s.
     #[getter]
     fn speed(&self) -> f64 {
-        self.inner.file.speed
+        self.inner.file().speed
     }
 
     /// The problem file's description.
     #[getter]
     fn description(&self) -> String {
-        self.inner.file.description.clone()
+        self.inner.file().description.clone()
     }
 
     /// The names of the gait's domains, in cycle order.
     #[getter]
     fn domains(&self) -> Vec<String> {
-        self.inner.gait.domains.iter().map(|d| d.name.clone()).collect()
+        self.inner.gait().domains.iter().map(|d| d.name.clone()).collect()
     }
 
     /// The problem as a dict of the problem file's schema (paths absolute).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner.file)
+        to_python(py, self.inner.file())
     }
 
     fn __repr__(&self) -> String {
         format!(
             "<gaitopt.Problem {} at {} m/s from {}>",
-            self.inner.gait.name,
-            self.inner.file.speed,
-            self.inner.path.display()
+            self.inner.gait().name,
+            self.inner.file().speed,
+            self.inner.path().display()
         )
     }
 }
@@ -111,7 +110,8 @@ impl PyProblem {
 /// `Solution.load(path)`.
 #[pyclass(name = "Solution", module = "gaitopt", frozen)]
 pub struct PySolution {
-    inner: SolutionFile,
+    /// Shared with the solves it warm-starts.
+    inner: Arc<SolutionFile>,
     /// The problem it solves, when it came from `solve` (verify uses it, not a file).
     problem: Option<Problem>,
     /// The file it was read from, when it came from `Solution.load`.
@@ -125,7 +125,7 @@ impl PySolution {
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         let inner = SolutionFile::load(&path).map_err(errors::solution)?;
-        Ok(PySolution { inner, problem: None, source: Some(path) })
+        Ok(PySolution { inner: Arc::new(inner), problem: None, source: Some(path) })
     }
 
     /// Writes the solution file (JSON, atomically), readable by `gaitopt verify` and
@@ -267,7 +267,7 @@ impl PySolution {
 
     /// The solution file's content as a dict.
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        to_python(py, &self.inner)
+        to_python(py, &*self.inner)
     }
 
     fn __repr__(&self) -> String {
@@ -401,54 +401,6 @@ impl PyDomain {
     }
 }
 
-/// A solution written to a temporary file for a warm start, removed when dropped.
-///
-/// Seam: gaitopt's `SolveOptions::warm_start` takes a file today; when it takes a solution
-/// value, pass the value and delete this.
-struct TemporarySolution(PathBuf);
-
-impl TemporarySolution {
-    /// What messages call a warm start from a `Solution` value instead of its temporary file.
-    const NAME: &'static str = "the warm-start Solution";
-
-    /// Writes `solution` to a new file in the temporary folder.
-    fn write(solution: &SolutionFile) -> PyResult<TemporarySolution> {
-        static COUNT: AtomicUsize = AtomicUsize::new(0);
-        let name = format!(
-            "gaitopt-warm-start-{}-{}.solution.json",
-            std::process::id(),
-            COUNT.fetch_add(1, Ordering::Relaxed)
-        );
-        let path = std::env::temp_dir().join(name);
-        solution.save(&path).map_err(|e| {
-            errors::SolutionError::new_err(format!("cannot write the warm start to {}: {e}", path.display()))
-        })?;
-        Ok(TemporarySolution(path))
-    }
-}
-
-impl TemporarySolution {
-    /// `error` naming the warm start [`TemporarySolution::NAME`] instead of its temporary file.
-    fn rename_in(error: SolveError) -> SolveError {
-        use gaitopt::solution::SolutionError::{Invalid, Mismatch, Read};
-        let name = PathBuf::from(Self::NAME);
-        match error {
-            SolveError::WarmStart(Read { reason, .. }) => SolveError::WarmStart(Read { file: name, reason }),
-            SolveError::WarmStart(Invalid { field, reason, .. }) => {
-                SolveError::WarmStart(Invalid { file: name, field, reason })
-            }
-            SolveError::WarmStart(Mismatch { reason, .. }) => SolveError::WarmStart(Mismatch { file: name, reason }),
-            other => other,
-        }
-    }
-}
-
-impl Drop for TemporarySolution {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_file(&self.0);
-    }
-}
-
 /// A Python value of an Ipopt option as gaitopt's JSON value (gaitopt checks its type).
 fn option_value(name: &str, value: &Bound<'_, PyAny>) -> PyResult<serde_json::Value> {
     if value.is_instance_of::<PyBool>() {
@@ -510,17 +462,13 @@ fn solve(
         let value = option_value(&name, &value)?;
         options.ipopt_overrides.push((name, value));
     }
-    let mut temporary = None;
     if let Some(start) = warm_start {
         options.warm_start = Some(if let Ok(solution) = start.extract::<PyRef<PySolution>>() {
-            match &solution.source {
-                Some(path) => path.clone(),
-                None => temporary.insert(TemporarySolution::write(&solution.inner)?).0.clone(),
-            }
+            WarmStart::Solution(Arc::clone(&solution.inner))
         } else {
-            start.extract::<PathBuf>().map_err(|_| {
+            WarmStart::File(start.extract::<PathBuf>().map_err(|_| {
                 PyTypeError::new_err("warm_start must be a gaitopt.Solution or the path of a solution file")
-            })?
+            })?)
         });
     }
     let problem = &problem.inner;
@@ -536,11 +484,8 @@ fn solve(
     if let Some(e) = interrupt {
         return Err(e);
     }
-    let inner = result.map_err(|e| match temporary {
-        Some(_) => errors::solve(TemporarySolution::rename_in(e)),
-        None => errors::solve(e),
-    })?;
-    Ok(PySolution { inner, problem: Some(problem.clone()), source: None })
+    let inner = result.map_err(errors::solve)?;
+    Ok(PySolution { inner: Arc::new(inner), problem: Some(problem.clone()), source: None })
 }
 
 /// What `verify` found: whether every check passed, each check's largest residual and where,
@@ -617,7 +562,7 @@ fn verify(py: Python<'_>, solution: &PySolution, problem: Option<&PyProblem>) ->
             let what = solution
                 .source
                 .as_deref()
-                .map_or_else(|| format!("the solution of {}", problem.path.display()), |p| p.display().to_string());
+                .map_or_else(|| format!("the solution of {}", problem.path().display()), |p| p.display().to_string());
             errors::VerifyError::new_err(format!("cannot verify {what}: {e}"))
         })?;
     Ok(PyVerifyReport { inner })

@@ -166,5 +166,5 @@ def test_problem_dict_round_trips():
 
 
 def test_warm_start_of_another_gait_raises(pf_cold):
-    with pytest.raises(gaitopt.SolutionError, match="the warm-start Solution: cannot warm-start from it"):
+    with pytest.raises(gaitopt.SolutionError, match="warm-start solution of .*pf_2ms.json\\): cannot warm-start from it"):
         gaitopt.solve(PROBLEMS / "bg_2ms.json", ipopt=QUIET, warm_start=pf_cold)

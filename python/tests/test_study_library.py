@@ -141,9 +141,9 @@ def test_reference_derivatives_and_periodicity(study):
 def test_library_lookups_that_fail(study):
     out, _, _ = study
     library = gaitopt.GaitLibrary.load(out / "library.json")
-    with pytest.raises(gaitopt.LibraryError, match="no gait `BG` on variant `nominal` \\(it holds PF/nominal\\)"):
+    with pytest.raises(gaitopt.LibraryError, match="no gait `BG` on variant `nominal` \\(it has PF/nominal\\)"):
         library.reference("BG", 2.0, 0.0)
-    with pytest.raises(gaitopt.LibraryError, match="no point at 2.05 m/s"):
-        library.reference("PF", 2.05, 0.0)
+    with pytest.raises(gaitopt.LibraryError, match="2.15 m/s is outside the feasible range"):
+        library.reference("PF", 2.15, 0.0)
     with pytest.raises(gaitopt.LibraryError, match="finite"):
         library.reference("PF", 2.0, float("nan"))

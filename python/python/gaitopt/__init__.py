@@ -8,8 +8,9 @@ The entry points:
   and NumPy trajectories per domain, ``save(path)`` to write it;
 - ``verify(solution)``: the independent physics checks, a ``VerifyReport``;
 - ``run_study(study_file, out_dir, jobs)``: a whole study in child processes;
-- ``GaitLibrary.load(path)``: a study's ``library.json``, ``reference(gait, speed, time)`` for
-  a controller.
+- ``GaitLibrary.load(path)``: a study's ``library.json``; ``reference(gait, speed, time)``
+  (interpolated across speeds, with torques and contact forces) or ``evaluator(gait)`` for a
+  controller.
 
 Errors are ``GaitoptError`` subclasses (``ProblemError``, ``SolveError``, ``SolutionError``,
 ``VerifyError``, ``StudyError``, ``LibraryError``) with the command line's messages.
@@ -23,6 +24,7 @@ from typing import Any, Callable, Dict, Mapping, Optional, Union
 from . import _native
 from ._native import (
     Domain,
+    Evaluator,
     GaitLibrary,
     GaitoptError,
     LibraryDomain,
@@ -45,6 +47,7 @@ PathLike = Union[str, "os.PathLike[str]"]
 
 __all__ = [
     "Domain",
+    "Evaluator",
     "GaitLibrary",
     "GaitoptError",
     "LibraryDomain",
