@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 
 use gaitopt::library::{Evaluator, GaitEntry, GaitLibrary, LibraryDomain, LibraryError, LibraryPoint, Reference};
@@ -96,7 +96,12 @@ impl PyGaitLibrary {
         let entry = self.entry(gait, variant)?;
         let point =
             entry.points.iter().min_by(|a, b| (a.speed - speed).abs().total_cmp(&(b.speed - speed).abs())).ok_or_else(
-                || errors::LibraryError::new_err(format!("{}: gait `{gait}` ({variant}) has no points", self.path.display())),
+                || {
+                    errors::LibraryError::new_err(format!(
+                        "{}: gait `{gait}` ({variant}) has no points",
+                        self.path.display()
+                    ))
+                },
             )?;
         Ok(PyLibraryPoint { inner: point.clone() })
     }
@@ -204,9 +209,42 @@ impl PyLibraryDomain {
     fn bezier<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = &self.inner.bezier;
         let width = rows.first().map_or(0, Vec::len);
-        Array2::from_shape_vec((rows.len(), width), rows.concat())
-            .map(|a| a.into_pyarray(py))
-            .map_err(|_| errors::LibraryError::new_err(format!("domain `{}`: its Bezier rows differ in length", self.inner.name)))
+        Array2::from_shape_vec((rows.len(), width), rows.concat()).map(|a| a.into_pyarray(py)).map_err(|_| {
+            errors::LibraryError::new_err(format!("domain `{}`: its Bezier rows differ in length", self.inner.name))
+        })
+    }
+
+    /// Phases of the samples of `torques` and `forces` in the domain, 0 to 1 (shape `(samples,)`).
+    #[getter]
+    fn phases<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.inner.phases)
+    }
+
+    /// `torques[k, j]`: the feed-forward torque of joint `j` (the library's `joints`) at sample
+    /// `k`, N m (shape `(samples, joints)`).
+    #[getter]
+    fn torques<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let rows = &self.inner.torques;
+        let width = rows.first().map_or(0, Vec::len);
+        Array2::from_shape_vec((rows.len(), width), rows.concat()).map(|a| a.into_pyarray(py)).map_err(|_| {
+            errors::LibraryError::new_err(format!("domain `{}`: its torque rows differ in length", self.inner.name))
+        })
+    }
+
+    /// `forces[k, g]`: the world force (forward x, vertical z) on stance group `stance[g]` at
+    /// sample `k`, N (shape `(samples, len(stance), 2)`).
+    #[getter]
+    fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let rows = &self.inner.forces;
+        let flat: Vec<f64> = rows.iter().flatten().flatten().copied().collect();
+        Array3::from_shape_vec((rows.len(), self.inner.stance.len(), 2), flat).map(|a| a.into_pyarray(py)).map_err(
+            |_| {
+                errors::LibraryError::new_err(format!(
+                    "domain `{}`: a force sample has another number of groups than its stance",
+                    self.inner.name
+                ))
+            },
+        )
     }
 }
 
@@ -226,9 +264,9 @@ impl PyEvaluator {
     /// that is not finite.
     fn reference(&self, speed: f64, time: f64) -> PyResult<PyReference> {
         let mut inner = self.inner.reference();
-        self.inner.evaluate(speed, time, &mut inner).map_err(|e| {
-            errors::LibraryError::new_err(format!("{}: {e}", self.path.display()))
-        })?;
+        self.inner
+            .evaluate(speed, time, &mut inner)
+            .map_err(|e| errors::LibraryError::new_err(format!("{}: {e}", self.path.display())))?;
         Ok(PyReference { domain: self.inner.domain_name(inner.domain).to_string(), inner })
     }
 
@@ -361,10 +399,7 @@ impl PyReference {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "<gaitopt.Reference {} m/s, domain {} phase {:.4}>",
-            self.inner.speed, self.domain, self.inner.phase
-        )
+        format!("<gaitopt.Reference {} m/s, domain {} phase {:.4}>", self.inner.speed, self.domain, self.inner.phase)
     }
 }
 

@@ -1,5 +1,6 @@
 """A small study run from Python (pronking on a coarse grid over 1.9-2.1 m/s, two workers)
-and the gait library it writes, evaluated as a controller would."""
+and the gait library it writes, whose references reproduce its solutions (test_library.py
+evaluates the shipped library between and outside its speeds)."""
 
 from __future__ import annotations
 
@@ -119,31 +120,3 @@ def test_library_references_reproduce_the_solutions(study):
                 # The solved coordinates follow the polynomials as closely as the solution says.
                 tracking = np.array(solution.summary["bezier_tracking"][d])[reduced]
                 assert np.all(np.abs(reference.q[legs] - q[coordinates]) <= tracking + 1e-9)
-
-
-def test_reference_derivatives_and_periodicity(study):
-    out, _, _ = study
-    library = gaitopt.GaitLibrary.load(out / "library.json")
-    point = library.nearest("PF", 2.0)
-    t = 0.3 * point.domains[0].duration
-    h = 1e-6
-    here = library.reference("PF", 2.0, t)
-    before, after = library.reference("PF", 2.0, t - h), library.reference("PF", 2.0, t + h)
-    np.testing.assert_allclose(here.qd, (after.q - before.q) / (2 * h), atol=1e-5)
-    np.testing.assert_allclose(here.qdd, (after.qd - before.qd) / (2 * h), atol=1e-3)
-    # The stride repeats.
-    later = library.reference("PF", 2.0, t + 3 * point.stride_time)
-    np.testing.assert_allclose(later.q, here.q, atol=1e-9)
-    assert later.domain == here.domain
-    assert here.q.shape == here.qd.shape == here.qdd.shape == (12,)
-
-
-def test_library_lookups_that_fail(study):
-    out, _, _ = study
-    library = gaitopt.GaitLibrary.load(out / "library.json")
-    with pytest.raises(gaitopt.LibraryError, match="no gait `BG` on variant `nominal` \\(it has PF/nominal\\)"):
-        library.reference("BG", 2.0, 0.0)
-    with pytest.raises(gaitopt.LibraryError, match="2.15 m/s is outside the feasible range"):
-        library.reference("PF", 2.15, 0.0)
-    with pytest.raises(gaitopt.LibraryError, match="finite"):
-        library.reference("PF", 2.0, float("nan"))
