@@ -90,6 +90,17 @@ impl PyProblem {
         self.inner.gait().domains.iter().map(|d| d.name.clone()).collect()
     }
 
+    /// This problem at another average speed, m/s, validated again. Raises `ProblemError`.
+    fn with_speed(&self, speed: f64) -> PyResult<Self> {
+        self.inner.with_speed(speed).map(|inner| PyProblem { inner }).map_err(errors::problem)
+    }
+
+    /// This problem on a grid `factor` times finer (every domain's intervals multiplied),
+    /// validated again. Raises `ProblemError` beyond the limits on intervals.
+    fn refined(&self, factor: usize) -> PyResult<Self> {
+        self.inner.refined(factor).map(|inner| PyProblem { inner }).map_err(errors::problem)
+    }
+
     /// The problem as a dict of the problem file's schema (paths absolute).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_python(py, self.inner.file())

@@ -66,10 +66,22 @@ def test_dict_paths_resolve_against_base_dir():
     assert model.endswith("a1.urdf") and (PROBLEMS / "../models/a1.urdf").resolve().samefile(model)
 
 
+def test_problem_edits_validate_again():
+    problem = gaitopt.Problem.load(PF_FILE)
+    faster = problem.with_speed(2.05)
+    assert faster.speed == 2.05 and problem.speed == 2.0
+    assert faster.to_dict() == {**problem.to_dict(), "speed": 2.05}
+    finer = problem.refined(2)
+    intervals = [d["intervals"] for d in problem.to_dict()["gait"]["domains"]]
+    assert [d["intervals"] for d in finer.to_dict()["gait"]["domains"]] == [2 * n for n in intervals]
+    with pytest.raises(gaitopt.ProblemError, match="speed"):
+        problem.with_speed(-1.0)
+    with pytest.raises(gaitopt.ProblemError, match="intervals"):
+        problem.refined(1000)
+
+
 def test_warm_start_takes_fewer_iterations(tmp_path, pf_cold):
-    data = pf_dict()
-    data["speed"] = 2.05
-    neighbour = gaitopt.Problem.from_dict(data, base_dir=PROBLEMS)
+    neighbour = gaitopt.Problem.load(PF_FILE).with_speed(2.05)
     cold = gaitopt.solve(neighbour, ipopt=QUIET)
     warm = gaitopt.solve(neighbour, ipopt=QUIET, warm_start=pf_cold)
     assert cold.converged and warm.converged
