@@ -21,6 +21,13 @@ fn to_python<'py>(py: Python<'py>, value: &impl Serialize) -> PyResult<Bound<'py
     py.import("json")?.call_method1("loads", (text,))
 }
 
+/// Rows of equal length as a NumPy matrix `(rows, width)`; `None` when their lengths differ.
+fn matrix<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> Option<Bound<'py, numpy::PyArray2<f64>>> {
+    use numpy::IntoPyArray;
+    let width = rows.first().map_or(0, Vec::len);
+    numpy::ndarray::Array2::from_shape_vec((rows.len(), width), rows.concat()).ok().map(|a| a.into_pyarray(py))
+}
+
 /// The extension module.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {

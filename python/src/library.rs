@@ -207,9 +207,7 @@ impl PyLibraryDomain {
     /// phase 0..1 (shape `(joints, 6)`).
     #[getter]
     fn bezier<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let rows = &self.inner.bezier;
-        let width = rows.first().map_or(0, Vec::len);
-        Array2::from_shape_vec((rows.len(), width), rows.concat()).map(|a| a.into_pyarray(py)).map_err(|_| {
+        crate::matrix(py, &self.inner.bezier).ok_or_else(|| {
             errors::LibraryError::new_err(format!("domain `{}`: its Bezier rows differ in length", self.inner.name))
         })
     }
@@ -224,9 +222,7 @@ impl PyLibraryDomain {
     /// `k`, N m (shape `(samples, joints)`).
     #[getter]
     fn torques<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let rows = &self.inner.torques;
-        let width = rows.first().map_or(0, Vec::len);
-        Array2::from_shape_vec((rows.len(), width), rows.concat()).map(|a| a.into_pyarray(py)).map_err(|_| {
+        crate::matrix(py, &self.inner.torques).ok_or_else(|| {
             errors::LibraryError::new_err(format!("domain `{}`: its torque rows differ in length", self.inner.name))
         })
     }

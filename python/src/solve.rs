@@ -395,11 +395,7 @@ impl PyDomain {
     /// Bezier coefficients, one row of 6 per joint (shape `(joints, 6)`), over the phase 0..1.
     #[getter]
     fn bezier<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        let rows = &self.inner.bezier;
-        let width = rows.first().map_or(0, Vec::len);
-        Array2::from_shape_vec((rows.len(), width), rows.concat())
-            .expect("the solution file was checked")
-            .into_pyarray(py)
+        crate::matrix(py, &self.inner.bezier).expect("the solution file was checked")
     }
 
     fn __repr__(&self) -> String {
