@@ -973,7 +973,39 @@ fn check_clearance_windows(file: &ProblemFile, gait: &Gait) -> Result<(), FieldE
     Ok(())
 }
 
+/// Every contact group has a name of its own, and each leg and each foot frame belongs to one
+/// group only (once).
+fn check_contact_groups(groups: &[ContactGroupSpec]) -> Result<(), FieldError> {
+    for (i, g) in groups.iter().enumerate() {
+        let field = |f: &str| format!("contact_groups[{i}].{f}");
+        if g.name.trim().is_empty() {
+            return Err((field("name"), "must not be empty".into()));
+        }
+        if let Some(j) = groups[..i].iter().position(|h| h.name == g.name) {
+            return Err((field("name"), format!("`{}` is already the name of contact_groups[{j}]", g.name)));
+        }
+        let lists: [(&str, fn(&ContactGroupSpec) -> &Vec<String>); 2] =
+            [("legs", |h| &h.legs), ("frames", |h| &h.frames)];
+        for (what, list_of) in lists {
+            let list = list_of(g);
+            for (k, item) in list.iter().enumerate() {
+                if list[..k].contains(item) {
+                    return Err((field(what), format!("names `{item}` twice")));
+                }
+                if let Some(h) = groups[..i].iter().find(|h| list_of(h).contains(item)) {
+                    return Err((
+                        field(what),
+                        format!("`{item}` is already in contact group `{}` (a foot stands in one group only)", h.name),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 fn build_gait(file: &ProblemFile) -> Result<Gait, FieldError> {
+    check_contact_groups(&file.contact_groups)?;
     let groups: Vec<ContactGroup> = file
         .contact_groups
         .iter()
@@ -982,12 +1014,21 @@ fn build_gait(file: &ProblemFile) -> Result<Gait, FieldError> {
     let mut domains = Vec::new();
     for (i, d) in file.gait.domains.iter().enumerate() {
         let field = |f: &str| format!("gait.domains[{i}].{f}");
+        if d.name.trim().is_empty() {
+            return Err((field("name"), "must not be empty".into()));
+        }
+        if let Some(j) = file.gait.domains[..i].iter().position(|e| e.name == d.name) {
+            return Err((field("name"), format!("`{}` is already the name of gait.domains[{j}]", d.name)));
+        }
         let mut stance = Vec::new();
         for name in &d.stance {
             let g = groups
                 .iter()
                 .position(|g| &g.name == name)
                 .ok_or_else(|| (field("stance"), format!("no contact group is named `{name}`")))?;
+            if stance.contains(&g) {
+                return Err((field("stance"), format!("names `{name}` twice")));
+            }
             stance.push(g);
         }
         check_range(&field("duration_bounds"), d.duration_bounds)?;

@@ -89,6 +89,48 @@ fn an_unknown_contact_group_in_a_domain_is_an_error() {
     assert!(message.contains("gait.domains[0].stance") && message.contains("`middle`"), "{message}");
 }
 
+/// The gait data name each domain, group, leg and foot once: a problem whose domains are all
+/// named alike, a foot in two groups or a group listed twice in a stance is refused, naming the
+/// field.
+#[test]
+fn names_given_twice_in_the_gait_data_are_errors() {
+    let message = edited(|j| {
+        for d in j["gait"]["domains"].as_array_mut().unwrap() {
+            d["name"] = "X".into();
+        }
+    });
+    assert!(message.contains("gait.domains[1].name") && message.contains("gait.domains[0]"), "{message}");
+    let message = edited(|j| j["gait"]["domains"][2]["name"] = "".into());
+    assert!(message.contains("gait.domains[2].name") && message.contains("empty"), "{message}");
+    let message = edited(|j| j["gait"]["domains"][3]["stance"] = serde_json::json!(["front", "rear", "front"]));
+    assert!(message.contains("gait.domains[3].stance") && message.contains("`front` twice"), "{message}");
+    let message = edited(|j| j["contact_groups"][1]["name"] = "front".into());
+    assert!(message.contains("contact_groups[1].name") && message.contains("contact_groups[0]"), "{message}");
+    let message = edited(|j| j["contact_groups"][1]["frames"] = serde_json::json!(["FR_foot", "RL_foot"]));
+    assert!(message.contains("contact_groups[1].frames") && message.contains("`FR_foot`"), "{message}");
+    let message = edited(|j| j["contact_groups"][0]["legs"] = serde_json::json!(["FR", "FR"]));
+    assert!(message.contains("contact_groups[0].legs") && message.contains("`FR` twice"), "{message}");
+}
+
+/// The same rule holds for a gait built in memory.
+#[test]
+fn gaits_built_in_memory_refuse_names_given_twice() {
+    use gaitopt::gait::{ContactGroup, Domain, Gait};
+    let group = |name: &str| ContactGroup { name: name.into(), legs: vec!["FR".into()], frames: vec!["FR_foot".into()] };
+    let domain = |name: &str, stance: Vec<usize>| Domain {
+        name: name.into(),
+        stance,
+        intervals: 5,
+        duration_bounds: (0.05, 0.5),
+        duration_guess: 0.1,
+    };
+    let twice = Gait::new("PF", vec![group("all")], vec![domain("X", vec![0]), domain("X", vec![])]).unwrap_err();
+    assert!(twice.to_string().contains("`X` is named twice"), "{twice}");
+    let stance = Gait::new("PF", vec![group("all")], vec![domain("A", vec![0, 0]), domain("T", vec![])]).unwrap_err();
+    assert!(stance.to_string().contains("twice in its stance"), "{stance}");
+    assert!(Gait::new("PF", vec![group("all")], vec![domain("A", vec![0]), domain("T", vec![])]).is_ok());
+}
+
 #[test]
 fn an_impossible_cycle_is_an_error() {
     // F directly followed by R: the front lifts while the rear lands.

@@ -126,9 +126,18 @@ impl Gait {
                 return err(format!("contact group `{}` is defined twice", g.name));
             }
         }
+        for (i, d) in domains.iter().enumerate() {
+            if domains[..i].iter().any(|e| e.name == d.name) {
+                return err(format!("domain `{}` is named twice", d.name));
+            }
+        }
         for d in domains.iter_mut() {
+            let listed = d.stance.len();
             d.stance.sort_unstable();
             d.stance.dedup();
+            if d.stance.len() != listed {
+                return err(format!("domain `{}` lists a contact group twice in its stance", d.name));
+            }
             if d.intervals == 0 {
                 return err(format!("domain `{}` needs at least one interval", d.name));
             }
