@@ -234,14 +234,7 @@ impl GaitLibrary {
     /// present as many phases, torque rows and force rows as points, one torque per joint and one
     /// force per stance group.
     pub fn check(&self) -> Result<(), LibraryError> {
-        for (e, entry) in self.gaits.iter().enumerate() {
-            entry.check().map_err(|(field, reason)| LibraryError::Field {
-                file: None,
-                field: format!("gaits[{e}]{field}"),
-                reason,
-            })?;
-        }
-        Ok(())
+        (0..self.gaits.len()).try_for_each(|e| self.check_entry(e))
     }
 
     /// The entry of a gait on the unchanged robot (variant `nominal`).
@@ -259,25 +252,40 @@ impl GaitLibrary {
         self.gait(gait)?.points.iter().min_by(|a, b| (a.speed - speed).abs().total_cmp(&(b.speed - speed).abs()))
     }
 
+    /// The entry of a gait on a design variant, or [`LibraryError::UnknownGait`] listing the
+    /// gait/variant pairs the library holds.
+    pub fn require(&self, gait: &str, variant: &str) -> Result<&GaitEntry, LibraryError> {
+        Ok(&self.gaits[self.index_of(gait, variant)?])
+    }
+
     /// The evaluator of a gait on a design variant (`nominal`: the unchanged robot).
     pub fn evaluator(&self, gait: &str, variant: &str) -> Result<Evaluator, LibraryError> {
-        let e = self.gaits.iter().position(|g| g.gait == gait && g.variant == variant);
-        let e = e.ok_or_else(|| LibraryError::UnknownGait {
-            gait: gait.into(),
-            variant: variant.into(),
-            available: if self.gaits.is_empty() {
-                "none".into()
-            } else {
-                self.gaits.iter().map(|g| format!("{}/{}", g.gait, g.variant)).collect::<Vec<_>>().join(", ")
-            },
-        })?;
-        let entry = &self.gaits[e];
-        entry.check().map_err(|(field, reason)| LibraryError::Field {
+        let e = self.index_of(gait, variant)?;
+        self.check_entry(e)?;
+        Evaluator::new(&self.gaits[e])
+    }
+
+    fn index_of(&self, gait: &str, variant: &str) -> Result<usize, LibraryError> {
+        self.gaits.iter().position(|g| g.gait == gait && g.variant == variant).ok_or_else(|| {
+            LibraryError::UnknownGait {
+                gait: gait.into(),
+                variant: variant.into(),
+                available: if self.gaits.is_empty() {
+                    "none".into()
+                } else {
+                    self.gaits.iter().map(|g| format!("{}/{}", g.gait, g.variant)).collect::<Vec<_>>().join(", ")
+                },
+            }
+        })
+    }
+
+    /// The shape checks of entry `e`, its fields named from the library's root.
+    fn check_entry(&self, e: usize) -> Result<(), LibraryError> {
+        self.gaits[e].check().map_err(|(field, reason)| LibraryError::Field {
             file: None,
             field: format!("gaits[{e}]{field}"),
             reason,
-        })?;
-        Evaluator::new(entry)
+        })
     }
 }
 

@@ -116,7 +116,8 @@ fn names_given_twice_in_the_gait_data_are_errors() {
 #[test]
 fn gaits_built_in_memory_refuse_names_given_twice() {
     use gaitopt::gait::{ContactGroup, Domain, Gait};
-    let group = |name: &str| ContactGroup { name: name.into(), legs: vec!["FR".into()], frames: vec!["FR_foot".into()] };
+    let group =
+        |name: &str| ContactGroup { name: name.into(), legs: vec!["FR".into()], frames: vec!["FR_foot".into()] };
     let domain = |name: &str, stance: Vec<usize>| Domain {
         name: name.into(),
         stance,

@@ -25,14 +25,7 @@ pub struct PyGaitLibrary {
 impl PyGaitLibrary {
     /// The entry of a gait on a variant, or the library's error listing what it holds.
     fn entry(&self, gait: &str, variant: &str) -> PyResult<&GaitEntry> {
-        self.inner.entry(gait, variant).ok_or_else(|| {
-            let held: Vec<String> = self.inner.gaits.iter().map(|g| format!("{}/{}", g.gait, g.variant)).collect();
-            self.error(LibraryError::UnknownGait {
-                gait: gait.into(),
-                variant: variant.into(),
-                available: if held.is_empty() { "none".into() } else { held.join(", ") },
-            })
-        })
+        self.inner.require(gait, variant).map_err(|e| self.error(e))
     }
 
     /// A library error, prefixed with the file when gaitopt's message does not name it.
