@@ -14,7 +14,7 @@ pub enum CoordinateError {
     #[error("the model has no actuated joint named `{0}`")]
     NoSuchJoint(String),
     /// A leg is named by two contact groups.
-    #[error("leg `{0}` appears in more than one pair")]
+    #[error("leg `{0}` appears in more than one contact group")]
     LegInTwoPairs(String),
 }
 
@@ -97,6 +97,31 @@ impl CoordinateMap {
             })
             .collect();
         CoordinateMap { names, source: (0..nq).map(Some).collect(), offset: vec![0.0; nq], joints }
+    }
+
+    /// The full map of a model whose legs are the contact groups `groups[g]` (leg prefixes):
+    /// the identity, every joint its own motor, each leg's joints assigned to its group.
+    pub fn full(model: &Model, groups: &[&[String]]) -> Result<Self, CoordinateError> {
+        let mut map = CoordinateMap::identity(model);
+        for (g, legs) in groups.iter().enumerate() {
+            for leg in legs.iter() {
+                let prefix = format!("{leg}_");
+                let mut found = false;
+                for (joint, name) in map.joints.iter_mut().zip(model.actuated_joint_names()) {
+                    if name.starts_with(&prefix) {
+                        if joint.group != usize::MAX {
+                            return Err(CoordinateError::LegInTwoPairs(leg.clone()));
+                        }
+                        joint.group = g;
+                        found = true;
+                    }
+                }
+                if !found {
+                    return Err(CoordinateError::NoSuchJoint(format!("{leg}_hip_joint")));
+                }
+            }
+        }
+        Ok(map)
     }
 
     /// The sagittal map of the formulation for a quadruped whose legs each have a hip, a thigh and
@@ -260,6 +285,24 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("XX_hip_joint"));
+    }
+
+    #[test]
+    fn the_full_map_assigns_each_legs_joints_to_its_group() {
+        let model = a1();
+        let legs: Vec<Vec<String>> = ["FR", "FL", "RR", "RL"].iter().map(|l| vec![l.to_string()]).collect();
+        let groups: Vec<&[String]> = legs.iter().map(Vec::as_slice).collect();
+        let map = CoordinateMap::full(&model, &groups).unwrap();
+        assert_eq!(map.dim(), model.nq());
+        assert!(map.held_joints().is_empty());
+        for (joint, name) in map.joints().iter().zip(model.actuated_joint_names()) {
+            assert_eq!(legs[joint.group][0], name[..2], "{name}");
+            assert_eq!(joint.motors.len(), 1);
+        }
+        let twice: Vec<&[String]> = vec![&legs[0], &legs[0]];
+        assert!(CoordinateMap::full(&model, &twice).is_err());
+        let missing = vec!["XX".to_string()];
+        assert!(CoordinateMap::full(&model, &[&missing]).unwrap_err().to_string().contains("XX_hip_joint"));
     }
 
     #[test]

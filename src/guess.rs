@@ -8,6 +8,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::problem::CostIntegral;
 use crate::robot::Robot;
@@ -39,8 +40,10 @@ struct LegGeometry {
 }
 
 fn leg_geometry(robot: &Robot, group: usize) -> LegGeometry {
-    let joints: Vec<usize> = robot.map.joints().iter().filter(|j| j.group == group).map(|j| j.coord).collect();
-    let (thigh, calf) = (joints[0], joints[1]);
+    let coord_of = |kind: JointKind| {
+        robot.map.joints().iter().find(|j| j.group == group && j.kind == kind).map(|j| j.coord).expect("a leg has a thigh and a calf")
+    };
+    let (thigh, calf) = (coord_of(JointKind::Thigh), coord_of(JointKind::Calf));
     let foot = |a: f64, b: f64| {
         let mut r = vec![0.0; robot.dim()];
         r[thigh] = a;
@@ -189,8 +192,10 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
             let (thigh, calf) = two_link_ik(leg, p[0] - (r[ix] + leg.hip[0]), p[1] - (r[iz] + leg.hip[1]));
             for j in robot.map.joints().iter().filter(|j| j.group == g) {
                 r[j.coord] = match j.kind {
-                    crate::coords::JointKind::Thigh => thigh,
-                    _ => calf,
+                    JointKind::Thigh => thigh,
+                    JointKind::Calf => calf,
+                    // Hips (full coordinates) straight: the feet under the hips, as in the sagittal plane.
+                    JointKind::Hip | JointKind::Other => 0.0,
                 };
             }
         }
@@ -299,12 +304,7 @@ fn fit_torques_and_forces(
     }
     x[p.tau..p.tau + m].copy_from_slice(&solution[..m]);
     for (k, &start) in p.forces.iter().enumerate() {
-        let f = &solution[m + k * fd..m + (k + 1) * fd];
-        let normal = f[fd - 1].max(0.0);
-        for c in 0..fd - 1 {
-            x[start + c] = f[c].clamp(-mu * normal, mu * normal);
-        }
-        x[start + fd - 1] = normal;
+        clip_into_cone(&solution[m + k * fd..m + (k + 1) * fd], mu, &mut x[start..start + fd]);
     }
 }
 
@@ -333,11 +333,18 @@ fn fit_impulses(robot: &Robot, gait: &Gait, layout: &Layout, e: usize, x: &mut [
     }
     let solution = a.svd(true, true).solve(&DVector::from_vec(b), 1e-9).expect("SVD solve");
     for (k, &start) in layout.events[e].impulses.iter().enumerate() {
-        let f = &solution.as_slice()[k * fd..(k + 1) * fd];
-        let normal = f[fd - 1].max(0.0);
-        for c in 0..fd - 1 {
-            x[start + c] = f[c].clamp(-mu * normal, mu * normal);
-        }
-        x[start + fd - 1] = normal;
+        clip_into_cone(&solution.as_slice()[k * fd..(k + 1) * fd], mu, &mut x[start..start + fd]);
     }
+}
+
+/// Writes `f` (tangential components, then the normal one) into `out` with the normal component
+/// made non-negative and the tangential part scaled into the cone `|f_t| <= mu f_n`.
+fn clip_into_cone(f: &[f64], mu: f64, out: &mut [f64]) {
+    let (tangential, normal) = (&f[..f.len() - 1], f[f.len() - 1].max(0.0));
+    let size = tangential.iter().map(|t| t * t).sum::<f64>().sqrt();
+    let scale = if size > mu * normal { mu * normal / size } else { 1.0 };
+    for (o, t) in out.iter_mut().zip(tangential) {
+        *o = t * scale;
+    }
+    out[f.len() - 1] = normal;
 }

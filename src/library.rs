@@ -43,7 +43,7 @@ use crate::problem::{Problem, ProblemError};
 use crate::solution::SolutionFile;
 use crate::study::spec::NOMINAL;
 use crate::transcription::bezier::{COEFFICIENTS, ORDER};
-use crate::verify::{SagittalLift, VerifyError};
+use crate::verify::{CoordinateLift, VerifyError};
 
 /// Two library speeds closer than this are one speed, and a requested speed this far outside
 /// the feasible range is taken as its end, m/s.
@@ -417,7 +417,7 @@ impl Lifter {
 
     /// The library point of a solution (`name`: its file, relative to the library).
     pub fn point(&self, solution: &SolutionFile, name: &str) -> Result<LibraryPoint, LibraryError> {
-        let lift = SagittalLift::new(&self.model, &solution.coordinates, &solution.joints, &self.groups)?;
+        let lift = CoordinateLift::new(&self.model, &solution.coordinates, &solution.joints, &self.groups)?;
         let bezier_coords = lift.joint_coordinates();
         let mismatch = |field: String, reason: String| LibraryError::Solution(VerifyError::Mismatch { field, reason });
         let mut domains = Vec::new();

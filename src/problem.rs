@@ -59,7 +59,8 @@ pub struct ProblemFile {
     /// file is untouched), e.g. a shifted trunk centre of mass or a payload (default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub model_changes: Vec<ModelChange>,
-    /// Coordinates of the problem: `sagittal` (7 reduced coordinates, the paper's gaits).
+    /// Coordinates of the problem: `sagittal` (7 reduced coordinates, the paper's gaits) or
+    /// `full` (all 18, one contact group per foot, 3-D forces).
     pub coordinates: Coordinates,
     /// Groups of feet that land and lift together.
     pub contact_groups: Vec<ContactGroupSpec>,
@@ -132,15 +133,16 @@ pub struct ProblemFile {
     pub time_limit: f64,
 }
 
-/// How the friction coefficient `mu` bounds the tangential component `f_t` of a stance force
-/// (or impulse) in the sagittal plane.
+/// How the friction coefficient `mu` bounds the tangential components `f_t` of a stance force
+/// (or impulse).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FrictionModel {
-    /// The cone `|f_t| <= mu f_n` (in the sagittal plane, exact).
+    /// The cone `|f_t| <= mu f_n`: exact, `f_x^2 + f_y^2 <= mu^2 f_z^2` in 3-D.
     #[default]
     Cone,
-    /// The pyramid inscribed in the cone, `|f_t| <= (mu / sqrt 2) f_n` (FROST's, the authors').
+    /// The pyramid inscribed in the cone, `|f_t| <= (mu / sqrt 2) f_n` for each tangential
+    /// component (FROST's, the authors').
     Pyramid,
 }
 
@@ -389,6 +391,9 @@ impl VariableScalingSpec {
 pub enum Coordinates {
     /// x, z, pitch and one thigh and calf per leg pair; left legs copy right legs.
     Sagittal,
+    /// Every coordinate of the model (the floating base and all joints); each contact group is
+    /// one foot with a 3-D force.
+    Full,
 }
 
 /// A contact group as written.
@@ -453,6 +458,16 @@ pub struct BoundsSpec {
     /// Bound the torque that holds each joint the coordinates fix (the hips of a sagittal
     /// problem) by its motor's effort limit from the URDF. Off in the paper.
     pub held_joint_torque_limits: bool,
+    /// Optional, full coordinates only: hip (abduction) joints, degrees (default: the URDF's
+    /// limits alone).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hip_deg: Option<[f64; 2]>,
+    /// Optional, full coordinates only: trunk roll, degrees (default unbounded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_deg: Option<[f64; 2]>,
+    /// Optional, full coordinates only: trunk yaw, degrees (default unbounded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yaw_deg: Option<[f64; 2]>,
 }
 
 /// The landing foot's velocity window.
@@ -704,9 +719,15 @@ impl Problem {
         self.model(&frames)
     }
 
-    /// The problem's robot ([`Robot::sagittal`] of its [`Problem::contact_model`]).
+    /// The problem's robot ([`Robot::sagittal`] or [`Robot::full`] of its
+    /// [`Problem::contact_model`]).
     pub fn robot(&self) -> Result<Robot, ProblemError> {
-        Robot::sagittal(self.contact_model()?, &self.gait.groups).map_err(|e| ProblemError::Schema {
+        let model = self.contact_model()?;
+        let robot = match self.file.coordinates {
+            Coordinates::Sagittal => Robot::sagittal(model, &self.gait.groups),
+            Coordinates::Full => Robot::full(model, &self.gait.groups),
+        };
+        robot.map_err(|e| ProblemError::Schema {
             file: self.path.clone(),
             field: "contact_groups".into(),
             reason: e.to_string(),
@@ -906,11 +927,62 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
             }
         }
     }
-    if file.coordinates == Coordinates::Sagittal && file.contact_groups.len() != 2 {
-        return Err((
-            "contact_groups".into(),
-            format!("sagittal coordinates need exactly two groups (front, rear), got {}", file.contact_groups.len()),
-        ));
+    check_coordinates(file)
+}
+
+/// What each kind of coordinates asks of the contact groups, the frames and the bounds.
+fn check_coordinates(file: &ProblemFile) -> Result<(), FieldError> {
+    let b = &file.bounds;
+    let full_only = [("bounds.hip_deg", b.hip_deg), ("bounds.roll_deg", b.roll_deg), ("bounds.yaw_deg", b.yaw_deg)];
+    match file.coordinates {
+        Coordinates::Sagittal => {
+            if file.contact_groups.len() != 2 {
+                return Err((
+                    "contact_groups".into(),
+                    format!(
+                        "sagittal coordinates need exactly two groups (front, rear), got {}",
+                        file.contact_groups.len()
+                    ),
+                ));
+            }
+            if let Some((field, _)) = full_only.iter().find(|(_, v)| v.is_some()) {
+                return Err((
+                    field.to_string(),
+                    "applies to full coordinates only: sagittal ones hold the hips, roll and yaw at 0".into(),
+                ));
+            }
+        }
+        Coordinates::Full => {
+            for (i, g) in file.contact_groups.iter().enumerate() {
+                if g.legs.len() != 1 {
+                    return Err((
+                        format!("contact_groups[{i}].legs"),
+                        format!(
+                            "full coordinates need one leg per contact group (each foot has its own 3-D force), \
+                             group `{}` has {}",
+                            g.name,
+                            g.legs.len()
+                        ),
+                    ));
+                }
+            }
+            for (field, range) in full_only {
+                if let Some(range) = range {
+                    check_range(field, range)?;
+                }
+            }
+            if file.friction_frame != ContactFrame::World || file.touchdown_velocity.frame != ContactFrame::World {
+                let field = if file.friction_frame != ContactFrame::World {
+                    "friction_frame"
+                } else {
+                    "touchdown_velocity.frame"
+                };
+                return Err((
+                    field.into(),
+                    "the calf frame is FROST's sagittal set-up; full coordinates bound world components".into(),
+                ));
+            }
+        }
     }
     Ok(())
 }

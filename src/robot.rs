@@ -1,5 +1,6 @@
 //! The robot as a problem sees it: the full model, the coordinate map into it, and the contact
-//! groups (leg pairs) whose feet act as one point with one force.
+//! groups: leg pairs whose feet act as one point with one force (sagittal), or single feet
+//! (full coordinates).
 //!
 //! Every quantity here is evaluated in the full model and expressed in the problem's reduced
 //! coordinates; it is generic over the scalar type so that the transcription can record it.
@@ -17,6 +18,9 @@ pub enum RobotError {
     /// The model's contact frames are not those of the groups (see [`Model::with_contacts`]).
     #[error("the model's contacts are not the contact groups' frames, in group order")]
     ContactsOutOfOrder,
+    /// A full robot's contact group is not one foot.
+    #[error("contact group `{0}` must be one foot in full coordinates")]
+    NotOneFoot(String),
     /// The model's joints do not fit the coordinates.
     #[error(transparent)]
     Coordinates(#[from] CoordinateError),
@@ -31,7 +35,8 @@ pub struct Robot {
     pub map: CoordinateMap,
     /// For each contact group, the indices of its feet among the model's contacts.
     pub groups: Vec<Vec<usize>>,
-    /// World axes along which a group's force acts (x and z for sagittal problems).
+    /// World axes along which a group's force acts (x and z for sagittal problems, x, y and z
+    /// for full ones).
     pub force_axes: Vec<usize>,
 }
 
@@ -55,6 +60,22 @@ impl Robot {
             })
             .collect();
         Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 2] })
+    }
+
+    /// Builds the full (3-D) robot: every coordinate of the model, one foot per contact group
+    /// with a world force along x, y and z, the model's contacts every group's frame in order.
+    pub fn full(model: Model, groups: &[ContactGroup]) -> Result<Robot, RobotError> {
+        let frames = groups.iter().flat_map(|g| g.frames.iter());
+        if !frames.clone().eq(model.contact_names().iter()) {
+            return Err(RobotError::ContactsOutOfOrder);
+        }
+        if let Some(g) = groups.iter().find(|g| g.frames.len() != 1) {
+            return Err(RobotError::NotOneFoot(g.name.clone()));
+        }
+        let legs: Vec<&[String]> = groups.iter().map(|g| g.legs.as_slice()).collect();
+        let map = CoordinateMap::full(&model, &legs)?;
+        let groups = (0..groups.len()).map(|g| vec![g]).collect();
+        Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 1, 2] })
     }
 
     /// Number of problem coordinates.
@@ -96,6 +117,24 @@ impl Robot {
     pub fn group_body_rotation<T: Scalar>(&self, r: &[T], group: usize) -> [[T; 3]; 3] {
         let q = self.map.position(r);
         model::contact_body_rotation(&self.model, &q, self.groups[group][0])
+    }
+
+    /// The Jacobian of the mean position of the group's feet along the force axes with respect
+    /// to the problem coordinates at `r`, one row per axis.
+    pub fn group_jacobian(&self, r: &[f64], group: usize) -> Vec<Vec<f64>> {
+        let q = self.map.position(r);
+        let nq = self.model.nq();
+        let w = 1.0 / self.groups[group].len() as f64;
+        let mut rows = vec![vec![0.0; nq]; self.force_axes.len()];
+        for &c in &self.groups[group] {
+            let jac = model::contact_jacobian(&self.model, &q, c);
+            for (row, &axis) in rows.iter_mut().zip(&self.force_axes) {
+                for (i, entry) in row.iter_mut().enumerate() {
+                    *entry += w * jac[axis * nq + i];
+                }
+            }
+        }
+        rows.iter().map(|row| self.map.project(row)).collect()
     }
 
     /// Mean velocity of the group's feet.

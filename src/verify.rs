@@ -2,8 +2,9 @@
 //! 18-coordinate model without the NLP's blocks, and a forward simulation of every domain.
 //!
 //! This module owns its own lift from the solution's named coordinates into the full model
-//! ([`SagittalLift`]: `x, z, pitch` to the base, `<group>_<thigh|calf>` to every leg of the group,
-//! y, yaw, roll and the remaining joints (the hips) held at 0), the reduced constrained dynamics
+//! ([`CoordinateLift`]: base names to the base, model joint names to their joints,
+//! `<group>_<thigh|calf>` to every leg of the group, the rest (a sagittal problem's y, yaw, roll
+//! and hips) held at 0), the reduced constrained dynamics
 //! used to simulate ([`ReducedDynamics`]), and the report ([`VerifyReport`]). It reads the
 //! problem file (for bounds, groups and the cycle) and the model; it must not call the
 //! transcription, the coordinate map of `coords` or the robot of `robot`, so that a bug there
@@ -22,18 +23,17 @@ use serde::Serialize;
 
 use crate::gait::EventKind;
 use crate::model::{self, Model, ModelError};
-use crate::problem::{ContactFrame, CostIntegral, Problem, ProblemError};
+use crate::problem::{ContactFrame, CostIntegral, FrictionModel, Problem, ProblemError};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
     equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate,
-    split_over_feet, ReducedDynamics, SagittalLift, SimulatedState, BASE_NAMES, FORCE_AXES,
+    split_over_feet, CoordinateLift, ReducedDynamics, SimulatedState, BASE_NAMES, SAGITTAL_FORCE_AXES,
+    SPATIAL_FORCE_AXES,
 };
 use report::Checks;
 pub use report::{Check, CostOfTransport, DomainDrift, HeldJointTorque, Location, VerifyReport};
 
-/// Full-coordinate indices of the base's sagittal coordinates x, z and pitch.
-const SAGITTAL_BASE: [usize; 3] = [0, 2, 4];
 /// RK4 steps between two consecutive collocation points of the forward simulation.
 pub const STEPS_PER_POINT: usize = 10;
 
@@ -114,7 +114,7 @@ struct Verifier<'a> {
     solution: &'a SolutionFile,
     problem: &'a Problem,
     model: Model,
-    lift: SagittalLift,
+    lift: CoordinateLift,
     /// Contact indices of each group's feet.
     feet: Vec<Vec<usize>>,
     tol: Tolerances,
@@ -182,7 +182,7 @@ impl<'a> Verifier<'a> {
     fn new(solution: &'a SolutionFile, problem: &'a Problem, tol: Tolerances) -> Result<Self, VerifyError> {
         let groups = &problem.gait().groups;
         let model = problem.contact_model()?;
-        let lift = SagittalLift::new(&model, &solution.coordinates, &solution.joints, groups)?;
+        let lift = CoordinateLift::new(&model, &solution.coordinates, &solution.joints, groups)?;
         let feet = groups
             .iter()
             .map(|g| {
@@ -218,7 +218,7 @@ impl<'a> Verifier<'a> {
                 ),
             ));
         }
-        let (n, m) = (self.lift.dim(), sol.joints.len());
+        let (n, m, axes) = (self.lift.dim(), sol.joints.len(), self.lift.force_axes().len());
         for (d, (ds, dp)) in sol.domains.iter().zip(&gait.domains).enumerate() {
             let stance: Vec<&str> = dp.stance.iter().map(|&g| names[g]).collect();
             if ds.stance != stance {
@@ -253,17 +253,20 @@ impl<'a> Verifier<'a> {
                         return Err(mismatch(field(what), format!("has {len} entries, expected {want}")));
                     }
                 }
-                if p.forces.len() != stance.len() || p.forces.iter().any(|f| f.len() != FORCE_AXES.len()) {
-                    return Err(mismatch(field("forces"), format!("expected {} forces of 2 components", stance.len())));
+                if p.forces.len() != stance.len() || p.forces.iter().any(|f| f.len() != axes) {
+                    return Err(mismatch(
+                        field("forces"),
+                        format!("expected {} forces of {axes} components", stance.len()),
+                    ));
                 }
             }
         }
         for (e, (es, ep)) in sol.events.iter().zip(&gait.events).enumerate() {
             let want = if ep.kind == EventKind::TouchDown { gait.domains[ep.to].stance.len() } else { 0 };
-            if es.impulses.len() != want || es.impulses.iter().any(|i| i.len() != FORCE_AXES.len()) {
+            if es.impulses.len() != want || es.impulses.iter().any(|i| i.len() != axes) {
                 return Err(mismatch(
                     format!("events[{e}].impulses"),
-                    format!("expected {want} impulses of 2 components"),
+                    format!("expected {want} impulses of {axes} components"),
                 ));
             }
         }
@@ -297,7 +300,7 @@ impl<'a> Verifier<'a> {
     fn point_residual(&self, d: usize, p: &PointSolution, s: &FullState) -> Vec<f64> {
         let stance = &self.problem.gait().domains[d].stance;
         let forces: Vec<(usize, [f64; 3])> =
-            stance.iter().zip(&p.forces).flat_map(|(&g, f)| split_over_feet(&self.feet[g], f)).collect();
+            stance.iter().zip(&p.forces).flat_map(|(&g, f)| split_over_feet(&self.feet[g], self.lift.force_axes(), f)).collect();
         equations_of_motion_residual(&self.model, &s.q, &s.v, &s.a, &self.lift.full_torque(&p.tau), &forces)
     }
 
@@ -327,11 +330,17 @@ impl<'a> Verifier<'a> {
         }
     }
 
-    /// The full equations of motion: the driven rows must hold; the lateral rows are what the
-    /// reduction leaves unbalanced (report-only); the held rows are the hips' torques (see
+    /// The full equations of motion: the driven rows must hold (x, z and pitch of a sagittal
+    /// problem's base, all six of a full one's); the lateral rows a sagittal reduction leaves
+    /// unbalanced are report-only; the held rows are the hips' torques (see
     /// `held_joint_torques`).
     fn check_equations_of_motion(&mut self, d: usize, k: usize, p: &PointSolution, s: &FullState) {
         let tol = Some(self.tol.equation);
+        let base_rows = if self.lift.force_axes().len() == SPATIAL_FORCE_AXES.len() {
+            "equations of motion: base rows (x, y, z, yaw, pitch, roll)"
+        } else {
+            "equations of motion: x, z, pitch rows"
+        };
         for (i, r) in self.point_residual(d, p, s).into_iter().enumerate() {
             let coord = if i < model::BASE_DOF {
                 BASE_NAMES[i].to_string()
@@ -339,8 +348,8 @@ impl<'a> Verifier<'a> {
                 self.model.actuated_joint_names()[i - model::BASE_DOF].clone()
             };
             let at = self.at(d, Some(k), Some(&coord));
-            if SAGITTAL_BASE.contains(&i) {
-                self.checks.record("equations of motion: x, z, pitch rows", "N, N m", tol, r.abs(), at);
+            if i < model::BASE_DOF && !self.lift.is_held(i) {
+                self.checks.record(base_rows, "N, N m", tol, r.abs(), at);
             } else if i < model::BASE_DOF {
                 self.checks.record(
                     &format!("unbalanced {} (reduction's lateral need)", lateral_name(i)),
@@ -414,11 +423,20 @@ impl<'a> Verifier<'a> {
         }
     }
 
-    /// The tangential and normal components of group `g`'s world force (or impulse) `f` (x, z)
-    /// that the friction model bounds: the world's, or with `friction_frame: calf` those in the
-    /// frame of the group's calf at full configuration `q`.
+    /// The size of the tangential part and the normal component of group `g`'s world force (or
+    /// impulse) `f` (x, z, or x, y, z) that the friction model bounds: the world's, or with
+    /// `friction_frame: calf` those in the frame of the group's calf at full configuration `q`
+    /// (sagittal). A 3-D force's tangential size is its norm under the cone, its largest
+    /// component under the pyramid.
     fn friction_components(&self, q: &[f64], g: usize, f: &[f64]) -> [f64; 2] {
         match self.problem.file().friction_frame {
+            ContactFrame::World if f.len() == SPATIAL_FORCE_AXES.len() => {
+                let tangential = match self.problem.file().friction_model {
+                    FrictionModel::Cone => f[0].hypot(f[1]),
+                    FrictionModel::Pyramid => f[0].abs().max(f[1].abs()),
+                };
+                [tangential, f[2]]
+            }
             ContactFrame::World => [f[0], f[1]],
             ContactFrame::Calf => {
                 let r = model::contact_body_rotation(&self.model, q, self.feet[g][0]);
@@ -438,14 +456,11 @@ impl<'a> Verifier<'a> {
         let deg = |v: [f64; 2]| [v[0].to_radians(), v[1].to_radians()];
         let names = &self.solution.coordinates;
         let by_name = |n: &str| names.iter().position(|c| c == n);
-        if let Some(i) = by_name("pitch") {
-            self.checks.record(
-                "pitch bounds",
-                "rad",
-                tol,
-                outside(p.r[i], deg(b.pitch_deg)),
-                self.at(d, Some(k), None),
-            );
+        for (name, range) in [("pitch", Some(b.pitch_deg)), ("roll", b.roll_deg), ("yaw", b.yaw_deg)] {
+            if let (Some(i), Some(range)) = (by_name(name), range) {
+                let check = format!("{name} bounds");
+                self.checks.record(&check, "rad", tol, outside(p.r[i], deg(range)), self.at(d, Some(k), None));
+            }
         }
         if let Some(i) = by_name("z") {
             self.checks.record("height bounds", "m", tol, outside(p.r[i], b.height), self.at(d, Some(k), None));
@@ -468,6 +483,7 @@ impl<'a> Verifier<'a> {
                     Some(deg(b.stance_calf_deg))
                 }
                 Some((_, "calf")) => Some(deg(b.calf_deg)),
+                Some((_, "hip")) => b.hip_deg.map(deg),
                 _ => None,
             };
             if let Some(range) = range {
@@ -622,7 +638,12 @@ impl<'a> Verifier<'a> {
                             std::array::from_fn(|a| (0..3).map(|b| rotation[b][a] * world[b]).sum::<f64>())
                         }
                     };
-                    let violation = outside(vel[0], w.horizontal).max(outside(vel[2], w.vertical));
+                    let sideways = if self.lift.force_axes().len() == SPATIAL_FORCE_AXES.len() {
+                        outside(vel[1], w.horizontal)
+                    } else {
+                        0.0
+                    };
+                    let violation = outside(vel[0], w.horizontal).max(outside(vel[2], w.vertical)).max(sideways);
                     self.checks.record("touch-down velocity window", "m/s", tol_b, violation, at);
                 }
             }
@@ -630,7 +651,7 @@ impl<'a> Verifier<'a> {
             let stance = &gait.domains[to].stance;
             let impulses = &self.solution.events[e].impulses;
             let split: Vec<(usize, [f64; 3])> =
-                stance.iter().zip(impulses).flat_map(|(&g, i)| split_over_feet(&self.feet[g], i)).collect();
+                stance.iter().zip(impulses).flat_map(|(&g, i)| split_over_feet(&self.feet[g], self.lift.force_axes(), i)).collect();
             let v_plus = self.lift.full(&after.rd);
             let jump: Vec<f64> = v_plus.iter().zip(&s.v).map(|(a, b)| a - b).collect();
             let res = impact_residual(&self.model, &s.q, &jump, &split);

@@ -84,7 +84,9 @@ fn check_gait(name: &str) {
 
 fn check_problem(name: &str, problem: &Problem) {
     let mut t = prepare(problem, &SolveOptions::default()).unwrap();
-    assert!(t.assembler.families().iter().any(|f| f == "held joint torque"), "{name}: the hips' rows are checked too");
+    let holds = !t.robot.map.held_joints().is_empty();
+    let held_rows = t.assembler.families().iter().any(|f| f == "held joint torque");
+    assert_eq!(held_rows, holds, "{name}: the hips' rows are checked too where the coordinates hold them");
     let (n, m) = (t.num_variables(), t.num_constraints());
     let x = random_point(&t, 7);
     let h = 3e-4;
@@ -157,6 +159,16 @@ fn bounding_gathered_derivatives_match_finite_differences() {
 #[test]
 fn bounding_two_flights_derivatives_match_finite_differences() {
     check_gait("b2_2ms.json");
+}
+
+#[test]
+fn trot_in_full_coordinates_derivatives_match_finite_differences() {
+    check_gait("trot_2ms.json");
+}
+
+#[test]
+fn bounding_in_full_coordinates_derivatives_match_finite_differences() {
+    check_gait("bg3d_2ms.json");
 }
 
 #[test]

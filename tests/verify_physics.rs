@@ -9,7 +9,7 @@ use gaitopt::gait::ContactGroup;
 use gaitopt::model::{self, Model};
 use gaitopt::verify::{
     equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate,
-    split_over_feet, ReducedDynamics, SagittalLift, VerifyError,
+    split_over_feet, CoordinateLift, ReducedDynamics, VerifyError, SAGITTAL_FORCE_AXES,
 };
 
 const FEET: [&str; 4] = ["FR_foot", "FL_foot", "RR_foot", "RL_foot"];
@@ -40,8 +40,8 @@ fn joints() -> Vec<String> {
     names(&["front_thigh", "front_calf", "rear_thigh", "rear_calf"])
 }
 
-fn lift(model: &Model) -> SagittalLift {
-    SagittalLift::new(model, &coordinates(), &joints(), &groups()).expect("the sagittal names fit the A1")
+fn lift(model: &Model) -> CoordinateLift {
+    CoordinateLift::new(model, &coordinates(), &joints(), &groups()).expect("the sagittal names fit the A1")
 }
 
 /// The contact indices of the feet of group `g` (0 front, 1 rear) in the model loaded by `a1`.
@@ -61,7 +61,7 @@ fn max_abs(v: &[f64]) -> f64 {
 }
 
 /// The sagittal rows of a full residual (the coordinates the lift drives).
-fn driven_rows(lift: &SagittalLift, res: &[f64]) -> Vec<f64> {
+fn driven_rows(lift: &CoordinateLift, res: &[f64]) -> Vec<f64> {
     res.iter().enumerate().filter(|(i, _)| !lift.is_held(*i)).map(|(_, r)| *r).collect()
 }
 
@@ -75,7 +75,7 @@ fn constrained_accelerations_satisfy_the_full_equations_and_keep_the_stance_feet
     let (rdd, forces) =
         dynamics.accelerations(&r, &rd, &tau).expect("two stance pairs on seven coordinates are independent");
     let (q, v, a) = (lift.full(&r), lift.full(&rd), lift.full(&rdd));
-    let split: Vec<_> = forces.iter().enumerate().flat_map(|(g, f)| split_over_feet(&feet(g), f)).collect();
+    let split: Vec<_> = forces.iter().enumerate().flat_map(|(g, f)| split_over_feet(&feet(g), &SAGITTAL_FORCE_AXES, f)).collect();
     let res = equations_of_motion_residual(&model, &q, &v, &a, &lift.full_torque(&tau), &split);
     let scale = max_abs(&rdd).max(1.0);
     assert!(max_abs(&driven_rows(&lift, &res)) < 1e-9 * scale, "driven rows {:?}", driven_rows(&lift, &res));
@@ -120,7 +120,7 @@ fn plastic_impact_stops_the_landing_feet_balances_momentum_and_loses_energy() {
             }
         }
         let jump: Vec<f64> = v_plus.iter().zip(&v_minus).map(|(a, b)| a - b).collect();
-        let split: Vec<_> = stance.iter().zip(&impulses).flat_map(|(&g, i)| split_over_feet(&feet(g), i)).collect();
+        let split: Vec<_> = stance.iter().zip(&impulses).flat_map(|(&g, i)| split_over_feet(&feet(g), &SAGITTAL_FORCE_AXES, i)).collect();
         let res = impact_residual(&model, &q, &jump, &split);
         assert!(max_abs(&driven_rows(&lift, &res)) < 1e-10, "stance {stance:?}: {res:?}");
         let (before, after) = (model::kinetic_energy(&model, &q, &v_minus), model::kinetic_energy(&model, &q, &v_plus));
@@ -213,7 +213,7 @@ fn names_that_do_not_fit_the_model_are_rejected_with_the_field() {
     let model = a1();
     let mut bad = coordinates();
     bad[3] = "middle_thigh".into();
-    match SagittalLift::new(&model, &bad, &joints(), &groups()) {
+    match CoordinateLift::new(&model, &bad, &joints(), &groups()) {
         Err(VerifyError::Mismatch { field, reason }) => {
             assert_eq!(field, "coordinates[3]");
             assert!(reason.contains("middle_thigh"), "{reason}");
@@ -222,10 +222,10 @@ fn names_that_do_not_fit_the_model_are_rejected_with_the_field() {
     }
     let mut bad = coordinates();
     bad[4] = "front_knee".into();
-    let err = SagittalLift::new(&model, &bad, &joints(), &groups()).unwrap_err().to_string();
+    let err = CoordinateLift::new(&model, &bad, &joints(), &groups()).unwrap_err().to_string();
     assert!(err.contains("FR_knee_joint"), "{err}");
     let err =
-        SagittalLift::new(&model, &coordinates(), &names(&["front_thigh", "tail"]), &groups()).unwrap_err().to_string();
+        CoordinateLift::new(&model, &coordinates(), &names(&["front_thigh", "tail"]), &groups()).unwrap_err().to_string();
     assert!(err.contains("joints[1]") && err.contains("tail"), "{err}");
 }
 

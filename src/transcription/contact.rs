@@ -133,3 +133,23 @@ impl BlockFunction for Friction {
         }
     }
 }
+
+/// The exact friction cone of a 3-D world force (or impulse) `[f_x, f_y, f_z]`:
+/// `f_x^2 + f_y^2 - mu^2 f_z^2 <= 0` (with `f_z >= 0` from the variable's bound). Inputs `[f]`.
+pub struct FrictionCone {
+    /// The friction coefficient.
+    pub mu: f64,
+}
+
+impl BlockFunction for FrictionCone {
+    fn key(&self) -> String {
+        format!("friction_cone(mu={})", self.mu)
+    }
+    fn num_inputs(&self) -> usize {
+        3
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let normal = x[2] * self.mu;
+        out.push(x[0] * x[0] + x[1] * x[1] - normal * normal);
+    }
+}

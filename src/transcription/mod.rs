@@ -21,13 +21,13 @@ use std::sync::Arc;
 use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
-use crate::problem::{ContactFrame, CostIntegral, ProblemFile, VariableScalingSpec};
+use crate::problem::{ContactFrame, CostIntegral, FrictionModel, ProblemFile, VariableScalingSpec};
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
 use bezier::{AccelerationDifference, ORDER};
 use collocation::Collocation;
-use contact::{BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FORWARD, VERTICAL};
+use contact::{BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD, VERTICAL};
 use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
 use layout::Layout;
@@ -69,25 +69,79 @@ const MAX_ROW_GRADIENT: f64 = 100.0;
 
 const INF: f64 = f64::INFINITY;
 
-/// The joints of domain `d` that get virtual constraints: all of them, unless the stance
-/// constraints leave fewer degrees of freedom than joints (a closed loop); then the calves, and
-/// if need be the thighs, of the groups that lift next are left free.
+/// The joints of domain `d` that get virtual constraints: all of them, unless the stance closes
+/// a loop through the ground; then some joints of the stance legs are left free.
+///
+/// The stance feet's rows that the trunk cannot meet (their number less the rank of their
+/// dependence on the trunk's coordinates: two feet in 3-D leave the turn about the line through
+/// them, so their distance is the joints' to keep) must be met by joints without a polynomial.
+/// They are chosen at a crouched stance: candidates from the group that lifts off first to the
+/// one that lifts last, calves, then thighs, then hips; a candidate is left free if it raises the
+/// rank (a calf cannot spread two feet side by side, a hip can).
 pub fn bezier_joints(robot: &Robot, gait: &Gait, d: usize) -> Vec<usize> {
     let domain = &gait.domains[d];
     let joints = robot.map.joints();
-    let free = robot.dim().saturating_sub(robot.force_dim() * domain.stance.len());
-    let mut excess = joints.len().saturating_sub(free);
-    let lifting = &gait.next_lift_off(d).groups;
-    let mut keep: Vec<bool> = vec![true; joints.len()];
-    for kind in [JointKind::Calf, JointKind::Thigh, JointKind::Hip, JointKind::Other] {
-        for (j, joint) in joints.iter().enumerate() {
-            if excess > 0 && keep[j] && joint.kind == kind && lifting.contains(&joint.group) {
-                keep[j] = false;
-                excess -= 1;
+    let all: Vec<usize> = (0..joints.len()).collect();
+    if domain.stance.is_empty() {
+        return all;
+    }
+    let crouch: Vec<f64> = (0..robot.dim())
+        .map(|c| match joints.iter().find(|j| j.coord == c).map(|j| j.kind) {
+            Some(JointKind::Thigh) => CROUCH_THIGH,
+            Some(JointKind::Calf) => CROUCH_CALF,
+            _ => 0.0,
+        })
+        .collect();
+    let rows: Vec<Vec<f64>> = domain.stance.iter().flat_map(|&g| robot.group_jacobian(&crouch, g)).collect();
+    let mut columns: Vec<usize> = (0..robot.dim()).filter(|&c| !joints.iter().any(|j| j.coord == c)).collect();
+    let mut rank = column_rank(&rows, &columns);
+    // Stance groups in the order they lift off, looking forward from domain `d`.
+    let count = gait.domains.len();
+    let mut lift_order: Vec<usize> = Vec::new();
+    for event in (0..count).map(|k| &gait.events[(d + k) % count]).filter(|e| e.kind == EventKind::LiftOff) {
+        for &g in &event.groups {
+            if domain.in_stance(g) && !lift_order.contains(&g) {
+                lift_order.push(g);
             }
         }
     }
-    (0..joints.len()).filter(|&j| keep[j]).collect()
+    let mut keep = vec![true; joints.len()];
+    for &g in &lift_order {
+        for kind in [JointKind::Calf, JointKind::Thigh, JointKind::Hip, JointKind::Other] {
+            for (j, joint) in joints.iter().enumerate().filter(|(_, joint)| joint.group == g && joint.kind == kind) {
+                if rank == rows.len() {
+                    break;
+                }
+                columns.push(joint.coord);
+                let raised = column_rank(&rows, &columns);
+                if raised > rank {
+                    rank = raised;
+                    keep[j] = false;
+                } else {
+                    columns.pop();
+                }
+            }
+        }
+    }
+    all.into_iter().filter(|&j| keep[j]).collect()
+}
+
+/// Thigh and calf angles of the crouched stance at which [`bezier_joints`] reads the geometry, rad.
+const CROUCH_THIGH: f64 = 0.8;
+const CROUCH_CALF: f64 = -1.6;
+
+/// The rank of the columns `columns` of `rows` (each column scaled to unit length).
+fn column_rank(rows: &[Vec<f64>], columns: &[usize]) -> usize {
+    let matrix = nalgebra::DMatrix::from_fn(rows.len(), columns.len(), |i, k| rows[i][columns[k]]);
+    let mut scaled = matrix.clone();
+    for (k, mut column) in scaled.column_iter_mut().enumerate() {
+        let size = matrix.column(k).norm();
+        if size > 0.0 {
+            column /= size;
+        }
+    }
+    let singular = scaled.svd(false, false).singular_values;
+    singular.iter().filter(|&&s| s > 1e-6).count()
 }
 
 impl Transcription {
@@ -198,14 +252,14 @@ impl Transcription {
                         b.equal("touch-down guard", &height, run(before.r, n), vec![]);
                         let tv = &file.touchdown_velocity;
                         let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: tv.frame };
-                        b.constrain(
-                            "touch-down velocity",
-                            &velocity,
-                            run(before.r, 2 * n),
-                            vec![],
-                            &[tv.horizontal[0], tv.vertical[0]],
-                            &[tv.horizontal[1], tv.vertical[1]],
-                        );
+                        let window: Vec<[f64; 2]> = robot
+                            .force_axes
+                            .iter()
+                            .map(|&a| if a == VERTICAL { tv.vertical } else { tv.horizontal })
+                            .collect();
+                        let lower: Vec<f64> = window.iter().map(|w| w[0]).collect();
+                        let upper: Vec<f64> = window.iter().map(|w| w[1]).collect();
+                        b.constrain("touch-down velocity", &velocity, run(before.r, 2 * n), vec![], &lower, &upper);
                     }
                     let stance = gait.domains[event.to].stance.clone();
                     let impulses = &layout.events[d].impulses;
@@ -286,8 +340,8 @@ impl Transcription {
 
 /// The friction rows of group `g`'s force (or impulse) at variable offset `force`, in the problem's
 /// frame: on the world components (the unilateral bound is then the variable's, see
-/// [`variable_bounds`]), or on the calf-frame ones with the unilateral row, at the configuration at
-/// offset `r`.
+/// [`variable_bounds`]; a 3-D force under the cone gets its one quadratic row), or on the
+/// calf-frame ones with the unilateral row, at the configuration at offset `r`.
 fn constrain_friction(
     b: &mut AssemblerBuilder,
     file: &ProblemFile,
@@ -300,6 +354,9 @@ fn constrain_friction(
     let (n, fd, mu) = (robot.dim(), robot.force_dim(), file.friction_bound());
     let rows = 2 * (fd - 1);
     match file.friction_frame {
+        ContactFrame::World if fd == 3 && file.friction_model == FrictionModel::Cone => {
+            b.constrain(family, &FrictionCone { mu }, Layout::run(force, fd), vec![], &[-INF], &[0.0]);
+        }
         ContactFrame::World => {
             let friction = Friction { dim: fd, mu };
             b.constrain(family, &friction, Layout::run(force, fd), vec![], &vec![-INF; rows], &vec![0.0; rows]);
@@ -325,18 +382,20 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
     let map = &robot.map;
     let limits = robot.model.joint_limits();
     let fd = layout.force_dim;
-    let (z, pitch) = (map.index_of("z"), map.index_of("pitch"));
+    let angles = [("pitch", Some(b.pitch_deg)), ("roll", b.roll_deg), ("yaw", b.yaw_deg)];
     // The world normal component is bounded here; a calf-frame one by its friction row.
     let world_normal = file.friction_frame == ContactFrame::World;
     for (d, domain) in gait.domains.iter().enumerate() {
         let vars = &layout.domains[d];
         for (k, p) in vars.points.iter().enumerate() {
-            if let Some(z) = z {
+            if let Some(z) = map.index_of("z") {
                 set(p.r + z, b.height[0], b.height[1]);
             }
-            if let Some(pitch) = pitch {
-                let [l, h] = deg(b.pitch_deg);
-                set(p.r + pitch, l, h);
+            for (name, range) in angles {
+                if let (Some(c), Some(range)) = (map.index_of(name), range) {
+                    let [l, h] = deg(range);
+                    set(p.r + c, l, h);
+                }
             }
             for (j, joint) in map.joints().iter().enumerate() {
                 // The tightest of the motors' own limits and the problem's range for the joint kind.
@@ -349,7 +408,8 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
                     JointKind::Thigh => Some(deg(b.thigh_deg)),
                     JointKind::Calf if stance_calf => Some(deg(b.stance_calf_deg)),
                     JointKind::Calf => Some(deg(b.calf_deg)),
-                    _ => None,
+                    JointKind::Hip => b.hip_deg.map(deg),
+                    JointKind::Other => None,
                 };
                 if let Some([l, h]) = kind_range {
                     range = [range[0].max(l), range[1].min(h)];
@@ -383,9 +443,13 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
             set(imp + fd - 1, 0.0, INF);
         }
     }
-    // The stride starts at x = 0, unless stance foot boxes place it in the world.
+    // The stride starts at x = 0, unless stance foot boxes place it in the world; and at y = 0
+    // (the problem is the same at every lateral offset).
     if let (Some(x), true) = (map.index_of("x"), file.stance_foot_boxes.is_empty()) {
         set(layout.first(0).r + x, 0.0, 0.0);
+    }
+    if let Some(y) = map.index_of("y") {
+        set(layout.first(0).r + y, 0.0, 0.0);
     }
     (lo, hi)
 }

@@ -11,12 +11,16 @@ use crate::model::{self, Model};
 /// Names of the floating-base coordinates, in full-coordinate order.
 pub const BASE_NAMES: [&str; 6] = ["x", "y", "z", "yaw", "pitch", "roll"];
 /// World axes of a sagittal contact force (x and z).
-pub const FORCE_AXES: [usize; 2] = [0, 2];
+pub const SAGITTAL_FORCE_AXES: [usize; 2] = [0, 2];
+/// World axes of a 3-D contact force.
+pub const SPATIAL_FORCE_AXES: [usize; 3] = [0, 1, 2];
 
 /// The map from a solution's named coordinates into the full model: `q = G r` (the held
 /// coordinates are 0), `v = G rdot`, `a = G rddot`, and the torque variables onto the motors.
+/// Sagittal names (`<group>_<kind>`) drive every leg of their group; a model joint's own name
+/// drives that joint (full coordinates).
 #[derive(Clone, Debug)]
-pub struct SagittalLift {
+pub struct CoordinateLift {
     /// Names of the reduced coordinates.
     names: Vec<String>,
     /// For each full coordinate, the reduced coordinate it copies, or `None` if held at 0.
@@ -29,16 +33,16 @@ pub struct SagittalLift {
     leg: Vec<Option<(usize, String)>>,
 }
 
-impl SagittalLift {
-    /// Builds the lift from the coordinate names (`x`, `z`, `pitch` and `<group>_<kind>` with
-    /// the model joints `<leg>_<kind>_joint` of every leg of the group) and the torque names
-    /// (each one of the coordinates).
+impl CoordinateLift {
+    /// Builds the lift from the coordinate names (base names such as `x`, `z`, `pitch`; model
+    /// joint names; or `<group>_<kind>` with the model joints `<leg>_<kind>_joint` of every leg
+    /// of the group) and the torque names (each one of the coordinates).
     pub fn new(
         model: &Model,
         coordinates: &[String],
         joints: &[String],
         groups: &[ContactGroup],
-    ) -> Result<SagittalLift, VerifyError> {
+    ) -> Result<CoordinateLift, VerifyError> {
         let nq = model.nq();
         let actuated = model.actuated_joint_names();
         let mut source = vec![None; nq];
@@ -48,6 +52,11 @@ impl SagittalLift {
             let mut full = Vec::new();
             if let Some(b) = BASE_NAMES.iter().position(|n| n == name) {
                 full.push(b);
+            } else if let Some(j) = actuated.iter().position(|n| n == name) {
+                full.push(model::BASE_DOF + j);
+                let group = groups.iter().position(|g| g.legs.iter().any(|l| name.starts_with(&format!("{l}_"))));
+                let kind = crate::coords::JointKind::from_joint_name(name).name();
+                leg[c] = group.map(|g| (g, kind.to_string()));
             } else {
                 let (g, group) = groups
                     .iter()
@@ -93,12 +102,22 @@ impl SagittalLift {
             joint_coord.push(c);
             motors.push(driven);
         }
-        Ok(SagittalLift { names: coordinates.to_vec(), source, joint_coord, motors, leg })
+        Ok(CoordinateLift { names: coordinates.to_vec(), source, joint_coord, motors, leg })
     }
 
     /// Number of reduced coordinates.
     pub fn dim(&self) -> usize {
         self.names.len()
+    }
+
+    /// The world axes of a contact force: x, y and z where the coordinates move the trunk
+    /// sideways, x and z (sagittal) otherwise.
+    pub fn force_axes(&self) -> &'static [usize] {
+        if self.source[1].is_some() {
+            &SPATIAL_FORCE_AXES
+        } else {
+            &SAGITTAL_FORCE_AXES
+        }
     }
 
     /// Names of the reduced coordinates.
@@ -227,45 +246,54 @@ fn subtract_contact_terms(model: &Model, q: &[f64], foot_forces: &[(usize, [f64;
     }
 }
 
-/// How far a force lies outside the friction cone `|f_t| <= mu f_n`, `f_n >= 0` (0 inside).
+/// How far a force lies outside the friction cone `|f_t| <= mu f_n`, `f_n >= 0` (0 inside);
+/// `tangential` is the size of the tangential part (its norm for the cone, its largest
+/// component for the pyramid).
 pub fn friction_violation(tangential: f64, normal: f64, mu: f64) -> f64 {
     (tangential.abs() - mu * normal).max(-normal).max(0.0)
 }
 
-/// A group force `(f_x, f_z)` shared equally by the group's feet, as world forces per foot
-/// (lateral component 0).
-pub fn split_over_feet(feet: &[usize], force: &[f64]) -> Vec<(usize, [f64; 3])> {
+/// A group force along the world axes `axes` (`(f_x, f_z)` or `(f_x, f_y, f_z)`) shared equally
+/// by the group's feet, as world forces per foot (the components off `axes` 0).
+pub fn split_over_feet(feet: &[usize], axes: &[usize], force: &[f64]) -> Vec<(usize, [f64; 3])> {
     let w = 1.0 / feet.len() as f64;
-    feet.iter().map(|&c| (c, [force[0] * w, 0.0, force[1] * w])).collect()
+    let mut world = [0.0; 3];
+    for (&axis, f) in axes.iter().zip(force) {
+        world[axis] = f * w;
+    }
+    feet.iter().map(|&c| (c, world)).collect()
 }
 
 /// The reduced constrained dynamics of one stance set: `G^T M G rddot - sum_g (J_g G)^T f_g =
 /// G^T (S tau - h)` with `J_g G rddot + Jdot_g v = 0` for each stance group, `J_g` the mean of the
-/// group's feet along x and z and `f_g` the group's force shared equally by its feet.
+/// group's feet along the lift's force axes and `f_g` the group's force shared equally by its
+/// feet.
 pub struct ReducedDynamics<'a> {
     /// The full model.
     pub model: &'a Model,
     /// The lift of the reduced coordinates.
-    pub lift: &'a SagittalLift,
+    pub lift: &'a CoordinateLift,
     /// Contact indices of the feet of each stance group.
     pub stance: Vec<Vec<usize>>,
 }
 
 impl ReducedDynamics<'_> {
-    /// Rows `J_g G` (x and z per group) and the bias `Jdot_g v` of the stance groups.
+    /// Rows `J_g G` (along the force axes, per group) and the bias `Jdot_g v` of the stance
+    /// groups.
     fn constraint_rows(&self, q: &[f64], v: &[f64]) -> (DMatrix<f64>, Vec<f64>) {
         let n = self.lift.dim();
         let nq = self.model.nq();
         let zero = vec![0.0; nq];
-        let mut jac = DMatrix::zeros(FORCE_AXES.len() * self.stance.len(), n);
+        let axes = self.lift.force_axes();
+        let mut jac = DMatrix::zeros(axes.len() * self.stance.len(), n);
         let mut bias = vec![0.0; jac.nrows()];
         for (g, feet) in self.stance.iter().enumerate() {
             let w = 1.0 / feet.len() as f64;
             for &c in feet {
                 let full = model::contact_jacobian(self.model, q, c);
                 let acc = model::contact_acceleration(self.model, q, v, &zero, c);
-                for (k, &axis) in FORCE_AXES.iter().enumerate() {
-                    let row = FORCE_AXES.len() * g + k;
+                for (k, &axis) in axes.iter().enumerate() {
+                    let row = axes.len() * g + k;
                     let projected = self.lift.project(&full[axis * nq..(axis + 1) * nq]);
                     for (i, p) in projected.iter().enumerate() {
                         jac[(row, i)] += w * p;
@@ -284,7 +312,7 @@ impl ReducedDynamics<'_> {
         jac: &DMatrix<f64>,
         b: Vec<f64>,
         c: Vec<f64>,
-    ) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
+    ) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
         let n = a.nrows();
         let m = jac.nrows();
         let mut k = DMatrix::zeros(n + m, n + m);
@@ -296,13 +324,14 @@ impl ReducedDynamics<'_> {
         if !sol.iter().all(|x| x.is_finite()) {
             return None;
         }
-        let forces = (0..self.stance.len()).map(|g| [sol[n + 2 * g], sol[n + 2 * g + 1]]).collect();
+        let d = self.lift.force_axes().len();
+        let forces = (0..self.stance.len()).map(|g| sol.as_slice()[n + d * g..n + d * (g + 1)].to_vec()).collect();
         Some((sol.as_slice()[..n].to_vec(), forces))
     }
 
     /// Accelerations `rddot` and group forces of the constrained dynamics at `(r, rdot)` under
     /// the torque variables `tau`; `None` if the system is singular.
-    pub fn accelerations(&self, r: &[f64], rd: &[f64], tau: &[f64]) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
+    pub fn accelerations(&self, r: &[f64], rd: &[f64], tau: &[f64]) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
         let (q, v) = (self.lift.full(r), self.lift.full(rd));
         let zero = vec![0.0; self.model.nq()];
         let mut h = vec![0.0; self.model.nq()];
@@ -316,7 +345,7 @@ impl ReducedDynamics<'_> {
 
     /// The plastic impact of the stance groups at `(r, rdot-)`: `rdot+` with `J_g G rdot+ = 0`
     /// and the group impulses; `None` if the system is singular.
-    pub fn impact(&self, r: &[f64], rd_minus: &[f64]) -> Option<(Vec<f64>, Vec<[f64; 2]>)> {
+    pub fn impact(&self, r: &[f64], rd_minus: &[f64]) -> Option<(Vec<f64>, Vec<Vec<f64>>)> {
         let q = self.lift.full(r);
         let mass = self.lift.project_matrix(&model::mass_matrix(self.model, &q));
         let momentum = (&mass * DVector::from_column_slice(rd_minus)).as_slice().to_vec();
