@@ -330,6 +330,16 @@ impl ProblemFile {
             && event.groups.contains(&g)
     }
 
+    /// Whether the friction model bounds group `g`'s impulse at touch-down event `e` of `gait`
+    /// (`impulse_bounds` on): every post-impact stance group's in sagittal coordinates, the
+    /// landing feet's in full ones. A foot already standing when others land keeps only its
+    /// unilateral bound there: its impulse sits at the apex of its cone, where the friction rows
+    /// degenerate (measured: the cold 3-D BG at 2 m/s stalls for 120 s with them, converges in
+    /// 135 iterations without; its standing feet's impulses are below 0.006 N s).
+    pub fn impulse_friction_applies(&self, gait: &Gait, e: usize, g: usize) -> bool {
+        self.impulse_bounds && (self.coordinates == Coordinates::Sagittal || gait.events[e].groups.contains(&g))
+    }
+
     /// The stance foot box of contact group `g` of `gait`, if the problem sets one.
     pub fn stance_foot_box(&self, gait: &Gait, g: usize) -> Option<[f64; 2]> {
         self.stance_foot_boxes.iter().find(|b| b.group == gait.groups[g].name).map(|b| b.x)

@@ -686,17 +686,18 @@ impl<'a> Verifier<'a> {
             }
             for (&g, imp) in stance.iter().zip(impulses) {
                 let at = self.at(d, Some(last), Some(&gait.groups[g].name));
-                // Judged where the problem bounds the impulses (report-only otherwise).
-                self.checks.record(
-                    "impulse friction (the problem's model)",
-                    "N s",
-                    tol_b.filter(|_| file.impulse_bounds),
-                    {
-                        let [t, n] = self.friction_components(&s.q, g, imp);
-                        friction_violation(t, n, file.friction_bound())
-                    },
-                    at,
-                );
+                let [t, n] = self.friction_components(&s.q, g, imp);
+                let violation = friction_violation(t, n, file.friction_bound());
+                // Judged where the problem bounds the impulse with its friction model; the
+                // standing feet of a full problem keep only the unilateral bound.
+                if file.impulse_friction_applies(gait, e, g) || !file.impulse_bounds {
+                    let tol = tol_b.filter(|_| file.impulse_bounds);
+                    self.checks.record("impulse friction (the problem's model)", "N s", tol, violation, at);
+                } else {
+                    let name = "impulse friction of feet already standing (not imposed)";
+                    self.checks.record(name, "N s", None, violation, at.clone());
+                    self.checks.record("unilateral impulse of feet already standing", "N s", tol_b, (-n).max(0.0), at);
+                }
             }
             let dynamics = ReducedDynamics {
                 model: &self.model,

@@ -168,7 +168,7 @@ fn trot_in_full_coordinates_derivatives_match_finite_differences() {
 
 #[test]
 fn bounding_in_full_coordinates_derivatives_match_finite_differences() {
-    check_gait("bg3d_2ms.json");
+    check_gait("bg_3d_2ms.json");
 }
 
 #[test]

@@ -27,7 +27,9 @@ use crate::robot::Robot;
 use assembler::{Assembler, AssemblerBuilder};
 use bezier::{AccelerationDifference, ORDER};
 use collocation::Collocation;
-use contact::{BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD, VERTICAL};
+use contact::{
+    BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD, FRICTION_CONE_ROWS, VERTICAL,
+};
 use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
 use layout::Layout;
@@ -270,7 +272,7 @@ impl Transcription {
                     }
                     b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
                     let stance = &gait.domains[event.to].stance;
-                    for (&g, &imp) in stance.iter().zip(impulses).filter(|_| file.impulse_bounds) {
+                    for (&g, &imp) in stance.iter().zip(impulses).filter(|(&g, _)| file.impulse_friction_applies(gait, d, g)) {
                         constrain_friction(&mut b, file, &robot, g, "impulse friction", before.r, imp);
                     }
                 }
@@ -355,7 +357,8 @@ fn constrain_friction(
     let rows = 2 * (fd - 1);
     match file.friction_frame {
         ContactFrame::World if fd == 3 && file.friction_model == FrictionModel::Cone => {
-            b.constrain(family, &FrictionCone { mu }, Layout::run(force, fd), vec![], &[-INF], &[0.0]);
+            let (lower, upper) = ([-INF; FRICTION_CONE_ROWS], [0.0; FRICTION_CONE_ROWS]);
+            b.constrain(family, &FrictionCone { mu }, Layout::run(force, fd), vec![], &lower, &upper);
         }
         ContactFrame::World => {
             let friction = Friction { dim: fd, mu };
