@@ -41,7 +41,13 @@ struct LegGeometry {
 
 fn leg_geometry(robot: &Robot, group: usize) -> LegGeometry {
     let coord_of = |kind: JointKind| {
-        robot.map.joints().iter().find(|j| j.group == group && j.kind == kind).map(|j| j.coord).expect("a leg has a thigh and a calf")
+        robot
+            .map
+            .joints()
+            .iter()
+            .find(|j| j.group == group && j.kind == kind)
+            .map(|j| j.coord)
+            .expect("a leg has a thigh and a calf")
     };
     let (thigh, calf) = (coord_of(JointKind::Thigh), coord_of(JointKind::Calf));
     let foot = |a: f64, b: f64| {

@@ -299,8 +299,11 @@ impl<'a> Verifier<'a> {
     /// The full-model residual at a point, its forces shared over the stance feet.
     fn point_residual(&self, d: usize, p: &PointSolution, s: &FullState) -> Vec<f64> {
         let stance = &self.problem.gait().domains[d].stance;
-        let forces: Vec<(usize, [f64; 3])> =
-            stance.iter().zip(&p.forces).flat_map(|(&g, f)| split_over_feet(&self.feet[g], self.lift.force_axes(), f)).collect();
+        let forces: Vec<(usize, [f64; 3])> = stance
+            .iter()
+            .zip(&p.forces)
+            .flat_map(|(&g, f)| split_over_feet(&self.feet[g], self.lift.force_axes(), f))
+            .collect();
         equations_of_motion_residual(&self.model, &s.q, &s.v, &s.a, &self.lift.full_torque(&p.tau), &forces)
     }
 
@@ -414,12 +417,29 @@ impl<'a> Verifier<'a> {
         let q = self.lift.full(&p.r);
         for (&g, f) in domain.stance.iter().zip(&p.forces) {
             let at = self.at(d, Some(k), Some(&gait.groups[g].name));
-            let [t, n] = self.friction_components(&q, g, f);
-            let violation = friction_violation(t, n, self.problem.file().friction_bound());
+            let violation = self.friction_violation(&q, g, f);
             self.checks.record("friction (the problem's model) and unilateral force", "N", tol, violation, at.clone());
             if self.problem.file().zero_force_at_lift_off(gait, d, k, g) {
                 self.checks.record("force of a lifting group at lift-off", "N", tol, inf_norm(f), at);
             }
+        }
+    }
+
+    /// How far group `g`'s force (or impulse) `f` lies outside the problem's friction model, at
+    /// full configuration `q`, N (N s). The 3-D cone is imposed as the quadratic
+    /// `|f_t|^2 - mu^2 f_n^2 <= 0`, which bounds `|f_t| - mu f_n` only in proportion to the
+    /// force's size; its violation is that quadratic divided by `|f|` (at least 1 N or N s), the
+    /// distance outside the cone for any force of 1 N or more.
+    fn friction_violation(&self, q: &[f64], g: usize, f: &[f64]) -> f64 {
+        let file = self.problem.file();
+        let [t, n] = self.friction_components(q, g, f);
+        let unilateral = (-n).max(0.0);
+        if f.len() == SPATIAL_FORCE_AXES.len() && file.friction_model == FrictionModel::Cone {
+            let mu = file.friction_bound();
+            let size = inf_norm(f).max(1.0);
+            unilateral.max((t * t - mu * mu * n * n).max(0.0) / size)
+        } else {
+            friction_violation(t, n, file.friction_bound())
         }
     }
 
@@ -650,8 +670,11 @@ impl<'a> Verifier<'a> {
             // The impact into the next domain's stance set.
             let stance = &gait.domains[to].stance;
             let impulses = &self.solution.events[e].impulses;
-            let split: Vec<(usize, [f64; 3])> =
-                stance.iter().zip(impulses).flat_map(|(&g, i)| split_over_feet(&self.feet[g], self.lift.force_axes(), i)).collect();
+            let split: Vec<(usize, [f64; 3])> = stance
+                .iter()
+                .zip(impulses)
+                .flat_map(|(&g, i)| split_over_feet(&self.feet[g], self.lift.force_axes(), i))
+                .collect();
             let v_plus = self.lift.full(&after.rd);
             let jump: Vec<f64> = v_plus.iter().zip(&s.v).map(|(a, b)| a - b).collect();
             let res = impact_residual(&self.model, &s.q, &jump, &split);
@@ -686,8 +709,8 @@ impl<'a> Verifier<'a> {
             }
             for (&g, imp) in stance.iter().zip(impulses) {
                 let at = self.at(d, Some(last), Some(&gait.groups[g].name));
-                let [t, n] = self.friction_components(&s.q, g, imp);
-                let violation = friction_violation(t, n, file.friction_bound());
+                let n = self.friction_components(&s.q, g, imp)[1];
+                let violation = self.friction_violation(&s.q, g, imp);
                 // Judged where the problem bounds the impulse with its friction model; the
                 // standing feet of a full problem keep only the unilateral bound.
                 if file.impulse_friction_applies(gait, e, g) || !file.impulse_bounds {

@@ -40,6 +40,24 @@ fn every_shipped_problem_loads_and_describes_its_cycle() {
         ("bg_2ms.json", "F -LO(front)-> T -TD(rear)-> R -TD(front)-> A -LO(rear)-> F"),
         ("b2_2ms.json", "F -LO(front)-> T1 -TD(rear)-> R -LO(rear)-> T2 -TD(front)-> F"),
         ("b0_1ms.json", "F -TD(rear)-> A1 -LO(front)-> R -TD(front)-> A2 -LO(rear)-> F"),
+        ("trot_2ms.json", "D1 -LO(FR,RL)-> T1 -TD(FL,RR)-> D2 -LO(FL,RR)-> T2 -TD(FR,RL)-> D1"),
+        ("pace_2ms.json", "D1 -LO(FR,RR)-> T1 -TD(FL,RL)-> D2 -LO(FL,RL)-> T2 -TD(FR,RR)-> D1"),
+        ("bg_3d_2ms.json", "F -LO(FR,FL)-> T -TD(RR,RL)-> R -TD(FR,FL)-> A -LO(RR,RL)-> F"),
+        ("b2_3d_2ms.json", "F -LO(FR,FL)-> T1 -TD(RR,RL)-> R -LO(RR,RL)-> T2 -TD(FR,FL)-> F"),
+        (
+            "transverse_gallop_2ms.json",
+            "RL -TD(RR)-> RL+RR -LO(RL)-> RR -TD(FL)-> RR+FL -LO(RR)-> FL -TD(FR)-> FL+FR -LO(FL)-> FR \
+             -LO(FR)-> flight -TD(RL)-> RL",
+        ),
+        (
+            "rotary_gallop_2ms.json",
+            "RL -TD(RR)-> RL+RR -LO(RL)-> RR -TD(FR)-> RR+FR -LO(RR)-> FR -TD(FL)-> FR+FL -LO(FR)-> FL \
+             -LO(FL)-> flight -TD(RL)-> RL",
+        ),
+        (
+            "half_bound_2ms.json",
+            "hind -LO(RR,RL)-> extended -TD(FL)-> FL -TD(FR)-> FL+FR -LO(FL)-> FR -LO(FR)-> gathered -TD(RR,RL)-> hind",
+        ),
     ];
     for (file, cycle) in expected {
         let problem = Problem::load(&problems_dir().join(file)).unwrap();
@@ -110,6 +128,43 @@ fn names_given_twice_in_the_gait_data_are_errors() {
     assert!(message.contains("contact_groups[1].frames") && message.contains("`FR_foot`"), "{message}");
     let message = edited(|j| j["contact_groups"][0]["legs"] = serde_json::json!(["FR", "FR"]));
     assert!(message.contains("contact_groups[0].legs") && message.contains("`FR` twice"), "{message}");
+}
+
+/// What full (3-D) coordinates ask of a problem: one foot per contact group, world frames, and the
+/// hip, roll and yaw bounds only where the coordinates have them.
+#[test]
+fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
+    let trot = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(problems_dir().join("trot_2ms.json")).unwrap()).unwrap()
+    };
+    let trot_edited = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut json = trot();
+        edit(&mut json);
+        error_of(&json.to_string())
+    };
+    let message = trot_edited(&|j| {
+        j["contact_groups"][0]["legs"] = serde_json::json!(["FR", "FL"]);
+        j["contact_groups"][0]["frames"] = serde_json::json!(["FR_foot", "FL_foot"]);
+        j["contact_groups"].as_array_mut().unwrap().remove(1);
+    });
+    assert!(message.contains("contact_groups[0].legs") && message.contains("one leg per contact group"), "{message}");
+    let message = trot_edited(&|j| j["friction_frame"] = "calf".into());
+    assert!(message.contains("field `friction_frame`") && message.contains("world"), "{message}");
+    let message = trot_edited(&|j| j["bounds"]["roll_deg"] = serde_json::json!([5, -5]));
+    assert!(message.contains("bounds.roll_deg") && message.contains("lower <= upper"), "{message}");
+    let message = trot_edited(&|j| j["gait"]["domains"][0]["stance"] = serde_json::json!(["FR", "RL", "FR"]));
+    assert!(message.contains("gait.domains[0].stance") && message.contains("`FR` twice"), "{message}");
+    let message = trot_edited(&|j| j["gait"]["domains"][2]["stance"] = serde_json::json!(["FL", "XX"]));
+    assert!(message.contains("gait.domains[2].stance") && message.contains("XX"), "{message}");
+    let message = trot_edited(&|j| j["contact_groups"][1]["frames"] = serde_json::json!(["FR_foot"]));
+    assert!(message.contains("contact_groups[1].frames") && message.contains("`FR_foot`"), "{message}");
+    // A domain that keeps the previous stance lands and lifts nothing.
+    let message = trot_edited(&|j| j["gait"]["domains"][1]["stance"] = serde_json::json!(["FR", "RL"]));
+    assert!(message.contains("same stance set"), "{message}");
+    let message = edited(|j| j["bounds"]["hip_deg"] = serde_json::json!([-10, 10]));
+    assert!(message.contains("bounds.hip_deg") && message.contains("full coordinates only"), "{message}");
+    let message = edited(|j| j["coordinates"] = "spatial".into());
+    assert!(message.contains("field `coordinates`") && message.contains("full"), "{message}");
 }
 
 /// The same rule holds for a gait built in memory.

@@ -75,7 +75,8 @@ fn constrained_accelerations_satisfy_the_full_equations_and_keep_the_stance_feet
     let (rdd, forces) =
         dynamics.accelerations(&r, &rd, &tau).expect("two stance pairs on seven coordinates are independent");
     let (q, v, a) = (lift.full(&r), lift.full(&rd), lift.full(&rdd));
-    let split: Vec<_> = forces.iter().enumerate().flat_map(|(g, f)| split_over_feet(&feet(g), &SAGITTAL_FORCE_AXES, f)).collect();
+    let split: Vec<_> =
+        forces.iter().enumerate().flat_map(|(g, f)| split_over_feet(&feet(g), &SAGITTAL_FORCE_AXES, f)).collect();
     let res = equations_of_motion_residual(&model, &q, &v, &a, &lift.full_torque(&tau), &split);
     let scale = max_abs(&rdd).max(1.0);
     assert!(max_abs(&driven_rows(&lift, &res)) < 1e-9 * scale, "driven rows {:?}", driven_rows(&lift, &res));
@@ -120,7 +121,11 @@ fn plastic_impact_stops_the_landing_feet_balances_momentum_and_loses_energy() {
             }
         }
         let jump: Vec<f64> = v_plus.iter().zip(&v_minus).map(|(a, b)| a - b).collect();
-        let split: Vec<_> = stance.iter().zip(&impulses).flat_map(|(&g, i)| split_over_feet(&feet(g), &SAGITTAL_FORCE_AXES, i)).collect();
+        let split: Vec<_> = stance
+            .iter()
+            .zip(&impulses)
+            .flat_map(|(&g, i)| split_over_feet(&feet(g), &SAGITTAL_FORCE_AXES, i))
+            .collect();
         let res = impact_residual(&model, &q, &jump, &split);
         assert!(max_abs(&driven_rows(&lift, &res)) < 1e-10, "stance {stance:?}: {res:?}");
         let (before, after) = (model::kinetic_energy(&model, &q, &v_minus), model::kinetic_energy(&model, &q, &v_plus));
@@ -224,8 +229,9 @@ fn names_that_do_not_fit_the_model_are_rejected_with_the_field() {
     bad[4] = "front_knee".into();
     let err = CoordinateLift::new(&model, &bad, &joints(), &groups()).unwrap_err().to_string();
     assert!(err.contains("FR_knee_joint"), "{err}");
-    let err =
-        CoordinateLift::new(&model, &coordinates(), &names(&["front_thigh", "tail"]), &groups()).unwrap_err().to_string();
+    let err = CoordinateLift::new(&model, &coordinates(), &names(&["front_thigh", "tail"]), &groups())
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("joints[1]") && err.contains("tail"), "{err}");
 }
 

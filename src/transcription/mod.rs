@@ -272,7 +272,9 @@ impl Transcription {
                     }
                     b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
                     let stance = &gait.domains[event.to].stance;
-                    for (&g, &imp) in stance.iter().zip(impulses).filter(|(&g, _)| file.impulse_friction_applies(gait, d, g)) {
+                    for (&g, &imp) in
+                        stance.iter().zip(impulses).filter(|(&g, _)| file.impulse_friction_applies(gait, d, g))
+                    {
                         constrain_friction(&mut b, file, &robot, g, "impulse friction", before.r, imp);
                     }
                 }

@@ -1,0 +1,53 @@
+//! A gait in full (3-D) coordinates from a cold start: the trot at 2 m/s converges, meets every
+//! constraint of the NLP, and passes the independent check in the full model with all 18 rows of
+//! the equations of motion judged, per-foot forces inside their cones, the hips moving.
+
+use std::path::Path;
+
+use gaitopt::problem::Problem;
+use gaitopt::solve::{solve, SolveOptions};
+use gaitopt::verify::{verify_against, Tolerances};
+
+#[test]
+fn a_cold_trot_in_full_coordinates_converges_and_verifies_with_every_row() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/trot_2ms.json");
+    let problem = Problem::load(&path).unwrap();
+    let options = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
+    let solution = solve(&problem, &options, |_| true).unwrap();
+    let s = &solution.summary;
+    assert!(solution.converged, "{}", solution.status);
+    assert!(s.max_violation < 1e-6, "largest violation {:e}: {:?}", s.max_violation, s.violations);
+    assert_eq!(solution.coordinates.len(), 18, "{:?}", solution.coordinates);
+    assert_eq!(solution.joints.len(), 12, "{:?}", solution.joints);
+    assert!((0.1..0.6).contains(&s.stride_time), "stride time {}", s.stride_time);
+    assert!((0.1..0.8).contains(&s.cost_of_transport), "cost of transport {}", s.cost_of_transport);
+
+    // Every foot carries its own 3-D force inside the exact cone, and the hips are free.
+    let mu = problem.file().friction;
+    let mut hip_travel: f64 = 0.0;
+    for d in &solution.domains {
+        for p in &d.points {
+            for f in &p.forces {
+                assert_eq!(f.len(), 3);
+                assert!(
+                    f[0].hypot(f[1]) <= mu * f[2] + 1e-6 * (1.0 + f[2]),
+                    "{}: force {f:?} outside the cone",
+                    d.name
+                );
+            }
+        }
+        let hip = solution.coordinates.iter().position(|c| c == "FR_hip_joint").unwrap();
+        let (lo, hi) =
+            d.points.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.r[hip]), h.max(p.r[hip])));
+        hip_travel = hip_travel.max(hi - lo);
+    }
+    assert!(hip_travel > 1e-3, "the FR hip moves (travel {hip_travel} rad)");
+
+    let report = verify_against(&solution, &problem, &Tolerances::default()).unwrap();
+    assert!(report.passed, "verification failed:\n{report}");
+    for name in ["equations of motion: base rows (x, y, z, yaw, pitch, roll)", "equations of motion: leg joint rows"] {
+        let check = report.check(name).unwrap_or_else(|| panic!("`{name}` is checked"));
+        assert!(check.tolerance.is_some() && check.passed, "{name}: {check:?}");
+    }
+    assert!(report.held_joint_torques.is_empty(), "nothing is held in full coordinates");
+}
