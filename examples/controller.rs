@@ -56,7 +56,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     println!("{gait} at {speed} m/s: stride {:.4} s, {ticks} ticks at {RATE} Hz", reference.stride_time);
     let calf = evaluator.joints().iter().position(|j| j == "FR_calf_joint").unwrap_or(0);
     println!(
-        "    t s  domain  phase   {}: q rad  qd rad/s  tau N m   forces N (x, z) per group",
+        "    t s  domain  phase   {}: q rad  qd rad/s  tau N m   forces N per group (x, z; 3-D: x, y, z)",
         evaluator.joints()[calf]
     );
 
@@ -76,7 +76,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
                 .forces
                 .iter()
                 .zip(&reference.in_stance)
-                .map(|(f, &stance)| if stance { format!("({:.0}, {:.0})", f[0], f[1]) } else { "swing".into() })
+                .map(|(f, &stance)| {
+                    let components: Vec<String> = f.iter().map(|v| format!("{v:.0}")).collect();
+                    if stance {
+                        format!("({})", components.join(", "))
+                    } else {
+                        "swing".into()
+                    }
+                })
                 .collect();
             println!(
                 "{time:7.3}  {:>6}  {:.3}  {:>14.4}  {:8.3}  {:8.2}   {}",

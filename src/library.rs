@@ -51,6 +51,8 @@ const SPEED_TOLERANCE: f64 = 1e-9;
 
 /// How far the first and last collocation points of a domain may lie from phases 0 and 1.
 const PHASE_TOLERANCE: f64 = 1e-9;
+/// The numbers of components a library force may have: (x, z) sagittal, (x, y, z) in 3-D.
+const FORCE_COMPONENTS: [usize; 2] = [2, 3];
 
 /// A gait library.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -120,10 +122,10 @@ pub struct LibraryDomain {
     /// sagittal model holds at 0, the hips).
     #[serde(default)]
     pub torques: Vec<Vec<f64>>,
-    /// `forces[k][g]`: the world force (forward x, vertical z) on stance group `stance[g]` at
-    /// point `k`, shared equally by its feet, N.
+    /// `forces[k][g]`: the world force on stance group `stance[g]` at point `k`, shared equally
+    /// by its feet, N: forward x and vertical z for a sagittal gait, x, y and z for a 3-D one.
     #[serde(default)]
-    pub forces: Vec<Vec<[f64; 2]>>,
+    pub forces: Vec<Vec<Vec<f64>>>,
 }
 
 /// Why a gait library could not be read, built or evaluated.
@@ -378,11 +380,17 @@ impl LibraryDomain {
                 ));
             }
         }
+        let components = self.forces.iter().flatten().map(Vec::len).next().unwrap_or(2);
         for (k, row) in self.forces.iter().enumerate() {
-            if row.len() != self.stance.len() || !row.iter().all(|f| all_finite(f)) {
+            let sized = FORCE_COMPONENTS.contains(&components) && row.iter().all(|f| f.len() == components);
+            if row.len() != self.stance.len() || !sized || !row.iter().all(|f| all_finite(f)) {
                 return Err((
                     format!(".forces[{k}]"),
-                    format!("needs {} finite forces, one per stance group", self.stance.len()),
+                    format!(
+                        "needs {} finite forces, one per stance group, each of 2 (x, z) or 3 (x, y, z) components \
+                         like every other",
+                        self.stance.len()
+                    ),
                 ));
             }
         }
@@ -439,15 +447,11 @@ impl Lifter {
             }
             let mut forces = Vec::new();
             for (k, point) in domain.points.iter().enumerate() {
-                let groups = point
-                    .forces
-                    .iter()
-                    .map(|f| <[f64; 2]>::try_from(f.as_slice()))
-                    .collect::<Result<Vec<_>, _>>()
-                    .map_err(|_| {
-                        mismatch(format!("domains[{d}].points[{k}].forces"), "needs (x, z) per group".into())
-                    })?;
-                forces.push(groups);
+                if point.forces.iter().any(|f| !FORCE_COMPONENTS.contains(&f.len())) {
+                    let reason = "needs (x, z) or (x, y, z) per group".to_string();
+                    return Err(mismatch(format!("domains[{d}].points[{k}].forces"), reason));
+                }
+                forces.push(point.forces.clone());
             }
             domains.push(LibraryDomain {
                 name: domain.name.clone(),
@@ -482,6 +486,8 @@ pub struct Evaluator {
     /// Per domain, the group index of each of its stance groups.
     stance: Vec<Vec<usize>>,
     range: [f64; 2],
+    /// Components of each force (2 for a sagittal gait, 3 for a 3-D one).
+    force_components: usize,
     /// The library's points inside the feasible range, by ascending speed.
     points: Vec<EvaluatorPoint>,
 }
@@ -495,7 +501,7 @@ struct EvaluatorPoint {
     power: Vec<Vec<[f64; COEFFICIENTS]>>,
     phases: Vec<Vec<f64>>,
     torques: Vec<Vec<Vec<f64>>>,
-    forces: Vec<Vec<Vec<[f64; 2]>>>,
+    forces: Vec<Vec<Vec<Vec<f64>>>>,
 }
 
 /// A reference of a gait at one speed and time: where in the cycle, the joints' positions,
@@ -525,9 +531,9 @@ pub struct Reference {
     pub accelerations: Vec<f64>,
     /// Feed-forward joint torques, N m.
     pub torques: Vec<f64>,
-    /// Per contact group ([`Evaluator::groups`] order), the world force (forward x, vertical z)
-    /// on the group, N; zero in swing.
-    pub forces: Vec<[f64; 2]>,
+    /// Per contact group ([`Evaluator::groups`] order), the world force on the group, N (forward
+    /// x and vertical z for a sagittal gait, x, y and z for a 3-D one); zero in swing.
+    pub forces: Vec<Vec<f64>>,
     /// Per contact group, whether it is in stance.
     pub in_stance: Vec<bool>,
 }
@@ -610,6 +616,12 @@ impl Evaluator {
             .iter()
             .map(|s| s.iter().map(|g| entry.groups.iter().position(|n| n == g).expect("checked")).collect())
             .collect();
+        let components: Vec<usize> =
+            inside.iter().flat_map(|p| &p.domains).flat_map(|d| d.forces.iter().flatten()).map(Vec::len).collect();
+        let force_components = components.first().copied().unwrap_or(2);
+        if components.iter().any(|&c| c != force_components) {
+            return Err(refuse("its points' forces have different numbers of components".into()));
+        }
         let points = inside
             .iter()
             .map(|p| EvaluatorPoint {
@@ -629,6 +641,7 @@ impl Evaluator {
             domain_names,
             stance,
             range,
+            force_components,
             points,
         })
     }
@@ -665,7 +678,7 @@ impl Evaluator {
             velocities: vec![0.0; self.joints.len()],
             accelerations: vec![0.0; self.joints.len()],
             torques: vec![0.0; self.joints.len()],
-            forces: vec![[0.0; 2]; self.groups.len()],
+            forces: vec![vec![0.0; self.force_components]; self.groups.len()],
             in_stance: vec![false; self.groups.len()],
             ..Reference::default()
         }
@@ -739,11 +752,11 @@ impl Evaluator {
         for j in 0..self.joints.len() {
             out.torques[j] = blend(sample(&a.torques[domain], ia, &wa, j), sample(&b.torques[domain], ib, &wb, j));
         }
-        out.forces.fill([0.0; 2]);
+        out.forces.iter_mut().for_each(|f| f.fill(0.0));
         out.in_stance.fill(false);
         for (g, &group) in self.stance[domain].iter().enumerate() {
             out.in_stance[group] = true;
-            for axis in 0..2 {
+            for axis in 0..self.force_components {
                 let at = |p: &EvaluatorPoint, first: usize, weights: &[f64; 3]| {
                     (0..3).map(|i| weights[i] * p.forces[domain][first + i][g][axis]).sum::<f64>()
                 };

@@ -249,6 +249,40 @@ fn bad_speeds_times_and_gaits_are_refused_with_what_is_wrong() {
     assert!(error.to_string().contains("no feasible range"), "{error}");
 }
 
+/// A 3-D gait's library carries (x, y, z) forces: the references give three components, and at
+/// the library's own samples they are the library's. Made from the pronking library with a
+/// lateral component added to every force.
+#[test]
+fn three_component_forces_come_back_in_the_references() {
+    let mut json: serde_json::Value = serde_json::from_str(&solved().library.to_json()).unwrap();
+    for point in json["gaits"][0]["points"].as_array_mut().unwrap() {
+        for domain in point["domains"].as_array_mut().unwrap() {
+            for row in domain["forces"].as_array_mut().unwrap() {
+                for force in row.as_array_mut().unwrap() {
+                    let f = force.as_array().unwrap().clone();
+                    let lateral = 0.1 * f[0].as_f64().unwrap();
+                    *force = serde_json::json!([f[0], lateral, f[1]]);
+                }
+            }
+        }
+    }
+    let dir = fresh_dir("spatial");
+    let file = dir.join("library.json");
+    std::fs::write(&file, json.to_string()).unwrap();
+    let spatial = GaitLibrary::load(&file).unwrap().evaluator("PF", "nominal").unwrap();
+    let planar = pronking();
+    for time in [0.0, 0.013, 0.05, 0.11] {
+        let (a, b) = (at(&spatial, 2.03, time), at(&planar, 2.03, time));
+        assert!(largest_difference(&a.positions, &b.positions) < 1e-9);
+        for (f3, f2) in a.forces.iter().zip(&b.forces) {
+            assert_eq!(f3.len(), 3);
+            let expected = [f2[0], 0.1 * f2[0], f2[1]];
+            assert!(largest_difference(f3, &expected) < 1e-9, "{f3:?} against {expected:?}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn malformed_and_old_library_files_are_named_with_their_field() {
     let dir = fresh_dir("malformed");
@@ -277,6 +311,14 @@ fn malformed_and_old_library_files_are_named_with_their_field() {
     std::fs::write(&file, unknown_group.to_string()).unwrap();
     let error = GaitLibrary::load(&file).unwrap_err().to_string();
     assert!(error.contains("field `gaits[0].points[2].domains[0].stance[1]`: `middle` is not one of"), "{error}");
+
+    // Forces of another size than (x, z) or (x, y, z), or of mixed sizes, are refused.
+    let mut four = json.clone();
+    four["gaits"][0]["points"][0]["domains"][0]["forces"][0][0].as_array_mut().unwrap().push(0.0.into());
+    std::fs::write(&file, four.to_string()).unwrap();
+    let error = GaitLibrary::load(&file).unwrap_err().to_string();
+    assert!(error.contains("field `gaits[0].points[0].domains[0].forces[0]`"), "{error}");
+    assert!(error.contains("2 (x, z) or 3 (x, y, z) components"), "{error}");
 
     // A library of an earlier version (no groups, phases, torques or forces) still loads, and
     // its evaluator says what is missing.

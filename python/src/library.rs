@@ -220,20 +220,21 @@ impl PyLibraryDomain {
         })
     }
 
-    /// `forces[k, g]`: the world force (forward x, vertical z) on stance group `stance[g]` at
-    /// sample `k`, N (shape `(samples, len(stance), 2)`).
+    /// `forces[k, g]`: the world force on stance group `stance[g]` at sample `k`, N (shape
+    /// `(samples, len(stance), c)`: `c` = 2, forward x and vertical z, for a sagittal gait; 3, x,
+    /// y and z, for a 3-D one).
     #[getter]
     fn forces<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let rows = &self.inner.forces;
         let flat: Vec<f64> = rows.iter().flatten().flatten().copied().collect();
-        Array3::from_shape_vec((rows.len(), self.inner.stance.len(), 2), flat).map(|a| a.into_pyarray(py)).map_err(
-            |_| {
-                errors::LibraryError::new_err(format!(
-                    "domain `{}`: a force sample has another number of groups than its stance",
-                    self.inner.name
-                ))
-            },
-        )
+        let components = rows.iter().flatten().map(Vec::len).next().unwrap_or(2);
+        let shape = (rows.len(), self.inner.stance.len(), components);
+        Array3::from_shape_vec(shape, flat).map(|a| a.into_pyarray(py)).map_err(|_| {
+            errors::LibraryError::new_err(format!(
+                "domain `{}`: a force sample has another number of groups than its stance",
+                self.inner.name
+            ))
+        })
     }
 }
 
@@ -373,12 +374,16 @@ impl PyReference {
         PyArray1::from_slice(py, &self.inner.torques)
     }
 
-    /// Per contact group (the evaluator's `groups`), the world force on it, forward x and
-    /// vertical z, N; zero in swing (shape `(groups, 2)`).
+    /// Per contact group (the evaluator's `groups`), the world force on it, N: forward x and
+    /// vertical z for a sagittal gait (shape `(groups, 2)`), x, y and z for a 3-D one
+    /// (`(groups, 3)`); zero in swing.
     #[getter]
     fn forces<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let flat: Vec<f64> = self.inner.forces.iter().flatten().copied().collect();
-        Array2::from_shape_vec((self.inner.forces.len(), 2), flat).expect("two components per group").into_pyarray(py)
+        let components = self.inner.forces.first().map_or(0, Vec::len);
+        Array2::from_shape_vec((self.inner.forces.len(), components), flat)
+            .expect("every group's force has the evaluator's components")
+            .into_pyarray(py)
     }
 
     /// Per contact group, whether it is in stance.
