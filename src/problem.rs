@@ -1057,6 +1057,9 @@ fn check_clearance_windows(file: &ProblemFile, gait: &Gait) -> Result<(), FieldE
 
 /// Every contact group has a name of its own, and each leg and each foot frame belongs to one
 /// group only (once).
+/// One of a contact group's name lists (its legs or its frames).
+type GroupList = fn(&ContactGroupSpec) -> &Vec<String>;
+
 fn check_contact_groups(groups: &[ContactGroupSpec]) -> Result<(), FieldError> {
     for (i, g) in groups.iter().enumerate() {
         let field = |f: &str| format!("contact_groups[{i}].{f}");
@@ -1066,8 +1069,7 @@ fn check_contact_groups(groups: &[ContactGroupSpec]) -> Result<(), FieldError> {
         if let Some(j) = groups[..i].iter().position(|h| h.name == g.name) {
             return Err((field("name"), format!("`{}` is already the name of contact_groups[{j}]", g.name)));
         }
-        let lists: [(&str, fn(&ContactGroupSpec) -> &Vec<String>); 2] =
-            [("legs", |h| &h.legs), ("frames", |h| &h.frames)];
+        let lists: [(&str, GroupList); 2] = [("legs", |h| &h.legs), ("frames", |h| &h.frames)];
         for (what, list_of) in lists {
             let list = list_of(g);
             for (k, item) in list.iter().enumerate() {
