@@ -39,7 +39,7 @@ pub struct Figures {
 }
 
 /// The colour of a gait in every figure (the paper's: PF purple, BE green, BG red, B2 blue; the
-/// authors' B0 orange).
+/// authors' B0 orange; the shipped 3-D gaits (`studies/gaits3d.json`) their own; any other grey).
 pub fn gait_colour(gait: &str) -> RGBColor {
     match gait {
         "PF" => RGBColor(128, 40, 160),
@@ -47,6 +47,13 @@ pub fn gait_colour(gait: &str) -> RGBColor {
         "BG" => RGBColor(210, 30, 30),
         "B2" => RGBColor(30, 80, 210),
         "B0" => RGBColor(230, 130, 20),
+        "TR" => RGBColor(0, 150, 150),
+        "PA" => RGBColor(150, 110, 0),
+        "TG" => RGBColor(200, 0, 130),
+        "RG" => RGBColor(100, 60, 30),
+        "HB" => RGBColor(90, 170, 0),
+        "BG3" => RGBColor(250, 120, 120),
+        "B23" => RGBColor(110, 160, 250),
         _ => RGBColor(90, 90, 90),
     }
 }
@@ -339,7 +346,9 @@ pub fn fig3_speed(
         Some(a) => authors_series(study, a)?,
         None => Vec::new(),
     };
-    let expected: &[&str] = if design == NOMINAL { &PAPER_GAITS } else { &[] };
+    // The paper's gaits are expected of a nominal study of them (not of a study of other gaits).
+    let of_the_paper = ours.iter().any(|s| PAPER_GAITS.contains(&s.gait.as_str()));
+    let expected: &[&str] = if design == NOMINAL && of_the_paper { &PAPER_GAITS } else { &[] };
     let mut missing: Vec<String> = expected
         .iter()
         .filter(|g| !ours.iter().any(|s| s.gait == **g))
