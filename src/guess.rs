@@ -142,17 +142,19 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
     let (robot, gait, layout) = (&*transcription.robot, &transcription.gait, &transcription.layout);
     let n = robot.dim();
     let mut x = vec![0.0; layout.len];
+    // The whole stride (a mirrored half stride and its mirror image) sets the feet's periods.
+    let whole = gait.unfolded();
     let mut starts = Vec::new();
     let mut t = 0.0;
-    for d in &gait.domains {
+    for d in &whole.domains {
         starts.push(t);
         t += d.duration_guess;
     }
     let stride = t;
-    let z_of = trunk_height(gait, &starts, stride, params.mean_height);
+    let z_of = trunk_height(&whole, &starts, stride, params.mean_height);
     let legs: Vec<LegGeometry> = (0..gait.groups.len()).map(|g| leg_geometry(robot, g)).collect();
     let periods: Vec<Vec<(f64, f64)>> =
-        (0..gait.groups.len()).map(|g| stance_periods(gait, &starts, stride, g)).collect();
+        (0..gait.groups.len()).map(|g| stance_periods(&whole, &starts, stride, g)).collect();
     let index = |name: &str| robot.map.index_of(name).expect("sagittal coordinates");
     let (ix, iz) = (index("x"), index("z"));
     let v = params.speed;
@@ -320,9 +322,15 @@ fn fit_impulses(robot: &Robot, gait: &Gait, layout: &Layout, e: usize, x: &mut [
     let fd = robot.force_dim();
     let event = &gait.events[e];
     let (before, after) = (layout.last(event.from), layout.first(event.to));
-    let stance = &gait.domains[event.to].stance;
+    let stance = &gait.stance_after(e);
     let r = x[before.r..before.r + n].to_vec();
-    let jump: Vec<f64> = (0..n).map(|c| x[after.rd + c] - x[before.rd + c]).collect();
+    // The post-impact velocity in the landing domain's frame (through the mirror at its wrap).
+    let next: Vec<f64> = x[after.rd..after.rd + n].to_vec();
+    let next = match robot.mirror.as_ref().filter(|_| gait.crosses_mirror(e)) {
+        Some(mirror) => mirror.apply(&next),
+        None => next,
+    };
+    let jump: Vec<f64> = (0..n).map(|c| next[c] - x[before.rd + c]).collect();
     let q = robot.map.position(&r);
     let b = robot.mass_times(&q, &jump);
     let unknowns = fd * stance.len();

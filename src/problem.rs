@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::gait::{ContactGroup, Domain, EventKind, Gait};
 use crate::model::{Model, ModelChange, ModelError};
-use crate::robot::Robot;
+use crate::robot::{Robot, RobotError};
 
 /// A problem file that could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -424,8 +424,21 @@ pub struct ContactGroupSpec {
 pub struct GaitSpec {
     /// Name, e.g. `BG`.
     pub name: String,
-    /// The cycle of domains, in order.
+    /// The cycle of domains, in order (with `symmetry`, half a stride).
     pub domains: Vec<DomainSpec>,
+    /// Optional: the stride's second half as the mirror image of the domains (left and right
+    /// swapped), so that a symmetric gait (trot, pace) costs half a stride's variables.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub symmetry: Option<SymmetrySpec>,
+}
+
+/// A gait's symmetry.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SymmetrySpec {
+    /// The pairs of contact groups the mirror swaps, e.g. `[["FR", "FL"], ["RR", "RL"]]`; every
+    /// group is in one pair (full coordinates).
+    pub mirror: Vec<[String; 2]>,
 }
 
 /// A domain as written.
@@ -737,11 +750,29 @@ impl Problem {
             Coordinates::Sagittal => Robot::sagittal(model, &self.gait.groups),
             Coordinates::Full => Robot::full(model, &self.gait.groups),
         };
-        robot.map_err(|e| ProblemError::Schema {
-            file: self.path.clone(),
-            field: "contact_groups".into(),
-            reason: e.to_string(),
-        })
+        let robot = match (robot, &self.gait.mirror) {
+            (Ok(robot), Some(mirror)) => robot.with_mirror(mirror).map_err(|e| match e {
+                RobotError::NotMirrorImages(g, h) => ProblemError::Schema {
+                    file: self.path.clone(),
+                    field: "gait.symmetry.mirror".into(),
+                    reason: format!(
+                        "the legs of `{}` and `{}` are not mirror images of each other in the model",
+                        self.gait.groups[g].name, self.gait.groups[h].name
+                    ),
+                },
+                other => ProblemError::Schema {
+                    file: self.path.clone(),
+                    field: "gait.symmetry.mirror".into(),
+                    reason: other.to_string(),
+                },
+            })?,
+            (robot, _) => robot.map_err(|e| ProblemError::Schema {
+                file: self.path.clone(),
+                field: "contact_groups".into(),
+                reason: e.to_string(),
+            })?,
+        };
+        Ok(robot)
     }
 }
 
@@ -1135,5 +1166,34 @@ fn build_gait(file: &ProblemFile) -> Result<Gait, FieldError> {
             duration_guess: d.duration_guess,
         });
     }
-    Gait::new(&file.gait.name, groups, domains).map_err(|e| ("gait".into(), e.0))
+    let Some(symmetry) = &file.gait.symmetry else {
+        return Gait::new(&file.gait.name, groups, domains).map_err(|e| ("gait".into(), e.0));
+    };
+    if file.coordinates != Coordinates::Full {
+        return Err(("gait.symmetry".into(), "mirror symmetry needs full coordinates".into()));
+    }
+    let mut mirror: Vec<Option<usize>> = vec![None; groups.len()];
+    for (i, pair) in symmetry.mirror.iter().enumerate() {
+        let field = format!("gait.symmetry.mirror[{i}]");
+        let mut index = [0; 2];
+        for (k, name) in pair.iter().enumerate() {
+            index[k] = groups
+                .iter()
+                .position(|g| &g.name == name)
+                .ok_or_else(|| (field.clone(), format!("no contact group is named `{name}`")))?;
+            if mirror[index[k]].is_some() || (k == 1 && index[1] == index[0]) {
+                return Err((field.clone(), format!("`{name}` is in more than one pair")));
+            }
+        }
+        mirror[index[0]] = Some(index[1]);
+        mirror[index[1]] = Some(index[0]);
+    }
+    let mirror = match mirror.iter().position(Option::is_none) {
+        Some(g) => {
+            let reason = format!("contact group `{}` is in no pair (each foot has a mirror image)", groups[g].name);
+            return Err(("gait.symmetry.mirror".into(), reason));
+        }
+        None => mirror.into_iter().flatten().collect(),
+    };
+    Gait::mirrored(&file.gait.name, groups, domains, mirror).map_err(|e| ("gait".into(), e.0))
 }

@@ -8,7 +8,7 @@
 use std::sync::Arc;
 
 use crate::ad::Scalar;
-use crate::coords::{CoordinateError, CoordinateMap};
+use crate::coords::{CoordinateError, CoordinateMap, JointKind};
 use crate::gait::ContactGroup;
 use crate::model::{self, Model};
 
@@ -18,6 +18,9 @@ pub enum RobotError {
     /// The model's contact frames are not those of the groups (see [`Model::with_contacts`]).
     #[error("the model's contacts are not the contact groups' frames, in group order")]
     ContactsOutOfOrder,
+    /// A leg is not the mirror image of the leg its foot's mirror stands on.
+    #[error("the legs of contact groups {0} and {1} (by index) are not mirror images of each other")]
+    NotMirrorImages(usize, usize),
     /// A full robot's contact group is not one foot.
     #[error("contact group `{0}` must be one foot in full coordinates")]
     NotOneFoot(String),
@@ -38,7 +41,33 @@ pub struct Robot {
     /// World axes along which a group's force acts (x and z for sagittal problems, x, y and z
     /// for full ones).
     pub force_axes: Vec<usize>,
+    /// The mirror image of the problem coordinates, for a gait with mirror symmetry
+    /// ([`Robot::with_mirror`]).
+    pub mirror: Option<Mirror>,
 }
+
+/// A signed permutation of the problem coordinates, its own inverse: the mirror image of `r` is
+/// `m[c] = sign[c] * r[source[c]]` (left and right legs swapped; y, yaw, roll and the joints
+/// whose axis lies in the mirror plane, the hips, change sign).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mirror {
+    /// The coordinate each mirrored coordinate copies.
+    pub source: Vec<usize>,
+    /// Its sign, +-1.
+    pub sign: Vec<f64>,
+}
+
+impl Mirror {
+    /// The mirror image of coordinates (or velocities) `r`.
+    pub fn apply(&self, r: &[f64]) -> Vec<f64> {
+        self.source.iter().zip(&self.sign).map(|(&c, &s)| s * r[c]).collect()
+    }
+}
+
+/// Joint angle by which [`Robot::with_mirror`] moves one joint to read its mirror's sign, rad.
+const MIRROR_PROBE: f64 = 0.3;
+/// How closely a mirrored foot must meet the mirror image, m.
+const MIRROR_TOLERANCE: f64 = 1e-6;
 
 impl Robot {
     /// Builds the sagittal robot of a model whose contacts are every group's frames, in group
@@ -59,7 +88,7 @@ impl Robot {
                 idx
             })
             .collect();
-        Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 2] })
+        Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 2], mirror: None })
     }
 
     /// Builds the full (3-D) robot: every coordinate of the model, one foot per contact group
@@ -75,7 +104,64 @@ impl Robot {
         let legs: Vec<&[String]> = groups.iter().map(|g| g.legs.as_slice()).collect();
         let map = CoordinateMap::full(&model, &legs)?;
         let groups = (0..groups.len()).map(|g| vec![g]).collect();
-        Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 1, 2] })
+        Ok(Robot { model: Arc::new(model), map, groups, force_axes: vec![0, 1, 2], mirror: None })
+    }
+
+    /// The robot with the mirror image of a full robot's coordinates whose contact groups swap
+    /// as `groups[g]`: base x, z and pitch kept, y, yaw and roll negated; each joint becomes the
+    /// joint of its kind in the mirrored foot's leg, with the sign under which the mirrored foot
+    /// moves as the mirror image of the foot (read off the model at a crouched stance, so the
+    /// joint axes' conventions of the URDF do not matter).
+    pub fn with_mirror(mut self, groups: &[usize]) -> Result<Robot, RobotError> {
+        let n = self.dim();
+        let joints = self.map.joints().to_vec();
+        let mut source: Vec<usize> = (0..n).collect();
+        let mut sign = vec![1.0; n];
+        for name in ["y", "yaw", "roll"] {
+            if let Some(c) = self.map.index_of(name) {
+                sign[c] = -1.0;
+            }
+        }
+        let mut crouch = vec![0.0; n];
+        for j in &joints {
+            crouch[j.coord] = match j.kind {
+                JointKind::Thigh => 0.8,
+                JointKind::Calf => -1.6,
+                _ => 0.0,
+            };
+        }
+        let reflect = |p: [f64; 3]| [p[0], -p[1], p[2]];
+        let gap = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
+        for joint in &joints {
+            let (g, h) = (joint.group, groups[joint.group]);
+            let partner = joints
+                .iter()
+                .find(|k| k.group == h && k.kind == joint.kind)
+                .ok_or_else(|| RobotError::NotMirrorImages(g, h))?;
+            let foot = |r: &[f64], group: usize| self.group_position(r, group);
+            if gap(reflect(foot(&crouch, g)), foot(&crouch, h)) > MIRROR_TOLERANCE {
+                return Err(RobotError::NotMirrorImages(g, h));
+            }
+            let mut moved = crouch.clone();
+            moved[joint.coord] += MIRROR_PROBE;
+            let target = reflect(foot(&moved, g));
+            let mut best = (f64::INFINITY, 1.0);
+            for s in [1.0, -1.0] {
+                let mut mirrored = crouch.clone();
+                mirrored[partner.coord] += s * MIRROR_PROBE;
+                let miss = gap(target, foot(&mirrored, h));
+                if miss < best.0 {
+                    best = (miss, s);
+                }
+            }
+            if best.0 > MIRROR_TOLERANCE {
+                return Err(RobotError::NotMirrorImages(g, h));
+            }
+            source[joint.coord] = partner.coord;
+            sign[joint.coord] = best.1;
+        }
+        self.mirror = Some(Mirror { source, sign });
+        Ok(self)
     }
 
     /// Number of problem coordinates.

@@ -356,8 +356,11 @@ pub fn summarize(transcription: &Transcription, solution: &SolutionFile, objecti
     let x = &solution.raw.x;
     let gait = &transcription.gait;
     let durations: Vec<f64> = solution.domains.iter().map(|d| d.duration).collect();
-    let stride: f64 = durations.iter().sum();
-    let (duty, mean_duty) = duty_factors(&durations, gait.groups.len(), |d, g| gait.domains[d].in_stance(g));
+    // Over the whole stride: a mirrored half stride's second half stands on the mirrored groups.
+    let whole = gait.unfolded();
+    let whole_durations: Vec<f64> = durations.iter().cycle().take(whole.domains.len()).copied().collect();
+    let stride: f64 = whole_durations.iter().sum();
+    let (duty, mean_duty) = duty_factors(&whole_durations, gait.groups.len(), |d, g| whole.domains[d].in_stance(g));
     let mut g = vec![0.0; transcription.assembler.num_constraints()];
     transcription.assembler.constraints(x, &mut g);
     let mut violations = transcription.assembler.violations(&g);

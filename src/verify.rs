@@ -27,8 +27,8 @@ use crate::problem::{ContactFrame, CostIntegral, FrictionModel, Problem, Problem
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
-    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, simulate,
-    split_over_feet, CoordinateLift, ReducedDynamics, SimulatedState, BASE_NAMES, SAGITTAL_FORCE_AXES,
+    equations_of_motion_residual, friction_violation, impact_residual, interpolate_quadratic, mirror_of_coordinates,
+    simulate, split_over_feet, CoordinateLift, ReducedDynamics, SimulatedState, BASE_NAMES, SAGITTAL_FORCE_AXES,
     SPATIAL_FORCE_AXES,
 };
 use report::Checks;
@@ -117,6 +117,8 @@ struct Verifier<'a> {
     lift: CoordinateLift,
     /// Contact indices of each group's feet.
     feet: Vec<Vec<usize>>,
+    /// For a mirrored half stride, the mirror image of the coordinates `(source, sign)`.
+    mirror: Option<(Vec<usize>, Vec<f64>)>,
     tol: Tolerances,
     checks: Checks,
 }
@@ -192,7 +194,22 @@ impl<'a> Verifier<'a> {
                     .collect()
             })
             .collect();
-        let v = Verifier { solution, problem, model, lift, feet, tol, checks: Checks::default() };
+        let mirror = match &problem.gait().mirror {
+            Some(m) => {
+                let legs: Vec<(String, String)> =
+                    (0..groups.len()).map(|g| (groups[g].legs[0].clone(), groups[m[g]].legs[0].clone())).collect();
+                let leg_feet: Vec<(String, usize)> = groups
+                    .iter()
+                    .zip(&feet)
+                    .flat_map(|(g, f): (&crate::gait::ContactGroup, &Vec<usize>)| {
+                        g.legs.iter().cloned().zip(f.iter().copied()).collect::<Vec<_>>()
+                    })
+                    .collect();
+                Some(mirror_of_coordinates(&model, &lift, &leg_feet, &legs)?)
+            }
+            None => None,
+        };
+        let v = Verifier { solution, problem, model, lift, feet, mirror, tol, checks: Checks::default() };
         v.check_shape()?;
         Ok(v)
     }
@@ -616,6 +633,13 @@ impl<'a> Verifier<'a> {
             let (d, to) = (event.from, event.to);
             let before = self.domain(d).points.last().expect("a domain has points");
             let after = &self.domain(to).points[0];
+            // Across a mirrored wrap the next domain starts from the mirror image of this end.
+            let mirror = self.mirror.as_ref().filter(|_| gait.crosses_mirror(e));
+            let mirrored = |r: &[f64]| match mirror {
+                Some((source, sign)) => source.iter().zip(sign).map(|(&c, &s)| s * r[c]).collect::<Vec<f64>>(),
+                None => r.to_vec(),
+            };
+            let (before_r, after_rd) = (mirrored(&before.r), mirrored(&after.rd));
             let last = self.domain(d).points.len() - 1;
             let family = if to == 0 { "periodicity" } else { "continuity" };
             let label = format!("{} -> {}", self.domain(d).name, self.domain(to).name);
@@ -625,11 +649,11 @@ impl<'a> Verifier<'a> {
                     &format!("{family} of the coordinates"),
                     "m or rad",
                     tol_eq,
-                    (after.r[c] - before.r[c]).abs(),
+                    (after.r[c] - before_r[c]).abs(),
                     self.at(d, Some(last), Some(&item)),
                 );
                 if event.kind == EventKind::LiftOff {
-                    let jump = (after.rd[c] - before.rd[c]).abs();
+                    let jump = (after.rd[c] - mirrored(&before.rd)[c]).abs();
                     self.checks.record(
                         &format!("{family} of the velocities at lift-off"),
                         "m/s or rad/s",
@@ -667,15 +691,15 @@ impl<'a> Verifier<'a> {
                     self.checks.record("touch-down velocity window", "m/s", tol_b, violation, at);
                 }
             }
-            // The impact into the next domain's stance set.
-            let stance = &gait.domains[to].stance;
+            // The impact into the next domain's stance set (in this domain's groups).
+            let stance = &gait.stance_after(e);
             let impulses = &self.solution.events[e].impulses;
             let split: Vec<(usize, [f64; 3])> = stance
                 .iter()
                 .zip(impulses)
                 .flat_map(|(&g, i)| split_over_feet(&self.feet[g], self.lift.force_axes(), i))
                 .collect();
-            let v_plus = self.lift.full(&after.rd);
+            let v_plus = self.lift.full(&after_rd);
             let jump: Vec<f64> = v_plus.iter().zip(&s.v).map(|(a, b)| a - b).collect();
             let res = impact_residual(&self.model, &s.q, &jump, &split);
             for (i, &r) in res.iter().enumerate() {
@@ -730,7 +754,7 @@ impl<'a> Verifier<'a> {
             let (rd_plus, _) = dynamics
                 .impact(&before.r, &before.rd)
                 .ok_or_else(|| VerifyError::Singular { context: format!("impact {label}") })?;
-            let diff = rd_plus.iter().zip(&after.rd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let diff = rd_plus.iter().zip(&after_rd).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
             self.checks.record(
                 "impact map: recomputed rdot+ vs solution",
                 "m/s or rad/s",

@@ -41,6 +41,7 @@ fn every_shipped_problem_loads_and_describes_its_cycle() {
         ("b2_2ms.json", "F -LO(front)-> T1 -TD(rear)-> R -LO(rear)-> T2 -TD(front)-> F"),
         ("b0_1ms.json", "F -TD(rear)-> A1 -LO(front)-> R -TD(front)-> A2 -LO(rear)-> F"),
         ("trot_2ms.json", "D1 -LO(FR,RL)-> T1 -TD(FL,RR)-> D2 -LO(FL,RR)-> T2 -TD(FR,RL)-> D1"),
+        ("trot_half_2ms.json", "D1 -LO(FR,RL)-> T1 -TD(FL,RR)-> D1"),
         ("pace_2ms.json", "D1 -LO(FR,RR)-> T1 -TD(FL,RL)-> D2 -LO(FL,RL)-> T2 -TD(FR,RR)-> D1"),
         ("bg_3d_2ms.json", "F -LO(FR,FL)-> T -TD(RR,RL)-> R -TD(FR,FL)-> A -LO(RR,RL)-> F"),
         ("b2_3d_2ms.json", "F -LO(FR,FL)-> T1 -TD(RR,RL)-> R -LO(RR,RL)-> T2 -TD(FR,FL)-> F"),
@@ -161,6 +162,28 @@ fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
     // A domain that keeps the previous stance lands and lifts nothing.
     let message = trot_edited(&|j| j["gait"]["domains"][1]["stance"] = serde_json::json!(["FR", "RL"]));
     assert!(message.contains("same stance set"), "{message}");
+    // Mirror symmetry: full coordinates, every foot in one pair, the half stride ending in flight.
+    let half = || -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(problems_dir().join("trot_half_2ms.json")).unwrap()).unwrap()
+    };
+    let half_edited = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut json = half();
+        edit(&mut json);
+        error_of(&json.to_string())
+    };
+    let message = half_edited(&|j| j["gait"]["symmetry"]["mirror"] = serde_json::json!([["FR", "FL"]]));
+    assert!(message.contains("gait.symmetry.mirror") && message.contains("`RR` is in no pair"), "{message}");
+    let message = half_edited(&|j| j["gait"]["symmetry"]["mirror"] = serde_json::json!([["FR", "FL"], ["FL", "RR"]]));
+    assert!(message.contains("gait.symmetry.mirror[1]") && message.contains("more than one pair"), "{message}");
+    let message = half_edited(&|j| j["gait"]["symmetry"]["mirror"][1] = serde_json::json!(["RR", "XX"]));
+    assert!(message.contains("gait.symmetry.mirror[1]") && message.contains("`XX`"), "{message}");
+    let message = half_edited(&|j| {
+        let domains = j["gait"]["domains"].as_array_mut().unwrap();
+        domains.swap(0, 1);
+    });
+    assert!(message.contains("field `gait`") && message.contains("end in a flight"), "{message}");
+    let message = edited(|j| j["gait"]["symmetry"] = serde_json::json!({"mirror": [["front", "rear"]]}));
+    assert!(message.contains("gait.symmetry") && message.contains("full coordinates"), "{message}");
     let message = edited(|j| j["bounds"]["hip_deg"] = serde_json::json!([-10, 10]));
     assert!(message.contains("bounds.hip_deg") && message.contains("full coordinates only"), "{message}");
     let message = edited(|j| j["coordinates"] = "spatial".into());

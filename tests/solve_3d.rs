@@ -51,3 +51,26 @@ fn a_cold_trot_in_full_coordinates_converges_and_verifies_with_every_row() {
     }
     assert!(report.held_joint_torques.is_empty(), "nothing is held in full coordinates");
 }
+
+/// The same trot on half a stride with the mirror symmetry: half the variables, a stride twice
+/// the half's domains, every foot's duty factor alike, and the mirrored wrap verified by
+/// `verify`'s own mirror of the coordinates.
+#[test]
+fn a_mirrored_half_stride_trot_converges_and_verifies() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems");
+    let half = Problem::load(&dir.join("trot_half_2ms.json")).unwrap();
+    let whole = Problem::load(&dir.join("trot_2ms.json")).unwrap();
+    assert_eq!(half.gait().describe(), "D1 -LO(FR,RL)-> T1 -TD(FL,RR)-> D1");
+    let options = SolveOptions { ipopt_overrides: vec![("print_level".into(), 0.into())], ..SolveOptions::default() };
+    let size = |p: &Problem| gaitopt::solve::prepare(p, &options).unwrap().layout.len;
+    assert!(2 * size(&half) <= size(&whole) + 16, "half {} against whole {}", size(&half), size(&whole));
+    let solution = solve(&half, &options, |_| true).unwrap();
+    assert!(solution.converged, "{}", solution.status);
+    let s = &solution.summary;
+    let half_time: f64 = solution.domains.iter().map(|d| d.duration).sum();
+    assert!((s.stride_time - 2.0 * half_time).abs() < 1e-12, "stride {} of half {half_time}", s.stride_time);
+    assert!(s.duty_factor.iter().all(|&d| (d - s.duty_factor[0]).abs() < 1e-9 && d > 0.0), "{:?}", s.duty_factor);
+    let report = verify_against(&solution, &half, &Tolerances::default()).unwrap();
+    assert!(report.passed, "verification failed:\n{report}");
+    assert!(report.check("impact: momentum balance, driven rows").is_some_and(|c| c.passed));
+}

@@ -167,6 +167,11 @@ fn trot_in_full_coordinates_derivatives_match_finite_differences() {
 }
 
 #[test]
+fn mirrored_half_stride_derivatives_match_finite_differences() {
+    check_gait("trot_half_2ms.json");
+}
+
+#[test]
 fn bounding_in_full_coordinates_derivatives_match_finite_differences() {
     check_gait("bg_3d_2ms.json");
 }

@@ -89,6 +89,10 @@ pub struct Gait {
     pub domains: Vec<Domain>,
     /// `events[d]` ends domain `d`.
     pub events: Vec<Event>,
+    /// With mirror symmetry, the contact group each group becomes in the mirror image
+    /// (left and right swapped): the domains are half a stride, the other half is their mirror
+    /// image, and the last domain (a flight) leads into the mirror image of the first.
+    pub mirror: Option<Vec<usize>>,
 }
 
 /// Why a gait description cannot be used.
@@ -105,7 +109,39 @@ impl std::error::Error for GaitError {}
 
 impl Gait {
     /// Validates a description and derives the event at the end of each domain.
-    pub fn new(name: &str, groups: Vec<ContactGroup>, mut domains: Vec<Domain>) -> Result<Self, GaitError> {
+    pub fn new(name: &str, groups: Vec<ContactGroup>, domains: Vec<Domain>) -> Result<Self, GaitError> {
+        Gait::build(name, groups, domains, None)
+    }
+
+    /// A gait of half a stride whose other half is its mirror image: `mirror[g]` is the group
+    /// that group `g` becomes (an involution); the last domain must be a flight, which leads
+    /// into the mirror image of the first domain.
+    pub fn mirrored(
+        name: &str,
+        groups: Vec<ContactGroup>,
+        domains: Vec<Domain>,
+        mirror: Vec<usize>,
+    ) -> Result<Self, GaitError> {
+        let n = groups.len();
+        if mirror.len() != n || (0..n).any(|g| mirror[g] >= n || mirror[mirror[g]] != g) {
+            return Err(GaitError(format!("the mirror must swap contact groups in pairs, got {mirror:?}")));
+        }
+        if domains.last().is_some_and(|d| !d.is_flight()) {
+            return Err(GaitError(
+                "with mirror symmetry the half stride must end in a flight (it leads into the mirror image of the \
+                 first domain)"
+                    .into(),
+            ));
+        }
+        Gait::build(name, groups, domains, Some(mirror))
+    }
+
+    fn build(
+        name: &str,
+        groups: Vec<ContactGroup>,
+        mut domains: Vec<Domain>,
+        mirror: Option<Vec<usize>>,
+    ) -> Result<Self, GaitError> {
         let err = |m: String| Err(GaitError(m));
         if groups.is_empty() {
             return err("a gait needs at least one contact group".into());
@@ -162,8 +198,14 @@ impl Gait {
         let mut events = Vec::with_capacity(n);
         for from in 0..n {
             let to = (from + 1) % n;
-            let (a, b) = (&domains[from].stance, &domains[to].stance);
+            let a = &domains[from].stance;
+            // The stance after the event, in the groups of the domain that ends.
+            let b: Vec<usize> = match &mirror {
+                Some(m) if to == 0 => domains[0].stance.iter().map(|&g| m[g]).collect(),
+                _ => domains[to].stance.clone(),
+            };
             let landing: Vec<usize> = b.iter().copied().filter(|g| !a.contains(g)).collect();
+            let b = &b;
             let lifting: Vec<usize> = a.iter().copied().filter(|g| !b.contains(g)).collect();
             let (kind, groups_changed) = match (landing.is_empty(), lifting.is_empty()) {
                 (false, true) => (EventKind::TouchDown, landing),
@@ -186,7 +228,37 @@ impl Gait {
         if !events.iter().any(|e| e.kind == EventKind::TouchDown) {
             return err("a gait needs at least one touch-down".into());
         }
-        Ok(Gait { name: name.to_string(), groups, domains, events })
+        Ok(Gait { name: name.to_string(), groups, domains, events, mirror })
+    }
+
+    /// The stance set that follows event `e`, in the groups of the domain it ends (the mirror
+    /// image of the first domain's at a mirrored wrap), ascending.
+    pub fn stance_after(&self, e: usize) -> Vec<usize> {
+        let to = self.events[e].to;
+        let mut stance = match &self.mirror {
+            Some(m) if to == 0 => self.domains[0].stance.iter().map(|&g| m[g]).collect(),
+            _ => self.domains[to].stance.clone(),
+        };
+        stance.sort_unstable();
+        stance
+    }
+
+    /// Whether event `e` leads through the mirror (the wrap of a mirrored half stride).
+    pub fn crosses_mirror(&self, e: usize) -> bool {
+        self.mirror.is_some() && self.events[e].to == 0
+    }
+
+    /// The whole stride as a cycle of its own: the domains, and for a mirrored gait their mirror
+    /// images after them (named with a `'` and standing on the mirrored groups).
+    pub fn unfolded(&self) -> Gait {
+        let Some(m) = &self.mirror else { return self.clone() };
+        let mut domains = self.domains.clone();
+        for d in &self.domains {
+            let mut stance: Vec<usize> = d.stance.iter().map(|&g| m[g]).collect();
+            stance.sort_unstable();
+            domains.push(Domain { name: format!("{}'", d.name), stance, ..d.clone() });
+        }
+        Gait::build(&self.name, self.groups.clone(), domains, None).expect("the mirror image of a valid half stride")
     }
 
     /// The event that next lifts a group off, looking forward from the end of domain `d`.

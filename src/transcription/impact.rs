@@ -7,17 +7,22 @@ use super::assembler::BlockFunction;
 use crate::ad::Scalar;
 use crate::robot::Robot;
 
-/// Inputs `[r, rdot-, rdot+, Lambda_g for g in post-impact stance]`.
+/// Inputs `[r, rdot-, rdot+, Lambda_g for g in post-impact stance]`; `rdot+` enters times
+/// `after_signs` (all +1 but at a mirrored wrap, whose inputs are the next domain's velocities in
+/// the mirror's order).
 pub struct Impact {
     /// The robot.
     pub robot: Arc<Robot>,
     /// Contact groups in stance after the impact, ascending.
     pub stance: Vec<usize>,
+    /// The sign of each post-impact velocity input.
+    pub after_signs: Vec<f64>,
 }
 
 impl BlockFunction for Impact {
     fn key(&self) -> String {
-        format!("impact(stance={:?})", self.stance)
+        let signs: String = self.after_signs.iter().map(|&s| if s > 0.0 { '+' } else { '-' }).collect();
+        format!("impact(stance={:?}, after={signs})", self.stance)
     }
     fn num_inputs(&self) -> usize {
         3 * self.robot.dim() + self.stance.len() * self.robot.force_dim()
@@ -26,7 +31,8 @@ impl BlockFunction for Impact {
         let robot = &self.robot;
         let n = robot.dim();
         let d = robot.force_dim();
-        let (r, before, after) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
+        let (r, before) = (&x[..n], &x[n..2 * n]);
+        let after: Vec<T> = x[2 * n..3 * n].iter().zip(&self.after_signs).map(|(&a, &s)| a * s).collect();
         let jump: Vec<T> = after.iter().zip(before).map(|(&a, &b)| a - b).collect();
         let q = robot.map.position(r);
         let mut momentum = robot.mass_times(&q, &jump);
@@ -38,7 +44,7 @@ impl BlockFunction for Impact {
         }
         out.extend(momentum);
         for &g in &self.stance {
-            let vel = robot.group_velocity(r, after, g);
+            let vel = robot.group_velocity(r, &after, g);
             out.extend(robot.force_axes.iter().map(|&a| vel[a]));
         }
     }

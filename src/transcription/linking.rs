@@ -4,21 +4,31 @@
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
 
-/// `a - b = 0` for two equally long lists of variables. Inputs `[a, b]`.
+/// `a_i - s_i b_i = 0` for two equally long lists of variables and signs `s_i` of +-1 (all +1
+/// but across a mirror, where some coordinates change sign). Inputs `[a, b]`.
 pub struct Difference {
-    /// Length of each list.
-    pub len: usize,
+    /// The sign of each `b_i`.
+    pub signs: Vec<f64>,
+}
+
+impl Difference {
+    /// `a - b = 0` for lists of `len` variables.
+    pub fn plain(len: usize) -> Difference {
+        Difference { signs: vec![1.0; len] }
+    }
 }
 
 impl BlockFunction for Difference {
     fn key(&self) -> String {
-        format!("difference(len={})", self.len)
+        let signs: String = self.signs.iter().map(|&s| if s > 0.0 { '+' } else { '-' }).collect();
+        format!("difference({signs})")
     }
     fn num_inputs(&self) -> usize {
-        2 * self.len
+        2 * self.signs.len()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
-        out.extend((0..self.len).map(|i| x[i] - x[self.len + i]));
+        let len = self.signs.len();
+        out.extend(self.signs.iter().enumerate().map(|(i, &s)| x[i] - x[len + i] * s));
     }
 }
 

@@ -100,8 +100,14 @@ pub fn bezier_joints(robot: &Robot, gait: &Gait, d: usize) -> Vec<usize> {
     // Stance groups in the order they lift off, looking forward from domain `d`.
     let count = gait.domains.len();
     let mut lift_order: Vec<usize> = Vec::new();
-    for event in (0..count).map(|k| &gait.events[(d + k) % count]).filter(|e| e.kind == EventKind::LiftOff) {
-        for &g in &event.groups {
+    for k in 0..count {
+        let event = &gait.events[(d + k) % count];
+        if event.kind != EventKind::LiftOff {
+            continue;
+        }
+        // Past a mirrored wrap the groups are named as in the mirror image.
+        let beyond_mirror = gait.mirror.as_ref().filter(|_| d + k >= count);
+        for g in event.groups.iter().map(|&g| beyond_mirror.map_or(g, |m| m[g])) {
             if domain.in_stance(g) && !lift_order.contains(&g) {
                 lift_order.push(g);
             }
@@ -233,20 +239,27 @@ impl Transcription {
                 }
             }
 
-            // The event at the end of the domain, into the next one.
+            // The event at the end of the domain, into the next one; across a mirrored wrap the
+            // next domain's state is the mirror image of this one's.
             let before = layout.last(d);
             let after = layout.first(event.to);
             let wraps = event.to == 0;
+            let mirror = robot.mirror.as_ref().filter(|_| gait.crosses_mirror(d));
+            let (source, sign): (Vec<usize>, Vec<f64>) = match mirror {
+                Some(m) => (m.source.clone(), m.sign.clone()),
+                None => ((0..n).collect(), vec![1.0; n]),
+            };
             let coords: Vec<usize> = (0..n).filter(|&c| !(wraps && c == x_index)).collect();
             let mut inputs: Vec<usize> = coords.iter().map(|c| after.r + c).collect();
-            inputs.extend(coords.iter().map(|c| before.r + c));
+            inputs.extend(coords.iter().map(|&c| before.r + source[c]));
             let family = if wraps { "periodicity" } else { "continuity" };
-            b.equal(family, &Difference { len: coords.len() }, inputs, vec![]);
+            let signs = Difference { signs: coords.iter().map(|&c| sign[c]).collect() };
+            b.equal(family, &signs, inputs, vec![]);
             match event.kind {
                 EventKind::LiftOff => {
                     let mut inputs = run(after.rd, n);
-                    inputs.extend(run(before.rd, n));
-                    b.equal(family, &Difference { len: n }, inputs, vec![]);
+                    inputs.extend((0..n).map(|c| before.rd + source[c]));
+                    b.equal(family, &Difference { signs: sign.clone() }, inputs, vec![]);
                 }
                 EventKind::TouchDown => {
                     for &g in &event.groups {
@@ -263,15 +276,18 @@ impl Transcription {
                         let upper: Vec<f64> = window.iter().map(|w| w[1]).collect();
                         b.constrain("touch-down velocity", &velocity, run(before.r, 2 * n), vec![], &lower, &upper);
                     }
-                    let stance = gait.domains[event.to].stance.clone();
+                    // The post-impact velocity in this domain's frame: the next domain's, through
+                    // the mirror at a mirrored wrap (the mirror is its own inverse).
+                    let stance = gait.stance_after(d);
                     let impulses = &layout.events[d].impulses;
                     let mut inputs = run(before.r, 2 * n);
-                    inputs.extend(run(after.rd, n));
+                    inputs.extend((0..n).map(|c| after.rd + source[c]));
                     for &imp in impulses {
                         inputs.extend(run(imp, fd));
                     }
-                    b.equal("impact", &Impact { robot: robot.clone(), stance }, inputs, vec![]);
-                    let stance = &gait.domains[event.to].stance;
+                    let impact = Impact { robot: robot.clone(), stance: stance.clone(), after_signs: sign.clone() };
+                    b.equal("impact", &impact, inputs, vec![]);
+                    let stance = &stance;
                     for (&g, &imp) in
                         stance.iter().zip(impulses).filter(|(&g, _)| file.impulse_friction_applies(gait, d, g))
                     {

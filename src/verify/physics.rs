@@ -417,3 +417,66 @@ pub fn interpolate_quadratic(points: &[Vec<f64>], s: f64) -> Vec<f64> {
     let (a, b, c) = (&points[2 * i], &points[2 * i + 1], &points[2 * i + 2]);
     (0..a.len()).map(|k| weights[0] * a[k] + weights[1] * b[k] + weights[2] * c[k]).collect()
 }
+
+/// The mirror image of a solution's coordinates across the sagittal plane, found by `verify`
+/// itself: `m[c] = sign[c] * r[source[c]]`. Base `y`, `yaw` and `roll` change sign; a joint becomes
+/// the joint of the mirrored leg (`mirror_legs` pairs leg prefixes) with the name's prefix
+/// swapped, with the sign under which that leg's foot moves as the mirror image of the first's
+/// (probed from the zero configuration in the full model).
+pub fn mirror_of_coordinates(
+    model: &Model,
+    lift: &CoordinateLift,
+    feet: &[(String, usize)],
+    mirror_legs: &[(String, String)],
+) -> Result<(Vec<usize>, Vec<f64>), VerifyError> {
+    let names = lift.names();
+    let n = names.len();
+    let (mut source, mut sign): (Vec<usize>, Vec<f64>) = ((0..n).collect(), vec![1.0; n]);
+    let foot_of = |leg: &str| feet.iter().find(|(l, _)| l == leg).map(|&(_, c)| c);
+    for (c, name) in names.iter().enumerate() {
+        if ["y", "yaw", "roll"].contains(&name.as_str()) {
+            sign[c] = -1.0;
+            continue;
+        }
+        let Some((leg, other)) = mirror_legs.iter().find_map(|(a, b)| {
+            let prefixed = |l: &String| name.strip_prefix(l.as_str()).is_some_and(|rest| rest.starts_with('_'));
+            if prefixed(a) {
+                Some((a, b))
+            } else if prefixed(b) {
+                Some((b, a))
+            } else {
+                None
+            }
+        }) else {
+            continue;
+        };
+        let partner_name = format!("{other}{}", &name[leg.len()..]);
+        let partner = names
+            .iter()
+            .position(|m| *m == partner_name)
+            .ok_or_else(|| mismatch(format!("coordinates[{c}]"), format!("`{name}` has no mirror `{partner_name}`")))?;
+        let (Some(foot), Some(mirrored_foot)) = (foot_of(leg), foot_of(other)) else {
+            return Err(mismatch(format!("coordinates[{c}]"), format!("no foot of leg `{leg}` or `{other}`")));
+        };
+        let probe = |coordinate: usize, angle: f64, contact: usize| {
+            let mut r = vec![0.0; n];
+            r[coordinate] = angle;
+            model::contact_position(model, &lift.full(&r), contact)
+        };
+        let moved = probe(c, 0.3, foot);
+        let reflected = [moved[0], -moved[1], moved[2]];
+        let miss = |s: f64| {
+            let p = probe(partner, 0.3 * s, mirrored_foot);
+            (0..3).map(|k| (p[k] - reflected[k]).abs()).fold(0.0, f64::max)
+        };
+        source[c] = partner;
+        sign[c] = if miss(1.0) <= miss(-1.0) { 1.0 } else { -1.0 };
+        if miss(sign[c]) > 1e-6 {
+            return Err(mismatch(
+                format!("coordinates[{c}]"),
+                format!("the legs `{leg}` and `{other}` of the model are not mirror images"),
+            ));
+        }
+    }
+    Ok((source, sign))
+}
