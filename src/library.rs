@@ -43,7 +43,7 @@ use crate::problem::{Problem, ProblemError};
 use crate::solution::SolutionFile;
 use crate::study::spec::NOMINAL;
 use crate::transcription::bezier::{COEFFICIENTS, ORDER};
-use crate::verify::{CoordinateLift, VerifyError};
+use crate::verify::{mirror_of_coordinates, CoordinateLift, VerifyError};
 
 /// Two library speeds closer than this are one speed, and a requested speed this far outside
 /// the feasible range is taken as its end, m/s.
@@ -200,6 +200,8 @@ pub enum LibraryError {
 pub struct Lifter {
     model: Model,
     groups: Vec<crate::gait::ContactGroup>,
+    /// For a mirrored half stride, the group each group becomes in the mirror image.
+    mirror: Option<Vec<usize>>,
 }
 
 impl GaitLibrary {
@@ -410,7 +412,7 @@ impl Lifter {
     /// The lifter of `problem`'s solutions (loads its model).
     pub fn new(problem: &Problem) -> Result<Lifter, LibraryError> {
         let model = problem.contact_model()?;
-        Ok(Lifter { model, groups: problem.gait().groups.clone() })
+        Ok(Lifter { model, groups: problem.gait().groups.clone(), mirror: problem.gait().mirror.clone() })
     }
 
     /// The rows of the Bezier matrices: the model's actuated joints, in URDF order.
@@ -463,6 +465,10 @@ impl Lifter {
                 forces,
             });
         }
+        if let Some(mirror) = &self.mirror {
+            let unfolded = self.mirror_images(&lift, &domains, mirror)?;
+            domains.extend(unfolded);
+        }
         Ok(LibraryPoint {
             speed: solution.speed,
             cost_of_transport: solution.summary.cost_of_transport,
@@ -470,6 +476,81 @@ impl Lifter {
             solution: name.into(),
             domains,
         })
+    }
+}
+
+impl Lifter {
+    /// The mirror images of a mirrored half stride's library domains (the stride's second half):
+    /// each joint's polynomial and torque those of its mirror joint with the mirror's sign, the
+    /// stance on the mirrored groups, their forces reflected (y negated).
+    fn mirror_images(
+        &self,
+        lift: &CoordinateLift,
+        half: &[LibraryDomain],
+        mirror: &[usize],
+    ) -> Result<Vec<LibraryDomain>, LibraryError> {
+        let legs: Vec<(String, String)> = (0..self.groups.len())
+            .map(|g| (self.groups[g].legs[0].clone(), self.groups[mirror[g]].legs[0].clone()))
+            .collect();
+        let feet: Vec<(String, usize)> =
+            self.groups.iter().enumerate().map(|(g, group)| (group.legs[0].clone(), g)).collect();
+        let (source, sign) = mirror_of_coordinates(&self.model, lift, &feet, &legs)?;
+        // Joint rows are the model's joints, which full coordinates hold after the base.
+        let joint = |j: usize| (source[BASE_DOF + j] - BASE_DOF, sign[BASE_DOF + j]);
+        let names: Vec<&String> = self.groups.iter().map(|g| &g.name).collect();
+        let index = |name: &String| names.iter().position(|n| *n == name).expect("a group of the gait");
+        Ok(half
+            .iter()
+            .map(|d| {
+                let mut stance: Vec<usize> = d.stance.iter().map(|g| mirror[index(g)]).collect();
+                stance.sort_unstable();
+                let rows = |rows: &[Vec<f64>]| -> Vec<Vec<f64>> {
+                    (0..rows.len())
+                        .map(|j| {
+                            let (from, s) = joint(j);
+                            rows[from].iter().map(|v| s * v).collect()
+                        })
+                        .collect()
+                };
+                let forces = d
+                    .forces
+                    .iter()
+                    .map(|row| {
+                        stance
+                            .iter()
+                            .map(|&h| {
+                                let k = d.stance.iter().position(|g| index(g) == mirror[h]).expect("mirrored stance");
+                                let mut f = row[k].clone();
+                                if f.len() == 3 {
+                                    f[1] = -f[1];
+                                }
+                                f
+                            })
+                            .collect()
+                    })
+                    .collect();
+                LibraryDomain {
+                    name: format!("{}'", d.name),
+                    stance: stance.iter().map(|&g| names[g].clone()).collect(),
+                    duration: d.duration,
+                    bezier: rows(&d.bezier),
+                    phases: d.phases.clone(),
+                    torques: d
+                        .torques
+                        .iter()
+                        .map(|t| {
+                            (0..t.len())
+                                .map(|j| {
+                                    let (from, s) = joint(j);
+                                    s * t[from]
+                                })
+                                .collect()
+                        })
+                        .collect(),
+                    forces,
+                }
+            })
+            .collect())
     }
 }
 

@@ -73,4 +73,27 @@ fn a_mirrored_half_stride_trot_converges_and_verifies() {
     let report = verify_against(&solution, &half, &Tolerances::default()).unwrap();
     assert!(report.passed, "verification failed:\n{report}");
     assert!(report.check("impact: momentum balance, driven rows").is_some_and(|c| c.passed));
+
+    // The library holds the whole stride: the half and its mirror image, which begins where the
+    // half ends (each joint's polynomial at the end of T1 is the mirror image's at the start of
+    // D1'), the hips with their sign changed.
+    let point = gaitopt::library::Lifter::new(&half).unwrap().point(&solution, "trot.solution.json").unwrap();
+    let names: Vec<&str> = point.domains.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(names, ["D1", "T1", "D1'", "T1'"]);
+    assert_eq!(point.domains[2].stance, ["FL", "RR"]);
+    let joints = gaitopt::library::Lifter::new(&half).unwrap().joints().to_vec();
+    let (end, start) = (&point.domains[1], &point.domains[2]);
+    for (j, name) in joints.iter().enumerate() {
+        let gap = (end.bezier[j].last().unwrap() - start.bezier[j][0]).abs();
+        assert!(
+            gap < 1e-3,
+            "{name}: the half ends at {} and its mirror image starts at {}",
+            end.bezier[j].last().unwrap(),
+            start.bezier[j][0]
+        );
+    }
+    let hip = |d: &gaitopt::library::LibraryDomain, leg: &str| {
+        d.bezier[joints.iter().position(|n| *n == format!("{leg}_hip_joint")).unwrap()][2]
+    };
+    assert!((hip(&point.domains[2], "FL") + hip(&point.domains[0], "FR")).abs() < 1e-12);
 }
