@@ -137,7 +137,7 @@ impl Robot {
             let partner = joints
                 .iter()
                 .find(|k| k.group == h && k.kind == joint.kind)
-                .ok_or_else(|| RobotError::NotMirrorImages(g, h))?;
+                .ok_or(RobotError::NotMirrorImages(g, h))?;
             let foot = |r: &[f64], group: usize| self.group_position(r, group);
             if gap(reflect(foot(&crouch, g)), foot(&crouch, h)) > MIRROR_TOLERANCE {
                 return Err(RobotError::NotMirrorImages(g, h));

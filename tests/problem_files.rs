@@ -26,6 +26,14 @@ fn error_of(json: &str) -> String {
     }
 }
 
+/// The error of shipped problem file `name` after `edit`.
+fn file_edited(name: &str, edit: &dyn Fn(&mut serde_json::Value)) -> String {
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(problems_dir().join(name)).unwrap()).unwrap();
+    edit(&mut json);
+    error_of(&json.to_string())
+}
+
 fn edited(edit: impl FnOnce(&mut serde_json::Value)) -> String {
     let mut json = bg();
     edit(&mut json);
@@ -135,14 +143,7 @@ fn names_given_twice_in_the_gait_data_are_errors() {
 /// hip, roll and yaw bounds only where the coordinates have them.
 #[test]
 fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
-    let trot = || -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(problems_dir().join("trot_2ms.json")).unwrap()).unwrap()
-    };
-    let trot_edited = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut json = trot();
-        edit(&mut json);
-        error_of(&json.to_string())
-    };
+    let trot_edited = |edit: &dyn Fn(&mut serde_json::Value)| file_edited("trot_2ms.json", edit);
     let message = trot_edited(&|j| {
         j["contact_groups"][0]["legs"] = serde_json::json!(["FR", "FL"]);
         j["contact_groups"][0]["frames"] = serde_json::json!(["FR_foot", "FL_foot"]);
@@ -163,14 +164,7 @@ fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
     let message = trot_edited(&|j| j["gait"]["domains"][1]["stance"] = serde_json::json!(["FR", "RL"]));
     assert!(message.contains("same stance set"), "{message}");
     // Mirror symmetry: full coordinates, every foot in one pair, the half stride ending in flight.
-    let half = || -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(problems_dir().join("trot_half_2ms.json")).unwrap()).unwrap()
-    };
-    let half_edited = |edit: &dyn Fn(&mut serde_json::Value)| {
-        let mut json = half();
-        edit(&mut json);
-        error_of(&json.to_string())
-    };
+    let half_edited = |edit: &dyn Fn(&mut serde_json::Value)| file_edited("trot_half_2ms.json", edit);
     let message = half_edited(&|j| j["gait"]["symmetry"]["mirror"] = serde_json::json!([["FR", "FL"]]));
     assert!(message.contains("gait.symmetry.mirror") && message.contains("`RR` is in no pair"), "{message}");
     let message = half_edited(&|j| j["gait"]["symmetry"]["mirror"] = serde_json::json!([["FR", "FL"], ["FL", "RR"]]));
