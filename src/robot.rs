@@ -64,6 +64,11 @@ impl Mirror {
     }
 }
 
+/// Thigh angle of [`Robot::crouch`], rad.
+pub const CROUCH_THIGH: f64 = 0.8;
+/// Calf angle of [`Robot::crouch`], rad.
+pub const CROUCH_CALF: f64 = -1.6;
+
 /// Joint angle by which [`Robot::with_mirror`] moves one joint to read its mirror's sign, rad.
 const MIRROR_PROBE: f64 = 0.3;
 /// How closely a mirrored foot must meet the mirror image, m.
@@ -122,14 +127,7 @@ impl Robot {
                 sign[c] = -1.0;
             }
         }
-        let mut crouch = vec![0.0; n];
-        for j in &joints {
-            crouch[j.coord] = match j.kind {
-                JointKind::Thigh => 0.8,
-                JointKind::Calf => -1.6,
-                _ => 0.0,
-            };
-        }
+        let crouch = self.crouch();
         let reflect = |p: [f64; 3]| [p[0], -p[1], p[2]];
         let gap = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max);
         for joint in &joints {
@@ -162,6 +160,22 @@ impl Robot {
         }
         self.mirror = Some(Mirror { source, sign });
         Ok(self)
+    }
+
+    /// A crouched stance in problem coordinates, the trunk at the origin: thighs at
+    /// [`CROUCH_THIGH`], calves at [`CROUCH_CALF`], every other coordinate 0. Where the geometry
+    /// is read (which joints close a loop, a leg's mirror signs), away from the straight leg's
+    /// singularity.
+    pub fn crouch(&self) -> Vec<f64> {
+        let mut r = vec![0.0; self.dim()];
+        for j in self.map.joints() {
+            r[j.coord] = match j.kind {
+                JointKind::Thigh => CROUCH_THIGH,
+                JointKind::Calf => CROUCH_CALF,
+                JointKind::Hip | JointKind::Other => 0.0,
+            };
+        }
+        r
     }
 
     /// Number of problem coordinates.

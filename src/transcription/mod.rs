@@ -87,13 +87,7 @@ pub fn bezier_joints(robot: &Robot, gait: &Gait, d: usize) -> Vec<usize> {
     if domain.stance.is_empty() {
         return all;
     }
-    let crouch: Vec<f64> = (0..robot.dim())
-        .map(|c| match joints.iter().find(|j| j.coord == c).map(|j| j.kind) {
-            Some(JointKind::Thigh) => CROUCH_THIGH,
-            Some(JointKind::Calf) => CROUCH_CALF,
-            _ => 0.0,
-        })
-        .collect();
+    let crouch = robot.crouch();
     let rows: Vec<Vec<f64>> = domain.stance.iter().flat_map(|&g| robot.group_jacobian(&crouch, g)).collect();
     let mut columns: Vec<usize> = (0..robot.dim()).filter(|&c| !joints.iter().any(|j| j.coord == c)).collect();
     let mut rank = column_rank(&rows, &columns);
@@ -133,10 +127,6 @@ pub fn bezier_joints(robot: &Robot, gait: &Gait, d: usize) -> Vec<usize> {
     }
     all.into_iter().filter(|&j| keep[j]).collect()
 }
-
-/// Thigh and calf angles of the crouched stance at which [`bezier_joints`] reads the geometry, rad.
-const CROUCH_THIGH: f64 = 0.8;
-const CROUCH_CALF: f64 = -1.6;
 
 /// The rank of the columns `columns` of `rows` (each column scaled to unit length).
 fn column_rank(rows: &[Vec<f64>], columns: &[usize]) -> usize {
