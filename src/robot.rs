@@ -74,14 +74,21 @@ const MIRROR_PROBE: f64 = 0.3;
 /// How closely a mirrored foot must meet the mirror image, m.
 const MIRROR_TOLERANCE: f64 = 1e-6;
 
+/// The model's contacts must be every group's frames, in group order.
+fn check_contact_order(model: &Model, groups: &[ContactGroup]) -> Result<(), RobotError> {
+    let frames = groups.iter().flat_map(|g| g.frames.iter());
+    if frames.eq(model.contact_names().iter()) {
+        Ok(())
+    } else {
+        Err(RobotError::ContactsOutOfOrder)
+    }
+}
+
 impl Robot {
     /// Builds the sagittal robot of a model whose contacts are every group's frames, in group
     /// order (`Problem::contact_model`, or [`Model::with_contacts`] of any parsed model).
     pub fn sagittal(model: Model, groups: &[ContactGroup]) -> Result<Robot, RobotError> {
-        let frames = groups.iter().flat_map(|g| g.frames.iter());
-        if !frames.clone().eq(model.contact_names().iter()) {
-            return Err(RobotError::ContactsOutOfOrder);
-        }
+        check_contact_order(&model, groups)?;
         let pairs: Vec<(&str, &[String])> = groups.iter().map(|g| (g.name.as_str(), g.legs.as_slice())).collect();
         let map = CoordinateMap::sagittal(&model, &pairs)?;
         let mut next = 0;
@@ -99,10 +106,7 @@ impl Robot {
     /// Builds the full (3-D) robot: every coordinate of the model, one foot per contact group
     /// with a world force along x, y and z, the model's contacts every group's frame in order.
     pub fn full(model: Model, groups: &[ContactGroup]) -> Result<Robot, RobotError> {
-        let frames = groups.iter().flat_map(|g| g.frames.iter());
-        if !frames.clone().eq(model.contact_names().iter()) {
-            return Err(RobotError::ContactsOutOfOrder);
-        }
+        check_contact_order(&model, groups)?;
         if let Some(g) = groups.iter().find(|g| g.frames.len() != 1) {
             return Err(RobotError::NotOneFoot(g.name.clone()));
         }
