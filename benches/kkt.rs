@@ -193,7 +193,12 @@ fn main() {
     )
     .unwrap();
     let faer_analysis = start.elapsed().as_secs_f64();
-    println!("  predicted L entries {}, supernodes {}", symbolic.predicted_factor_entries(), symbolic.supernodes());
+    println!(
+        "  predicted L entries {}, flops {:.3e}, supernodes {}",
+        symbolic.predicted_factor_entries(),
+        symbolic.predicted_flops(),
+        symbolic.supernodes()
+    );
     let start = Instant::now();
     let mut mumps = Mumps::new(first, pivtol);
     let mumps_analysis = start.elapsed().as_secs_f64();

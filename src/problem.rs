@@ -117,6 +117,12 @@ pub struct ProblemFile {
     /// its last entry is never overwritten); divided by the distance, it favours long strides.
     #[serde(default, skip_serializing_if = "is_default")]
     pub cost_constant_per_domain: f64,
+    /// Optional: the motors' resistive (Joule) loss coefficient `k`, W/(N m)^2 (default 0: the
+    /// paper's cost, `|tau v|` alone). With `k > 0` every motor adds `k tau^2` to the integrand,
+    /// the copper loss `R (tau / (K_t G))^2` of a motor of winding resistance `R`, torque
+    /// constant `K_t` and gear ratio `G`: torque held without motion is then paid for.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub joule_loss: f64,
     /// Optional: equality rows (all, or those of `relaxed_families`) are met within +-this
     /// (default 0: exactly; the authors' code 1e-3).
     #[serde(default)]
@@ -254,6 +260,9 @@ pub const GUESS_DURATION_RANGE: [f64; 2] = [1e-3, MAX_DURATION];
 
 /// The largest `cost_constant_per_domain`, J (the authors' code adds 1).
 pub const MAX_COST_CONSTANT: f64 = 1e3;
+
+/// The largest `joule_loss`, W/(N m)^2 (a motor holding 20 N m would lose 4 kW).
+pub const MAX_JOULE_LOSS: f64 = 10.0;
 
 /// The most domains a gait may have.
 pub const MAX_DOMAINS: usize = 32;
@@ -868,6 +877,12 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
         return Err((
             "cost_constant_per_domain".into(),
             format!("must be a number of joules from 0 to {MAX_COST_CONSTANT}, got {}", file.cost_constant_per_domain),
+        ));
+    }
+    if !(file.joule_loss.is_finite() && (0.0..=MAX_JOULE_LOSS).contains(&file.joule_loss)) {
+        return Err((
+            "joule_loss".into(),
+            format!("must be a loss coefficient from 0 to {MAX_JOULE_LOSS} W/(N m)^2, got {}", file.joule_loss),
         ));
     }
     if !(file.equality_tolerance.is_finite() && file.equality_tolerance >= 0.0) {

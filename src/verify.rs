@@ -804,16 +804,24 @@ impl<'a> Verifier<'a> {
     fn cost_of_transport(&mut self) -> CostOfTransport {
         let coords = self.lift.joint_coordinates().to_vec();
         let motors = self.lift.motor_counts();
-        let power = |p: &PointSolution| -> f64 {
-            coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum()
+        let joule = self.problem.file().joule_loss;
+        let loss = |p: &PointSolution| -> f64 {
+            motors.iter().enumerate().map(|(j, &n)| n as f64 * joule * p.tau[j] * p.tau[j]).sum()
         };
-        let (mut simpson, mut trapezoid, mut left) = (0.0, 0.0, 0.0);
+        let power = |p: &PointSolution| -> f64 {
+            let mechanical: f64 =
+                coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum();
+            mechanical + loss(p)
+        };
+        let (mut simpson, mut trapezoid, mut left, mut resistive) = (0.0, 0.0, 0.0, 0.0);
         for ds in &self.solution.domains {
             let e: Vec<f64> = ds.points.iter().map(power).collect();
+            let l: Vec<f64> = ds.points.iter().map(loss).collect();
             let intervals = (e.len() - 1) / 2;
             let h = ds.duration / intervals as f64;
             for i in 0..intervals {
                 simpson += h / 6.0 * (e[2 * i] + 4.0 * e[2 * i + 1] + e[2 * i + 2]);
+                resistive += h / 6.0 * (l[2 * i] + 4.0 * l[2 * i + 1] + l[2 * i + 2]);
             }
             trapezoid += e.windows(2).map(|w| h / 4.0 * (w[0] + w[1])).sum::<f64>();
             left += h / 2.0 * e[..e.len() - 1].iter().sum::<f64>();
@@ -826,6 +834,7 @@ impl<'a> Verifier<'a> {
             summary: self.solution.summary.cost_of_transport,
             simpson: simpson / weight,
             trapezoid: trapezoid / weight,
+            resistive: resistive / weight,
         };
         // Against the rule the problem integrates with.
         let (name, by_rule) = match self.problem.file().cost_integral {

@@ -177,6 +177,9 @@ fn bad_problem_files_name_the_field_and_the_limit() {
             Box::new(|p| p["cost_constant_per_domain"] = json!(1e9)),
             &["cost_constant_per_domain", "1000"],
         ),
+        ("negative_joule_loss", Box::new(|p| p["joule_loss"] = json!(-0.01)), &["joule_loss", "W/(N m)^2"]),
+        ("huge_joule_loss", Box::new(|p| p["joule_loss"] = json!(1e3)), &["joule_loss", "from 0 to 10"]),
+        ("text_joule_loss", Box::new(|p| p["joule_loss"] = json!("high")), &["joule_loss"]),
         (
             "relaxed_without_tolerance",
             Box::new(|p| p["relaxed_families"] = json!(["collocation"])),

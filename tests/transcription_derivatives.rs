@@ -181,6 +181,53 @@ fn two_all_leg_stances_derivatives_match_finite_differences() {
     check_gait("b0_1ms.json");
 }
 
+/// Resistive losses (`joule_loss`): the energy rows become quadratic in the torques, and their
+/// derivatives stay exact; each domain's energy row then differs from the paper's by exactly
+/// `k sum_points w_k sum_j motors_j tau_j^2`, recomputed here from the layout (sagittal BG, whose
+/// torque variables drive two motors each, and the 3-D trot, one each).
+#[test]
+fn resistive_losses_derivatives_match_finite_differences() {
+    let k = 0.05;
+    for name in ["bg_2ms.json", "trot_2ms.json"] {
+        let paper = small_problem(name, 2);
+        let lossy = paper.edited(|f| f.joule_loss = k).unwrap();
+        check_problem(&format!("{name} with joule_loss"), &lossy);
+
+        let mut with = prepare(&lossy, &SolveOptions::default()).unwrap();
+        let mut without = prepare(&paper, &SolveOptions::default()).unwrap();
+        assert_eq!(with.num_constraints(), without.num_constraints());
+        let x = random_point(&with, 3);
+        let m = with.num_constraints();
+        let (mut g_with, mut g_without) = (vec![0.0; m], vec![0.0; m]);
+        with.constraints(&x, &mut g_with).unwrap();
+        without.constraints(&x, &mut g_without).unwrap();
+        let family = with.assembler.families().iter().position(|f| f == "domain energy").unwrap();
+        let rows: Vec<usize> = (0..m).filter(|&r| with.assembler.row_family()[r] == family).collect();
+        assert_eq!(rows.len(), with.layout.domains.len(), "{name}: one energy row per domain");
+        let motors: Vec<f64> = with.robot.map.joints().iter().map(|j| j.motors.len() as f64).collect();
+        for (d, &row) in rows.iter().enumerate() {
+            let points = &with.layout.domains[d].points;
+            let intervals = (points.len() - 1) / 2;
+            let loss: f64 = points
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let w = cost_weight(CostIntegral::Simpson, i, intervals);
+                    w * motors.iter().enumerate().map(|(j, n)| n * k * x[p.tau + j] * x[p.tau + j]).sum::<f64>()
+                })
+                .sum();
+            assert!(loss > 0.0);
+            let difference = g_without[row] - g_with[row];
+            assert!(
+                (difference - loss).abs() < 1e-9 * loss,
+                "{name} domain {d}: energy rows differ by {difference}, losses {loss}"
+            );
+        }
+        let others = (0..m).filter(|r| !rows.contains(r)).map(|r| (g_with[r] - g_without[r]).abs()).fold(0.0, f64::max);
+        assert_eq!(others, 0.0, "{name}: only the energy rows change");
+    }
+}
+
 /// The authors' problem (`problems/authors_code/b0_1ms.json`, with the authors' B0 on 2 intervals
 /// per domain and its windows moved onto those points): the pyramid on calf-frame forces, the
 /// free lift-off forces, the constant work per domain, FROST's model, the stance foot boxes, the

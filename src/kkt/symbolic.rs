@@ -244,6 +244,19 @@ impl SymbolicLdl {
             .sum()
     }
 
+    /// Floating-point operations of the factorisation if no pivot is delayed: per supernode of
+    /// `w` pivot columns over `b` rows below, the dense partial LDL^T of its front
+    /// (`w^3/3 + w^2 b + w b^2` multiply-adds, two operations each).
+    pub fn predicted_flops(&self) -> f64 {
+        (0..self.supernodes())
+            .map(|s| {
+                let w = (self.sn_start[s + 1] - self.sn_start[s]) as f64;
+                let b = (self.sn_row_ptr[s + 1] - self.sn_row_ptr[s]) as f64;
+                2.0 * (w * w * w / 3.0 + w * w * b + w * b * b)
+            })
+            .sum()
+    }
+
     /// Sums triplet values into the compressed lower triangle (caller's order).
     pub(super) fn compress_values(&self, values: &[f64], out: &mut Vec<f64>) {
         out.clear();

@@ -298,8 +298,16 @@ impl Transcription {
             let mut energy_inputs = vec![vars.energy];
             for p in &vars.points {
                 energy_inputs.extend(run(p.power_pos, 2 * m));
+                if file.joule_loss > 0.0 {
+                    energy_inputs.extend(run(p.tau, m));
+                }
             }
-            let energy = DomainEnergy { intervals: domain.intervals, motors: motors.clone(), rule: file.cost_integral };
+            let energy = DomainEnergy {
+                intervals: domain.intervals,
+                motors: motors.clone(),
+                rule: file.cost_integral,
+                joule: file.joule_loss,
+            };
             b.equal("domain energy", &energy, energy_inputs, vec![]);
             inputs.push(vars.energy);
         }

@@ -1,5 +1,6 @@
 //! The cost of transport and the slack rows that make `|tau v|` exact:
-//! `tau_k v_k = p_k - n_k` with `p, n >= 0`, integrand `p_k + n_k`.
+//! `tau_k v_k = p_k - n_k` with `p, n >= 0`, integrand `p_k + n_k` (plus `k tau_k^2` per motor
+//! when the problem charges the motors' resistive losses).
 
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
@@ -47,9 +48,10 @@ pub fn cost_weight(rule: CostIntegral, k: usize, intervals: usize) -> f64 {
     }
 }
 
-/// A domain's energy sum `E = sum_k w_k sum_j motors_j (p_j + n_j)` as a linear row
-/// `E - sum ... = 0`, so that the objective couples only `T`, `E` and `x` (a dense coupling of
-/// every slack with `T` would fill Ipopt's factorization). Inputs `[E, then for every point: p (m), n (m)]`.
+/// A domain's energy sum `E = sum_k w_k sum_j motors_j (p_j + n_j + joule tau_j^2)` as a row
+/// `E - sum ... = 0` (linear unless `joule > 0`), so that the objective couples only `T`, `E` and
+/// `x` (a dense coupling of every slack with `T` would fill Ipopt's factorization). Inputs
+/// `[E, then for every point: p (m), n (m), and tau (m) if joule > 0]`.
 pub struct DomainEnergy {
     /// Intervals of the domain.
     pub intervals: usize,
@@ -57,22 +59,38 @@ pub struct DomainEnergy {
     pub motors: Vec<f64>,
     /// The integration rule.
     pub rule: CostIntegral,
+    /// Resistive loss coefficient `k` of every motor, W/(N m)^2 (0: no torque inputs).
+    pub joule: f64,
+}
+
+impl DomainEnergy {
+    /// Inputs per point: the power parts, and the torques when losses are charged.
+    fn per_point(&self) -> usize {
+        self.motors.len() * if self.joule > 0.0 { 3 } else { 2 }
+    }
 }
 
 impl BlockFunction for DomainEnergy {
     fn key(&self) -> String {
-        format!("domain_energy(N={}, motors={:?}, rule={:?})", self.intervals, self.motors, self.rule)
+        format!(
+            "domain_energy(N={}, motors={:?}, rule={:?}, joule={})",
+            self.intervals, self.motors, self.rule, self.joule
+        )
     }
     fn num_inputs(&self) -> usize {
-        1 + (2 * self.intervals + 1) * 2 * self.motors.len()
+        1 + (2 * self.intervals + 1) * self.per_point()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let m = self.motors.len();
         let mut sum = T::zero();
         for k in 0..=2 * self.intervals {
-            let base = 1 + 2 * m * k;
+            let base = 1 + self.per_point() * k;
             for j in 0..m {
-                sum += (x[base + j] + x[base + m + j]) * (self.motors[j] * cost_weight(self.rule, k, self.intervals));
+                let mut integrand = x[base + j] + x[base + m + j];
+                if self.joule > 0.0 {
+                    integrand += x[base + 2 * m + j] * x[base + 2 * m + j] * self.joule;
+                }
+                sum += integrand * (self.motors[j] * cost_weight(self.rule, k, self.intervals));
             }
         }
         out.push(x[0] - sum);

@@ -70,11 +70,15 @@ pub struct HeldJointTorque {
 pub struct CostOfTransport {
     /// The solution summary's value (the NLP's objective).
     pub summary: f64,
-    /// `(W_0 + sum |tau v| dt) / (m g d)` over all motors (`W_0` the problem's
-    /// `cost_constant_per_domain` times the domains), Simpson's rule on each interval.
+    /// `(W_0 + sum (|tau v| + k tau^2) dt) / (m g d)` over all motors (`W_0` the problem's
+    /// `cost_constant_per_domain` times the domains, `k` its `joule_loss`), Simpson's rule on
+    /// each interval.
     pub simpson: f64,
     /// The same by the trapezoid rule over all points.
     pub trapezoid: f64,
+    /// The part of `simpson` that is resistive loss, `sum k tau^2 dt / (m g d)` (0 unless the
+    /// problem charges it): `simpson - resistive` is the mechanical cost of transport.
+    pub resistive: f64,
 }
 
 /// How far a forward simulation of a domain drifts from the solution.
@@ -152,6 +156,14 @@ impl fmt::Display for VerifyReport {
             "cost of transport: summary {:.6}, Simpson {:.6}, trapezoid {:.6}",
             c.summary, c.simpson, c.trapezoid
         )?;
+        if c.resistive > 0.0 {
+            writeln!(
+                f,
+                "  of which resistive losses {:.6} (joule_loss), mechanical |tau v| {:.6}",
+                c.resistive,
+                c.simpson - c.resistive
+            )?;
+        }
         writeln!(f, "forward simulation (RK4, {STEPS_PER_POINT} steps per point, torques quadratic per interval):")?;
         for d in &self.simulation {
             writeln!(
