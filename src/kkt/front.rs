@@ -350,26 +350,24 @@ impl Front<'_> {
         }
         let first = pivots.len() - p;
         // W = L21 D, from L21 and the inverted pivots (D = inverse of the stored block).
+        // Written column after column, so nothing is zeroed first.
         w.clear();
-        w.resize(mc * p, 0.0);
+        w.reserve(mc * p);
         let mut t = 0;
         while t < p {
+            let column = |j: usize| &self.a[(start + j) * m + end..(start + j + 1) * m];
             match pivots[first + t] {
                 Pivot::One(inv) => {
                     let d = if inv == 0.0 { 0.0 } else { 1.0 / inv };
-                    for i in 0..mc {
-                        w[t * mc + i] = self.a[(start + t) * m + end + i] * d;
-                    }
+                    w.extend(column(t).iter().map(|x| x * d));
                     t += 1;
                 }
                 Pivot::Two { p: ip, q: iq, r: ir } => {
                     let det = ip * ir - iq * iq;
                     let (a, b, c) = (ir / det, -iq / det, ip / det);
-                    for i in 0..mc {
-                        let (x, y) = (self.a[(start + t) * m + end + i], self.a[(start + t + 1) * m + end + i]);
-                        w[t * mc + i] = x * a + y * b;
-                        w[(t + 1) * mc + i] = x * b + y * c;
-                    }
+                    let (first_column, second_column) = (column(t), column(t + 1));
+                    w.extend(first_column.iter().zip(second_column).map(|(x, y)| x * a + y * b));
+                    w.extend(first_column.iter().zip(second_column).map(|(x, y)| x * b + y * c));
                     t += 2;
                 }
             }

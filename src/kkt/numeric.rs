@@ -91,14 +91,19 @@ pub struct NumericLdl {
 }
 
 /// A contribution block waiting for its parent: where its variables (delayed ones first) start
-/// in the stack of block variables, how many there are, and where its lower triangle
-/// (column-major, square) starts in the stack of block values.
+/// in the stack of block variables, how many there are, and where its lower triangle (packed by
+/// columns, [`packed_len`] entries) starts in the stack of block values.
 #[derive(Debug, Clone, Copy)]
 struct Contribution {
     vars: usize,
     len: usize,
     delayed: usize,
     offset: usize,
+}
+
+/// Entries of the packed lower triangle of a block of order `n`.
+fn packed_len(n: usize) -> usize {
+    n * (n + 1) / 2
 }
 
 /// A contribution block with its own variables and values, handed from one thread to another.
@@ -196,12 +201,15 @@ impl FrontWorker {
             stack.get(children.start).map_or((stack_vars.len(), stack_values.len()), |cb| (cb.vars, cb.offset));
         for cb in stack.drain(children) {
             let mc = cb.len;
-            let block = &stack_values[cb.offset..cb.offset + mc * mc];
+            let block = &stack_values[cb.offset..cb.offset + packed_len(mc)];
             map.clear();
             map.extend(stack_vars[cb.vars..cb.vars + mc].iter().map(|&g| pos[g]));
+            let mut column = block;
             for jb in 0..mc {
+                let (this, rest) = column.split_at(mc - jb);
+                column = rest;
                 let col = &mut a[map[jb] * m..(map[jb] + 1) * m];
-                for (&target, &v) in map[jb..].iter().zip(&block[jb * mc + jb..(jb + 1) * mc]) {
+                for (&target, &v) in map[jb..].iter().zip(this) {
                     col[target] += v;
                 }
             }
@@ -228,10 +236,9 @@ impl FrontWorker {
             let mc = m - p;
             let a = &part.l[first_l..first_l + m * m];
             let offset = stack_values.len();
-            stack_values.resize(offset + mc * mc, 0.0);
+            stack_values.reserve(packed_len(mc));
             for j in 0..mc {
-                stack_values[offset + j * mc + j..offset + (j + 1) * mc]
-                    .copy_from_slice(&a[(p + j) * m + p + j..(p + j + 1) * m]);
+                stack_values.extend_from_slice(&a[(p + j) * m + p + j..(p + j + 1) * m]);
             }
             stack.push(Contribution { vars: stack_vars.len(), len: mc, delayed: nfs - p, offset });
             stack_vars.extend_from_slice(&vars[p..]);
