@@ -321,7 +321,13 @@ mod tests {
     #[test]
     fn the_shipped_tables_read_and_write_back_byte_for_byte() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        for table in ["results/paper", "results/authors/like_code", "results/authors/like_exact", "results/bounds3d"] {
+        for table in [
+            "results/paper",
+            "results/authors/like_code",
+            "results/authors/like_exact",
+            "results/bounds3d",
+            "results/gaits3d_coarse",
+        ] {
             let file = root.join(table).join("library.csv");
             let rows = LibraryRow::read_csv(&file).unwrap();
             assert!(rows.len() > 10, "{table}: {} rows", rows.len());
