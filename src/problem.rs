@@ -118,9 +118,11 @@ pub struct ProblemFile {
     #[serde(default, skip_serializing_if = "is_default")]
     pub cost_constant_per_domain: f64,
     /// Optional: the motors' resistive (Joule) loss coefficient `k`, W/(N m)^2 (default 0: the
-    /// paper's cost, `|tau v|` alone). With `k > 0` every motor adds `k tau^2` to the integrand,
-    /// the copper loss `R (tau / (K_t G))^2` of a motor of winding resistance `R`, torque
-    /// constant `K_t` and gear ratio `G`: torque held without motion is then paid for.
+    /// paper's cost, `|tau v|` alone). With `k > 0` every motor a torque variable drives adds
+    /// `k tau^2` to the integrand, the copper loss `R (tau / (K_t G))^2` of a motor of winding
+    /// resistance `R`, torque constant `K_t` and gear ratio `G`: torque held without motion is
+    /// then paid for. Joints the coordinates hold (the hips in sagittal coordinates) have no
+    /// torque variable and are not charged.
     #[serde(default, skip_serializing_if = "is_default")]
     pub joule_loss: f64,
     /// Optional: equality rows (all, or those of `relaxed_families`) are met within +-this

@@ -808,21 +808,20 @@ impl<'a> Verifier<'a> {
         let loss = |p: &PointSolution| -> f64 {
             motors.iter().enumerate().map(|(j, &n)| n as f64 * joule * p.tau[j] * p.tau[j]).sum()
         };
-        let power = |p: &PointSolution| -> f64 {
-            let mechanical: f64 =
-                coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum();
-            mechanical + loss(p)
+        let mechanical = |p: &PointSolution| -> f64 {
+            coords.iter().zip(&motors).enumerate().map(|(j, (&c, &n))| n as f64 * (p.tau[j] * p.rd[c]).abs()).sum()
+        };
+        // Simpson's rule over the intervals of one domain's points (knot, midpoint, knot, ...).
+        let simpson_of = |v: &[f64], h: f64| -> f64 {
+            v.windows(3).step_by(2).map(|w| h / 6.0 * (w[0] + 4.0 * w[1] + w[2])).sum::<f64>()
         };
         let (mut simpson, mut trapezoid, mut left, mut resistive) = (0.0, 0.0, 0.0, 0.0);
         for ds in &self.solution.domains {
-            let e: Vec<f64> = ds.points.iter().map(power).collect();
             let l: Vec<f64> = ds.points.iter().map(loss).collect();
-            let intervals = (e.len() - 1) / 2;
-            let h = ds.duration / intervals as f64;
-            for i in 0..intervals {
-                simpson += h / 6.0 * (e[2 * i] + 4.0 * e[2 * i + 1] + e[2 * i + 2]);
-                resistive += h / 6.0 * (l[2 * i] + 4.0 * l[2 * i + 1] + l[2 * i + 2]);
-            }
+            let e: Vec<f64> = ds.points.iter().zip(&l).map(|(p, l)| mechanical(p) + l).collect();
+            let h = ds.duration / ((e.len() - 1) / 2) as f64;
+            simpson += simpson_of(&e, h);
+            resistive += simpson_of(&l, h);
             trapezoid += e.windows(2).map(|w| h / 4.0 * (w[0] + w[1])).sum::<f64>();
             left += h / 2.0 * e[..e.len() - 1].iter().sum::<f64>();
         }

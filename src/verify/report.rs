@@ -77,7 +77,7 @@ pub struct CostOfTransport {
     /// The same by the trapezoid rule over all points.
     pub trapezoid: f64,
     /// The part of `simpson` that is resistive loss, `sum k tau^2 dt / (m g d)` (0 unless the
-    /// problem charges it): `simpson - resistive` is the mechanical cost of transport.
+    /// problem charges it); `simpson - resistive` is the rest (`|tau v|` and `W_0`).
     pub resistive: f64,
 }
 
@@ -159,7 +159,7 @@ impl fmt::Display for VerifyReport {
         if c.resistive > 0.0 {
             writeln!(
                 f,
-                "  of which resistive losses {:.6} (joule_loss), mechanical |tau v| {:.6}",
+                "  of which resistive losses {:.6} (joule_loss), the rest (|tau v| and constant work) {:.6}",
                 c.resistive,
                 c.simpson - c.resistive
             )?;
