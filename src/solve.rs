@@ -111,6 +111,10 @@ pub struct SolveOptions {
     /// the iterate is returned marked [`Stop::Interrupted`]. Nothing is installed globally: the
     /// caller decides what sets it.
     pub cancel: Option<Arc<AtomicBool>>,
+    /// Factorise the KKT systems on the solving thread alone instead of two (gaitopt's solver;
+    /// the same factors): for callers that keep every core busy with solves of their own, like
+    /// a study's workers. The evaluations use rayon's pool (`RAYON_NUM_THREADS`).
+    pub single_threaded_kkt: bool,
 }
 
 /// The transcription and start point of a problem, ready for Ipopt.
@@ -274,10 +278,12 @@ pub fn solve_prepared(
     // The small barrier of a warm start only suits a start with multipliers (the same nodes);
     // a resampled start has none and begins like a cold one, from a better point.
     let warm = transcription.start_multipliers.is_some();
-    let mut solver = Solver::new().linear_solver(match problem.file().linear_solver {
-        LinearSolverSpec::Mumps => LinearSolver::Mumps,
-        LinearSolverSpec::Faer => LinearSolver::Faer,
-    });
+    let mut solver = Solver::new()
+        .linear_solver(match problem.file().linear_solver {
+            LinearSolverSpec::Mumps => LinearSolver::Mumps,
+            LinearSolverSpec::Faer => LinearSolver::Faer,
+        })
+        .single_threaded_kkt(options.single_threaded_kkt);
     if !warm {
         // The warm-start block is checked even by a start that does not use it, so that a bad
         // entry is reported by the file's first solve rather than by a later warm start.

@@ -31,10 +31,10 @@ impl LinearSolver {
 pub(super) struct Registration;
 
 impl Registration {
-    /// Registers the solver for an NLP with `constraints` constraints; the Ipopt lock must be
-    /// held for the registration's lifetime.
-    pub(super) fn new(_lock: &LockToken<'_>, constraints: usize) -> Self {
-        ma27::begin_sessions(constraints);
+    /// Registers the solver for an NLP with `constraints` constraints, factorising on one thread
+    /// or two; the Ipopt lock must be held for the registration's lifetime.
+    pub(super) fn new(_lock: &LockToken<'_>, constraints: usize, parallel: bool) -> Self {
+        ma27::begin_sessions(constraints, parallel);
         // SAFETY: the four functions have MA27's signatures (checked by the compiler against
         // HSLLoader.h's types); the lock serialises every use of Ipopt.
         unsafe { sys::LSL_setMA27(Some(ma27::ma27ad), Some(ma27::ma27bd), Some(ma27::ma27cd), Some(ma27::ma27id)) };

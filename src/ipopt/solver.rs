@@ -177,6 +177,7 @@ pub struct Solver<'a> {
     options: Vec<(String, OptionValue)>,
     on_iteration: Option<Box<IterationCallback<'a>>>,
     linear_solver: LinearSolver,
+    single_threaded_kkt: bool,
     central_target: Option<(f64, f64)>,
 }
 
@@ -208,6 +209,14 @@ impl<'a> Solver<'a> {
     /// wins over it.
     pub fn linear_solver(mut self, solver: LinearSolver) -> Self {
         self.linear_solver = solver;
+        self
+    }
+
+    /// Whether gaitopt's KKT solver factorises on the solving thread alone instead of two
+    /// (default: two). The factors are the same; one thread suits a caller that keeps every core
+    /// busy with solves of its own. MUMPS ignores it.
+    pub fn single_threaded_kkt(mut self, single: bool) -> Self {
+        self.single_threaded_kkt = single;
         self
     }
 
@@ -289,7 +298,7 @@ impl<'a> Solver<'a> {
             }
         }
 
-        let registration = (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock, m));
+        let registration = (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock, m, !self.single_threaded_kkt));
         let start = Instant::now();
         let mut state = CallbackState {
             nlp,

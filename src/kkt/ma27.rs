@@ -28,7 +28,7 @@
 use std::ffi::c_int;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
 
 use super::{FactorOptions, NumericLdl, Pairing, SymbolicLdl};
@@ -60,16 +60,21 @@ static CAPTURED: AtomicUsize = AtomicUsize::new(0);
 /// hands over, the ones the ordering pairs (the adapter is registered only by a solve, which
 /// sets it first).
 static CONSTRAINT_ROWS: AtomicUsize = AtomicUsize::new(0);
+/// Whether the solve's factorisations use a second thread ([`FactorOptions::parallel`]).
+static PARALLEL: AtomicBool = AtomicBool::new(true);
 
-/// Tells the coming sessions how many constraints the NLP has (the wrapper, before a solve).
-pub(crate) fn begin_sessions(constraints: usize) {
+/// Tells the coming sessions how many constraints the NLP has and whether they may factorise on
+/// a second thread (the wrapper, before a solve).
+pub(crate) fn begin_sessions(constraints: usize, parallel: bool) {
     CONSTRAINT_ROWS.store(constraints, Ordering::SeqCst);
+    PARALLEL.store(parallel, Ordering::SeqCst);
 }
 
 /// Drops every session (their factors); called by the wrapper after each solve.
 pub(crate) fn end_sessions() {
     SESSIONS.lock().unwrap_or_else(PoisonError::into_inner).clear();
     CONSTRAINT_ROWS.store(0, Ordering::SeqCst);
+    PARALLEL.store(true, Ordering::SeqCst);
 }
 
 fn sessions() -> std::sync::MutexGuard<'static, Vec<Session>> {
@@ -209,7 +214,8 @@ pub(crate) unsafe extern "C" fn ma27bd(
         }
         session.refine_steps = REFINE_STEPS[usize::from(raised)];
         let symbolic = session.symbolic.as_ref().ok_or((INTERNAL_ERROR, 0))?;
-        let options = FactorOptions { pivot_threshold: pivtol, ..Default::default() };
+        let parallel = PARALLEL.load(Ordering::SeqCst);
+        let options = FactorOptions { pivot_threshold: pivtol, parallel, ..Default::default() };
         // The previous factors' storage is reused (their values are no longer needed).
         let numeric = symbolic.refactor(values, options, session.numeric.take().unwrap_or_default());
         let outcome = (numeric.is_singular(), numeric.rank(), numeric.inertia().negative);

@@ -16,11 +16,14 @@ pub struct FactorOptions {
     /// A pivot at most this counts as zero; the matrix is equilibrated first (every row's
     /// largest entry near 1), so this is relative to the entries' scale.
     pub zero_pivot: f64,
+    /// Whether the independent subtrees are factorised on a second thread (the factors are the
+    /// same either way; one thread suits a caller that keeps every core busy already).
+    pub parallel: bool,
 }
 
 impl Default for FactorOptions {
     fn default() -> Self {
-        FactorOptions { pivot_threshold: 1e-8, zero_pivot: 1e-13 }
+        FactorOptions { pivot_threshold: 1e-8, zero_pivot: 1e-13, parallel: true }
     }
 }
 
@@ -312,7 +315,8 @@ impl SymbolicLdl {
             |id| FrontWorker::new(id, self.n, parts.next().unwrap_or_default(), buffers.next().unwrap_or_default());
         let mut main = worker(0);
         let mut workers = Vec::with_capacity(2);
-        // The independent subtrees of the schedule are factorised by two threads, each subtree's
+        // The independent subtrees of the schedule are factorised by two threads (or one after the
+        // other, which computes the same), each subtree's
         // contribution block kept for the rest of the tree, which the first thread factorises
         // after its subtrees and which meets each block when it reaches the subtree's root
         // (where the sequential order has it).
@@ -332,11 +336,15 @@ impl SymbolicLdl {
             let mut second = worker(1);
             // A thread of its own for the second bin (rayon's pool would keep spinning on the
             // other core while Ipopt carries on alone).
-            let (first_found, second_found) = std::thread::scope(|scope| {
-                let handle = scope.spawn(|| bin(&mut second, 1));
-                let first = bin(&mut main, 0);
-                (first, handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
-            });
+            let (first_found, second_found) = if options.parallel {
+                std::thread::scope(|scope| {
+                    let handle = scope.spawn(|| bin(&mut second, 1));
+                    let first = bin(&mut main, 0);
+                    (first, handle.join().unwrap_or_else(|panic| std::panic::resume_unwind(panic)))
+                })
+            } else {
+                (bin(&mut main, 0), bin(&mut second, 1))
+            };
             for (t, block) in first_found.into_iter().chain(second_found) {
                 blocks[t] = block;
             }

@@ -82,8 +82,8 @@ pub enum Event<'a> {
     Finished(&'a StartRecord, &'a Progress),
 }
 
-/// The job of a ready start.
-fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f64) {
+/// The job of a ready start, on one thread or on as many as a solve uses.
+fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>, single_threaded: bool) -> (Job, f64) {
     let gait = &study.gaits[id.gait];
     let speed = study.speeds[id.speed];
     let (option_set, budget, guess, from) = match id.kind {
@@ -143,6 +143,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>) -> (Job, f6
             .refine_unverified
             .then(|| dir.join(Names::refined_problem(&gait.folder, speed, id.kind))),
         record: dir.join(Names::record(&gait.folder, speed, id.kind)),
+        single_threaded,
         template,
     };
     (job, 2.0 * study.file.budget.hang_guard_seconds + 60.0)
@@ -211,6 +212,7 @@ pub fn run(
     let resumed = state.resumed;
     observe(Event::Begin(&state));
     let mut gaits_last: Vec<Option<f64>> = vec![None; study.gaits.len()];
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     loop {
         let mut ready: Vec<(StartId, Option<String>)> = readiness
             .iter()
@@ -222,8 +224,12 @@ pub fn run(
             .collect();
         // Highest priority first; ties in plan order.
         ready.sort_by_key(|(id, _)| (std::cmp::Reverse(order[id].0), order[id].1));
-        for (id, source) in ready.into_iter().take(options.jobs.saturating_sub(running.len())) {
-            let (job, deadline) = job(study, dir, id, source.as_deref());
+        let starting: Vec<_> = ready.into_iter().take(options.jobs.saturating_sub(running.len())).collect();
+        // Workers that fill the cores between them run on one thread each (the second thread of a
+        // factorisation would only take a core from another worker); one alone uses two.
+        let single_threaded = running.len() + starting.len() >= cores;
+        for (id, source) in starting {
+            let (job, deadline) = job(study, dir, id, source.as_deref(), single_threaded);
             running.push((id, worker::spawn(&options.exe, job, deadline, &log)?));
         }
         if running.is_empty() {

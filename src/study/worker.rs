@@ -47,6 +47,8 @@ pub struct Job {
     pub refined_problem: Option<PathBuf>,
     /// Where the record goes.
     pub record: PathBuf,
+    /// One thread for the whole start (the study runs at least as many workers as cores).
+    pub single_threaded: bool,
     /// The record's fields known before the start runs (the rest are filled in).
     pub template: StartRecord,
 }
@@ -160,6 +162,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
         warm_start_point: WarmStartPoint::Optimum,
         ipopt_overrides: job.ipopt.clone(),
         time_limit: Some(job.time_limit),
+        single_threaded_kkt: job.single_threaded,
         ..SolveOptions::default()
     };
     let write = |attempt: &Attempt| {
@@ -266,15 +269,18 @@ pub struct Running {
     pub deadline: f64,
 }
 
-/// Starts `exe study-worker JOB` with OpenBLAS on one thread; its standard error goes to `log`.
+/// Starts `exe study-worker JOB` with OpenBLAS on one thread (and rayon too, for a single-threaded
+/// job); its standard error goes to `log`.
 pub fn spawn(exe: &std::path::Path, job: Job, deadline: f64, log: &std::path::Path) -> Result<Running, StudyError> {
     let io =
         |e: std::io::Error| StudyError::Io { file: exe.to_path_buf(), reason: format!("cannot start a worker: {e}") };
     let log_file = std::fs::OpenOptions::new().create(true).append(true).open(log).map_err(io)?;
-    let child = Command::new(exe)
-        .arg(WORKER_COMMAND)
-        .arg(serde_json::to_string(&job).expect("a job serializes"))
-        .env("OPENBLAS_NUM_THREADS", "1")
+    let mut command = Command::new(exe);
+    command.arg(WORKER_COMMAND).arg(serde_json::to_string(&job).expect("a job serializes")).env("OPENBLAS_NUM_THREADS", "1");
+    if job.single_threaded {
+        command.env("RAYON_NUM_THREADS", "1");
+    }
+    let child = command
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::from(log_file))
