@@ -31,6 +31,10 @@ use ledger::Names;
 use plan::{Plan, Readiness};
 use worker::{Job, Running};
 
+/// How often the scheduler looks for finished workers: short next to a start (0.1-3 s), so that
+/// a core seldom waits for the next one.
+const POLL_INTERVAL: Duration = Duration::from_millis(5);
+
 /// How to run a study.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -235,7 +239,7 @@ pub fn run(
         if running.is_empty() {
             break;
         }
-        std::thread::sleep(Duration::from_millis(40));
+        std::thread::sleep(POLL_INTERVAL);
         let mut k = 0;
         while k < running.len() {
             match running[k].1.poll()? {
