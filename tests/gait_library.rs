@@ -338,3 +338,15 @@ fn malformed_and_old_library_files_are_named_with_their_field() {
     assert!(error.contains("has no torques and forces"), "{error}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn a_library_read_back_holds_every_value_written() {
+    // Every float of the file parses to the value that was written (not one ulp off: a domain
+    // duration one ulp longer moves a domain boundary past a time that lies on it).
+    let library = &solved().library;
+    let dir = fresh_dir("exact-round-trip");
+    library.save(&dir.join("library.json")).unwrap();
+    let read = GaitLibrary::load(&dir.join("library.json")).unwrap();
+    assert!(read == *library, "the library read back differs from the one written");
+    std::fs::remove_dir_all(&dir).ok();
+}
