@@ -215,7 +215,7 @@ fn kkt_matrices_with_an_empty_or_regularised_constraint_block_have_the_reference
 }
 
 #[test]
-fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_inertia_and_solution() {
+fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_inertia_and_solution_and_one_thread_the_same() {
     let mut rng = StdRng::seed_from_u64(41);
     for case in 0..2 {
         let (stages, vars, cons) = (48, 12, 8);
@@ -228,6 +228,15 @@ fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_i
         let (inertia, residual) = check_solution(&a, &t, pairing, &mut rng);
         assert_eq!(inertia, expected, "case {case}");
         assert!(residual < 1e-14, "case {case}: backward error {residual:e}");
+        // One thread runs the two threads' subtrees one after the other: the same factors.
+        let b: Vec<f64> = (0..t.n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let factor_and_solve = |parallel| {
+            let numeric = symbolic.factor(&t.values, FactorOptions { parallel, ..Default::default() });
+            let mut x = b.clone();
+            numeric.solve_once(&symbolic, &mut x);
+            (numeric.inertia(), numeric.factor_entries(), numeric.delayed_pivots(), x)
+        };
+        assert_eq!(factor_and_solve(false), factor_and_solve(true), "case {case}");
     }
 }
 
@@ -375,25 +384,3 @@ fn a_refactorisation_in_reused_storage_equals_a_fresh_factorisation() {
     assert_eq!(fresh.inertia(), dense_inertia(&a, 1e-13));
 }
 
-#[test]
-fn a_factorisation_on_one_thread_equals_the_one_on_two() {
-    let mut rng = StdRng::seed_from_u64(89);
-    for case in 0..2 {
-        let (stages, vars, cons) = (48, 12, 8);
-        let a = chain_kkt(stages, vars, cons, &mut rng);
-        let t = Triplets::from_dense(&a, true, &mut rng);
-        let pairing = Pairing::Constraints { values: &t.values, rows: stages * cons };
-        let symbolic = SymbolicLdl::analyse(t.n, &t.rows, &t.cols, pairing).unwrap();
-        assert!(symbolic.parallel_subtrees() >= 2, "case {case}: {} subtrees", symbolic.parallel_subtrees());
-        let b: Vec<f64> = (0..t.n).map(|_| rng.random_range(-1.0..1.0)).collect();
-        let factor_and_solve = |parallel| {
-            let numeric = symbolic.factor(&t.values, FactorOptions { parallel, ..Default::default() });
-            let mut x = b.clone();
-            numeric.solve_once(&symbolic, &mut x);
-            (numeric.inertia(), numeric.factor_entries(), numeric.delayed_pivots(), x)
-        };
-        let (one, two) = (factor_and_solve(false), factor_and_solve(true));
-        assert_eq!(one, two, "case {case}");
-        assert_eq!(one.0, dense_inertia(&a, 1e-13), "case {case}");
-    }
-}
