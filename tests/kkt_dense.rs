@@ -215,7 +215,8 @@ fn kkt_matrices_with_an_empty_or_regularised_constraint_block_have_the_reference
 }
 
 #[test]
-fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_inertia_and_solution_and_one_thread_the_same() {
+fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_inertia_and_solution_and_one_thread_the_same(
+) {
     let mut rng = StdRng::seed_from_u64(41);
     for case in 0..2 {
         let (stages, vars, cons) = (48, 12, 8);
@@ -383,4 +384,3 @@ fn a_refactorisation_in_reused_storage_equals_a_fresh_factorisation() {
     }
     assert_eq!(fresh.inertia(), dense_inertia(&a, 1e-13));
 }
-

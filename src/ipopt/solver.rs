@@ -298,7 +298,8 @@ impl<'a> Solver<'a> {
             }
         }
 
-        let registration = (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock, m, !self.single_threaded_kkt));
+        let registration =
+            (self.linear_solver == LinearSolver::Faer).then(|| Registration::new(&lock, m, !self.single_threaded_kkt));
         let start = Instant::now();
         let mut state = CallbackState {
             nlp,

@@ -276,16 +276,15 @@ pub fn spawn(exe: &std::path::Path, job: Job, deadline: f64, log: &std::path::Pa
         |e: std::io::Error| StudyError::Io { file: exe.to_path_buf(), reason: format!("cannot start a worker: {e}") };
     let log_file = std::fs::OpenOptions::new().create(true).append(true).open(log).map_err(io)?;
     let mut command = Command::new(exe);
-    command.arg(WORKER_COMMAND).arg(serde_json::to_string(&job).expect("a job serializes")).env("OPENBLAS_NUM_THREADS", "1");
+    command
+        .arg(WORKER_COMMAND)
+        .arg(serde_json::to_string(&job).expect("a job serializes"))
+        .env("OPENBLAS_NUM_THREADS", "1");
     if job.single_threaded {
         command.env("RAYON_NUM_THREADS", "1");
     }
-    let child = command
-        .stdin(Stdio::piped())
-        .stdout(Stdio::null())
-        .stderr(Stdio::from(log_file))
-        .spawn()
-        .map_err(io)?;
+    let child =
+        command.stdin(Stdio::piped()).stdout(Stdio::null()).stderr(Stdio::from(log_file)).spawn().map_err(io)?;
     Ok(Running { child, job, started: Instant::now(), deadline })
 }
 
