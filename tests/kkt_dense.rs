@@ -215,8 +215,7 @@ fn kkt_matrices_with_an_empty_or_regularised_constraint_block_have_the_reference
 }
 
 #[test]
-fn a_collocation_shaped_kkt_matrix_factorised_on_two_threads_has_the_reference_inertia_and_solution_and_one_thread_the_same(
-) {
+fn a_collocation_shaped_kkt_matrix_on_two_threads_or_one_has_the_reference_inertia_and_solution() {
     let mut rng = StdRng::seed_from_u64(41);
     for case in 0..2 {
         let (stages, vars, cons) = (48, 12, 8);

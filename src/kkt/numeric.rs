@@ -316,10 +316,9 @@ impl SymbolicLdl {
         let mut main = worker(0);
         let mut workers = Vec::with_capacity(2);
         // The independent subtrees of the schedule are factorised by two threads (or one after the
-        // other, which computes the same), each subtree's
-        // contribution block kept for the rest of the tree, which the first thread factorises
-        // after its subtrees and which meets each block when it reaches the subtree's root
-        // (where the sequential order has it).
+        // other, which computes the same), each subtree's contribution block kept for the rest of
+        // the tree, which the first thread factorises after its subtrees and which meets each
+        // block when it reaches the subtree's root (where the sequential order has it).
         let mut blocks: Vec<Option<OwnedContribution>> = (0..schedule.root_of.len()).map(|_| None).collect();
         if !schedule.root_of.is_empty() {
             let bin = |worker: &mut FrontWorker, b: usize| {

@@ -47,7 +47,7 @@ pub struct Job {
     pub refined_problem: Option<PathBuf>,
     /// Where the record goes.
     pub record: PathBuf,
-    /// One thread for the whole start (the study runs at least as many workers as cores).
+    /// One thread for the whole start (the workers running when it starts fill the cores).
     pub single_threaded: bool,
     /// The record's fields known before the start runs (the rest are filled in).
     pub template: StartRecord,
