@@ -254,7 +254,49 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
         }
     }
     fill_power_slacks(robot, layout, transcription.cost_integral, &mut x);
+    fill_frost_variables(transcription, &mut x, params.friction);
     x
+}
+
+/// Sets the variables of FROST's row forms from the motion in `x`, where the problem has them:
+/// each domain's Bezier coefficients (from its first point's position and velocity and the
+/// least-squares fit of its accelerations, [`bezier::coefficients`]) and their period (the
+/// duration), its stance feet's anchors
+/// (where they are at its first point) and the impulses of a lift-off impact (the least-squares
+/// momentum balance, clipped into the friction cone of `mu`).
+pub fn fill_frost_variables(transcription: &Transcription, x: &mut [f64], mu: f64) {
+    let (robot, gait, layout) = (&transcription.robot, &transcription.gait, &transcription.layout);
+    for (d, vars) in layout.domains.iter().enumerate() {
+        let last = vars.points.len() - 1;
+        let phases: Vec<f64> = (0..=last).map(|k| k as f64 / last as f64).collect();
+        if let Some(start) = vars.coefficients {
+            for (j, joint) in robot.map.joints().iter().enumerate() {
+                let c = joint.coord;
+                let first = &vars.points[0];
+                let accelerations: Vec<f64> = vars.points.iter().map(|p| x[p.rdd + c]).collect();
+                let duration = x[vars.duration];
+                let (alpha, _) =
+                    bezier::coefficients(x[first.r + c], x[first.rd + c], duration, &phases, &accelerations);
+                let at = start + j * bezier::COEFFICIENTS;
+                x[at..at + bezier::COEFFICIENTS].copy_from_slice(&alpha);
+            }
+        }
+        if let Some(period) = vars.period {
+            x[period] = x[vars.duration];
+        }
+        let r = x[vars.points[0].r..vars.points[0].r + robot.dim()].to_vec();
+        for (&g, &anchor) in gait.domains[d].stance.iter().zip(&vars.anchors) {
+            let position = robot.group_position(&r, g);
+            for (k, &axis) in robot.force_axes.iter().enumerate() {
+                x[anchor + k] = if axis == crate::transcription::contact::VERTICAL { 0.0 } else { position[axis] };
+            }
+        }
+    }
+    for (e, event) in gait.events.iter().enumerate() {
+        if event.kind == EventKind::LiftOff && !layout.events[e].impulses.is_empty() {
+            fit_impulses(robot, gait, layout, e, x, mu);
+        }
+    }
 }
 
 /// Sets the power slacks of every point to the positive and negative parts of `tau rdot`, and

@@ -125,6 +125,23 @@ pub struct ProblemFile {
     /// torque variable and are not charged.
     #[serde(default, skip_serializing_if = "is_default")]
     pub joule_loss: f64,
+    /// Optional: how the virtual constraints are written (default `differences`; `coefficients`:
+    /// FROST's rows on the Bezier coefficients as variables).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub virtual_constraint_rows: VirtualConstraintRows,
+    /// Optional, with `coefficients` rows only: the gains `[k_p, k_d]` of the output dynamics
+    /// `d2y/dt2 + k_d dy/dt + k_p y = 0` imposed at every point (default `[0, 0]`; the authors'
+    /// FROST version `[100, 20]`, their `bounds.time.kp` and `kd`, measured on their libraries).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub virtual_constraint_gains: [f64; 2],
+    /// Optional: how a stance foot is held on the ground (default `acceleration`; `anchored`:
+    /// FROST's holonomic rows at a stance domain's first point).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub stance_rows: StanceRows,
+    /// Optional: the velocities across a lift-off (default `continuity`; `rigid_impact`: FROST's
+    /// impact of the feet that stay down).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub lift_off_map: LiftOffMap,
     /// Optional: equality rows (all, or those of `relaxed_families`) are met within +-this
     /// (default 0: exactly; the authors' code 1e-3).
     #[serde(default)]
@@ -178,6 +195,52 @@ pub enum LiftOffForce {
     Free,
 }
 
+/// How the Bezier virtual constraints enter the NLP.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VirtualConstraintRows {
+    /// Without the coefficients: the accelerations' 4th differences vanish over every run of five
+    /// points (the same trajectories, see `transcription::bezier::AccelerationDifference`); in
+    /// a stance that closes a loop through the ground some joints are left free.
+    #[default]
+    Differences,
+    /// FROST's: each domain's Bezier coefficients of every joint are variables, and so is the
+    /// polynomials' period `P` (FROST's phase parameter, the phase being `t / P`), with
+    /// `y = q - B(0)` and `dy/dt = qdot - B'(0) / P` at the first point and the output dynamics
+    /// `d2y/dt2 + k_d dy/dt + k_p y` (`virtual_constraint_gains`, with `d2y/dt2 = qddot -
+    /// B''(t / P) / P^2`) at every point, in rad, rad/s and rad/s^2 (the units in which
+    /// `equality_tolerance` relaxes them), and `T - P = 0` (family `phase period`, in s).
+    Coefficients,
+}
+
+/// How the feet of a stance domain are held on the ground.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StanceRows {
+    /// The feet do not accelerate at any point; they land at height 0 (the touch-down guard)
+    /// with no velocity (the impact's rows), and `stance_foot_boxes` bound them at every point.
+    #[default]
+    Acceleration,
+    /// FROST's holonomic constraints: at a stance domain's first point each stance foot is at its
+    /// anchor (a variable of the domain, at height 0, forward within the group's
+    /// `stance_foot_boxes`) and has no velocity (rows `stance anchor`, `stance foot velocity`);
+    /// no acceleration at every point; the impact's rows are the momentum balance alone.
+    Anchored,
+}
+
+/// What a lift-off does to the velocities.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LiftOffMap {
+    /// They are continuous: the lifting feet leave unloaded and nothing else changes.
+    #[default]
+    Continuity,
+    /// FROST's: into a domain with feet on the ground, a rigid impact of those feet (the
+    /// momentum balance of the impact map with their impulses as variables); into flight,
+    /// continuity.
+    RigidImpact,
+}
+
 fn is_default<T: Default + PartialEq>(value: &T) -> bool {
     *value == T::default()
 }
@@ -188,7 +251,8 @@ fn is_default<T: Default + PartialEq>(value: &T) -> bool {
 #[serde(deny_unknown_fields)]
 pub struct ClearanceWindowSpec {
     /// The domains it applies to: `flight` (every domain without stance), `single_stance`
-    /// (every domain with exactly one group in stance), or the name of one domain.
+    /// (every domain with some but not all contact groups in stance: one sagittal pair, or two
+    /// feet of four), or the name of one domain.
     pub domains: String,
     /// Minimum foot height, m.
     pub height: f64,
@@ -214,7 +278,8 @@ pub enum StanceCalfRule {
     /// To the calves of every group in stance, in every domain.
     #[default]
     EveryStance,
-    /// Only in domains with one group in stance (and there to its calves).
+    /// Only in single stances (domains with some but not all contact groups in stance), and
+    /// there to the calves of the groups in stance.
     SingleStance,
 }
 
@@ -284,11 +349,14 @@ fn default_true() -> bool {
 pub const CLEARANCE_DOMAIN_KINDS: [&str; 2] = ["flight", "single_stance"];
 
 /// The families of equality rows the transcription emits (the names `relaxed_families` may use).
-pub const EQUALITY_FAMILIES: [&str; 11] = [
+pub const EQUALITY_FAMILIES: [&str; 14] = [
     "dynamics",
     "stance foot acceleration",
+    "stance anchor",
+    "stance foot velocity",
     "mechanical power",
     "virtual constraint",
+    "phase period",
     "collocation",
     "continuity",
     "periodicity",
@@ -327,7 +395,7 @@ impl ProblemFile {
     pub fn stance_calf_applies(&self, gait: &Gait, d: usize) -> bool {
         match self.bounds.stance_calf_in {
             StanceCalfRule::EveryStance => true,
-            StanceCalfRule::SingleStance => gait.domains[d].stance.len() == 1,
+            StanceCalfRule::SingleStance => gait.domains[d].is_partial_stance(gait.groups.len()),
         }
     }
 
@@ -362,7 +430,7 @@ fn window_applies(w: &ClearanceWindowSpec, gait: &Gait, d: usize) -> bool {
     let domain = &gait.domains[d];
     match w.domains.as_str() {
         "flight" => domain.is_flight(),
-        "single_stance" => domain.stance.len() == 1,
+        "single_stance" => domain.is_partial_stance(gait.groups.len()),
         name => domain.name == name,
     }
 }
@@ -502,6 +570,10 @@ pub struct BoundsSpec {
     /// Optional, full coordinates only: trunk yaw, degrees (default unbounded).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub yaw_deg: Option<[f64; 2]>,
+    /// Optional, full coordinates only: the trunk's lateral position `y` at every point, m
+    /// (default: 0 at the stride's start only; FROST's set-up holds it at 0 everywhere).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lateral: Option<[f64; 2]>,
 }
 
 /// The landing foot's velocity window.
@@ -912,6 +984,21 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
             }
         }
     }
+    if file.virtual_constraint_gains != [0.0, 0.0] {
+        if file.virtual_constraint_rows != VirtualConstraintRows::Coefficients {
+            return Err((
+                "virtual_constraint_gains".into(),
+                "apply to `virtual_constraint_rows: \"coefficients\"` only (the differences have no output to feed back)"
+                    .into(),
+            ));
+        }
+        if !file.virtual_constraint_gains.iter().all(|g| g.is_finite() && *g >= 0.0) {
+            return Err((
+                "virtual_constraint_gains".into(),
+                format!("must be two non-negative gains [k_p, k_d], got {:?}", file.virtual_constraint_gains),
+            ));
+        }
+    }
     for (i, b) in file.stance_foot_boxes.iter().enumerate() {
         check_range(&format!("stance_foot_boxes[{i}].x"), b.x)?;
         if !file.contact_groups.iter().any(|g| g.name == b.group) {
@@ -991,7 +1078,12 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
 /// What each kind of coordinates asks of the contact groups, the frames and the bounds.
 fn check_coordinates(file: &ProblemFile) -> Result<(), FieldError> {
     let b = &file.bounds;
-    let full_only = [("bounds.hip_deg", b.hip_deg), ("bounds.roll_deg", b.roll_deg), ("bounds.yaw_deg", b.yaw_deg)];
+    let full_only = [
+        ("bounds.hip_deg", b.hip_deg),
+        ("bounds.roll_deg", b.roll_deg),
+        ("bounds.yaw_deg", b.yaw_deg),
+        ("bounds.lateral", b.lateral),
+    ];
     match file.coordinates {
         Coordinates::Sagittal => {
             if file.contact_groups.len() != 2 {
@@ -1006,7 +1098,7 @@ fn check_coordinates(file: &ProblemFile) -> Result<(), FieldError> {
             if let Some((field, _)) = full_only.iter().find(|(_, v)| v.is_some()) {
                 return Err((
                     field.to_string(),
-                    "applies to full coordinates only: sagittal ones hold the hips, roll and yaw at 0".into(),
+                    "applies to full coordinates only: sagittal ones hold the hips, the lateral position, roll and yaw at 0".into(),
                 ));
             }
         }
@@ -1029,15 +1121,10 @@ fn check_coordinates(file: &ProblemFile) -> Result<(), FieldError> {
                     check_range(field, range)?;
                 }
             }
-            if file.friction_frame != ContactFrame::World || file.touchdown_velocity.frame != ContactFrame::World {
-                let field = if file.friction_frame != ContactFrame::World {
-                    "friction_frame"
-                } else {
-                    "touchdown_velocity.frame"
-                };
+            if file.friction_frame == ContactFrame::Calf && file.friction_model == FrictionModel::Cone {
                 return Err((
-                    field.into(),
-                    "the calf frame is FROST's sagittal set-up; full coordinates bound world components".into(),
+                    "friction_frame".into(),
+                    "the calf frame takes the pyramid (FROST's): set `friction_model` to \"pyramid\"".into(),
                 ));
             }
         }

@@ -253,6 +253,13 @@ impl Robot {
         self.mean(group, |c| model::contact_acceleration(&self.model, &q, &v, &a, c))
     }
 
+    /// Mean over the group's feet of `d/dt (R_calf^T v)`, each foot's velocity in its calf's axes
+    /// differentiated in them ([`model::contact_body_acceleration`]).
+    pub fn group_body_acceleration<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], group: usize) -> [T; 3] {
+        let (q, v, a) = (self.map.position(r), self.map.velocity(rd), self.map.velocity(rdd));
+        self.mean(group, |c| model::contact_body_acceleration(&self.model, &q, &v, &a, c))
+    }
+
     /// Adds to `full` the full generalized force of a group force `f` (components along
     /// `force_axes`) shared equally by the group's feet, times `sign`: `sign J_mean^T f`.
     fn add_group_force<T: Scalar>(&self, q: &[T], group: usize, f: &[T], sign: f64, full: &mut [T]) {

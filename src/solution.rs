@@ -137,7 +137,7 @@ pub struct EventSolution {
     pub kind: String,
     /// Groups that land or lift.
     pub groups: Vec<String>,
-    /// Impulse of each post-impact stance group, N s (touch-downs only).
+    /// Impulse of each post-impact stance group, N s (touch-downs, and lift-offs under FROST's lift-off impact).
     pub impulses: Vec<Vec<f64>>,
 }
 
@@ -592,7 +592,12 @@ impl SolutionFile {
         }
         for (e, new) in layout.events.iter().enumerate() {
             let old = &self.events[(e + rotation) % n];
-            if old.impulses.len() != new.impulses.len() || old.impulses.iter().any(|i| i.len() != layout.force_dim) {
+            // A lift-off's impulses (FROST's lift-off impact) may be on one side only: they are
+            // dropped, or fitted by the caller.
+            let lift_off = self.events[(e + rotation) % n].kind == "lift_off";
+            let counts_differ = old.impulses.len() != new.impulses.len();
+            let one_side_only = lift_off && (old.impulses.is_empty() || new.impulses.is_empty());
+            if (counts_differ && !one_side_only) || old.impulses.iter().any(|i| i.len() != layout.force_dim) {
                 return Err(mismatch(format!(
                     "event {e} has {} impulses, the problem {} of {} components",
                     old.impulses.len(),

@@ -145,6 +145,7 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
             let (old, name) = start.load()?;
             let (mut x, raw) =
                 old.warm_start(&name, problem.gait(), &transcription.layout, options.warm_start_point)?;
+            let same_layout = raw.is_some();
             transcription.start_multipliers = raw
                 .filter(|r| r.lambda.len() == transcription.num_constraints())
                 .map(|r| (r.z_lower, r.z_upper, r.lambda));
@@ -153,6 +154,10 @@ pub fn prepare(problem: &Problem, options: &SolveOptions) -> Result<Transcriptio
             if transcription.start_multipliers.is_none() {
                 guess::fill_power_slacks(&transcription.robot, &transcription.layout, file.cost_integral, &mut x);
                 translate_to_pinned_start(&transcription, &mut x);
+            }
+            // A start resampled from another layout has none of FROST's variables yet.
+            if !same_layout {
+                guess::fill_frost_variables(&transcription, &mut x, file.friction_bound());
             }
             transcription.start = x;
         }
@@ -181,9 +186,15 @@ fn translate_to_pinned_start(transcription: &Transcription, x: &mut [f64]) {
         return;
     }
     let shift = lower - x[first];
+    let forward = transcription.robot.force_axes.iter().position(|&a| a == crate::transcription::contact::FORWARD);
     for domain in &transcription.layout.domains {
         for p in &domain.points {
             x[p.r + c] += shift;
+        }
+        for (&anchor, k) in domain.anchors.iter().zip(std::iter::repeat(forward)) {
+            if let Some(k) = k {
+                x[anchor + k] += shift;
+            }
         }
     }
 }

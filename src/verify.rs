@@ -279,7 +279,10 @@ impl<'a> Verifier<'a> {
             }
         }
         for (e, (es, ep)) in sol.events.iter().zip(&gait.events).enumerate() {
-            let want = if ep.kind == EventKind::TouchDown { gait.domains[ep.to].stance.len() } else { 0 };
+            // A lift-off carries impulses only under FROST's lift-off impact (then the velocity
+            // jump it makes is checked as a continuity failure).
+            let stance = gait.domains[ep.to].stance.len();
+            let want = if ep.kind == EventKind::TouchDown { stance } else { es.impulses.len().min(stance) };
             if es.impulses.len() != want || es.impulses.iter().any(|i| i.len() != axes) {
                 return Err(mismatch(
                     format!("events[{e}].impulses"),
@@ -462,9 +465,9 @@ impl<'a> Verifier<'a> {
 
     /// The size of the tangential part and the normal component of group `g`'s world force (or
     /// impulse) `f` (x, z, or x, y, z) that the friction model bounds: the world's, or with
-    /// `friction_frame: calf` those in the frame of the group's calf at full configuration `q`
-    /// (sagittal). A 3-D force's tangential size is its norm under the cone, its largest
-    /// component under the pyramid.
+    /// `friction_frame: calf` those in the frame of the group's calf at full configuration `q`.
+    /// A 3-D force's tangential size is its norm under the cone, its largest component under the
+    /// pyramid.
     fn friction_components(&self, q: &[f64], g: usize, f: &[f64]) -> [f64; 2] {
         match self.problem.file().friction_frame {
             ContactFrame::World if f.len() == SPATIAL_FORCE_AXES.len() => {
@@ -477,7 +480,11 @@ impl<'a> Verifier<'a> {
             ContactFrame::World => [f[0], f[1]],
             ContactFrame::Calf => {
                 let r = model::contact_body_rotation(&self.model, q, self.feet[g][0]);
-                [r[0][0] * f[0] + r[2][0] * f[1], r[0][2] * f[0] + r[2][2] * f[1]]
+                // The world force in full axes (a sagittal one has no y), then in the calf's.
+                let world = if f.len() == SPATIAL_FORCE_AXES.len() { [f[0], f[1], f[2]] } else { [f[0], 0.0, f[1]] };
+                let body: [f64; 3] = std::array::from_fn(|a| (0..3).map(|b| r[b][a] * world[b]).sum());
+                // Under the pyramid (the only model the calf frame takes in 3-D) the largest component.
+                [body[0].abs().max(body[1].abs()), body[2]]
             }
         }
     }

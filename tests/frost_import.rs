@@ -337,7 +337,7 @@ fn their_problem_violations(
     let dir = fresh_dir(name);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (library, urdf) = (data(library), data(urdf));
-    let their = root.join("problems/authors_code").join(problem);
+    let their = root.join("problems/authors_code/full").join(problem);
     let args = [
         library.to_str().unwrap(),
         "--gait",
@@ -358,7 +358,8 @@ fn their_problem_violations(
     rows.iter()
         .map(|row| {
             let label = &row["speed"];
-            let solution_path = dir.join(format!("{label}.solution.json"));
+            // Their solution in their problem's coordinates (FROST's 18), as the import measured it.
+            let solution_path = dir.join(format!("{label}.their_start.solution.json"));
             let solution = gaitopt::solution::SolutionFile::load(&solution_path).unwrap();
             let problem = gaitopt::problem::Problem::load(&dir.join(format!("{label}.their.problem.json"))).unwrap();
             let families = gaitopt::frost::import::violations_by_family(&problem, &solution, &solution_path).unwrap();
@@ -370,31 +371,27 @@ fn their_problem_violations(
         .collect()
 }
 
-/// What our implementation of the authors' problem cannot hold of their solutions, with the
-/// largest value measured on these libraries (PF, BE nominal, BG f10, B2 b10 at 0.5 to 3 m/s) and
-/// why: our sagittal reduction drops the hips' accelerations and the left-right differences
-/// (dynamics, N or N m; and since a pair is one point, one force and one velocity, the pyramid on
-/// the pair's force in one calf frame, N, and the landing window on the pair's mean velocity, m/s,
-/// are off where the left and right calves differ, by up to 4e-3 rad), our virtual constraints and stance feet are rows on accelerations where
-/// FROST's are on positions relaxed by 1e-3 (rad/s^2, m/s^2), FROST's lift-off is a rigid impact
-/// of the feet that stay (its velocity jump, rad/s, is our continuity row), its impact map is
-/// the full model's, and its boxes hold each foot's anchor, a parameter, where ours hold the foot,
-/// which their relaxed rows let drift from the anchor by up to 2 cm (m).
-const DEPARTURES: [(&str, f64); 8] = [
-    ("dynamics", 40.0),
-    ("friction", 0.5),
-    ("touch-down velocity", 0.05),
-    ("virtual constraint", 20.0),
-    ("stance foot acceleration", 3.0),
-    ("continuity", 1.0),
-    ("impact", 0.1),
-    ("stance foot box", 0.03),
+/// What our implementation of the authors' problem (FROST's 18 coordinates and row forms,
+/// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
+/// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
+/// beyond the relaxation. The three model-dependent equality families stay off at every speed by
+/// a floor (dynamics at least 6e-3 N or N m, stance-foot accelerations 1.7e-2 m/s^2, the exact
+/// impact map 1.9e-3 N s), while the virtual-constraint rows, which involve no model, hold at
+/// 84 % of the speeds and stay within 2.8e-2 rad/s^2 at the rest (their Ipopt's `tol` was 1e-2):
+/// a difference of model or row form not found yet. The PF and BE libraries come from a version
+/// of the code with world-frame landing windows and other clearance points (m/s, m).
+const DEPARTURES: [(&str, f64); 6] = [
+    ("dynamics", 0.1),
+    ("stance foot acceleration", 0.16),
+    ("impact", 4.5e-3),
+    ("virtual constraint", 0.037),
+    ("touch-down velocity", 0.017),
+    ("clearance window", 2e-3),
 ];
 
 #[test]
-fn imported_authors_solutions_meet_the_matching_authors_problem_but_for_the_reduced_dynamics() {
-    // Their relaxation is 1e-3 and their Ipopt stops with up to 1.3e-3 left (measured on PF's
-    // touch-down window): every other family of ours holds within 2e-3.
+fn imported_authors_solutions_meet_our_implementation_of_the_authors_problem() {
+    // Every other family holds within their Ipopt's 1e-5 beyond the relaxation.
     for (name, library, gait, urdf, problem, speeds) in [
         ("pf-their", "PF_GaitLibrary.mat", "PF", "a1Default.urdf", "pf_2ms.json", "0.5,2"),
         ("be-their", "BE_GaitLibrary.mat", "BE", "a1Default.urdf", "be_2ms.json", "1,3"),
@@ -402,9 +399,11 @@ fn imported_authors_solutions_meet_the_matching_authors_problem_but_for_the_redu
         ("b2-their", "GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf", "b2_2ms.json", "2,3"),
     ] {
         for (speed, families) in their_problem_violations(name, library, gait, urdf, problem, speeds) {
-            assert!(families.iter().any(|(f, _)| f == "friction") && families.len() > 8, "{families:?}");
+            for family in ["friction", "stance anchor", "stance foot velocity", "phase period", "collocation"] {
+                assert!(families.iter().any(|(f, _)| f == family), "{family} in {families:?}");
+            }
             for (family, value) in &families {
-                let limit = DEPARTURES.iter().find(|(f, _)| f == family).map_or(2e-3, |&(_, limit)| limit);
+                let limit = DEPARTURES.iter().find(|(f, _)| f == family).map_or(1e-5, |&(_, limit)| limit);
                 assert!(*value <= limit, "{gait} {speed} m/s: {family} {value:.3e} beyond {limit:.1e}");
             }
         }

@@ -1,6 +1,7 @@
 //! Kinematics of the A1: foot positions against hand-computed geometry, contact Jacobians
 //! against central finite differences of positions, `J v` against the Jacobian, and `J a + Jdot v`
-//! against finite differences of `J(q + eps v) v`.
+//! against finite differences of `J(q + eps v) v`, and the calf-frame acceleration against finite
+//! differences of the calf-frame velocity.
 
 mod model_common;
 
@@ -101,5 +102,41 @@ fn a_contact_bodys_rotation_is_the_chain_of_its_joints() {
     let expected = [[cz * cy, -sz, cz * sy], [sz * cy, cz, sz * sy], [-sy, 0.0, cy]];
     for (row, want) in rows.iter().zip(&expected) {
         assert!(max_diff(row, want) < 1e-12, "{rows:?}");
+    }
+}
+
+#[test]
+fn body_frame_acceleration_is_the_derivative_of_the_body_frame_velocity() {
+    // d/dt (R^T v) along q(t) = q + t v + t^2 a / 2 (so qdot = v + t a, qddot = a), by central
+    // differences in t: FROST's contact rows use the calf's axes.
+    let model = a1();
+    let mut rng = rng(17);
+    let eps = 1e-6;
+    let body_velocity = |q: &[f64], v: &[f64], c: usize| -> [f64; 3] {
+        let r = model::contact_body_rotation(&model, q, c);
+        let w = model::contact_velocity(&model, q, v, c);
+        std::array::from_fn(|i| (0..3).map(|k| r[k][i] * w[k]).sum())
+    };
+    for _ in 0..5 {
+        let q = random_q(&model, &mut rng);
+        let v = random_vec(model.nv(), 3.0, &mut rng);
+        let a = random_vec(model.nv(), 5.0, &mut rng);
+        let at = |t: f64| {
+            let q_t: Vec<f64> = (0..q.len()).map(|i| q[i] + t * v[i] + 0.5 * t * t * a[i]).collect();
+            let v_t: Vec<f64> = (0..v.len()).map(|i| v[i] + t * a[i]).collect();
+            (q_t, v_t)
+        };
+        for c in 0..model.ncontacts() {
+            let ((qp, vp), (qm, vm)) = (at(eps), at(-eps));
+            let (plus, minus) = (body_velocity(&qp, &vp, c), body_velocity(&qm, &vm, c));
+            let expected: Vec<f64> = (0..3).map(|i| (plus[i] - minus[i]) / (2.0 * eps)).collect();
+            let acc = model::contact_body_acceleration(&model, &q, &v, &a, c);
+            assert!(max_diff(&acc, &expected) < 1e-6, "contact {c}: {acc:?} vs {expected:?}");
+            // It is not the world acceleration in the calf's axes when the calf turns.
+            let world = model::contact_acceleration(&model, &q, &v, &a, c);
+            let r = model::contact_body_rotation(&model, &q, c);
+            let rotated: Vec<f64> = (0..3).map(|i| (0..3).map(|k| r[k][i] * world[k]).sum()).collect();
+            assert!(max_diff(&acc, &rotated) > 1e-3, "contact {c}");
+        }
     }
 }

@@ -140,8 +140,9 @@ fn names_given_twice_in_the_gait_data_are_errors() {
     assert!(message.contains("contact_groups[0].legs") && message.contains("`FR` twice"), "{message}");
 }
 
-/// What full (3-D) coordinates ask of a problem: one foot per contact group, world frames, and the
-/// hip, roll and yaw bounds only where the coordinates have them.
+/// What full (3-D) coordinates ask of a problem: one foot per contact group, the pyramid in the
+/// calf frame, FROST's row options well formed, and the hip, roll, yaw and lateral bounds only
+/// where the coordinates have them.
 #[test]
 fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
     let trot_edited = |edit: &dyn Fn(&mut serde_json::Value)| file_edited("trot_2ms.json", edit);
@@ -151,8 +152,20 @@ fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
         j["contact_groups"].as_array_mut().unwrap().remove(1);
     });
     assert!(message.contains("contact_groups[0].legs") && message.contains("one leg per contact group"), "{message}");
+    // The calf frame (FROST's) bounds its components by the pyramid only.
     let message = trot_edited(&|j| j["friction_frame"] = "calf".into());
-    assert!(message.contains("field `friction_frame`") && message.contains("world"), "{message}");
+    assert!(message.contains("field `friction_frame`") && message.contains("pyramid"), "{message}");
+    let message = trot_edited(&|j| j["virtual_constraint_gains"] = serde_json::json!([100, 20]));
+    assert!(message.contains("field `virtual_constraint_gains`") && message.contains("coefficients"), "{message}");
+    let message = trot_edited(&|j| {
+        j["virtual_constraint_rows"] = "coefficients".into();
+        j["virtual_constraint_gains"] = serde_json::json!([100, -20]);
+    });
+    assert!(message.contains("field `virtual_constraint_gains`") && message.contains("non-negative"), "{message}");
+    let message = trot_edited(&|j| j["stance_rows"] = "holonomic".into());
+    assert!(message.contains("stance_rows") && message.contains("anchored"), "{message}");
+    let message = trot_edited(&|j| j["bounds"]["lateral"] = serde_json::json!([0.1, -0.1]));
+    assert!(message.contains("bounds.lateral") && message.contains("lower <= upper"), "{message}");
     let message = trot_edited(&|j| j["bounds"]["roll_deg"] = serde_json::json!([5, -5]));
     assert!(message.contains("bounds.roll_deg") && message.contains("lower <= upper"), "{message}");
     let message = trot_edited(&|j| j["gait"]["domains"][0]["stance"] = serde_json::json!(["FR", "RL", "FR"]));
@@ -181,6 +194,8 @@ fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
     assert!(message.contains("gait.symmetry") && message.contains("full coordinates"), "{message}");
     let message = edited(|j| j["bounds"]["hip_deg"] = serde_json::json!([-10, 10]));
     assert!(message.contains("bounds.hip_deg") && message.contains("full coordinates only"), "{message}");
+    let message = edited(|j| j["bounds"]["lateral"] = serde_json::json!([0, 0]));
+    assert!(message.contains("bounds.lateral") && message.contains("full coordinates only"), "{message}");
     let message = edited(|j| j["coordinates"] = "spatial".into());
     assert!(message.contains("field `coordinates`") && message.contains("full"), "{message}");
 }

@@ -328,3 +328,36 @@ fn authors_problem_derivatives_match_finite_differences() {
     assert_eq!((simpson, left), (12.0, 12.0), "both integrate a constant exactly (in sixths of an interval)");
     assert_eq!(cost_weight(CostIntegral::LeftRiemann, 4, 2), 0.0, "the left sum leaves out the last point");
 }
+
+#[test]
+fn frosts_row_forms_derivatives_match_finite_differences() {
+    // The authors' B0 in FROST's 18 coordinates: Bezier coefficients, their period and the stance
+    // anchors as variables, output dynamics with gains, calf-frame foot rows, and a rigid impact
+    // at each lift-off into stance.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/full/b0_1ms.json");
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    for d in json["gait"]["domains"].as_array_mut().unwrap() {
+        d["intervals"] = 2.into();
+    }
+    json["clearance_windows"] = serde_json::json!([{"domains": "single_stance", "height": 0.03, "points": [1, 3]}]);
+    let problem = Problem::from_json(&json.to_string(), &path).unwrap();
+    check_problem("authors' B0 in FROST's row forms", &problem);
+
+    let t = prepare(&problem, &SolveOptions::default()).unwrap();
+    let families = t.assembler.families().to_vec();
+    for family in ["stance anchor", "stance foot velocity", "phase period", "virtual constraint", "impact"] {
+        assert!(families.iter().any(|f| f == family), "{family} rows are there: {families:?}");
+    }
+    // B0 lifts off twice into stance: both lift-offs carry impulses, as its touch-downs do.
+    let gait = problem.gait();
+    for (e, event) in gait.events.iter().enumerate() {
+        let impulses = t.layout.events[e].impulses.len();
+        assert_eq!(impulses, gait.domains[event.to].stance.len(), "event {e} ({:?})", event.kind);
+    }
+    // Every joint has its coefficients and every stance foot its anchor, in every domain.
+    for (d, vars) in t.layout.domains.iter().enumerate() {
+        assert!(vars.coefficients.is_some() && vars.period.is_some(), "domain {d}");
+        assert_eq!(vars.anchors.len(), gait.domains[d].stance.len(), "domain {d}");
+        assert_eq!(t.bezier_joints[d].len(), t.robot.num_joints(), "domain {d}");
+    }
+}

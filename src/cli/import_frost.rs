@@ -33,6 +33,10 @@ pub struct ImportFrostArgs {
     /// Skip the re-solves.
     #[arg(long)]
     pub no_resolve: bool,
+    /// Skip the re-solve of the authors' problem only (measure their solutions against it, and
+    /// re-solve the exact problem).
+    #[arg(long, conflicts_with = "no_resolve")]
+    pub no_resolve_their: bool,
     /// The design's name in the table (`nominal`, or the study variant its model matches, e.g.
     /// `f10`), written on every row of `import.csv` for the report.
     #[arg(long, default_value = "nominal")]
@@ -52,7 +56,8 @@ pub fn run(args: &ImportFrostArgs) -> anyhow::Result<()> {
         output: args.output.clone(),
         exact_problem: load(&args.exact_problem)?,
         their_problem: load(&args.their_problem)?,
-        resolve: !args.no_resolve,
+        resolve_exact: !args.no_resolve,
+        resolve_their: !args.no_resolve && !args.no_resolve_their,
         speeds: args.speeds.clone(),
     };
     println!(

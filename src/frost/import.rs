@@ -14,13 +14,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::library::{FrostGait, LibraryEntry, Stride, FEET, JOINTS, MOTORS};
-use crate::gait::EventKind;
 use crate::guess;
 use crate::model::{Model, BASE_DOF, GRAVITY};
 use crate::problem::{DomainSpec, ModelSource, Problem, ProblemError, ProblemFile};
 use crate::robot::Robot;
 use crate::solution::{RawSolution, SolutionError, SolutionFile, WarmStartPoint};
 use crate::solve::{self, SolveError, SolveOptions, WarmStart};
+use crate::transcription::bezier::COEFFICIENTS;
 use crate::transcription::Transcription;
 
 /// Why an import could not be made.
@@ -190,24 +190,34 @@ pub struct Imported {
     pub lateral: f64,
 }
 
-/// Imports one speed of a library: writes `<dir>/<speed>.problem.json` (their grid, `model`) and
-/// returns the solution, which the caller saves as `<dir>/<speed>.solution.json`; their objective
+/// The speed of a library entry as its files name it: two decimals.
+pub fn entry_speed(entry: &LibraryEntry) -> f64 {
+    (entry.velocity * 100.0).round() / 100.0
+}
+
+/// Imports one speed of a library into the problem `file` (on their grid and domains, at the
+/// entry's speed, on `model_path`; sagittal or full coordinates): writes it as
+/// `<dir>/<problem_name>` and returns the solution, which the caller saves; their objective
 /// counts `joules_per_phase` per phase (see [`their_objective`]). With `world_x` the stride stays
 /// where FROST put it in the world (where their stance-foot boxes hold it), else it starts at 0.
+/// Where the problem has FROST's row forms, their own Bezier coefficients, stance anchors and
+/// lift-off impulses are imported too (FROST's coefficients `atime` of joint `i` and order `c`
+/// at `i + 12 c`, their column-major `12 x 6` matrix).
+#[allow(clippy::too_many_arguments)]
 pub fn import_entry(
     gait: &FrostGait,
     entry: &LibraryEntry,
     library_file: &Path,
-    model_path: &Path,
+    file: &ProblemFile,
+    problem_name: &Path,
     dir: &Path,
     joules_per_phase: f64,
     world_x: bool,
 ) -> Result<Imported, ImportError> {
-    let speed = (entry.velocity * 100.0).round() / 100.0;
-    let label = speed_label(speed);
-    let problem_name = PathBuf::from(format!("{label}.problem.json"));
-    let file = problem_on_their_grid(gait, speed, model_path);
-    let problem = write_problem(&file, &dir.join(&problem_name))?;
+    let speed = entry_speed(entry);
+    let problem = write_problem(file, &dir.join(problem_name))?;
+    let model_path = &file.model.describe();
+    let model_path = Path::new(model_path);
     let model_error = |reason: String| ImportError::Model { file: model_path.to_path_buf(), reason };
     let robot = problem.robot().map_err(|e| model_error(e.to_string()))?;
     let order = coordinate_order(&robot.model).map_err(model_error)?;
@@ -222,9 +232,38 @@ pub fn import_entry(
     let shift = |fp: usize| if fp < gait.first { distance(stride) - x0 } else { -x0 };
     let mut x = vec![0.0; layout.len];
     let (mut asymmetry, mut lateral) = (0.0f64, 0.0f64);
+    // FROST's joint index of each of our joints' first motor.
+    let frost_joint: Vec<usize> = robot
+        .map
+        .joints()
+        .iter()
+        .map(|j| order[BASE_DOF..].iter().position(|&o| o == BASE_DOF + j.motors[0]).expect("every motor is FROST's"))
+        .collect();
+    let forward = robot.force_axes.iter().position(|&a| a == 0);
     for (d, vars) in layout.domains.iter().enumerate() {
         let (spec, phase) = (&gait.phases[phase_of(d)], &stride.phases[phase_of(d)]);
         x[vars.duration] = phase.duration();
+        if let Some(period) = vars.period {
+            x[period] = phase.ptime[0] - phase.ptime[1];
+        }
+        if let Some(start) = vars.coefficients {
+            for (j, &i) in frost_joint.iter().enumerate() {
+                for c in 0..COEFFICIENTS {
+                    x[start + j * COEFFICIENTS + c] = phase.atime[i + MOTORS * c];
+                }
+            }
+        }
+        for (&g, &anchor) in problem.gait().domains[d].stance.iter().zip(&vars.anchors) {
+            let held = group_sum(robot, &problem, g, &spec.stance, |f| {
+                spec.stance.iter().position(|&s| s == f).map(|i| phase.foot_positions[i])
+            })
+            .map_err(|reason| ImportError::Problem { file: problem.path().to_path_buf(), reason })?;
+            let legs = problem.gait().groups[g].legs.len() as f64;
+            for (k, value) in held.iter().enumerate() {
+                let shifted = if Some(k) == forward { value / legs + shift(phase_of(d)) } else { value / legs };
+                x[anchor + k] = shifted;
+            }
+        }
         for (k, p) in vars.points.iter().enumerate() {
             let q = full_coordinates(&order, &phase.x[k]);
             for (start, values) in [(p.r, &phase.x[k]), (p.rd, &phase.dx[k]), (p.rdd, &phase.ddx[k])] {
@@ -256,7 +295,7 @@ pub fn import_entry(
         }
     }
     for (e, event) in problem.gait().events.iter().enumerate() {
-        if event.kind != EventKind::TouchDown {
+        if layout.events[e].impulses.is_empty() {
             continue;
         }
         let jump = &stride.jumps[phase_of(e)];
@@ -278,7 +317,7 @@ pub fn import_entry(
     let status =
         format!("imported from {} {} (FROST CostValue {})", library_file.display(), entry.field, entry.cost_value);
     let mut solution = SolutionFile::from_vectors(
-        &problem_name,
+        problem_name,
         speed,
         robot,
         problem.gait(),
@@ -307,12 +346,13 @@ fn mean(values: impl Iterator<Item = f64>) -> f64 {
     sum / count as f64
 }
 
-/// The reduced coordinates of a full vector: x, z, pitch as they are, each pair's joints the
-/// mean of its legs'.
+/// The problem coordinates of a full vector: the trunk's that the problem has as they are (x, z,
+/// pitch in sagittal coordinates, all six in full ones), each joint the mean of its motors' (a
+/// sagittal pair's two legs, or the one motor).
 fn reduce(robot: &Robot, full: &[f64]) -> Vec<f64> {
     let map = &robot.map;
     let mut r = vec![0.0; map.dim()];
-    for (name, i) in [("x", 0), ("z", 2), ("pitch", 4)] {
+    for (name, i) in [("x", 0), ("y", 1), ("z", 2), ("yaw", 3), ("pitch", 4), ("roll", 5)] {
         if let Some(c) = map.index_of(name) {
             r[c] = full[i];
         }
@@ -413,6 +453,7 @@ pub fn resolve(problem: &Problem, start: &Path) -> Result<SolutionFile, ImportEr
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gait::EventKind;
 
     #[test]
     fn every_gaits_problem_on_their_grid_loads_with_their_domains() {

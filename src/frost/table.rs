@@ -24,8 +24,10 @@ pub struct ImportOptions {
     pub exact_problem: Option<Problem>,
     /// The authors' problem to measure each speed against and re-solve (speed and model replaced).
     pub their_problem: Option<Problem>,
-    /// Whether to re-solve (`exact_problem` and `their_problem`, where given).
-    pub resolve: bool,
+    /// Whether to re-solve `exact_problem`, where given.
+    pub resolve_exact: bool,
+    /// Whether to re-solve `their_problem`, where given.
+    pub resolve_their: bool,
     /// Only these speeds of the library, m/s (all when `None`).
     pub speeds: Option<Vec<f64>>,
 }
@@ -141,10 +143,15 @@ pub fn import_library(
     }
     let mut rows = Vec::new();
     for entry in entries {
-        let imported =
-            import::import_entry(&gait, entry, &library.file, &model, &options.output, joules_per_phase, world_x)?;
-        let speed = imported.solution.speed;
+        let speed = import::entry_speed(entry);
         let label = import::speed_label(speed);
+        let on_their_grid = import::problem_on_their_grid(&gait, speed, &model);
+        let problem_name = PathBuf::from(format!("{label}.problem.json"));
+        let import_into = |file: &crate::problem::ProblemFile, name: &Path| {
+            let dir = &options.output;
+            import::import_entry(&gait, entry, &library.file, file, name, dir, joules_per_phase, world_x)
+        };
+        let imported = import_into(&on_their_grid, &problem_name)?;
         let path = options.output.join(format!("{label}.solution.json"));
         imported.solution.save(&path).map_err(|e| file_error(&path, format!("cannot write: {e}")))?;
         let report = verify::verify_against(&imported.solution, &imported.problem, &Tolerances::default())
@@ -159,8 +166,8 @@ pub fn import_library(
         let retarget = |template: &Problem, kind: &str| {
             import::retarget(template, speed, &model, &options.output.join(format!("{label}.{kind}.problem.json")))
         };
-        let resolve = |problem: &Problem, kind: &str| -> Result<Resolved, TableError> {
-            let solved = import::resolve(problem, &path)?;
+        let resolve_from = |problem: &Problem, kind: &str, start: &Path| -> Result<Resolved, TableError> {
+            let solved = import::resolve(problem, start)?;
             let out = options.output.join(format!("{label}.{kind}.solution.json"));
             solved.save(&out).map_err(|e| file_error(&out, format!("cannot write: {e}")))?;
             Ok(Resolved {
@@ -185,13 +192,24 @@ pub fn import_library(
         };
         if let Some(template) = &options.their_problem {
             let problem = retarget(template, "their")?;
-            row.their_problem_families = import::violations_by_family(&problem, &imported.solution, &path)?;
-            if options.resolve {
-                row.resolved_their_problem = Some(resolve(&problem, "their")?);
+            // In other coordinates than our exact problem's (FROST's 18), their solution is
+            // imported once more, into their problem, and measured and re-solved from there.
+            let (start, start_path) = if problem.file().coordinates == on_their_grid.coordinates {
+                (imported.solution.clone(), path.clone())
+            } else {
+                let name = PathBuf::from(format!("{label}.their.problem.json"));
+                let theirs = import_into(problem.file(), &name)?.solution;
+                let start_path = options.output.join(format!("{label}.their_start.solution.json"));
+                theirs.save(&start_path).map_err(|e| file_error(&start_path, format!("cannot write: {e}")))?;
+                (theirs, start_path)
+            };
+            row.their_problem_families = import::violations_by_family(&problem, &start, &start_path)?;
+            if options.resolve_their {
+                row.resolved_their_problem = Some(resolve_from(&problem, "their", &start_path)?);
             }
         }
-        if let (Some(template), true) = (&options.exact_problem, options.resolve) {
-            row.resolved_exact = Some(resolve(&retarget(template, "exact")?, "exact")?);
+        if let (Some(template), true) = (&options.exact_problem, options.resolve_exact) {
+            row.resolved_exact = Some(resolve_from(&retarget(template, "exact")?, "exact", &path)?);
         }
         progress(&row);
         rows.push(row);

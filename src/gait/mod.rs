@@ -38,6 +38,12 @@ impl Domain {
         self.stance.is_empty()
     }
 
+    /// Whether some but not all of the gait's `groups` contact groups are in stance (a single
+    /// stance of a bounding gait: one group of two sagittal pairs, two feet of four).
+    pub fn is_partial_stance(&self, groups: usize) -> bool {
+        !self.stance.is_empty() && self.stance.len() < groups
+    }
+
     /// Whether a contact group is in stance in this domain.
     pub fn in_stance(&self, group: usize) -> bool {
         self.stance.contains(&group)

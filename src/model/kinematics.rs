@@ -155,6 +155,18 @@ pub fn contact_acceleration<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T],
     pose.rotate(add3(spatial_at_point, cross(vel.ang, point_vel)))
 }
 
+/// The time derivative of a contact point's velocity in the axes of its body (`d/dt (R^T v)`,
+/// the rows of the body Jacobian FROST's contact constraints use): the body-frame spatial
+/// acceleration at the point, `J_b a + Jdot_b v`.
+pub fn contact_body_acceleration<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], contact: usize) -> [T; 3] {
+    model.check_len("q", q);
+    model.check_len("v", v);
+    model.check_len("a", a);
+    let f = &model.frames[model.contacts[contact]];
+    let (_, _, acc) = chain_motion(model, q, v, Some(a), &f.chain);
+    add3(acc.lin, cross(acc.ang, const3(&f.pos)))
+}
+
 /// World poses and body-frame spatial velocities of all bodies, by joint index.
 pub(crate) fn poses_and_velocities<T: Scalar>(model: &Model, q: &[T], v: &[T]) -> (Vec<Pose<T>>, Vec<Spatial<T>>) {
     let mut poses: Vec<Pose<T>> = Vec::with_capacity(model.nq());

@@ -254,23 +254,19 @@ pub fn like_with_like(tables: &[ImportTable], study: &StudyResults) -> String {
             );
             if !departures.is_empty() {
                 out.push_str(
-                    " There their solution is not a point of our implementation of their problem (below), so \
-                     our re-solve starts from a point it must first make feasible, and may end above their cost; and their \
-                     cost turns on what the 1e-3 relaxation admits, which their rows (the full model, on positions) and \
-                     ours (reduced, on accelerations) measure differently (BENCHMARKS.md: relaxed to 3e-3 instead, the \
-                     same re-solves of B2 b10 cost 28-29 % less).",
+                    " There their solution is not quite a point of our implementation of their problem (below), so \
+                     our re-solve starts from a point it must first make feasible, and may end above their cost.",
                 );
             }
         }
         if !departures.is_empty() {
             let _ = write!(
                 out,
-                " Families of our implementation of their problem that their solutions break by more than {:.0e} \
-                 (their relaxation and what their Ipopt leaves): {}. The causes, measured in BENCHMARKS.md: our \
-                 sagittal reduction (the hips' accelerations and the left-right differences are dropped: the dynamics, \
-                 and the pyramid and the landing window on a pair's one force and velocity), rows on accelerations \
-                 where FROST's are on positions (virtual constraints, stance feet), FROST's impact map at lift-off \
-                 (continuity) and its full-model impacts, and boxes on the feet where FROST's hold their anchors.",
+                " Families of our implementation of their problem (FROST's 18 coordinates and row forms, \
+                 `problems/authors_code/full`) that their solutions break by more than {:.0e} (their relaxation and \
+                 what their Ipopt leaves): {}. The equations of motion, the stance feet's accelerations and the \
+                 exact impact map, the three that involve the model, stay off by a floor at every speed \
+                 (BENCHMARKS.md); the virtual-constraint rows, which do not, only where their solve stopped early.",
                 super::imports::FAMILY_TOLERANCE,
                 departures.join("; ")
             );

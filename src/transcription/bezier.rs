@@ -1,7 +1,8 @@
 //! Bezier virtual constraints: each joint follows a 5th-order Bezier polynomial in the domain's
 //! phase `s = (t - t0) / T`. The formulation imposes it at the acceleration level at every point
 //! and at the position and velocity level at the first point; [`AccelerationDifference`] writes
-//! the same set without the coefficients as variables.
+//! the same set without the coefficients as variables; [`OutputAtStart`] and
+//! [`OutputDynamics`] are FROST's rows, with them.
 
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
@@ -149,6 +150,55 @@ impl BlockFunction for AccelerationDifference {
     }
 }
 
+/// FROST's virtual constraint of one joint at its domain's first point, with the coefficients as
+/// variables: `q - B(0)` and `qdot - B'(0) / P`, where `P` is the polynomial's period (FROST's
+/// phase parameter: the phase is `t / P`, and `P` is the domain's duration within a tolerance).
+/// Inputs `[q, qdot, alpha (COEFFICIENTS), P]`.
+pub struct OutputAtStart;
+
+impl BlockFunction for OutputAtStart {
+    fn key(&self) -> String {
+        "bezier_output_at_start".into()
+    }
+    fn num_inputs(&self) -> usize {
+        COEFFICIENTS + 3
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let [value, first, _] = evaluate(&x[2..2 + COEFFICIENTS], T::zero());
+        out.push(x[0] - value);
+        out.push(x[1] - first / x[2 + COEFFICIENTS]);
+    }
+}
+
+/// FROST's virtual constraint of one joint at one point, with the coefficients as variables: the
+/// output dynamics `d2y/dt2 + k_d dy/dt + k_p y` at the point's time `t = s T` (`s` its place in
+/// the domain, `T` the duration, `P` the period, see [`OutputAtStart`]), with
+/// `y = q - B(t / P)`, `dy/dt = qdot - B'(t / P) / P`, `d2y/dt2 = qddot - B''(t / P) / P^2`.
+/// Inputs `[q, qdot, qddot, alpha (COEFFICIENTS), T, P]`.
+pub struct OutputDynamics {
+    /// The point's place in its domain, from 0 to 1.
+    pub phase: f64,
+    /// The gains `[k_p, k_d]` (FROST's `ep`; 0 and 0 impose `d2y/dt2 = 0`).
+    pub gains: [f64; 2],
+}
+
+impl BlockFunction for OutputDynamics {
+    fn key(&self) -> String {
+        format!("bezier_output_dynamics(s={:e}, gains={:?})", self.phase, self.gains)
+    }
+    fn num_inputs(&self) -> usize {
+        COEFFICIENTS + 5
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let (duration, period) = (x[3 + COEFFICIENTS], x[4 + COEFFICIENTS]);
+        let [value, first, second] = evaluate(&x[3..3 + COEFFICIENTS], duration * self.phase / period);
+        let y = x[0] - value;
+        let dy = x[1] - first / period;
+        let ddy = x[2] - second / (period * period);
+        out.push(ddy + dy * self.gains[1] + y * self.gains[0]);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -170,6 +220,39 @@ mod tests {
         let row = basis(0.37);
         let dot: f64 = row.iter().zip(&alpha).map(|(a, b)| a * b).sum();
         assert!((dot - evaluate(&alpha, 0.37)[0]).abs() < 1e-14);
+    }
+
+    #[test]
+    fn frosts_rows_vanish_on_their_polynomial_and_measure_a_departure_from_it() {
+        let alpha = [0.3, -0.2, 0.5, 1.1, 0.7, -0.4];
+        // The period differs from the duration, as FROST's phase parameter may.
+        let (duration, period, gains) = (0.17, 0.171, [100.0, 20.0]);
+        let at = |s: f64| {
+            let t = s * duration;
+            let [b, db, ddb] = evaluate(&alpha, t / period);
+            [b, db / period, ddb / (period * period)]
+        };
+        let rows = |block: &dyn Fn(&[f64], &mut Vec<f64>), x: &[f64]| {
+            let mut out = Vec::new();
+            block(x, &mut out);
+            out
+        };
+        let start = |x: &[f64], out: &mut Vec<f64>| OutputAtStart.eval(x, &[], out);
+        let [q, qd, _] = at(0.0);
+        let x0: Vec<f64> = [q, qd].into_iter().chain(alpha).chain([period]).collect();
+        assert!(rows(&start, &x0).iter().all(|r| r.abs() < 1e-12), "{:?}", rows(&start, &x0));
+        for &s in &[0.0, 0.3, 0.75, 1.0] {
+            let [q, qd, qdd] = at(s);
+            let output = OutputDynamics { phase: s, gains };
+            let dynamics = |x: &[f64], out: &mut Vec<f64>| output.eval(x, &[], out);
+            let x: Vec<f64> = [q, qd, qdd].into_iter().chain(alpha).chain([duration, period]).collect();
+            assert!(rows(&dynamics, &x)[0].abs() < 1e-9, "s = {s}: {:?}", rows(&dynamics, &x));
+            // Off the polynomial by dq, dqd, dqdd, the row is dqdd + k_d dqd + k_p dq.
+            let moved: Vec<f64> =
+                [q + 1e-3, qd - 2e-3, qdd + 0.5].into_iter().chain(alpha).chain([duration, period]).collect();
+            let expected = 0.5 + 20.0 * -2e-3 + 100.0 * 1e-3;
+            assert!((rows(&dynamics, &moved)[0] - expected).abs() < 1e-9);
+        }
     }
 
     #[test]

@@ -1,5 +1,5 @@
 //! Where the feet are and how they may push: heights (touch-down guard, ground, clearance) and
-//! forward positions (stance foot boxes), the landing velocity window, and friction.
+//! forward positions (stance foot boxes), anchors, the landing velocity window, and friction.
 
 use std::sync::Arc;
 
@@ -34,6 +34,29 @@ impl BlockFunction for ContactPosition {
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         out.push(self.robot.group_position(x, self.group)[self.axis]);
+    }
+}
+
+/// How far a group's feet are from their anchor along the force axes (FROST's holonomic
+/// constraint at a stance domain's first point, `h(q) - p`). Inputs `[r, p]`.
+pub struct AnchorOffset {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The contact group.
+    pub group: usize,
+}
+
+impl BlockFunction for AnchorOffset {
+    fn key(&self) -> String {
+        format!("anchor_offset(group={})", self.group)
+    }
+    fn num_inputs(&self) -> usize {
+        self.robot.dim() + self.robot.force_dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let n = self.robot.dim();
+        let position = self.robot.group_position(&x[..n], self.group);
+        out.extend(self.robot.force_axes.iter().enumerate().map(|(k, &a)| position[a] - x[n + k]));
     }
 }
 

@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use super::assembler::BlockFunction;
 use crate::ad::Scalar;
+use crate::problem::ContactFrame;
 use crate::robot::Robot;
 
 /// `G^T (M a + h) - G^T S tau - sum_g G^T J_g^T f_g = 0`.
@@ -56,25 +57,32 @@ impl BlockFunction for HeldJointTorque {
     }
 }
 
-/// A stance group's feet do not accelerate: `J a + Jdot v = 0` along the force axes.
+/// A stance group's feet do not accelerate: `J a + Jdot v = 0` along the force axes, in the
+/// world's axes or (FROST's body Jacobian) as `d/dt (R_calf^T v) = 0` in the calf's.
 /// Inputs `[r, rdot, rddot]`.
 pub struct ContactAcceleration {
     /// The robot.
     pub robot: Arc<Robot>,
     /// The contact group.
     pub group: usize,
+    /// The axes of the rows.
+    pub frame: ContactFrame,
 }
 
 impl BlockFunction for ContactAcceleration {
     fn key(&self) -> String {
-        format!("contact_acceleration(group={})", self.group)
+        format!("contact_acceleration(group={}, frame={:?})", self.group, self.frame)
     }
     fn num_inputs(&self) -> usize {
         3 * self.robot.dim()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let n = self.robot.dim();
-        let acc = self.robot.group_acceleration(&x[..n], &x[n..2 * n], &x[2 * n..3 * n], self.group);
+        let (r, rd, rdd) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
+        let acc = match self.frame {
+            ContactFrame::World => self.robot.group_acceleration(r, rd, rdd, self.group),
+            ContactFrame::Calf => self.robot.group_body_acceleration(r, rd, rdd, self.group),
+        };
         out.extend(self.robot.force_axes.iter().map(|&a| acc[a]));
     }
 }

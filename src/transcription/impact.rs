@@ -1,5 +1,6 @@
 //! The plastic impact at a touch-down: `G^T M G (rdot+ - rdot-) = sum_g (J_g G)^T Lambda_g` and
-//! `J_g G rdot+ = 0` for every group in stance after the impact.
+//! `J_g G rdot+ = 0` for every group in stance after the impact (the second set left to the
+//! next domain's rows under FROST's anchored stance rows).
 
 use std::sync::Arc;
 
@@ -17,12 +18,14 @@ pub struct Impact {
     pub stance: Vec<usize>,
     /// The sign of each post-impact velocity input.
     pub after_signs: Vec<f64>,
+    /// Whether the rows `J_g G rdot+ = 0` follow the momentum balance.
+    pub velocity_rows: bool,
 }
 
 impl BlockFunction for Impact {
     fn key(&self) -> String {
         let signs: String = self.after_signs.iter().map(|&s| if s > 0.0 { '+' } else { '-' }).collect();
-        format!("impact(stance={:?}, after={signs})", self.stance)
+        format!("impact(stance={:?}, after={signs}, velocity_rows={})", self.stance, self.velocity_rows)
     }
     fn num_inputs(&self) -> usize {
         3 * self.robot.dim() + self.stance.len() * self.robot.force_dim()
@@ -43,7 +46,7 @@ impl BlockFunction for Impact {
             }
         }
         out.extend(momentum);
-        for &g in &self.stance {
+        for &g in self.stance.iter().filter(|_| self.velocity_rows) {
             let vel = robot.group_velocity(r, &after, g);
             out.extend(robot.force_axes.iter().map(|&a| vel[a]));
         }

@@ -2,9 +2,12 @@
 //!
 //! Each collocation point of each domain owns one contiguous run
 //! `[r, rdot, rddot, tau, f_g for g in stance, p, n]`; each domain then owns its duration and its
-//! energy sum; each touch-down owns the impulses of the groups in stance after it. The Bezier
-//! coefficients are not variables (see [`super::bezier::AccelerationDifference`]).
+//! energy sum (and, under FROST's rows, its Bezier coefficients and its stance feet's anchors);
+//! each touch-down owns the impulses of the groups in stance after it (and so does a lift-off
+//! into stance under FROST's lift-off impact). By default the Bezier coefficients are not
+//! variables (see [`super::bezier::AccelerationDifference`]).
 
+use super::bezier::COEFFICIENTS;
 use crate::gait::{EventKind, Gait};
 use crate::problem::VariableScalingSpec;
 
@@ -37,13 +40,33 @@ pub struct DomainVars {
     /// The domain's energy sum `sum_k w_k sum_j motors_j (p_j + n_j)` (Simpson weights `w_k`);
     /// its mechanical work is `T / (6 N)` times it.
     pub energy: usize,
+    /// With coefficient rows: the first index of the Bezier coefficients, joint after joint
+    /// (`COEFFICIENTS` each, every joint of the problem).
+    pub coefficients: Option<usize>,
+    /// With coefficient rows: the polynomials' period (FROST's phase parameter).
+    pub period: Option<usize>,
+    /// With anchored stance rows: the first index of each stance group's anchor (its feet's
+    /// position along the force axes at the first point), in the stance order.
+    pub anchors: Vec<usize>,
+}
+
+/// Which optional variables a layout has (FROST's row forms).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct LayoutOptions {
+    /// Each domain's Bezier coefficients.
+    pub coefficients: bool,
+    /// Each stance domain's anchors.
+    pub anchors: bool,
+    /// Impulses at a lift-off into a domain with groups in stance.
+    pub lift_off_impulses: bool,
 }
 
 /// Variable indices of one event.
 #[derive(Clone, Debug)]
 pub struct EventVars {
-    /// For a touch-down, the first index of each post-impact stance group's impulse (in the
-    /// stance order of the next domain); empty for a lift-off.
+    /// For a touch-down (and a lift-off into stance with lift-off impulses), the first index of
+    /// each post-impact stance group's impulse (in the stance order of the next domain); empty
+    /// for other lift-offs.
     pub impulses: Vec<usize>,
 }
 
@@ -66,7 +89,7 @@ pub struct Layout {
 
 impl Layout {
     /// Lays out the variables of a gait.
-    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize) -> Layout {
+    pub fn new(gait: &Gait, dim: usize, joints: usize, force_dim: usize, options: LayoutOptions) -> Layout {
         let mut next = 0;
         let mut take = |n: usize| {
             let i = next;
@@ -88,16 +111,21 @@ impl Layout {
                 .collect();
             let duration = take(1);
             let energy = take(1);
-            domains.push(DomainVars { points, duration, energy });
+            let coefficients = options.coefficients.then(|| take(joints * COEFFICIENTS));
+            let period = options.coefficients.then(|| take(1));
+            let anchors = if options.anchors { d.stance.iter().map(|_| take(force_dim)).collect() } else { Vec::new() };
+            domains.push(DomainVars { points, duration, energy, coefficients, period, anchors });
         }
         let events = gait
             .events
             .iter()
-            .map(|e| EventVars {
-                impulses: match e.kind {
-                    EventKind::TouchDown => gait.domains[e.to].stance.iter().map(|_| take(force_dim)).collect(),
-                    EventKind::LiftOff => Vec::new(),
-                },
+            .map(|e| {
+                let impacts = match e.kind {
+                    EventKind::TouchDown => true,
+                    EventKind::LiftOff => options.lift_off_impulses,
+                };
+                let stance = if impacts { gait.domains[e.to].stance.len() } else { 0 };
+                EventVars { impulses: (0..stance).map(|_| take(force_dim)).collect() }
             })
             .collect();
         Layout { domains, events, len: next, dim, joints, force_dim }

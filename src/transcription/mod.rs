@@ -21,18 +21,22 @@ use std::sync::Arc;
 use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
-use crate::problem::{ContactFrame, CostIntegral, FrictionModel, ProblemFile, VariableScalingSpec};
+use crate::problem::{
+    ContactFrame, CostIntegral, FrictionModel, LiftOffMap, ProblemFile, StanceRows, VariableScalingSpec,
+    VirtualConstraintRows,
+};
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
-use bezier::{AccelerationDifference, ORDER};
+use bezier::{AccelerationDifference, OutputAtStart, OutputDynamics, COEFFICIENTS, ORDER};
 use collocation::Collocation;
 use contact::{
-    BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD, FRICTION_CONE_ROWS, VERTICAL,
+    AnchorOffset, BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD,
+    FRICTION_CONE_ROWS, VERTICAL,
 };
 use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
-use layout::Layout;
+use layout::{Layout, LayoutOptions};
 use linking::{AverageSpeed, Difference};
 use objective::{CostOfTransport, DomainEnergy, MechanicalPower};
 
@@ -148,8 +152,20 @@ impl Transcription {
         let n = robot.dim();
         let m = robot.num_joints();
         let fd = robot.force_dim();
-        let bezier_joints: Vec<Vec<usize>> = (0..gait.domains.len()).map(|d| bezier_joints(&robot, gait, d)).collect();
-        let layout = Layout::new(gait, n, m, fd);
+        let coefficient_rows = file.virtual_constraint_rows == VirtualConstraintRows::Coefficients;
+        let anchored = file.stance_rows == StanceRows::Anchored;
+        // The axes of the stance feet's velocity and acceleration rows: FROST's contact frame
+        // under its anchored rows, the world's otherwise.
+        let contact_frame = if anchored { file.friction_frame } else { ContactFrame::World };
+        let bezier_joints: Vec<Vec<usize>> = (0..gait.domains.len())
+            .map(|d| if coefficient_rows { (0..m).collect() } else { bezier_joints(&robot, gait, d) })
+            .collect();
+        let options = LayoutOptions {
+            coefficients: coefficient_rows,
+            anchors: anchored,
+            lift_off_impulses: file.lift_off_map == LiftOffMap::RigidImpact,
+        };
+        let layout = Layout::new(gait, n, m, fd, options);
         let (x_lower, x_upper) = variable_bounds(file, gait, &robot, &layout);
         let mut b = AssemblerBuilder::new(layout.len);
         let run = Layout::run;
@@ -178,7 +194,7 @@ impl Transcription {
                     b.constrain("held joint torque", &held, inputs, vec![], &lower, &held_limits);
                 }
                 for (i, &g) in domain.stance.iter().enumerate() {
-                    let acc = ContactAcceleration { robot: robot.clone(), group: g };
+                    let acc = ContactAcceleration { robot: robot.clone(), group: g, frame: contact_frame };
                     b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
                     if !file.zero_force_at_lift_off(gait, d, k, g) {
                         constrain_friction(&mut b, file, &robot, g, "friction", p.r, p.forces[i]);
@@ -188,7 +204,7 @@ impl Transcription {
                 inputs.extend(run(p.tau, m));
                 inputs.extend(run(p.power_pos, 2 * m));
                 b.equal("mechanical power", &power, inputs, vec![]);
-                for &g in &domain.stance {
+                for &g in domain.stance.iter().filter(|_| !anchored) {
                     if let Some([lo, hi]) = file.stance_foot_box(gait, g) {
                         let forward = ContactPosition { robot: robot.clone(), group: g, axis: FORWARD };
                         b.constrain("stance foot box", &forward, run(p.r, n), vec![], &[lo], &[hi]);
@@ -210,11 +226,45 @@ impl Transcription {
                     }
                 }
             }
-            for &j in &bezier_joints[d] {
-                for window in vars.points.windows(ORDER) {
-                    let inputs = window.iter().map(|p| p.rdd + joints[j].coord).collect();
-                    b.equal("virtual constraint", &AccelerationDifference, inputs, vec![]);
+            match vars.coefficients {
+                None => {
+                    for &j in &bezier_joints[d] {
+                        for window in vars.points.windows(ORDER) {
+                            let inputs = window.iter().map(|p| p.rdd + joints[j].coord).collect();
+                            b.equal("virtual constraint", &AccelerationDifference, inputs, vec![]);
+                        }
+                    }
                 }
+                Some(start) => {
+                    let period = vars.period.expect("coefficients come with their period");
+                    for &j in &bezier_joints[d] {
+                        let (c, alpha) = (joints[j].coord, run(start + j * COEFFICIENTS, COEFFICIENTS));
+                        let first = &vars.points[0];
+                        let mut inputs = vec![first.r + c, first.rd + c];
+                        inputs.extend(&alpha);
+                        inputs.push(period);
+                        b.equal("virtual constraint", &OutputAtStart, inputs, vec![]);
+                        for (k, p) in vars.points.iter().enumerate() {
+                            let mut inputs = vec![p.r + c, p.rd + c, p.rdd + c];
+                            inputs.extend(&alpha);
+                            inputs.extend([vars.duration, period]);
+                            let gains = file.virtual_constraint_gains;
+                            let output = OutputDynamics { phase: k as f64 / last as f64, gains };
+                            b.equal("virtual constraint", &output, inputs, vec![]);
+                        }
+                    }
+                    // FROST's phase parameter: the period is the duration (within a tolerance).
+                    b.equal("phase period", &Difference::plain(1), vec![vars.duration, period], vec![]);
+                }
+            }
+            // FROST's holonomic rows: each stance foot at its anchor, at rest, at the first point.
+            let first = &vars.points[0];
+            for (&g, &anchor) in domain.stance.iter().zip(&vars.anchors) {
+                let mut inputs = run(first.r, n);
+                inputs.extend(run(anchor, fd));
+                b.equal("stance anchor", &AnchorOffset { robot: robot.clone(), group: g }, inputs, vec![]);
+                let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: contact_frame };
+                b.equal("stance foot velocity", &velocity, run(first.r, 2 * n), vec![]);
             }
             let collocation = Collocation { dim: n, intervals: domain.intervals };
             for i in 0..domain.intervals {
@@ -245,11 +295,24 @@ impl Transcription {
             let family = if wraps { "periodicity" } else { "continuity" };
             let signs = Difference { signs: coords.iter().map(|&c| sign[c]).collect() };
             b.equal(family, &signs, inputs, vec![]);
+            let impulses = &layout.events[d].impulses;
             match event.kind {
-                EventKind::LiftOff => {
+                EventKind::LiftOff if impulses.is_empty() => {
                     let mut inputs = run(after.rd, n);
                     inputs.extend((0..n).map(|c| before.rd + source[c]));
                     b.equal(family, &Difference { signs: sign.clone() }, inputs, vec![]);
+                }
+                EventKind::LiftOff => {
+                    // FROST's lift-off: a rigid impact of the feet that stay down.
+                    let mut inputs = run(before.r, 2 * n);
+                    inputs.extend((0..n).map(|c| after.rd + source[c]));
+                    for &imp in impulses {
+                        inputs.extend(run(imp, fd));
+                    }
+                    let stance = gait.stance_after(d);
+                    let impact =
+                        Impact { robot: robot.clone(), stance, after_signs: sign.clone(), velocity_rows: !anchored };
+                    b.equal("impact", &impact, inputs, vec![]);
                 }
                 EventKind::TouchDown => {
                     for &g in &event.groups {
@@ -269,13 +332,17 @@ impl Transcription {
                     // The post-impact velocity in this domain's frame: the next domain's, through
                     // the mirror at a mirrored wrap (the mirror is its own inverse).
                     let stance = gait.stance_after(d);
-                    let impulses = &layout.events[d].impulses;
                     let mut inputs = run(before.r, 2 * n);
                     inputs.extend((0..n).map(|c| after.rd + source[c]));
                     for &imp in impulses {
                         inputs.extend(run(imp, fd));
                     }
-                    let impact = Impact { robot: robot.clone(), stance: stance.clone(), after_signs: sign.clone() };
+                    let impact = Impact {
+                        robot: robot.clone(),
+                        stance: stance.clone(),
+                        after_signs: sign.clone(),
+                        velocity_rows: !anchored,
+                    };
                     b.equal("impact", &impact, inputs, vec![]);
                     let stance = &stance;
                     for (&g, &imp) in
@@ -410,6 +477,9 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
             if let Some(z) = map.index_of("z") {
                 set(p.r + z, b.height[0], b.height[1]);
             }
+            if let (Some(y), Some([l, h])) = (map.index_of("y"), b.lateral) {
+                set(p.r + y, l, h);
+            }
             for (name, range) in angles {
                 if let (Some(c), Some(range)) = (map.index_of(name), range) {
                     let [l, h] = deg(range);
@@ -456,6 +526,23 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
             }
         }
         set(vars.duration, domain.duration_bounds.0, domain.duration_bounds.1);
+        if let Some(period) = vars.period {
+            set(period, domain.duration_bounds.0, domain.duration_bounds.1);
+        }
+        // An anchor is on the ground, forward within its group's box.
+        for (&g, &anchor) in domain.stance.iter().zip(&vars.anchors) {
+            for (k, &axis) in robot.force_axes.iter().enumerate() {
+                match axis {
+                    VERTICAL => set(anchor + k, 0.0, 0.0),
+                    FORWARD => {
+                        if let Some([l, h]) = file.stance_foot_box(gait, g) {
+                            set(anchor + k, l, h);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
     }
     for ev in layout.events.iter().filter(|_| file.impulse_bounds && world_normal) {
         for &imp in &ev.impulses {
