@@ -280,7 +280,7 @@ impl<'a> Verifier<'a> {
         }
         for (e, (es, ep)) in sol.events.iter().zip(&gait.events).enumerate() {
             // A lift-off carries impulses only under FROST's lift-off impact (then the velocity
-            // jump it makes is checked as a continuity failure).
+            // jump it makes is checked as an impact).
             let stance = gait.domains[ep.to].stance.len();
             let want = if ep.kind == EventKind::TouchDown { stance } else { es.impulses.len().min(stance) };
             if es.impulses.len() != want || es.impulses.iter().any(|i| i.len() != axes) {
@@ -650,6 +650,9 @@ impl<'a> Verifier<'a> {
             let last = self.domain(d).points.len() - 1;
             let family = if to == 0 { "periodicity" } else { "continuity" };
             let label = format!("{} -> {}", self.domain(d).name, self.domain(to).name);
+            // Under FROST's lift-off impact (impulses at a lift-off) the velocities jump by an
+            // impact of the feet that stay down, checked below like a touch-down's.
+            let lift_off_impact = event.kind == EventKind::LiftOff && !self.solution.events[e].impulses.is_empty();
             for c in (0..names.len()).filter(|&c| !(to == 0 && c == x)) {
                 let item = format!("{label} {}", names[c]);
                 self.checks.record(
@@ -659,7 +662,7 @@ impl<'a> Verifier<'a> {
                     (after.r[c] - before_r[c]).abs(),
                     self.at(d, Some(last), Some(&item)),
                 );
-                if event.kind == EventKind::LiftOff {
+                if event.kind == EventKind::LiftOff && !lift_off_impact {
                     let jump = (after.rd[c] - mirrored(&before.rd)[c]).abs();
                     self.checks.record(
                         &format!("{family} of the velocities at lift-off"),
@@ -670,11 +673,11 @@ impl<'a> Verifier<'a> {
                     );
                 }
             }
-            if event.kind == EventKind::LiftOff {
+            if event.kind == EventKind::LiftOff && !lift_off_impact {
                 continue;
             }
             let s = self.state(before);
-            for &g in &event.groups {
+            for &g in event.groups.iter().filter(|_| event.kind == EventKind::TouchDown) {
                 for &c in &self.feet[g].clone() {
                     let foot = self.foot_name(c).to_string();
                     let at = self.at(d, Some(last), Some(&foot));

@@ -478,3 +478,30 @@ fn a_solution_whose_cycle_starts_elsewhere_warm_starts_the_rotated_cycle() {
     // Impulses follow their events: ours after T lands the rear (their event after T, index 3).
     assert_eq!(x[layout.events[1].impulses[0]..][..2], solution.events[3].impulses[0][..]);
 }
+
+#[test]
+fn lift_offs_into_stance_are_verified_as_frosts_impacts() {
+    // B0 lifts off twice, each time into a stance: FROST's lift-off is an impact of the feet that
+    // stay down, and their library's impulses balance its velocity jumps.
+    let dir = fresh_dir("b0-lift-off");
+    let (library, urdf) = (data("B0_GaitLibrary.mat"), data("a1Default.urdf"));
+    let their = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/full/b0_1ms.json");
+    let args = [library.to_str().unwrap(), "--gait", "B0", "--model", urdf.to_str().unwrap()];
+    let rest =
+        ["-o", dir.to_str().unwrap(), "--speeds", "1", "--their-problem", their.to_str().unwrap(), "--no-resolve"];
+    let out = import(&[&args[..], &rest[..]].concat());
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let solution = gaitopt::solution::SolutionFile::load(&dir.join("1.00.their_start.solution.json")).unwrap();
+    let problem = gaitopt::problem::Problem::load(&dir.join("1.00.their.problem.json")).unwrap();
+    let lift_offs =
+        problem.gait().events.iter().enumerate().filter(|(_, e)| e.kind == gaitopt::gait::EventKind::LiftOff);
+    for (e, event) in lift_offs {
+        let stance = problem.gait().domains[event.to].stance.len();
+        assert_eq!(solution.events[e].impulses.len(), stance, "event {e}: an impulse per foot that stays");
+    }
+    let report = gaitopt::verify_against(&solution, &problem, &gaitopt::Tolerances::default()).unwrap();
+    let check = |name: &str| report.checks.iter().find(|c| c.name == name);
+    assert!(check("continuity of the velocities at lift-off").is_none(), "no lift-off is judged as continuous");
+    let momentum = check("impact: momentum balance, driven rows").expect("the impacts are checked");
+    assert!(momentum.value < 5e-3, "{momentum:?}");
+}

@@ -233,23 +233,24 @@ fn resistive_losses_derivatives_match_finite_differences() {
 /// free lift-off forces, the constant work per domain, FROST's model, the stance foot boxes, the
 /// clearance windows and the left Riemann sum keep the derivatives exact; only the relaxed
 /// families' equality rows widen; the impulses lose their friction rows.
-/// `json` with `field` set to `value`, as text.
-fn json_with(json: &serde_json::Value, field: &str, value: serde_json::Value) -> String {
-    let mut json = json.clone();
-    json[field] = value;
-    json.to_string()
-}
-
-#[test]
-fn authors_problem_derivatives_match_finite_differences() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/b0_1ms.json");
+/// The authors' problem file `name` (under `problems/`) on two intervals per domain, its
+/// clearance window moved onto points they have, with `edit` applied.
+fn authors_problem_on_two_intervals(name: &str, edit: impl FnOnce(&mut serde_json::Value)) -> Problem {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems").join(name);
     let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     for d in json["gait"]["domains"].as_array_mut().unwrap() {
         d["intervals"] = 2.into();
     }
     json["clearance_windows"] = serde_json::json!([{"domains": "single_stance", "height": 0.03, "points": [1, 3]}]);
-    json["bounds"]["held_joint_torque_limits"] = true.into();
-    let problem = Problem::from_json(&json.to_string(), &path).unwrap();
+    edit(&mut json);
+    Problem::from_json(&json.to_string(), &path).unwrap()
+}
+
+#[test]
+fn authors_problem_derivatives_match_finite_differences() {
+    let problem = authors_problem_on_two_intervals("authors_code/b0_1ms.json", |json| {
+        json["bounds"]["held_joint_torque_limits"] = true.into();
+    });
     check_problem("authors' B0", &problem);
 
     let mut t = prepare(&problem, &SolveOptions::default()).unwrap();
@@ -309,7 +310,7 @@ fn authors_problem_derivatives_match_finite_differences() {
     // The constant work: 1 J per domain over m g d.
     let start = t.start.clone();
     let objective_with = t.objective(&start).unwrap();
-    let zero = Problem::from_json(&json_with(&json, "cost_constant_per_domain", 0.0.into()), &path).unwrap();
+    let zero = problem.edited(|f| f.cost_constant_per_domain = 0.0).unwrap();
     let mut t0 = prepare(&zero, &SolveOptions::default()).unwrap();
     let objective_without = t0.objective(&start).unwrap();
     let x_of = |p: &gaitopt::transcription::layout::PointVars| start[p.r + map.index_of("x").unwrap()];
@@ -334,13 +335,7 @@ fn frosts_row_forms_derivatives_match_finite_differences() {
     // The authors' B0 in FROST's 18 coordinates: Bezier coefficients, their period and the stance
     // anchors as variables, output dynamics with gains, calf-frame foot rows, and a rigid impact
     // at each lift-off into stance.
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/full/b0_1ms.json");
-    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    for d in json["gait"]["domains"].as_array_mut().unwrap() {
-        d["intervals"] = 2.into();
-    }
-    json["clearance_windows"] = serde_json::json!([{"domains": "single_stance", "height": 0.03, "points": [1, 3]}]);
-    let problem = Problem::from_json(&json.to_string(), &path).unwrap();
+    let problem = authors_problem_on_two_intervals("authors_code/full/b0_1ms.json", |_| {});
     check_problem("authors' B0 in FROST's row forms", &problem);
 
     let t = prepare(&problem, &SolveOptions::default()).unwrap();
