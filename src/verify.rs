@@ -23,7 +23,7 @@ use serde::Serialize;
 
 use crate::gait::EventKind;
 use crate::model::{self, Model, ModelError};
-use crate::problem::{ContactFrame, CostIntegral, FrictionModel, Problem, ProblemError};
+use crate::problem::{ContactFrame, CostIntegral, FrictionModel, Problem, ProblemError, StanceRows};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
@@ -398,7 +398,12 @@ impl<'a> Verifier<'a> {
             for &c in feet {
                 let at = self.at(d, Some(k), Some(self.foot_name(c)));
                 if domain.in_stance(g) {
-                    let acc = model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
+                    // In the axes of the problem's rows: the calf's under FROST's anchored rows.
+                    let acc = if self.body_frame_stance_rows() {
+                        model::contact_body_acceleration(&self.model, &s.q, &s.v, &s.a, c)
+                    } else {
+                        model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c)
+                    };
                     self.checks.record(
                         "stance foot acceleration",
                         "m/s^2",
@@ -589,6 +594,13 @@ impl<'a> Verifier<'a> {
         (start, previous_stride)
     }
 
+    /// Whether the problem's stance-foot acceleration rows are in the calf's axes (FROST's
+    /// anchored rows with its contact frame).
+    fn body_frame_stance_rows(&self) -> bool {
+        let file = self.problem.file();
+        file.stance_rows == StanceRows::Anchored && file.friction_frame == ContactFrame::Calf
+    }
+
     /// Every stance foot stays where it touched down, on the ground, at rest.
     fn check_stance_feet(&mut self) {
         let gait = self.problem.gait();
@@ -612,7 +624,10 @@ impl<'a> Verifier<'a> {
                         let at = self.at(d, Some(k), Some(&foot));
                         self.checks.record("stance foot height", "m", tol_p, pos[2].abs(), at.clone());
                         if let Some(range) = self.problem.file().stance_foot_box(gait, g) {
-                            let tol = Some(self.tol.bound);
+                            // Under FROST's anchored rows the box holds the anchor, the foot at
+                            // the first point; elsewhere the foot's distance from it is reported.
+                            let anchored = self.problem.file().stance_rows == StanceRows::Anchored;
+                            let tol = Some(self.tol.bound).filter(|_| k == 0 || !anchored);
                             self.checks.record("stance foot boxes (x)", "m", tol, outside(pos[0], range), at.clone());
                         }
                         let slip = (pos[0] - reference[0]).abs().max((pos[1] - reference[1]).abs());

@@ -368,7 +368,9 @@ pub fn report(input: &ReportInput, figures: &Figures, claims: &Claims) -> Result
             "Each of the authors' solutions is imported (`gaitopt import-frost`) and costed by our \
              implementation of their objective (which must give their CostValue) and by our exact objective \
              (Simpson's rule); `verify` judges it in our exact model, and its largest violation of our \
-             implementation of their problem is measured. From it, our implementation of their problem and our \
+             implementation of their problem (in FROST's 18 coordinates and row forms, \
+             `problems/authors_code/full`; it is imported a second time into it) is measured. From it, our \
+             implementation of their problem and our \
              exact problem are each re-solved. The gap between our study's exact optimum and their CostValue \
              then splits into three parts, each the difference of two runs: the start (our study's starts \
              against theirs, on the exact problem), the problem (the exact problem against theirs, both from \
@@ -384,7 +386,9 @@ pub fn report(input: &ReportInput, figures: &Figures, claims: &Claims) -> Result
         out.push_str(
             "The same checks on the study of the authors' problem (`studies/authors_code.json`, nominal design: \
              their grid, friction pyramid, clearance windows, stance-calf rule, stance foot boxes, unbounded \
-             impulses, relaxed collocation, dynamics, stance-foot and virtual-constraint rows, their objective).\n\n",
+             impulses, relaxed collocation, dynamics, stance-foot and virtual-constraint rows, their objective; \
+             in our sagittal coordinates and row forms, `problems/authors_code`, not FROST's, \
+             `problems/authors_code/full`, which the imports measure and re-solve).\n\n",
         );
         out.push_str(&claims_side_by_side(&claims.exact, theirs));
     }
