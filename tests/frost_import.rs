@@ -375,11 +375,13 @@ fn their_problem_violations(
 /// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
 /// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
 /// beyond the relaxation. The three model-dependent equality families stay off at every speed by
-/// a floor (dynamics at least 6e-3 N or N m, stance-foot accelerations 1.7e-2 m/s^2, the exact
-/// impact map 1.9e-3 N s), while the virtual-constraint rows, which involve no model, hold at
-/// 84 % of the speeds and stay within 2.8e-2 rad/s^2 at the rest (their Ipopt's `tol` was 1e-2):
-/// a difference of model or row form not found yet. The PF and BE libraries come from a version
-/// of the code with world-frame landing windows and other clearance points (m/s, m).
+/// a floor (dynamics at least 5.8e-3 N or N m, stance-foot accelerations 1.7e-2 m/s^2, the exact
+/// impact map 5.8e-4 N s), while the virtual-constraint rows, which involve no model, stay within
+/// 1e-4 at 84 % of the speeds and within 2.8e-2 rad/s^2 at the rest (their Ipopt's `tol` was
+/// 1e-2). The dynamics floor is a model difference: with FROST's own generated mass matrix, bias
+/// and gravity their PF rows hold within 8.1e-4; the stance feet's is not one of kinematics
+/// (BENCHMARKS.md). The PF and BE libraries come from a version of the code with world-frame
+/// landing windows and other clearance points (m/s, m).
 const DEPARTURES: [(&str, f64); 6] = [
     ("dynamics", 0.1),
     ("stance foot acceleration", 0.16),
