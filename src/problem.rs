@@ -138,6 +138,11 @@ pub struct ProblemFile {
     /// FROST's holonomic rows at a stance domain's first point).
     #[serde(default, skip_serializing_if = "is_default")]
     pub stance_rows: StanceRows,
+    /// Optional, with `anchored` stance rows only: the gains `[k_p, k_d]` of the stance feet's
+    /// rows `d/dt (R^T v) + k_d R^T v + k_p (x - p)` (default `[0, 0]`; the authors' FROST
+    /// version `[1, 1]`, measured on their libraries: its `ddh + dh + h`).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub stance_row_gains: [f64; 2],
     /// Optional: the velocities across a lift-off (default `continuity`; `rigid_impact`: FROST's
     /// impact of the feet that stay down).
     #[serde(default, skip_serializing_if = "is_default")]
@@ -996,6 +1001,20 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
             return Err((
                 "virtual_constraint_gains".into(),
                 format!("must be two non-negative gains [k_p, k_d], got {:?}", file.virtual_constraint_gains),
+            ));
+        }
+    }
+    if file.stance_row_gains != [0.0, 0.0] {
+        if file.stance_rows != StanceRows::Anchored {
+            return Err((
+                "stance_row_gains".into(),
+                "apply to `stance_rows: \"anchored\"` only (the gains feed back the offset from the anchor)".into(),
+            ));
+        }
+        if !file.stance_row_gains.iter().all(|g| g.is_finite() && *g >= 0.0) {
+            return Err((
+                "stance_row_gains".into(),
+                format!("must be two non-negative gains [k_p, k_d], got {:?}", file.stance_row_gains),
             ));
         }
     }

@@ -398,12 +398,7 @@ impl<'a> Verifier<'a> {
             for &c in feet {
                 let at = self.at(d, Some(k), Some(self.foot_name(c)));
                 if domain.in_stance(g) {
-                    // In the axes of the problem's rows: the calf's under FROST's anchored rows.
-                    let acc = if self.body_frame_stance_rows() {
-                        model::contact_body_acceleration(&self.model, &s.q, &s.v, &s.a, c)
-                    } else {
-                        model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c)
-                    };
+                    let acc = self.stance_row(d, s, c);
                     self.checks.record(
                         "stance foot acceleration",
                         "m/s^2",
@@ -594,11 +589,30 @@ impl<'a> Verifier<'a> {
         (start, previous_stride)
     }
 
-    /// Whether the problem's stance-foot acceleration rows are in the calf's axes (FROST's
-    /// anchored rows with its contact frame).
-    fn body_frame_stance_rows(&self) -> bool {
+    /// The problem's stance-foot row at state `s` of domain `d` for contact `c`: the foot's
+    /// acceleration, or under FROST's anchored rows `d/dt (R^T v) + k_d R^T v + k_p (x - p)` in
+    /// the contact frame's axes, its anchor `p` taken where the foot is at the domain's first
+    /// point, on the ground.
+    fn stance_row(&self, d: usize, s: &FullState, c: usize) -> [f64; 3] {
         let file = self.problem.file();
-        file.stance_rows == StanceRows::Anchored && file.friction_frame == ContactFrame::Calf
+        if file.stance_rows != StanceRows::Anchored {
+            return model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
+        }
+        let world_velocity = model::contact_velocity(&self.model, &s.q, &s.v, c);
+        let (acc, vel) = match file.friction_frame {
+            ContactFrame::World => (model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c), world_velocity),
+            ContactFrame::Calf => {
+                let r = model::contact_body_rotation(&self.model, &s.q, c);
+                let body = std::array::from_fn(|a| (0..3).map(|b| r[b][a] * world_velocity[b]).sum::<f64>());
+                (model::contact_body_acceleration(&self.model, &s.q, &s.v, &s.a, c), body)
+            }
+        };
+        let first = self.state(&self.domain(d).points[0]);
+        let mut anchor = model::contact_position(&self.model, &first.q, c);
+        anchor[2] = 0.0;
+        let position = model::contact_position(&self.model, &s.q, c);
+        let [kp, kd] = file.stance_row_gains;
+        std::array::from_fn(|a| acc[a] + kd * vel[a] + kp * (position[a] - anchor[a]))
     }
 
     /// Every stance foot stays where it touched down, on the ground, at rest.

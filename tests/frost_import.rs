@@ -374,17 +374,14 @@ fn their_problem_violations(
 /// What our implementation of the authors' problem (FROST's 18 coordinates and row forms,
 /// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
 /// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
-/// beyond the relaxation. The three model-dependent equality families stay off at every speed by
-/// a floor (dynamics at least 5.8e-3 N or N m, stance-foot accelerations 1.7e-2 m/s^2, the exact
-/// impact map 5.8e-4 N s), while the virtual-constraint rows, which involve no model, stay within
-/// 1e-4 at 84 % of the speeds and within 2.8e-2 rad/s^2 at the rest (their Ipopt's `tol` was
-/// 1e-2). The dynamics floor is a model difference: with FROST's own generated mass matrix, bias
-/// and gravity their PF rows hold within 8.1e-4; the stance feet's is not one of kinematics
-/// (BENCHMARKS.md). The PF and BE libraries come from a version of the code with world-frame
-/// landing windows and other clearance points (m/s, m).
-const DEPARTURES: [(&str, f64); 6] = [
+/// beyond the relaxation. The equations of motion and the exact impact map stay off at every
+/// speed by a floor (at least 5.8e-3 N or N m and 5.8e-4 N s): a model difference, since with
+/// FROST's own generated mass matrix, bias and gravity their PF rows hold within 8.1e-4
+/// (BENCHMARKS.md). The virtual-constraint rows stay within 1e-4 at 84 % of the speeds and within
+/// 2.8e-2 rad/s^2 at the rest (their Ipopt's `tol` was 1e-2). The PF and BE libraries come from a
+/// version of the code with world-frame landing windows and other clearance points (m/s, m).
+const DEPARTURES: [(&str, f64); 5] = [
     ("dynamics", 0.1),
-    ("stance foot acceleration", 0.16),
     ("impact", 4.5e-3),
     ("virtual constraint", 0.037),
     ("touch-down velocity", 0.017),
@@ -401,7 +398,15 @@ fn imported_authors_solutions_meet_our_implementation_of_the_authors_problem() {
         ("b2-their", "GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf", "b2_2ms.json", "2,3"),
     ] {
         for (speed, families) in their_problem_violations(name, library, gait, urdf, problem, speeds) {
-            for family in ["friction", "stance anchor", "stance foot velocity", "phase period", "collocation"] {
+            let families_expected = [
+                "friction",
+                "stance anchor",
+                "stance foot velocity",
+                "stance foot acceleration",
+                "phase period",
+                "collocation",
+            ];
+            for family in families_expected {
                 assert!(families.iter().any(|(f, _)| f == family), "{family} in {families:?}");
             }
             for (family, value) in &families {

@@ -162,6 +162,8 @@ fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
         j["virtual_constraint_gains"] = serde_json::json!([100, -20]);
     });
     assert!(message.contains("field `virtual_constraint_gains`") && message.contains("non-negative"), "{message}");
+    let message = trot_edited(&|j| j["stance_row_gains"] = serde_json::json!([1, 1]));
+    assert!(message.contains("field `stance_row_gains`") && message.contains("anchored"), "{message}");
     let message = trot_edited(&|j| j["stance_rows"] = "holonomic".into());
     assert!(message.contains("stance_rows") && message.contains("anchored"), "{message}");
     let message = trot_edited(&|j| j["bounds"]["lateral"] = serde_json::json!([0.1, -0.1]));

@@ -86,3 +86,46 @@ impl BlockFunction for ContactAcceleration {
         out.extend(self.robot.force_axes.iter().map(|&a| acc[a]));
     }
 }
+
+/// FROST's holonomic row of an anchored stance group at one point, with its stabilising gains:
+/// `d/dt (R^T v) + k_d R^T v + k_p (x - p)` along the force axes, the feet's velocity `v` in the
+/// axes of `frame` (the calf's: FROST's body Jacobian), their position `x` and anchor `p` in the
+/// world's. Inputs `[r, rdot, rddot, p]`.
+pub struct AnchoredContactDynamics {
+    /// The robot.
+    pub robot: Arc<Robot>,
+    /// The contact group.
+    pub group: usize,
+    /// The axes of the velocity and acceleration.
+    pub frame: ContactFrame,
+    /// The gains `[k_p, k_d]`.
+    pub gains: [f64; 2],
+}
+
+impl BlockFunction for AnchoredContactDynamics {
+    fn key(&self) -> String {
+        format!("anchored_contact_dynamics(group={}, frame={:?}, gains={:?})", self.group, self.frame, self.gains)
+    }
+    fn num_inputs(&self) -> usize {
+        3 * self.robot.dim() + self.robot.force_dim()
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        let robot = &self.robot;
+        let n = robot.dim();
+        let (r, rd, rdd, anchor) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n], &x[3 * n..]);
+        let world_velocity = robot.group_velocity(r, rd, self.group);
+        let (acc, vel) = match self.frame {
+            ContactFrame::World => (robot.group_acceleration(r, rd, rdd, self.group), world_velocity),
+            ContactFrame::Calf => {
+                let rotation = robot.group_body_rotation(r, self.group);
+                let body =
+                    std::array::from_fn(|a| (0..3).fold(T::zero(), |s, b| s + rotation[b][a] * world_velocity[b]));
+                (robot.group_body_acceleration(r, rd, rdd, self.group), body)
+            }
+        };
+        let position = robot.group_position(r, self.group);
+        for (k, &a) in robot.force_axes.iter().enumerate() {
+            out.push(acc[a] + vel[a] * self.gains[1] + (position[a] - anchor[k]) * self.gains[0]);
+        }
+    }
+}

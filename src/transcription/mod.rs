@@ -34,7 +34,7 @@ use contact::{
     AnchorOffset, BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD,
     FRICTION_CONE_ROWS, VERTICAL,
 };
-use dynamics::{ContactAcceleration, Dynamics, HeldJointTorque};
+use dynamics::{AnchoredContactDynamics, ContactAcceleration, Dynamics, HeldJointTorque};
 use impact::Impact;
 use layout::{Layout, LayoutOptions};
 use linking::{AverageSpeed, Difference};
@@ -194,8 +194,20 @@ impl Transcription {
                     b.constrain("held joint torque", &held, inputs, vec![], &lower, &held_limits);
                 }
                 for (i, &g) in domain.stance.iter().enumerate() {
-                    let acc = ContactAcceleration { robot: robot.clone(), group: g, frame: contact_frame };
-                    b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
+                    match vars.anchors.get(i) {
+                        None => {
+                            let acc = ContactAcceleration { robot: robot.clone(), group: g, frame: contact_frame };
+                            b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
+                        }
+                        Some(&anchor) => {
+                            let gains = file.stance_row_gains;
+                            let row =
+                                AnchoredContactDynamics { robot: robot.clone(), group: g, frame: contact_frame, gains };
+                            let mut inputs = run(p.r, 3 * n);
+                            inputs.extend(run(anchor, fd));
+                            b.equal("stance foot acceleration", &row, inputs, vec![]);
+                        }
+                    }
                     if !file.zero_force_at_lift_off(gait, d, k, g) {
                         constrain_friction(&mut b, file, &robot, g, "friction", p.r, p.forces[i]);
                     }
