@@ -261,9 +261,9 @@ pub fn heuristic(transcription: &Transcription, params: &HeuristicGuess) -> Vec<
 /// Sets the variables of FROST's row forms from the motion in `x`, where the problem has them:
 /// each domain's Bezier coefficients (from its first point's position and velocity and the
 /// least-squares fit of its accelerations, [`bezier::coefficients`]) and their period (the
-/// duration), its stance feet's anchors
-/// (where they are at its first point) and the impulses of a lift-off impact (the least-squares
-/// momentum balance, clipped into the friction cone of `mu`).
+/// duration), its stance feet's anchors (where they are at its first point, on the ground), and
+/// the impulses of a lift-off impact (the least-squares momentum balance, clipped into the
+/// friction cone of `mu`).
 pub fn fill_frost_variables(transcription: &Transcription, x: &mut [f64], mu: f64) {
     let (robot, gait, layout) = (&transcription.robot, &transcription.gait, &transcription.layout);
     for (d, vars) in layout.domains.iter().enumerate() {

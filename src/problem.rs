@@ -229,7 +229,9 @@ pub enum StanceRows {
     /// FROST's holonomic constraints: at a stance domain's first point each stance foot is at its
     /// anchor (a variable of the domain, at height 0, forward within the group's
     /// `stance_foot_boxes`) and has no velocity (rows `stance anchor`, `stance foot velocity`);
-    /// no acceleration at every point; the impact's rows are the momentum balance alone.
+    /// at every point its acceleration is zero, or with `stance_row_gains` the acceleration plus
+    /// the gained velocity and offset from the anchor; velocity and acceleration in
+    /// `friction_frame`'s axes; the impact's rows are the momentum balance alone.
     Anchored,
 }
 

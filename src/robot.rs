@@ -253,6 +253,14 @@ impl Robot {
         self.mean(group, |c| model::contact_acceleration(&self.model, &q, &v, &a, c))
     }
 
+    /// Mean velocity of the group's feet in the axes of the calf of its first foot, `R_calf^T v`
+    /// (a sagittal pair's calves share their rotation).
+    pub fn group_body_velocity<T: Scalar>(&self, r: &[T], rd: &[T], group: usize) -> [T; 3] {
+        let world = self.group_velocity(r, rd, group);
+        let rotation = self.group_body_rotation(r, group);
+        std::array::from_fn(|a| (0..3).fold(T::zero(), |sum, b| sum + rotation[b][a] * world[b]))
+    }
+
     /// Mean over the group's feet of `d/dt (R_calf^T v)`, each foot's velocity in its calf's axes
     /// differentiated in them ([`model::contact_body_acceleration`]).
     pub fn group_body_acceleration<T: Scalar>(&self, r: &[T], rd: &[T], rdd: &[T], group: usize) -> [T; 3] {

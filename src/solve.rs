@@ -191,8 +191,8 @@ fn translate_to_pinned_start(transcription: &Transcription, x: &mut [f64]) {
         for p in &domain.points {
             x[p.r + c] += shift;
         }
-        for (&anchor, k) in domain.anchors.iter().zip(std::iter::repeat(forward)) {
-            if let Some(k) = k {
+        if let Some(k) = forward {
+            for &anchor in &domain.anchors {
                 x[anchor + k] += shift;
             }
         }

@@ -79,19 +79,11 @@ impl BlockFunction for ContactVelocity {
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let n = self.robot.dim();
-        let vel = self.robot.group_velocity(&x[..n], &x[n..], self.group);
-        match self.frame {
-            ContactFrame::World => out.extend(self.robot.force_axes.iter().map(|&a| vel[a])),
-            ContactFrame::Calf => {
-                let rotation = self.robot.group_body_rotation(&x[..n], self.group);
-                out.extend(
-                    self.robot
-                        .force_axes
-                        .iter()
-                        .map(|&a| (0..3).fold(T::zero(), |sum, b| sum + rotation[b][a] * vel[b])),
-                );
-            }
-        }
+        let vel = match self.frame {
+            ContactFrame::World => self.robot.group_velocity(&x[..n], &x[n..], self.group),
+            ContactFrame::Calf => self.robot.group_body_velocity(&x[..n], &x[n..], self.group),
+        };
+        out.extend(self.robot.force_axes.iter().map(|&a| vel[a]));
     }
 }
 

@@ -57,32 +57,25 @@ impl BlockFunction for HeldJointTorque {
     }
 }
 
-/// A stance group's feet do not accelerate: `J a + Jdot v = 0` along the force axes, in the
-/// world's axes or (FROST's body Jacobian) as `d/dt (R_calf^T v) = 0` in the calf's.
+/// A stance group's feet do not accelerate: `J a + Jdot v = 0` along the force axes.
 /// Inputs `[r, rdot, rddot]`.
 pub struct ContactAcceleration {
     /// The robot.
     pub robot: Arc<Robot>,
     /// The contact group.
     pub group: usize,
-    /// The axes of the rows.
-    pub frame: ContactFrame,
 }
 
 impl BlockFunction for ContactAcceleration {
     fn key(&self) -> String {
-        format!("contact_acceleration(group={}, frame={:?})", self.group, self.frame)
+        format!("contact_acceleration(group={})", self.group)
     }
     fn num_inputs(&self) -> usize {
         3 * self.robot.dim()
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
         let n = self.robot.dim();
-        let (r, rd, rdd) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
-        let acc = match self.frame {
-            ContactFrame::World => self.robot.group_acceleration(r, rd, rdd, self.group),
-            ContactFrame::Calf => self.robot.group_body_acceleration(r, rd, rdd, self.group),
-        };
+        let acc = self.robot.group_acceleration(&x[..n], &x[n..2 * n], &x[2 * n..3 * n], self.group);
         out.extend(self.robot.force_axes.iter().map(|&a| acc[a]));
     }
 }
@@ -113,14 +106,12 @@ impl BlockFunction for AnchoredContactDynamics {
         let robot = &self.robot;
         let n = robot.dim();
         let (r, rd, rdd, anchor) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n], &x[3 * n..]);
-        let world_velocity = robot.group_velocity(r, rd, self.group);
-        let (acc, vel) = match self.frame {
-            ContactFrame::World => (robot.group_acceleration(r, rd, rdd, self.group), world_velocity),
+        let (vel, acc) = match self.frame {
+            ContactFrame::World => {
+                (robot.group_velocity(r, rd, self.group), robot.group_acceleration(r, rd, rdd, self.group))
+            }
             ContactFrame::Calf => {
-                let rotation = robot.group_body_rotation(r, self.group);
-                let body =
-                    std::array::from_fn(|a| (0..3).fold(T::zero(), |s, b| s + rotation[b][a] * world_velocity[b]));
-                (robot.group_body_acceleration(r, rd, rdd, self.group), body)
+                (robot.group_body_velocity(r, rd, self.group), robot.group_body_acceleration(r, rd, rdd, self.group))
             }
         };
         let position = robot.group_position(r, self.group);

@@ -154,9 +154,8 @@ impl Transcription {
         let fd = robot.force_dim();
         let coefficient_rows = file.virtual_constraint_rows == VirtualConstraintRows::Coefficients;
         let anchored = file.stance_rows == StanceRows::Anchored;
-        // The axes of the stance feet's velocity and acceleration rows: FROST's contact frame
-        // under its anchored rows, the world's otherwise.
-        let contact_frame = if anchored { file.friction_frame } else { ContactFrame::World };
+        // The axes of the anchored rows' foot velocities and accelerations: FROST's contact frame.
+        let contact_frame = file.friction_frame;
         let bezier_joints: Vec<Vec<usize>> = (0..gait.domains.len())
             .map(|d| if coefficient_rows { (0..m).collect() } else { bezier_joints(&robot, gait, d) })
             .collect();
@@ -196,7 +195,7 @@ impl Transcription {
                 for (i, &g) in domain.stance.iter().enumerate() {
                     match vars.anchors.get(i) {
                         None => {
-                            let acc = ContactAcceleration { robot: robot.clone(), group: g, frame: contact_frame };
+                            let acc = ContactAcceleration { robot: robot.clone(), group: g };
                             b.equal("stance foot acceleration", &acc, run(p.r, 3 * n), vec![]);
                         }
                         Some(&anchor) => {
@@ -308,61 +307,49 @@ impl Transcription {
             let signs = Difference { signs: coords.iter().map(|&c| sign[c]).collect() };
             b.equal(family, &signs, inputs, vec![]);
             let impulses = &layout.events[d].impulses;
-            match event.kind {
-                EventKind::LiftOff if impulses.is_empty() => {
-                    let mut inputs = run(after.rd, n);
-                    inputs.extend((0..n).map(|c| before.rd + source[c]));
-                    b.equal(family, &Difference { signs: sign.clone() }, inputs, vec![]);
+            if event.kind == EventKind::LiftOff && impulses.is_empty() {
+                let mut inputs = run(after.rd, n);
+                inputs.extend((0..n).map(|c| before.rd + source[c]));
+                b.equal(family, &Difference { signs: sign.clone() }, inputs, vec![]);
+                continue;
+            }
+            if event.kind == EventKind::TouchDown {
+                for &g in &event.groups {
+                    let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
+                    b.equal("touch-down guard", &height, run(before.r, n), vec![]);
+                    let tv = &file.touchdown_velocity;
+                    let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: tv.frame };
+                    let window: Vec<[f64; 2]> = robot
+                        .force_axes
+                        .iter()
+                        .map(|&a| if a == VERTICAL { tv.vertical } else { tv.horizontal })
+                        .collect();
+                    let lower: Vec<f64> = window.iter().map(|w| w[0]).collect();
+                    let upper: Vec<f64> = window.iter().map(|w| w[1]).collect();
+                    b.constrain("touch-down velocity", &velocity, run(before.r, 2 * n), vec![], &lower, &upper);
                 }
-                EventKind::LiftOff => {
-                    // FROST's lift-off: a rigid impact of the feet that stay down.
-                    let mut inputs = run(before.r, 2 * n);
-                    inputs.extend((0..n).map(|c| after.rd + source[c]));
-                    for &imp in impulses {
-                        inputs.extend(run(imp, fd));
-                    }
-                    let stance = gait.stance_after(d);
-                    let impact =
-                        Impact { robot: robot.clone(), stance, after_signs: sign.clone(), velocity_rows: !anchored };
-                    b.equal("impact", &impact, inputs, vec![]);
-                }
-                EventKind::TouchDown => {
-                    for &g in &event.groups {
-                        let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
-                        b.equal("touch-down guard", &height, run(before.r, n), vec![]);
-                        let tv = &file.touchdown_velocity;
-                        let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: tv.frame };
-                        let window: Vec<[f64; 2]> = robot
-                            .force_axes
-                            .iter()
-                            .map(|&a| if a == VERTICAL { tv.vertical } else { tv.horizontal })
-                            .collect();
-                        let lower: Vec<f64> = window.iter().map(|w| w[0]).collect();
-                        let upper: Vec<f64> = window.iter().map(|w| w[1]).collect();
-                        b.constrain("touch-down velocity", &velocity, run(before.r, 2 * n), vec![], &lower, &upper);
-                    }
-                    // The post-impact velocity in this domain's frame: the next domain's, through
-                    // the mirror at a mirrored wrap (the mirror is its own inverse).
-                    let stance = gait.stance_after(d);
-                    let mut inputs = run(before.r, 2 * n);
-                    inputs.extend((0..n).map(|c| after.rd + source[c]));
-                    for &imp in impulses {
-                        inputs.extend(run(imp, fd));
-                    }
-                    let impact = Impact {
-                        robot: robot.clone(),
-                        stance: stance.clone(),
-                        after_signs: sign.clone(),
-                        velocity_rows: !anchored,
-                    };
-                    b.equal("impact", &impact, inputs, vec![]);
-                    let stance = &stance;
-                    for (&g, &imp) in
-                        stance.iter().zip(impulses).filter(|(&g, _)| file.impulse_friction_applies(gait, d, g))
-                    {
-                        constrain_friction(&mut b, file, &robot, g, "impulse friction", before.r, imp);
-                    }
-                }
+            }
+            // The impact into the next domain's stance (at a touch-down, or FROST's lift-off impact
+            // of the feet that stay down). The post-impact velocity in this domain's frame: the
+            // next domain's, through the mirror at a mirrored wrap (the mirror is its own inverse).
+            let stance = gait.stance_after(d);
+            let mut inputs = run(before.r, 2 * n);
+            inputs.extend((0..n).map(|c| after.rd + source[c]));
+            for &imp in impulses {
+                inputs.extend(run(imp, fd));
+            }
+            let impact = Impact {
+                robot: robot.clone(),
+                stance: stance.clone(),
+                after_signs: sign.clone(),
+                velocity_rows: !anchored,
+            };
+            b.equal("impact", &impact, inputs, vec![]);
+            // A touch-down's impulses are bounded by the friction model; a lift-off's are free, as
+            // FROST leaves them.
+            let bounded = |g: usize| event.kind == EventKind::TouchDown && file.impulse_friction_applies(gait, d, g);
+            for (&g, &imp) in stance.iter().zip(impulses).filter(|(&g, _)| bounded(g)) {
+                constrain_friction(&mut b, file, &robot, g, "impulse friction", before.r, imp);
             }
         }
 
