@@ -19,7 +19,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::gait::{ContactGroup, Domain, EventKind, Gait};
-use crate::model::{Model, ModelChange, ModelError};
+use crate::model::{Model, ModelChange, ModelError, UrdfReading};
 use crate::robot::{Robot, RobotError};
 
 /// A problem file that could not be used.
@@ -59,6 +59,10 @@ pub struct ProblemFile {
     /// file is untouched), e.g. a shifted trunk centre of mass or a payload (default: none).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub model_changes: Vec<ModelChange>,
+    /// Optional: how the URDF's numbers are read, `exact` (default) or `frost` (rounded as FROST
+    /// reads a URDF: the authors' models; [`UrdfReading`]). The changes apply after the rounding.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub urdf_reading: UrdfReading,
     /// Coordinates of the problem: `sagittal` (7 reduced coordinates, the paper's gaits) or
     /// `full` (all 18, one contact group per foot, 3-D forces).
     pub coordinates: Coordinates,
@@ -147,6 +151,11 @@ pub struct ProblemFile {
     /// impact of the feet that stay down).
     #[serde(default, skip_serializing_if = "is_default")]
     pub lift_off_map: LiftOffMap,
+    /// Optional: where an impact's mass matrix and contact Jacobians are evaluated (default
+    /// `pre_impact`, the end of the domain before; `post_impact`: the start of the next, FROST's
+    /// `dxMap`). The two differ only where continuity is relaxed.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub impact_configuration: ImpactConfiguration,
     /// Optional: equality rows (all, or those of `relaxed_families`) are met within +-this
     /// (default 0: exactly; the authors' code 1e-3).
     #[serde(default)]
@@ -246,6 +255,17 @@ pub enum LiftOffMap {
     /// momentum balance of the impact map with their impulses as variables); into flight,
     /// continuity.
     RigidImpact,
+}
+
+/// The configuration an impact map is evaluated at.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImpactConfiguration {
+    /// The last point of the domain that ends.
+    #[default]
+    PreImpact,
+    /// The first point of the domain that starts (in the ending domain's frame across a mirror).
+    PostImpact,
 }
 
 fn is_default<T: Default + PartialEq>(value: &T) -> bool {
@@ -643,12 +663,20 @@ impl ModelSource {
         ModelSource::Urdf { urdf: text.into() }
     }
 
-    /// The model with `contact_frames` as its contacts and `changes` applied to its inertials;
-    /// `name` names URDF text in errors.
-    pub fn build(&self, name: &str, contact_frames: &[&str], changes: &[ModelChange]) -> Result<Model, ModelError> {
+    /// The model with `contact_frames` as its contacts, read as `reading` says, and `changes`
+    /// applied to its inertials; `name` names URDF text in errors.
+    pub fn build(
+        &self,
+        name: &str,
+        contact_frames: &[&str],
+        changes: &[ModelChange],
+        reading: UrdfReading,
+    ) -> Result<Model, ModelError> {
         match self {
-            ModelSource::File(path) => Model::from_urdf_file_with_changes(path, contact_frames, changes),
-            ModelSource::Urdf { urdf } => Model::from_urdf_str_with_changes(urdf, name, contact_frames, changes),
+            ModelSource::File(path) => Model::from_urdf_file_with_changes(path, contact_frames, changes, reading),
+            ModelSource::Urdf { urdf } => {
+                Model::from_urdf_str_with_changes(urdf, name, contact_frames, changes, reading)
+            }
             ModelSource::Parsed(model) => model.with_contacts(contact_frames),
         }
     }
@@ -755,13 +783,18 @@ impl Problem {
                 let reason = "a parsed model takes no changes: apply them to its URDF".to_string();
                 return Err(schema("model_changes".into(), reason));
             }
+            ModelSource::Parsed(_) if file.urdf_reading != UrdfReading::Exact => {
+                let reason = "a parsed model has been read already: read its URDF this way instead".to_string();
+                return Err(schema("urdf_reading".into(), reason));
+            }
             _ => {}
         }
         let gait = build_gait(&file).map_err(|(field, reason)| schema(field, reason))?;
         check_clearance_windows(&file, &gait).map_err(|(field, reason)| schema(field, reason))?;
         let problem = Problem { path, file, gait };
-        if !problem.file.model_changes.is_empty() {
-            // The changes' links exist and their results are inertials: checked once, here.
+        if !problem.file.model_changes.is_empty() || problem.file.urdf_reading != UrdfReading::Exact {
+            // The changes' links exist and their results (and the rounded inertials) are
+            // inertials: checked once, here.
             problem.model(&[])?;
         }
         Ok(problem)
@@ -816,13 +849,23 @@ impl Problem {
     pub fn model(&self, contact_frames: &[&str]) -> Result<Model, ProblemError> {
         let name = self.path.display().to_string();
         let source = &self.file.model;
-        source.build(&name, contact_frames, &self.file.model_changes).map_err(|e| match e {
+        source.build(&name, contact_frames, &self.file.model_changes, self.file.urdf_reading).map_err(|e| match e {
             ModelError::BadChange { index, field, reason, .. } => ProblemError::Schema {
                 file: self.path.clone(),
                 field: format!("model_changes[{index}].{field}"),
                 reason: format!("{reason} (model {})", source.describe()),
             },
-            other => ProblemError::Schema { file: self.path.clone(), field: "model".into(), reason: other.to_string() },
+            other => {
+                let reading = match self.file.urdf_reading {
+                    UrdfReading::Exact => "",
+                    UrdfReading::Frost => " (read as `urdf_reading: \"frost\"` reads it, rounded to FROST's decimals)",
+                };
+                ProblemError::Schema {
+                    file: self.path.clone(),
+                    field: "model".into(),
+                    reason: format!("{other}{reading}"),
+                }
+            }
         })
     }
 

@@ -23,7 +23,9 @@ use serde::Serialize;
 
 use crate::gait::EventKind;
 use crate::model::{self, Model, ModelError};
-use crate::problem::{ContactFrame, CostIntegral, FrictionModel, Problem, ProblemError, StanceRows};
+use crate::problem::{
+    ContactFrame, CostIntegral, FrictionModel, ImpactConfiguration, Problem, ProblemError, StanceRows,
+};
 use crate::solution::{DomainSolution, PointSolution, SolutionFile};
 
 pub use physics::{
@@ -740,7 +742,11 @@ impl<'a> Verifier<'a> {
                 .collect();
             let v_plus = self.lift.full(&after_rd);
             let jump: Vec<f64> = v_plus.iter().zip(&s.v).map(|(a, b)| a - b).collect();
-            let res = impact_residual(&self.model, &s.q, &jump, &split);
+            let q_impact = match file.impact_configuration {
+                ImpactConfiguration::PreImpact => s.q.clone(),
+                ImpactConfiguration::PostImpact => self.lift.full(&mirrored(&after.r)),
+            };
+            let res = impact_residual(&self.model, &q_impact, &jump, &split);
             for (i, &r) in res.iter().enumerate() {
                 let at = self.at(d, Some(last), Some(&label));
                 if !self.lift.is_held(i) {
@@ -759,7 +765,7 @@ impl<'a> Verifier<'a> {
             }
             for &g in stance {
                 for &c in &self.feet[g].clone() {
-                    let vel = model::contact_velocity(&self.model, &s.q, &v_plus, c);
+                    let vel = model::contact_velocity(&self.model, &q_impact, &v_plus, c);
                     let foot = self.foot_name(c).to_string();
                     self.checks.record(
                         "post-impact stance foot velocity",

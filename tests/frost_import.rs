@@ -162,7 +162,13 @@ fn frost_like_model() -> Model {
     let problem = gaitopt::problem::Problem::load(&path).unwrap();
     let feet: Vec<String> = FEET.iter().map(|f| format!("{f}_foot")).collect();
     let feet: Vec<&str> = feet.iter().map(String::as_str).collect();
-    Model::from_urdf_file_with_changes(&data("a1Default.urdf"), &feet, &problem.file().model_changes).unwrap()
+    Model::from_urdf_file_with_changes(
+        &data("a1Default.urdf"),
+        &feet,
+        &problem.file().model_changes,
+        problem.file().urdf_reading,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -374,19 +380,13 @@ fn their_problem_violations(
 /// What our implementation of the authors' problem (FROST's 18 coordinates and row forms,
 /// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
 /// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
-/// beyond the relaxation. The equations of motion and the exact impact map stay off at every
-/// speed by a floor (at least 5.8e-3 N or N m and 5.8e-4 N s): a model difference, since with
-/// FROST's own generated mass matrix, bias and gravity their PF rows hold within 8.1e-4
-/// (BENCHMARKS.md). The virtual-constraint rows stay within 1e-4 at 84 % of the speeds and within
-/// 2.8e-2 rad/s^2 at the rest (their Ipopt's `tol` was 1e-2). The PF and BE libraries come from a
-/// version of the code with world-frame landing windows and other clearance points (m/s, m).
-const DEPARTURES: [(&str, f64); 5] = [
-    ("dynamics", 0.1),
-    ("impact", 4.5e-3),
-    ("virtual constraint", 0.037),
-    ("touch-down velocity", 0.017),
-    ("clearance window", 2e-3),
-];
+/// beyond the relaxation. The equations of motion and the impact map hold everywhere, with the
+/// URDF read as their FROST reads it and the impact at its post-impact configuration. The
+/// virtual-constraint rows stay within 1e-5 at 83 % of the speeds and within 2.8e-2 rad/s^2 at
+/// the rest (their Ipopt's `tol` was 1e-2). The PF and BE libraries come from a version of the
+/// code with world-frame landing windows and other clearance points (m/s, m).
+const DEPARTURES: [(&str, f64); 3] =
+    [("virtual constraint", 0.037), ("touch-down velocity", 0.017), ("clearance window", 2e-3)];
 
 #[test]
 fn imported_authors_solutions_meet_our_implementation_of_the_authors_problem() {

@@ -7,7 +7,7 @@ mod model_common;
 
 use std::path::{Path, PathBuf};
 
-use gaitopt::model::{self, Inertia, Model, ModelChange, ModelError, Payload};
+use gaitopt::model::{self, Inertia, Model, ModelChange, ModelError, Payload, UrdfReading};
 use gaitopt::problem::Problem;
 use model_common::{a1, max_diff, model_path, random_q, random_vec, rng, FEET};
 use proptest::prelude::*;
@@ -25,7 +25,7 @@ fn trunk(edit: impl FnOnce(&mut ModelChange)) -> ModelChange {
 }
 
 fn changed(changes: &[ModelChange]) -> Result<Model, ModelError> {
-    Model::from_urdf_file_with_changes(&model_path("a1.urdf"), &FEET, changes)
+    Model::from_urdf_file_with_changes(&model_path("a1.urdf"), &FEET, changes, UrdfReading::Exact)
 }
 
 fn authors(name: &str) -> Model {
@@ -227,4 +227,68 @@ fn bad_changes_are_refused_naming_the_file_the_field_and_the_reason() {
     let trunk_com = model::center_of_mass(&model, &vec![0.0; model.nq()]);
     let nominal = model::center_of_mass(&a1(), &vec![0.0; model.nq()]);
     assert!(trunk_com[0] > nominal[0] + 0.03, "{trunk_com:?} vs {nominal:?}");
+}
+
+#[test]
+fn frost_reading_gives_the_mass_matrix_frost_generated_for_the_authors() {
+    // FROST reads the URDF rounded (5 decimals), lumps each foot's 0.06 kg at its calf joint and
+    // rounds the lumped calf (6 decimals): 0.226 kg at (0.00473, 0, -0.078879) m with I_yy
+    // 0.00353 kg m^2, so that the calf's own entry of the mass matrix at q = 0 is the constant
+    // 0.004941204916266 of the mass matrix FROST generated for the authors (their repository's
+    // Gaits/A1_Model/gen/dyn, De_a1). Read exactly, the foot 0.2 m below the joint adds
+    // about 0.06 * 0.2^2 to it.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/data/authors/a1Default.urdf");
+    let frost = Model::from_urdf_file_with_changes(&path, &FEET, &[], UrdfReading::Frost).unwrap();
+    let exact = Model::from_urdf_file_with_changes(&path, &FEET, &[], UrdfReading::Exact).unwrap();
+    let calf = frost.actuated_joint_names().iter().position(|n| n == "FR_calf_joint").unwrap() + model::BASE_DOF;
+    let zero = vec![0.0; frost.nq()];
+    let (m_frost, m_exact) = (model::mass_matrix(&frost, &zero), model::mass_matrix(&exact, &zero));
+    assert!((m_frost[(calf, calf)] - 0.004941204916266).abs() < 1e-15, "{}", m_frost[(calf, calf)]);
+    let foot_below = m_exact[(calf, calf)] - m_frost[(calf, calf)];
+    assert!((foot_below - 0.06 * 0.2 * 0.2).abs() < 2e-4, "{foot_below}");
+    assert_eq!(frost.total_mass(), exact.total_mass());
+    // The reading changes inertials only: the feet, their Jacobians and every joint are where the
+    // file puts them; the mass matrix stays symmetric positive definite.
+    let mut rng = rng(41);
+    for _ in 0..5 {
+        let q = random_q(&frost, &mut rng);
+        for c in 0..FEET.len() {
+            let (a, b) = (model::contact_position(&frost, &q, c), model::contact_position(&exact, &q, c));
+            assert!(max_diff(&a, &b) < 1e-15);
+            assert!(max_diff(&model::contact_jacobian(&frost, &q, c), &model::contact_jacobian(&exact, &q, c)) < 1e-15);
+        }
+        let m = model::mass_matrix(&frost, &q);
+        assert!((&m - m.transpose()).abs().max() < 1e-13);
+        assert!(m.clone().cholesky().is_some());
+    }
+}
+
+#[test]
+fn frost_reading_rounds_a_link_as_frost_reads_it() {
+    // One link on a slider along x and a pendulum joint about y: the slider's entry is the mass,
+    // the pendulum's `I_yy + m (c_x^2 + c_z^2)`, each with FROST's rounding of the numbers.
+    let urdf = |mass: &str, com: &str, iyy: &str| {
+        format!(
+            r#"<robot name="r">
+  <link name="base"><inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <joint name="swing" type="revolute"><origin xyz="0.1234567 0 0"/><parent link="base"/><child link="bob"/>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <link name="bob"><inertial><origin xyz="{com}"/><mass value="{mass}"/>
+    <inertia ixx="{iyy}" ixy="0" ixz="0" iyy="{iyy}" iyz="0" izz="{iyy}"/></inertial></link>
+</robot>"#
+        )
+    };
+    let read = |text: &str, reading| Model::from_urdf_str_with_changes(text, "r.urdf", &[], &[], reading).unwrap();
+    let swing_entry = |model: &Model| {
+        let q = vec![0.0; model.nq()];
+        model::mass_matrix(model, &q)[(model::BASE_DOF, model::BASE_DOF)]
+    };
+    let text = urdf("0.7654321", "0.0123456 0 -0.2345678", "0.0012345678");
+    let rounded = urdf("0.76543", "0.01235 0 -0.23457", "0.00123");
+    let (frost, by_hand) = (read(&text, UrdfReading::Frost), read(&rounded, UrdfReading::Exact));
+    assert!((frost.total_mass() - 1.76543).abs() < 1e-15, "{}", frost.total_mass());
+    let expected = 0.00123 + 0.76543 * (0.01235f64.powi(2) + 0.23457f64.powi(2));
+    assert!((swing_entry(&frost) - expected).abs() < 1e-15);
+    assert!((swing_entry(&by_hand) - expected).abs() < 1e-15);
+    assert!((swing_entry(&read(&text, UrdfReading::Exact)) - expected).abs() > 1e-6);
 }

@@ -92,6 +92,31 @@ fn unknown_fields_are_errors() {
 }
 
 #[test]
+fn unknown_readings_and_impact_configurations_are_errors() {
+    let message = edited(|j| j["urdf_reading"] = "matlab".into());
+    assert!(message.contains("field `urdf_reading`") && message.contains("expected `exact` or `frost`"), "{message}");
+    let message = edited(|j| j["impact_configuration"] = "after".into());
+    assert!(message.contains("field `impact_configuration`") && message.contains("`post_impact`"), "{message}");
+    // A URDF that FROST's rounding leaves without an inertia is an error of the model field that
+    // says so: a link whose moments round to 0 but for one.
+    let dir = std::env::temp_dir().join(format!("gaitopt-rounded-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let urdf = std::fs::read_to_string(problems_dir().join("../models/a1.urdf")).unwrap().replacen(
+        r#"ixx="0.01683993""#,
+        r#"ixx="0.000001""#,
+        1,
+    );
+    let model = dir.join("tiny_trunk.urdf");
+    std::fs::write(&model, urdf).unwrap();
+    let message = edited(|j| {
+        j["model"] = model.to_str().unwrap().into();
+        j["urdf_reading"] = "frost".into();
+    });
+    assert!(message.contains("field `model`") && message.contains("trunk") && message.contains("frost"), "{message}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
 fn missing_model_is_an_error() {
     let message = edited(|j| j["model"] = "../models/no_such_robot.urdf".into());
     assert!(message.contains("field `model`") && message.contains("no such file"), "{message}");
@@ -270,6 +295,7 @@ fn variable_scaling_needs_positive_factors_and_user_scaling() {
 
 #[test]
 fn the_authors_problem_files_load_with_their_settings() {
+    use gaitopt::model::UrdfReading;
     use gaitopt::problem::{ContactFrame, CostIntegral, FrictionModel, LiftOffForce, StanceCalfRule};
     // The nominal PF and BE libraries' code version (zero force at lift-off, no constant work);
     // the published code (BG, B2, B0, the shifted BE libraries: free, 1 J per domain).
@@ -287,11 +313,10 @@ fn the_authors_problem_files_load_with_their_settings() {
         let lift_off = if published { LiftOffForce::Free } else { LiftOffForce::Zero };
         assert_eq!(f.lift_off_force, lift_off, "{file}");
         assert_eq!(f.cost_constant_per_domain, if published { 1.0 } else { 0.0 }, "{file}");
-        // FROST's model: each foot's mass at its calf joint (the foot frame is 0.2 m below it).
-        assert_eq!(f.model_changes.len(), 4, "{file}");
-        for change in &f.model_changes {
-            assert!(change.link.ends_with("_foot") && change.com == Some([0.0, 0.0, 0.2]), "{file}: {change:?}");
-        }
+        // FROST's model: the URDF read as their FROST reads it (rounded, each foot's mass at its
+        // calf joint), not changed.
+        assert_eq!(f.urdf_reading, UrdfReading::Frost, "{file}");
+        assert!(f.model_changes.is_empty(), "{file}");
         assert_eq!(f.friction_model, FrictionModel::Pyramid, "{file}");
         assert!((f.friction_bound() - 0.6 / 2f64.sqrt()).abs() < 1e-15, "{file}");
         assert_eq!(f.cost_integral, CostIntegral::LeftRiemann, "{file}");
@@ -299,7 +324,9 @@ fn the_authors_problem_files_load_with_their_settings() {
         assert_eq!(f.bounds.height[0], 0.2, "{file}");
         assert!(!f.impulse_bounds && !f.clearance_windows.is_empty() && f.stance_foot_boxes.len() == 2, "{file}");
         assert!(f.relaxes("collocation") && f.relaxes("virtual constraint"), "{file}");
-        assert!(!f.relaxes("impact") && !f.relaxes("periodicity") && !f.relaxes("average speed"), "{file}");
+        // Their impact map is relaxed too (their libraries meet it within 1e-3 at the post-impact
+        // configuration, and only there); continuity stays exact in these sagittal forms.
+        assert!(f.relaxes("impact") && !f.relaxes("periodicity") && !f.relaxes("average speed"), "{file}");
     }
 }
 

@@ -263,7 +263,7 @@ fn authors_problem_derivatives_match_finite_differences() {
     let (mut xl, mut xu, mut lower, mut upper) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
     t.bounds(&mut xl, &mut xu, &mut lower, &mut upper);
     let (exact_lower, exact_upper) = t.assembler.row_bounds();
-    let relaxed = ["collocation", "dynamics", "stance foot acceleration", "virtual constraint"];
+    let relaxed = ["collocation", "dynamics", "stance foot acceleration", "virtual constraint", "impact"];
     for r in 0..m {
         let family = families[t.assembler.row_family()[r]].as_str();
         if exact_lower[r] == exact_upper[r] && relaxed.contains(&family) {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::Args;
-use gaitopt::model::{self, Model};
+use gaitopt::model::{self, Model, UrdfReading};
 use serde_json::{json, Value};
 
 /// Arguments of `gaitopt model`.
@@ -21,6 +21,19 @@ pub struct ModelArgs {
     /// Contact frames (URDF link names), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "FR_foot,FL_foot,RR_foot,RL_foot")]
     pub contacts: Vec<String>,
+    /// How the URDF's numbers are read: `exact`, or `frost` (as the authors' FROST reads it,
+    /// as a problem file's `urdf_reading`).
+    #[arg(long, value_enum, default_value = "exact")]
+    pub urdf_reading: Reading,
+}
+
+/// The `--urdf-reading` values.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum Reading {
+    /// Every number as the file writes it.
+    Exact,
+    /// Rounded and merged as the authors' FROST does.
+    Frost,
 }
 
 /// One state of the state file.
@@ -128,7 +141,11 @@ fn evaluate(model: &Model, state: &State) -> Value {
 /// Runs the subcommand.
 pub fn run(args: &ModelArgs) -> anyhow::Result<()> {
     let contacts: Vec<&str> = args.contacts.iter().map(String::as_str).collect();
-    let model = Model::from_urdf_file(&args.urdf, &contacts)?;
+    let reading = match args.urdf_reading {
+        Reading::Exact => UrdfReading::Exact,
+        Reading::Frost => UrdfReading::Frost,
+    };
+    let model = Model::from_urdf_file_with_changes(&args.urdf, &contacts, &[], reading)?;
     let states = read_states(&args.state, model.nq())?;
     let mut coordinates: Vec<String> = ["x", "y", "z", "yaw", "pitch", "roll"].iter().map(|s| s.to_string()).collect();
     coordinates.extend(model.actuated_joint_names().iter().cloned());

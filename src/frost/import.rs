@@ -299,7 +299,9 @@ pub fn import_entry(
             continue;
         }
         let jump = &stride.jumps[phase_of(e)];
-        let q = full_coordinates(&order, &jump.x);
+        // FROST's impulses are in the calf frames after the jump: its impact map (`dxMap`) takes
+        // the edge's post-impact coordinates `xn` as its configuration.
+        let q = full_coordinates(&order, &jump.xn);
         let after = gait.stance_after(phase_of(e));
         for (i, &g) in problem.gait().domains[event.to].stance.iter().enumerate() {
             let impulse = group_sum(robot, &problem, g, after, |f| {

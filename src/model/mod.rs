@@ -27,7 +27,7 @@ pub use kinematics::{
     contact_velocity, frame_jacobian, frame_position,
 };
 pub use momentum::{angular_momentum_about_com, angular_momentum_by_group, center_of_mass, linear_momentum};
-pub use urdf::ModelError;
+pub use urdf::{ModelError, UrdfReading};
 
 use std::collections::HashMap;
 

@@ -6,6 +6,7 @@ use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use quick_xml::events::{BytesStart, Event};
+use serde::{Deserialize, Serialize};
 
 use super::changes::ModelChange;
 use super::spatial::{mat_mul, mat_vec, rpy_matrix, transpose, Axis, ConstRotation, Mat3, IDENTITY};
@@ -410,48 +411,102 @@ impl Placement {
     }
 }
 
-/// Where each link ended up: its body (0 = root) and its placement in the body frame.
+/// Where each link ended up: its body (0 = root), its placement in the body frame, and where
+/// its inertial is lumped (the placement, but under FROST's reading).
 struct LinkSite {
     body: usize,
     placement: Placement,
+    inertial_placement: Placement,
 }
 
 impl Model {
     /// Loads a URDF file; `contact_frames` name links whose origins are the contact points.
     pub fn from_urdf_file(path: &Path, contact_frames: &[&str]) -> Result<Model, ModelError> {
-        Model::from_urdf_file_with_changes(path, contact_frames, &[])
+        Model::from_urdf_file_with_changes(path, contact_frames, &[], UrdfReading::Exact)
     }
 
-    /// Loads a URDF file with `changes` applied, in order, to its inertials (the file itself is
-    /// only read).
+    /// Loads a URDF file read as `reading` says, with `changes` applied, in order, to its
+    /// inertials (the file itself is only read).
     pub fn from_urdf_file_with_changes(
         path: &Path,
         contact_frames: &[&str],
         changes: &[ModelChange],
+        reading: UrdfReading,
     ) -> Result<Model, ModelError> {
         let file = path.display().to_string();
         let xml = std::fs::read_to_string(path).map_err(|source| ModelError::Io { file: file.clone(), source })?;
-        Model::from_urdf_str_with_changes(&xml, &file, contact_frames, changes)
+        Model::from_urdf_str_with_changes(&xml, &file, contact_frames, changes, reading)
     }
 
     /// Loads URDF text; `source_name` names it in errors.
     pub fn from_urdf_str(xml: &str, source_name: &str, contact_frames: &[&str]) -> Result<Model, ModelError> {
-        Model::from_urdf_str_with_changes(xml, source_name, contact_frames, &[])
+        Model::from_urdf_str_with_changes(xml, source_name, contact_frames, &[], UrdfReading::Exact)
     }
 
-    /// Loads URDF text with `changes` applied, in order, to its inertials.
+    /// Loads URDF text read as `reading` says, with `changes` applied, in order, to its
+    /// inertials (after the reading's rounding, as FROST reads a variant's own file).
     pub fn from_urdf_str_with_changes(
         xml: &str,
         source_name: &str,
         contact_frames: &[&str],
         changes: &[ModelChange],
+        reading: UrdfReading,
     ) -> Result<Model, ModelError> {
         let file = source_name.to_string();
         let facts = scan_raw(xml, &file)?;
         let mut robot = urdf_rs::read_from_string(xml)
             .map_err(|e| ModelError::Parse { file: file.clone(), message: e.to_string() })?;
+        if reading == UrdfReading::Frost {
+            round_as_frost_reads(&mut robot);
+        }
         let payloads = apply_changes(&mut robot, &facts, changes, &file)?;
-        build(&robot, &facts, &file, contact_frames, &payloads)
+        build(&robot, &facts, &file, contact_frames, &payloads, reading)
+    }
+}
+
+/// How a URDF's numbers become the model's.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UrdfReading {
+    /// Every number as the file writes it.
+    #[default]
+    Exact,
+    /// As the authors' FROST reads a URDF (their models): `ros_load_urdf` rounds every link's
+    /// mass, centre of mass and inertia entries and every joint's origin to 5 decimals (its
+    /// default `N`); merging a fixed joint lumps the child's mass at the origin of the link it
+    /// hangs from (the joint's offset is dropped: the A1's feet sit at their calf joints); each
+    /// body's centre of mass and inertia about it are then rounded to 6 decimals. Measured:
+    /// the mass matrix of the authors' A1 read so equals the one FROST generated for them
+    /// (their repository's `Gaits/A1_Model/gen`) to 7e-15. Joint rotations stay exact (the
+    /// A1's joints have none).
+    Frost,
+}
+
+/// FROST's `ros_load_urdf` decimals.
+const FROST_URDF_DECIMALS: i32 = 5;
+/// The decimals of FROST's bodies after fixed joints are merged.
+const FROST_LUMPED_DECIMALS: i32 = 6;
+
+/// `x` rounded to `decimals` places, halves away from zero (MATLAB's `round(x, N)`).
+fn round_to(x: f64, decimals: i32) -> f64 {
+    let scale = 10f64.powi(decimals);
+    (x * scale).round() / scale
+}
+
+/// Rounds what FROST's `ros_load_urdf` rounds: every inertial's numbers and every joint's origin.
+fn round_as_frost_reads(robot: &mut urdf_rs::Robot) {
+    let round = |x: &mut f64| *x = round_to(*x, FROST_URDF_DECIMALS);
+    for link in &mut robot.links {
+        let inertial = &mut link.inertial;
+        round(&mut inertial.mass.value);
+        inertial.origin.xyz.0.iter_mut().for_each(round);
+        let i = &mut inertial.inertia;
+        for entry in [&mut i.ixx, &mut i.ixy, &mut i.ixz, &mut i.iyy, &mut i.iyz, &mut i.izz] {
+            round(entry);
+        }
+    }
+    for joint in &mut robot.joints {
+        joint.origin.xyz.0.iter_mut().for_each(round);
     }
 }
 
@@ -663,8 +718,9 @@ pub(super) fn check_inertia_tensor(tensor: &Mat3, mass: f64) -> Result<(), Strin
     Ok(())
 }
 
-/// Combines the inertias of the links of one body into one.
-fn combine(parts: &[LumpedInertia]) -> BodyInertia {
+/// Combines the inertias of the links of one body into one; FROST's reading then rounds the
+/// centre of mass and the inertia about it (computed about the exact centre, as FROST does).
+fn combine(parts: &[LumpedInertia], reading: UrdfReading) -> BodyInertia {
     let mass: f64 = parts.iter().map(|p| p.mass).sum();
     let mut com = [0.0; 3];
     if mass > 0.0 {
@@ -684,6 +740,10 @@ fn combine(parts: &[LumpedInertia]) -> BodyInertia {
                 inertia[r][c] += p.inertia[r][c] + p.mass * parallel_axis;
             }
         }
+    }
+    if reading == UrdfReading::Frost {
+        com = com.map(|c| round_to(c, FROST_LUMPED_DECIMALS));
+        inertia = inertia.map(|row| row.map(|v| round_to(v, FROST_LUMPED_DECIMALS)));
     }
     BodyInertia {
         mass,
@@ -716,6 +776,7 @@ fn build(
     file: &str,
     contact_frames: &[&str],
     payloads: &[LinkPayload],
+    reading: UrdfReading,
 ) -> Result<Model, ModelError> {
     let err_file = || file.to_string();
     if robot.links.is_empty() {
@@ -787,7 +848,7 @@ fn build(
 
     // Walk the tree from the root: merge fixed joints, open a body at each moving joint.
     let mut sites: Vec<Option<LinkSite>> = (0..robot.links.len()).map(|_| None).collect();
-    sites[root] = Some(LinkSite { body: 0, placement: Placement::IDENTITY });
+    sites[root] = Some(LinkSite { body: 0, placement: Placement::IDENTITY, inertial_placement: Placement::IDENTITY });
     // Per body: its link and (for all but the root) its URDF joint and the joint's placement in
     // the parent body frame.
     let mut body_link = vec![root];
@@ -803,11 +864,20 @@ fn build(
             let child = joint_links[j].1;
             let at_joint = placement.then(&Placement::from_pose(&joint.origin));
             let site = if joint.joint_type == urdf_rs::JointType::Fixed {
-                LinkSite { body, placement: at_joint }
+                let inertial_placement = match reading {
+                    UrdfReading::Exact => at_joint.clone(),
+                    // FROST's merge of a fixed child drops the joint's offset from the child's
+                    // centre of mass: it is lumped at the origin of the link it hangs from.
+                    UrdfReading::Frost => {
+                        placement.then(&Placement { rot: rpy_matrix(joint.origin.rpy.0), pos: [0.0; 3] })
+                    }
+                };
+                LinkSite { body, placement: at_joint, inertial_placement }
             } else {
                 body_link.push(child);
                 body_joint.push(Some((j, body, at_joint)));
-                LinkSite { body: body_link.len() - 1, placement: Placement::IDENTITY }
+                let identity = Placement::IDENTITY;
+                LinkSite { body: body_link.len() - 1, placement: identity.clone(), inertial_placement: identity }
             };
             sites[child] = Some(site);
             stack.push(child);
@@ -844,7 +914,7 @@ fn build(
     let mut parts: Vec<Vec<LumpedInertia>> = (0..nbodies).map(|_| Vec::new()).collect();
     for (l, link) in robot.links.iter().enumerate() {
         if facts.links_with_inertial.contains(&link.name) {
-            parts[sites[l].body].push(link_inertia(link, &sites[l].placement, file)?);
+            parts[sites[l].body].push(link_inertia(link, &sites[l].inertial_placement, file)?);
         }
     }
     for payload in payloads {
@@ -870,7 +940,7 @@ fn build(
 
     let mut joints = floating_base_joints();
     let mut inertias: Vec<BodyInertia> = (0..BASE_DOF - 1).map(|_| BodyInertia::massless()).collect();
-    inertias.push(combine(&parts[0]));
+    inertias.push(combine(&parts[0], reading));
     let mut actuated_joint_names = Vec::new();
     let mut limits = Vec::new();
     let joint_of = |b: usize| rank[b] + BASE_DOF - 1;
@@ -889,7 +959,7 @@ fn build(
             origin_rot: ConstRotation::new(at_joint.rot),
             origin_pos: at_joint.pos,
         });
-        inertias.push(combine(&parts[b]));
+        inertias.push(combine(&parts[b], reading));
         actuated_joint_names.push(urdf_joint.name.clone());
     }
 

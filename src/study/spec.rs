@@ -359,15 +359,15 @@ impl Study {
             file.model_changes.extend(variants[&variant].iter().cloned());
             // The variant's changes must apply to this gait's model.
             if own < file.model_changes.len() {
-                file.model.build(&problem.path().display().to_string(), &[], &file.model_changes).map_err(
-                    |e| match e {
+                file.model
+                    .build(&problem.path().display().to_string(), &[], &file.model_changes, file.urdf_reading)
+                    .map_err(|e| match e {
                         ModelError::BadChange { index, field: f, reason, .. } if index >= own => field(
                             &format!("variants.{variant}[{}].{f}", index - own),
                             format!("{reason} (model {} of gait {gait})", file.model.describe()),
                         ),
                         other => field(&format!("gaits.{gait}"), other.to_string()),
-                    },
-                )?;
+                    })?;
             }
             let problem =
                 Problem::new(file, problem.path()).map_err(|e| field(&format!("gaits.{gait}"), e.to_string()))?;

@@ -22,8 +22,8 @@ use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
 use crate::problem::{
-    ContactFrame, CostIntegral, FrictionModel, LiftOffMap, ProblemFile, StanceRows, VariableScalingSpec,
-    VirtualConstraintRows,
+    ContactFrame, CostIntegral, FrictionModel, ImpactConfiguration, LiftOffMap, ProblemFile, StanceRows,
+    VariableScalingSpec, VirtualConstraintRows,
 };
 use crate::robot::Robot;
 
@@ -333,7 +333,11 @@ impl Transcription {
             // of the feet that stay down). The post-impact velocity in this domain's frame: the
             // next domain's, through the mirror at a mirrored wrap (the mirror is its own inverse).
             let stance = gait.stance_after(d);
-            let mut inputs = run(before.r, 2 * n);
+            let mut inputs = match file.impact_configuration {
+                ImpactConfiguration::PreImpact => run(before.r, n),
+                ImpactConfiguration::PostImpact => (0..n).map(|c| after.r + source[c]).collect(),
+            };
+            inputs.extend(run(before.rd, n));
             inputs.extend((0..n).map(|c| after.rd + source[c]));
             for &imp in impulses {
                 inputs.extend(run(imp, fd));
@@ -342,6 +346,7 @@ impl Transcription {
                 robot: robot.clone(),
                 stance: stance.clone(),
                 after_signs: sign.clone(),
+                position_after: file.impact_configuration == ImpactConfiguration::PostImpact,
                 velocity_rows: !anchored,
             };
             b.equal("impact", &impact, inputs, vec![]);
