@@ -286,6 +286,9 @@ pub struct ClearanceWindowSpec {
     /// `[first, last]` point indices, inclusive, counted from 0 (a domain of `N` intervals has
     /// points 0 to `2 N`: knots at even indices, midpoints at odd).
     pub points: [usize; 2],
+    /// Optional: the contact groups whose swinging feet it holds up (default: every group).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub groups: Option<Vec<String>>,
 }
 
 /// A world-frame range of the forward position of a contact group's feet while they stand.
@@ -408,14 +411,20 @@ impl ProblemFile {
             && self.relaxed_families.as_ref().is_none_or(|families| families.iter().any(|f| f == family))
     }
 
-    /// The smallest height the clearance windows ask of the swing feet at point `k` of domain
-    /// `d` of `gait`, if any window covers it.
-    pub fn window_clearance(&self, gait: &Gait, d: usize, k: usize) -> Option<f64> {
+    /// The smallest height the clearance windows ask of group `g`'s swinging feet at point `k`
+    /// of domain `d` of `gait`, if any window covers it.
+    pub fn window_clearance(&self, gait: &Gait, d: usize, k: usize, g: usize) -> Option<f64> {
         self.clearance_windows
             .iter()
             .filter(|w| window_applies(w, gait, d) && (w.points[0]..=w.points[1]).contains(&k))
+            .filter(|w| names_group(&w.groups, gait, g))
             .map(|w| w.height)
             .reduce(f64::max)
+    }
+
+    /// Whether `touchdown_velocity` bounds the landing of group `g` of `gait`.
+    pub fn touchdown_window_applies(&self, gait: &Gait, g: usize) -> bool {
+        names_group(&self.touchdown_velocity.groups, gait, g)
     }
 
     /// Whether `bounds.stance_calf_deg` applies in domain `d` of `gait`.
@@ -453,6 +462,11 @@ impl ProblemFile {
 }
 
 /// Whether clearance window `w` applies to domain `d` of `gait`.
+/// Whether an optional list of contact groups (absent: all of them) holds group `g` of `gait`.
+fn names_group(groups: &Option<Vec<String>>, gait: &Gait, g: usize) -> bool {
+    groups.as_ref().is_none_or(|names| names.iter().any(|n| *n == gait.groups[g].name))
+}
+
 fn window_applies(w: &ClearanceWindowSpec, gait: &Gait, d: usize) -> bool {
     let domain = &gait.domains[d];
     match w.domains.as_str() {
@@ -615,6 +629,9 @@ pub struct TouchdownVelocitySpec {
     /// `calf`, with the same numbers).
     #[serde(default, skip_serializing_if = "is_world")]
     pub frame: ContactFrame,
+    /// Optional: the contact groups whose landings it bounds (default: every group).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub groups: Option<Vec<String>>,
 }
 
 fn is_world(frame: &ContactFrame) -> bool {
@@ -1196,12 +1213,32 @@ fn check_coordinates(file: &ProblemFile) -> Result<(), FieldError> {
     Ok(())
 }
 
+/// An optional list of contact groups names groups of the gait, each once, at least one.
+fn check_group_list(field: &str, groups: &Option<Vec<String>>, gait: &Gait) -> Result<(), FieldError> {
+    let Some(names) = groups else { return Ok(()) };
+    let known: Vec<&str> = gait.groups.iter().map(|g| g.name.as_str()).collect();
+    if names.is_empty() {
+        return Err((field.into(), "must name at least one contact group (leave it out for all)".into()));
+    }
+    for (i, name) in names.iter().enumerate() {
+        if !known.contains(&name.as_str()) {
+            return Err((field.into(), format!("`{name}` is not a contact group (the groups: {})", known.join(", "))));
+        }
+        if names[..i].contains(name) {
+            return Err((field.into(), format!("`{name}` is named twice")));
+        }
+    }
+    Ok(())
+}
+
 /// Each clearance window names domains of the gait and points they have, and leaves out the
 /// points where a swing foot is on the ground by definition (just lifted off, or touching down).
 fn check_clearance_windows(file: &ProblemFile, gait: &Gait) -> Result<(), FieldError> {
     let count = gait.domains.len();
+    check_group_list("touchdown_velocity.groups", &file.touchdown_velocity.groups, gait)?;
     for (i, w) in file.clearance_windows.iter().enumerate() {
         let field = |f: &str| format!("clearance_windows[{i}].{f}");
+        check_group_list(&field("groups"), &w.groups, gait)?;
         if !(w.height.is_finite() && (0.0..=1.0).contains(&w.height)) {
             return Err((field("height"), format!("must be a height from 0 to 1 m, got {}", w.height)));
         }

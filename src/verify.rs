@@ -422,7 +422,7 @@ impl<'a> Verifier<'a> {
                     let short = (self.problem.file().flight_clearance - z).max(0.0);
                     self.checks.record("flight clearance at mid-flight", "m", Some(self.tol.bound), short, at.clone());
                 }
-                if let Some(height) = self.problem.file().window_clearance(gait, d, k) {
+                if let Some(height) = self.problem.file().window_clearance(gait, d, k, g) {
                     let short = (height - z).max(0.0);
                     self.checks.record("clearance windows", "m", Some(self.tol.bound), short, at);
                 }
@@ -714,6 +714,9 @@ impl<'a> Verifier<'a> {
                     let at = self.at(d, Some(last), Some(&foot));
                     let z = model::contact_position(&self.model, &s.q, c)[2];
                     self.checks.record("touch-down guard (landing foot height)", "m", tol_eq, z.abs(), at.clone());
+                    if !file.touchdown_window_applies(gait, g) {
+                        continue;
+                    }
                     let world = model::contact_velocity(&self.model, &s.q, &s.v, c);
                     let w = &file.touchdown_velocity;
                     let vel = match w.frame {

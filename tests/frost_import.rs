@@ -380,13 +380,11 @@ fn their_problem_violations(
 /// What our implementation of the authors' problem (FROST's 18 coordinates and row forms,
 /// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
 /// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
-/// beyond the relaxation. The equations of motion and the impact map hold everywhere, with the
-/// URDF read as their FROST reads it and the impact at its post-impact configuration. The
-/// virtual-constraint rows stay within 1e-5 at 83 % of the speeds and within 2.8e-2 rad/s^2 at
-/// the rest (their Ipopt's `tol` was 1e-2). The PF and BE libraries come from a version of the
-/// code with world-frame landing windows and other clearance points (m/s, m).
-const DEPARTURES: [(&str, f64); 3] =
-    [("virtual constraint", 0.037), ("touch-down velocity", 0.017), ("clearance window", 2e-3)];
+/// beyond the relaxation: only the virtual-constraint rows, beyond 1e-5 at 107 of 640 speeds,
+/// by at most 2.8e-2 rad/s^2. The equations of motion and the impact map hold with
+/// the URDF read as their FROST reads it and the impact at its post-impact configuration; the PF
+/// and BE libraries' landing window and clearance with those bounds on the right feet only.
+const DEPARTURES: [(&str, f64); 1] = [("virtual constraint", 0.037)];
 
 #[test]
 fn imported_authors_solutions_meet_our_implementation_of_the_authors_problem() {

@@ -117,6 +117,33 @@ fn unknown_readings_and_impact_configurations_are_errors() {
 }
 
 #[test]
+fn window_groups_must_name_contact_groups_once() {
+    for (edit, field, reason) in [
+        (
+            serde_json::json!({"touchdown_velocity": {"groups": ["middle"]}}),
+            "touchdown_velocity.groups",
+            "`middle` is not a contact group",
+        ),
+        (serde_json::json!({"touchdown_velocity": {"groups": []}}), "touchdown_velocity.groups", "at least one"),
+        (
+            serde_json::json!({"clearance_windows": {"groups": ["front", "front"]}}),
+            "clearance_windows[0].groups",
+            "`front` is named twice",
+        ),
+    ] {
+        let message = edited(|j| {
+            let (key, value) = edit.as_object().unwrap().iter().next().unwrap();
+            if key == "clearance_windows" {
+                j[key] = serde_json::json!([{"domains": "flight", "height": 0.03, "points": [1, 3], "groups": value["groups"]}]);
+            } else {
+                j[key]["groups"] = value["groups"].clone();
+            }
+        });
+        assert!(message.contains(&format!("field `{field}`")) && message.contains(reason), "{message}");
+    }
+}
+
+#[test]
 fn missing_model_is_an_error() {
     let message = edited(|j| j["model"] = "../models/no_such_robot.urdf".into());
     assert!(message.contains("field `model`") && message.contains("no such file"), "{message}");

@@ -356,3 +356,28 @@ fn frosts_row_forms_derivatives_match_finite_differences() {
         assert_eq!(t.bezier_joints[d].len(), t.robot.num_joints(), "domain {d}");
     }
 }
+
+#[test]
+fn landing_windows_and_clearances_bound_only_the_groups_they_name() {
+    // The nominal PF library's code bounded the right feet only (FR and RR of four groups).
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/full/pf_2ms.json");
+    let named = Problem::load(&path).unwrap();
+    assert_eq!(named.file().touchdown_velocity.groups, Some(vec!["FR".to_string(), "RR".to_string()]));
+    let all = named
+        .edited(|file| {
+            file.touchdown_velocity.groups = None;
+            for window in &mut file.clearance_windows {
+                window.groups = None;
+            }
+        })
+        .unwrap();
+    let rows = |problem: &Problem, family: &str| {
+        let t = prepare(problem, &SolveOptions::default()).unwrap();
+        let index = t.assembler.families().iter().position(|f| f == family).unwrap();
+        t.assembler.row_family().iter().filter(|&&f| f == index).count()
+    };
+    for family in ["touch-down velocity", "clearance window"] {
+        let (right, every) = (rows(&named, family), rows(&all, family));
+        assert!(right > 0 && 2 * right == every, "{family}: {right} rows for FR and RR, {every} for all four");
+    }
+}

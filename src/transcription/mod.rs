@@ -222,8 +222,8 @@ impl Transcription {
                     }
                 }
                 let middle_of_flight = domain.is_flight() && k == domain.intervals;
-                let window = file.window_clearance(gait, d, k);
                 for g in (0..gait.groups.len()).filter(|g| !domain.in_stance(*g)) {
+                    let window = file.window_clearance(gait, d, k, g);
                     let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
                     let just_lifted = k == 0 && previous.kind == EventKind::LiftOff && previous.groups.contains(&g);
                     let lands_here = k == last && event.kind == EventKind::TouchDown && event.groups.contains(&g);
@@ -317,6 +317,9 @@ impl Transcription {
                 for &g in &event.groups {
                     let height = ContactPosition { robot: robot.clone(), group: g, axis: VERTICAL };
                     b.equal("touch-down guard", &height, run(before.r, n), vec![]);
+                    if !file.touchdown_window_applies(gait, g) {
+                        continue;
+                    }
                     let tv = &file.touchdown_velocity;
                     let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: tv.frame };
                     let window: Vec<[f64; 2]> = robot
