@@ -381,7 +381,9 @@ fn their_problem_violations(
 /// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
 /// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
 /// beyond the relaxation: only the virtual-constraint rows, beyond 1e-5 at 107 of 640 speeds,
-/// by at most 2.8e-2 rad/s^2. The equations of motion and the impact map hold with
+/// by at most 2.8e-2 rad/s^2 (FROST keeps a copy of the coefficients and the period at every node,
+/// equal to 1e-7 or better; with each node's own copy their rows hold, with one per domain the rows'
+/// `1/P^3` sensitivity to the period makes those differences up to 2.9e-2). The equations of motion and the impact map hold with
 /// the URDF read as their FROST reads it and the impact at its post-impact configuration; the PF
 /// and BE libraries' landing window and clearance with those bounds on the right feet only.
 const DEPARTURES: [(&str, f64); 1] = [("virtual constraint", 0.037)];

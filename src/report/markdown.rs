@@ -264,9 +264,8 @@ pub fn like_with_like(tables: &[ImportTable], study: &StudyResults) -> String {
                 out,
                 " Families of our implementation of their problem (FROST's 18 coordinates and row forms, \
                  `problems/authors_code/full`) that their solutions break by more than {:.0e} (their relaxation and \
-                 what their Ipopt leaves): {}. The equations of motion, the stance feet's accelerations and the \
-                 exact impact map, the three that involve the model, stay off by a floor at every speed \
-                 (BENCHMARKS.md); the virtual-constraint rows, which do not, only where their solve stopped early.",
+                 what their Ipopt leaves): {}; every other family holds at every speed (BENCHMARKS.md, \
+                 \"Like with like in FROST's coordinates\").",
                 super::imports::FAMILY_TOLERANCE,
                 departures.join("; ")
             );
