@@ -239,7 +239,7 @@ pub fn like_with_like(tables: &[ImportTable], study: &StudyResults) -> String {
             .collect();
         let resolved = t.speeds.iter().filter(|s| s.their_problem_resolve_run).count();
         if resolved == 0 {
-            out.push_str(" Their problem was not re-solved from these solutions (imported with `--no-resolve`).");
+            out.push_str(" Their problem was not re-solved from these solutions (imported with `--no-resolve` or `--no-resolve-their`).");
         } else if above.is_empty() {
             let _ = write!(
                 out,
