@@ -52,13 +52,20 @@ fn a_robot_from_urdf_text_or_a_parsed_model_is_the_robot_of_the_file() {
 }
 
 #[test]
-fn a_parsed_model_takes_no_changes_and_has_no_file_form() {
+fn a_parsed_model_takes_no_changes_nor_reading_and_has_no_file_form() {
     let mut file = shipped("pf_2ms.json").into_file();
     file.model = Model::from_urdf_str(&urdf(), "a1", &[]).unwrap().into();
     let problem = Problem::new(file.clone(), "pf").unwrap();
     let (field, reason) = field_of(problem.file().to_json(Path::new("pf")).unwrap_err());
     assert_eq!(field, "model");
     assert!(reason.contains("parsed model"), "{reason}");
+
+    // Nor another reading of its URDF: it has been read already.
+    let mut frost = file.clone();
+    frost.urdf_reading = gaitopt::model::UrdfReading::Frost;
+    let (field, reason) = field_of(Problem::new(frost, "pf").unwrap_err());
+    assert_eq!(field, "urdf_reading");
+    assert!(reason.contains("read already"), "{reason}");
 
     let changes = r#"[{"link": "trunk", "com_shift": [0.01, 0, 0]}]"#;
     file.model_changes = serde_json::from_str(changes).unwrap();
