@@ -461,12 +461,12 @@ impl ProblemFile {
     }
 }
 
-/// Whether clearance window `w` applies to domain `d` of `gait`.
 /// Whether an optional list of contact groups (absent: all of them) holds group `g` of `gait`.
 fn names_group(groups: &Option<Vec<String>>, gait: &Gait, g: usize) -> bool {
     groups.as_ref().is_none_or(|names| names.iter().any(|n| *n == gait.groups[g].name))
 }
 
+/// Whether clearance window `w` applies to domain `d` of `gait`.
 fn window_applies(w: &ClearanceWindowSpec, gait: &Gait, d: usize) -> bool {
     let domain = &gait.domains[d];
     match w.domains.as_str() {

@@ -600,14 +600,15 @@ impl<'a> Verifier<'a> {
         if file.stance_rows != StanceRows::Anchored {
             return model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c);
         }
-        let world_velocity = model::contact_velocity(&self.model, &s.q, &s.v, c);
         let (acc, vel) = match file.friction_frame {
-            ContactFrame::World => (model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c), world_velocity),
-            ContactFrame::Calf => {
-                let r = model::contact_body_rotation(&self.model, &s.q, c);
-                let body = std::array::from_fn(|a| (0..3).map(|b| r[b][a] * world_velocity[b]).sum::<f64>());
-                (model::contact_body_acceleration(&self.model, &s.q, &s.v, &s.a, c), body)
-            }
+            ContactFrame::World => (
+                model::contact_acceleration(&self.model, &s.q, &s.v, &s.a, c),
+                model::contact_velocity(&self.model, &s.q, &s.v, c),
+            ),
+            ContactFrame::Calf => (
+                model::contact_body_acceleration(&self.model, &s.q, &s.v, &s.a, c),
+                model::contact_body_velocity(&self.model, &s.q, &s.v, c),
+            ),
         };
         let first = self.state(&self.domain(d).points[0]);
         let mut anchor = model::contact_position(&self.model, &first.q, c);
@@ -717,14 +718,10 @@ impl<'a> Verifier<'a> {
                     if !file.touchdown_window_applies(gait, g) {
                         continue;
                     }
-                    let world = model::contact_velocity(&self.model, &s.q, &s.v, c);
                     let w = &file.touchdown_velocity;
                     let vel = match w.frame {
-                        ContactFrame::World => world,
-                        ContactFrame::Calf => {
-                            let rotation = model::contact_body_rotation(&self.model, &s.q, c);
-                            std::array::from_fn(|a| (0..3).map(|b| rotation[b][a] * world[b]).sum::<f64>())
-                        }
+                        ContactFrame::World => model::contact_velocity(&self.model, &s.q, &s.v, c),
+                        ContactFrame::Calf => model::contact_body_velocity(&self.model, &s.q, &s.v, c),
                     };
                     let sideways = if self.lift.force_axes().len() == SPATIAL_FORCE_AXES.len() {
                         outside(vel[1], w.horizontal)

@@ -130,6 +130,8 @@ fn body_frame_acceleration_is_the_derivative_of_the_body_frame_velocity() {
             let ((qp, vp), (qm, vm)) = (at(eps), at(-eps));
             let (plus, minus) = (body_velocity(&qp, &vp, c), body_velocity(&qm, &vm, c));
             let expected: Vec<f64> = (0..3).map(|i| (plus[i] - minus[i]) / (2.0 * eps)).collect();
+            // The body velocity straight from the chain is the world one turned into the calf's axes.
+            assert!(max_diff(&model::contact_body_velocity(&model, &q, &v, c), &body_velocity(&q, &v, c)) < 1e-12);
             let acc = model::contact_body_acceleration(&model, &q, &v, &a, c);
             assert!(max_diff(&acc, &expected) < 1e-6, "contact {c}: {acc:?} vs {expected:?}");
             // It is not the world acceleration in the calf's axes when the calf turns.

@@ -24,16 +24,7 @@ pub struct ModelArgs {
     /// How the URDF's numbers are read: `exact`, or `frost` (as the authors' FROST reads it,
     /// as a problem file's `urdf_reading`).
     #[arg(long, value_enum, default_value = "exact")]
-    pub urdf_reading: Reading,
-}
-
-/// The `--urdf-reading` values.
-#[derive(Clone, Copy, clap::ValueEnum)]
-pub enum Reading {
-    /// Every number as the file writes it.
-    Exact,
-    /// Rounded and merged as the authors' FROST does.
-    Frost,
+    pub urdf_reading: UrdfReading,
 }
 
 /// One state of the state file.
@@ -141,11 +132,7 @@ fn evaluate(model: &Model, state: &State) -> Value {
 /// Runs the subcommand.
 pub fn run(args: &ModelArgs) -> anyhow::Result<()> {
     let contacts: Vec<&str> = args.contacts.iter().map(String::as_str).collect();
-    let reading = match args.urdf_reading {
-        Reading::Exact => UrdfReading::Exact,
-        Reading::Frost => UrdfReading::Frost,
-    };
-    let model = Model::from_urdf_file_with_changes(&args.urdf, &contacts, &[], reading)?;
+    let model = Model::from_urdf_file_with_changes(&args.urdf, &contacts, &[], args.urdf_reading)?;
     let states = read_states(&args.state, model.nq())?;
     let mut coordinates: Vec<String> = ["x", "y", "z", "yaw", "pitch", "roll"].iter().map(|s| s.to_string()).collect();
     coordinates.extend(model.actuated_joint_names().iter().cloned());

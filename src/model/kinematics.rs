@@ -141,6 +141,16 @@ pub fn contact_velocity<T: Scalar>(model: &Model, q: &[T], v: &[T], contact: usi
     pose.rotate(add3(vel.lin, cross(vel.ang, r)))
 }
 
+/// Velocity of contact point `contact` in the axes of its body, `R^T v` (the body Jacobian's
+/// rows, FROST's contact frame).
+pub fn contact_body_velocity<T: Scalar>(model: &Model, q: &[T], v: &[T], contact: usize) -> [T; 3] {
+    model.check_len("q", q);
+    model.check_len("v", v);
+    let f = &model.frames[model.contacts[contact]];
+    let (_, vel, _) = chain_motion(model, q, v, None, &f.chain);
+    add3(vel.lin, cross(vel.ang, const3(&f.pos)))
+}
+
 /// World acceleration `J a + Jdot v` of contact point `contact` (with `a = 0`: `Jdot v`).
 pub fn contact_acceleration<T: Scalar>(model: &Model, q: &[T], v: &[T], a: &[T], contact: usize) -> [T; 3] {
     model.check_len("q", q);

@@ -23,8 +23,8 @@ mod urdf;
 pub use changes::{Inertia, ModelChange, Payload};
 pub use dynamics::{inverse_dynamics, inverse_dynamics_with_gravity, kinetic_energy, mass_matrix, potential_energy};
 pub use kinematics::{
-    contact_acceleration, contact_body_acceleration, contact_body_rotation, contact_jacobian, contact_position,
-    contact_velocity, frame_jacobian, frame_position,
+    contact_acceleration, contact_body_acceleration, contact_body_rotation, contact_body_velocity, contact_jacobian,
+    contact_position, contact_velocity, frame_jacobian, frame_position,
 };
 pub use momentum::{angular_momentum_about_com, angular_momentum_by_group, center_of_mass, linear_momentum};
 pub use urdf::{ModelError, UrdfReading};

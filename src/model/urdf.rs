@@ -466,6 +466,7 @@ impl Model {
 
 /// How a URDF's numbers become the model's.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum UrdfReading {
     /// Every number as the file writes it.
