@@ -138,6 +138,11 @@ pub struct ProblemFile {
     /// FROST version `[100, 20]`, their `bounds.time.kp` and `kd`, measured on their libraries).
     #[serde(default, skip_serializing_if = "is_default")]
     pub virtual_constraint_gains: [f64; 2],
+    /// Optional, with `coefficients` rows only: one copy of a domain's coefficients, duration and
+    /// period for all its points (`per_domain`, the default) or one per point (`per_point`,
+    /// FROST's `DistributeParameters` and `DistributeTimeVariable`), see [`ParameterCopies`].
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub parameter_copies: ParameterCopies,
     /// Optional: how a stance foot is held on the ground (default `acceleration`; `anchored`:
     /// FROST's holonomic rows at a stance domain's first point).
     #[serde(default, skip_serializing_if = "is_default")]
@@ -225,6 +230,27 @@ pub enum VirtualConstraintRows {
     /// B''(t / P) / P^2`) at every point, in rad, rad/s and rad/s^2 (the units in which
     /// `equality_tolerance` relaxes them), and `T - P = 0` (family `phase period`, in s).
     Coefficients,
+}
+
+/// How many copies of a domain's Bezier coefficients, duration and period the NLP has (with
+/// `virtual_constraint_rows: "coefficients"`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParameterCopies {
+    /// One per domain, which every row of the domain reads.
+    #[default]
+    PerDomain,
+    /// FROST's (`DistributeParameters`, `DistributeTimeVariable`): one per point, held as its
+    /// deviations from the domain's, with a phase offset `o = t0 - p1` (FROST's start time minus
+    /// its phase parameter's start); exact bounds fix them all at 0, as FROST's exact rows link
+    /// its copies and start the phase with the domain (`Tau0`). The output dynamics at a point
+    /// read the domain's parameters plus the point's deviations, at phase `(o + s T) / P`; an
+    /// interval's collocation reads its midpoint's duration; `phase period` is FROST's `TauF`
+    /// with the last point's copy, `P - T - o = 0`. The same feasible set as `per_domain` and,
+    /// Ipopt removing fixed variables, the same solve; the copies matter where a point is
+    /// evaluated: an imported solution keeps each node's own (FROST's differ by up to 2e-8, and
+    /// its virtual constraints hold only with them).
+    PerPoint,
 }
 
 /// How the feet of a stance domain are held on the ground.
@@ -1065,6 +1091,16 @@ fn validate(file: &ProblemFile) -> Result<(), FieldError> {
                 format!("must be two non-negative gains [k_p, k_d], got {:?}", file.virtual_constraint_gains),
             ));
         }
+    }
+    if file.parameter_copies != ParameterCopies::PerDomain
+        && file.virtual_constraint_rows != VirtualConstraintRows::Coefficients
+    {
+        return Err((
+            "parameter_copies".into(),
+            "applies to `virtual_constraint_rows: \"coefficients\"` only (without them the domain's duration is its \
+             only parameter)"
+                .into(),
+        ));
     }
     if file.stance_row_gains != [0.0, 0.0] {
         if file.stance_rows != StanceRows::Anchored {

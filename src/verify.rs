@@ -642,10 +642,15 @@ impl<'a> Verifier<'a> {
                         self.checks.record("stance foot height", "m", tol_p, pos[2].abs(), at.clone());
                         if let Some(range) = self.problem.file().stance_foot_box(gait, g) {
                             // Under FROST's anchored rows the box holds the anchor, the foot at
-                            // the first point; elsewhere the foot's distance from it is reported.
+                            // the first point; at the others the foot's distance from it is
+                            // reported apart (a check takes the tolerance of its first record).
                             let anchored = self.problem.file().stance_rows == StanceRows::Anchored;
-                            let tol = Some(self.tol.bound).filter(|_| k == 0 || !anchored);
-                            self.checks.record("stance foot boxes (x)", "m", tol, outside(pos[0], range), at.clone());
+                            let (name, tol) = if anchored && k > 0 {
+                                ("stance foot boxes (x) after the first point, reported", None)
+                            } else {
+                                ("stance foot boxes (x)", Some(self.tol.bound))
+                            };
+                            self.checks.record(name, "m", tol, outside(pos[0], range), at.clone());
                         }
                         let slip = (pos[0] - reference[0]).abs().max((pos[1] - reference[1]).abs());
                         self.checks.record("stance foot slip since touch-down (x, y)", "m", tol_p, slip, at.clone());

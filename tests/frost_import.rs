@@ -61,6 +61,7 @@ fn unpacking_sol_reproduces_frosts_own_parse_on_the_nominal_libraries() {
 use gaitopt::frost::import::{coordinate_order, cost_value_offset, full_coordinates, their_objective};
 use gaitopt::frost::library::{FrostGait, FEET};
 use gaitopt::model::{self, Model};
+use gaitopt::problem::ParameterCopies;
 
 const EXE: &str = env!("CARGO_BIN_EXE_gaitopt");
 
@@ -330,8 +331,11 @@ fn bad_libraries_and_gaits_are_refused_with_the_file_and_field() {
     expect(&args, "has no speed 9.9 m/s");
 }
 
+/// The largest violation per constraint family.
+type Families = Vec<(String, f64)>;
+
 /// The per-family violations of the authors' problem file `problem` (retargeted by the import) at
-/// the imported speeds of `library`.
+/// the imported speeds of `library`, and the same with one copy of the parameters per domain.
 fn their_problem_violations(
     name: &str,
     library: &str,
@@ -339,7 +343,7 @@ fn their_problem_violations(
     urdf: &str,
     problem: &str,
     speeds: &str,
-) -> Vec<(String, Vec<(String, f64)>)> {
+) -> Vec<(String, Families, Families)> {
     let dir = fresh_dir(name);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (library, urdf) = (data(library), data(urdf));
@@ -369,35 +373,30 @@ fn their_problem_violations(
             let solution = gaitopt::solution::SolutionFile::load(&solution_path).unwrap();
             let problem = gaitopt::problem::Problem::load(&dir.join(format!("{label}.their.problem.json"))).unwrap();
             let families = gaitopt::frost::import::violations_by_family(&problem, &solution, &solution_path).unwrap();
+            let one_copy = problem.edited(|f| f.parameter_copies = ParameterCopies::PerDomain).unwrap();
+            let per_domain =
+                gaitopt::frost::import::violations_by_family(&one_copy, &solution, &solution_path).unwrap();
             // Their objective with the problem's constant per phase is their CostValue.
             let ratio = row["cost_their_objective"].parse::<f64>().unwrap() / row["cost_value"].parse::<f64>().unwrap();
             assert!((ratio - 1.0).abs() < 5e-3, "{name} {label}: ratio {ratio}");
-            (label.clone(), families)
+            (label.clone(), families, per_domain)
         })
         .collect()
 }
 
-/// What our implementation of the authors' problem (FROST's 18 coordinates and row forms,
-/// `problems/authors_code/full`) does not hold of their solutions within its 1e-3, with the
-/// largest value measured on all 19 libraries at every speed (times 1.3), in the rows' units
-/// beyond the relaxation: only the virtual-constraint rows, beyond 1e-5 at 107 of 640 speeds,
-/// by at most 2.8e-2 rad/s^2 (FROST keeps a copy of the coefficients and the period at every node,
-/// equal to 1e-7 or better; with each node's own copy their rows hold, with one per domain the rows'
-/// `1/P^3` sensitivity to the period makes those differences up to 2.9e-2). The equations of motion and the impact map hold with
-/// the URDF read as their FROST reads it and the impact at its post-impact configuration; the PF
-/// and BE libraries' landing window and clearance with those bounds on the right feet only.
-const DEPARTURES: [(&str, f64); 1] = [("virtual constraint", 0.037)];
-
 #[test]
 fn imported_authors_solutions_meet_our_implementation_of_the_authors_problem() {
-    // Every other family holds within their Ipopt's 1e-5 beyond the relaxation.
+    // `problems/authors_code/full`: FROST's 18 coordinates, row forms and per-node copies of the
+    // parameters, the URDF read as their FROST reads it, the impact at its post-impact
+    // configuration, the PF and BE windows on the right feet. Every family holds within their
+    // Ipopt's 1e-5 beyond the relaxation (measured on all 19 libraries at every speed: 1.0e-7).
     for (name, library, gait, urdf, problem, speeds) in [
         ("pf-their", "PF_GaitLibrary.mat", "PF", "a1Default.urdf", "pf_2ms.json", "0.5,2"),
-        ("be-their", "BE_GaitLibrary.mat", "BE", "a1Default.urdf", "be_2ms.json", "1,3"),
+        ("be-their", "BE_GaitLibrary.mat", "BE", "a1Default.urdf", "be_2ms.json", "1,3,3.3"),
         ("bg-their", "GaitLibrary_BG_f10.mat", "BG", "a1f10.urdf", "bg_2ms.json", "1,2"),
         ("b2-their", "GaitLibrary_B2_b10.mat", "B2", "a1b10.urdf", "b2_2ms.json", "2,3"),
     ] {
-        for (speed, families) in their_problem_violations(name, library, gait, urdf, problem, speeds) {
+        for (speed, families, per_domain) in their_problem_violations(name, library, gait, urdf, problem, speeds) {
             let families_expected = [
                 "friction",
                 "stance anchor",
@@ -410,8 +409,13 @@ fn imported_authors_solutions_meet_our_implementation_of_the_authors_problem() {
                 assert!(families.iter().any(|(f, _)| f == family), "{family} in {families:?}");
             }
             for (family, value) in &families {
-                let limit = DEPARTURES.iter().find(|(f, _)| f == family).map_or(1e-5, |&(_, limit)| limit);
-                assert!(*value <= limit, "{gait} {speed} m/s: {family} {value:.3e} beyond {limit:.1e}");
+                assert!(*value <= 1e-5, "{gait} {speed} m/s: {family} {value:.3e} beyond 1e-5");
+            }
+            // With one copy per domain (the first node's) their virtual constraints break the
+            // relaxation where the rows are most sensitive to the period: BE at 3.3 m/s by 1e-3.
+            let virtual_constraint = per_domain.iter().find(|(f, _)| f == "virtual constraint").unwrap().1;
+            if gait == "BE" && speed == "3.30" {
+                assert!(virtual_constraint > 1e-4, "{virtual_constraint:e}");
             }
         }
     }

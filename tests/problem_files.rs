@@ -214,6 +214,10 @@ fn full_coordinates_need_one_foot_per_group_and_their_own_bounds() {
         j["virtual_constraint_gains"] = serde_json::json!([100, -20]);
     });
     assert!(message.contains("field `virtual_constraint_gains`") && message.contains("non-negative"), "{message}");
+    let message = trot_edited(&|j| j["parameter_copies"] = "per_point".into());
+    assert!(message.contains("field `parameter_copies`") && message.contains("coefficients"), "{message}");
+    let message = trot_edited(&|j| j["parameter_copies"] = "per_node".into());
+    assert!(message.contains("parameter_copies") && message.contains("per_point"), "{message}");
     let message = trot_edited(&|j| j["stance_row_gains"] = serde_json::json!([1, 1]));
     assert!(message.contains("field `stance_row_gains`") && message.contains("anchored"), "{message}");
     let message = trot_edited(&|j| j["stance_rows"] = "holonomic".into());
@@ -323,7 +327,10 @@ fn variable_scaling_needs_positive_factors_and_user_scaling() {
 #[test]
 fn the_authors_problem_files_load_with_their_settings() {
     use gaitopt::model::UrdfReading;
-    use gaitopt::problem::{ContactFrame, CostIntegral, FrictionModel, LiftOffForce, StanceCalfRule};
+    use gaitopt::problem::{
+        ContactFrame, CostIntegral, FrictionModel, ImpactConfiguration, LiftOffForce, ParameterCopies, StanceCalfRule,
+        VirtualConstraintRows,
+    };
     // The nominal PF and BE libraries' code version (zero force at lift-off, no constant work);
     // the published code (BG, B2, B0, the shifted BE libraries: free, 1 J per domain).
     for (file, calf_rule, published) in [
@@ -354,6 +361,15 @@ fn the_authors_problem_files_load_with_their_settings() {
         // Their impact map is relaxed too (their libraries meet it within 1e-3 at the post-impact
         // configuration, and only there); continuity stays exact in these sagittal forms.
         assert!(f.relaxes("impact") && !f.relaxes("periodicity") && !f.relaxes("average speed"), "{file}");
+    }
+    // The full forms add FROST's row forms, its impact configuration and its per-node copies.
+    for file in ["pf_2ms.json", "be_2ms.json", "be_shifted_2ms.json", "bg_2ms.json", "b2_2ms.json", "b0_1ms.json"] {
+        let problem = Problem::load(&problems_dir().join("authors_code/full").join(file)).unwrap();
+        let f = problem.file();
+        assert_eq!(f.virtual_constraint_rows, VirtualConstraintRows::Coefficients, "{file}");
+        assert_eq!(f.parameter_copies, ParameterCopies::PerPoint, "{file}");
+        assert_eq!(f.impact_configuration, ImpactConfiguration::PostImpact, "{file}");
+        assert_eq!(f.urdf_reading, UrdfReading::Frost, "{file}");
     }
 }
 

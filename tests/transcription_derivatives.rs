@@ -8,8 +8,10 @@
 use std::path::Path;
 
 use gaitopt::ipopt::Nlp;
-use gaitopt::problem::{CostIntegral, Problem};
+use gaitopt::problem::{CostIntegral, ParameterCopies, Problem};
 use gaitopt::solve::{prepare, SolveOptions};
+use gaitopt::transcription::bezier::COEFFICIENTS;
+use gaitopt::transcription::layout::Layout;
 use gaitopt::transcription::objective::cost_weight;
 use gaitopt::transcription::Transcription;
 
@@ -88,7 +90,16 @@ fn check_problem(name: &str, problem: &Problem) {
     let held_rows = t.assembler.families().iter().any(|f| f == "held joint torque");
     assert_eq!(held_rows, holds, "{name}: the hips' rows are checked too where the coordinates hold them");
     let (n, m) = (t.num_variables(), t.num_constraints());
-    let x = random_point(&t, 7);
+    let mut x = random_point(&t, 7);
+    // Per-point copies' deviations (0 at a solution; FROST's differ by 1e-7) near 1e-3: at 5e-2
+    // the period and the phase offset move the polynomials' phase by half a domain, where the
+    // differences' truncation error reaches 3e-5 (measured: 6e-5 in the Hessian at h = 3e-4,
+    // 3e-5 in the Jacobian at 1e-3, within 1e-6 and 1e-5 at 1e-4).
+    for copy in t.layout.domains.iter().flat_map(|d| d.copies.clone()) {
+        for i in copy.indices(t.robot.num_joints()) {
+            x[i] *= 0.02;
+        }
+    }
     let h = 3e-4;
 
     // Jacobian against differences of the constraints.
@@ -349,12 +360,98 @@ fn frosts_row_forms_derivatives_match_finite_differences() {
         let impulses = t.layout.events[e].impulses.len();
         assert_eq!(impulses, gait.domains[event.to].stance.len(), "event {e} ({:?})", event.kind);
     }
-    // Every joint has its coefficients and every stance foot its anchor, in every domain.
+    // Every joint has its coefficients and every stance foot its anchor, in every domain; every
+    // point but the first its copy of the parameters, fixed at the domain's (FROST's per-node
+    // copies, `parameter_copies: "per_point"` in the file).
+    let (n, m) = (t.num_variables(), t.num_constraints());
+    let (mut xl, mut xu, mut lower, mut upper) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+    t.bounds(&mut xl, &mut xu, &mut lower, &mut upper);
     for (d, vars) in t.layout.domains.iter().enumerate() {
         assert!(vars.coefficients.is_some() && vars.period.is_some(), "domain {d}");
         assert_eq!(vars.anchors.len(), gait.domains[d].stance.len(), "domain {d}");
         assert_eq!(t.bezier_joints[d].len(), t.robot.num_joints(), "domain {d}");
+        assert_eq!(vars.copies.len(), vars.points.len() - 1, "domain {d}");
+        for copy in &vars.copies {
+            assert!(copy.indices(t.robot.num_joints()).iter().all(|&i| xl[i] == 0.0 && xu[i] == 0.0), "domain {d}");
+        }
     }
+}
+
+/// `x` of layout `from` in layout `to` (the same gait and coordinates): every variable both have,
+/// the rest 0.
+fn relayout(from: &Layout, x: &[f64], to: &Layout) -> Vec<f64> {
+    let mut y = vec![0.0; to.len];
+    let mut copy = |a: usize, b: usize, len: usize| y[b..b + len].copy_from_slice(&x[a..a + len]);
+    let (dim, joints, fd) = (from.dim, from.joints, from.force_dim);
+    for (a, b) in from.domains.iter().zip(&to.domains) {
+        for (p, q) in a.points.iter().zip(&b.points) {
+            for (i, j, len) in [(p.r, q.r, 3 * dim), (p.tau, q.tau, joints), (p.power_pos, q.power_pos, 2 * joints)] {
+                copy(i, j, len);
+            }
+            for (&f, &g) in p.forces.iter().zip(&q.forces) {
+                copy(f, g, fd);
+            }
+        }
+        copy(a.duration, b.duration, 1);
+        copy(a.energy, b.energy, 1);
+        copy(a.coefficients.unwrap(), b.coefficients.unwrap(), joints * COEFFICIENTS);
+        copy(a.period.unwrap(), b.period.unwrap(), 1);
+        for (&f, &g) in a.anchors.iter().zip(&b.anchors) {
+            copy(f, g, fd);
+        }
+    }
+    for (a, b) in from.events.iter().zip(&to.events) {
+        for (&f, &g) in a.impulses.iter().zip(&b.impulses) {
+            copy(f, g, fd);
+        }
+    }
+    y
+}
+
+#[test]
+fn per_point_copies_at_the_domains_values_are_the_per_domain_problem() {
+    // The same rows, row for row, with every copy at the domain's parameters; a point's own copy
+    // moves its own output-dynamics row (and, at a midpoint, its interval's collocation) only.
+    let per_point = authors_problem_on_two_intervals("authors_code/full/b0_1ms.json", |_| {});
+    let per_domain = per_point.edited(|f| f.parameter_copies = ParameterCopies::PerDomain).unwrap();
+    let mut tp = prepare(&per_point, &SolveOptions::default()).unwrap();
+    let mut td = prepare(&per_domain, &SolveOptions::default()).unwrap();
+    assert!(td.layout.domains.iter().all(|d| d.copies.is_empty()));
+    assert_eq!(tp.num_constraints(), td.num_constraints());
+    assert_eq!(tp.assembler.row_family(), td.assembler.row_family());
+    let xd = random_point(&td, 5);
+    let xp = relayout(&td.layout, &xd, &tp.layout);
+    let evaluate = |t: &mut Transcription, x: &[f64]| {
+        let mut g = vec![0.0; t.num_constraints()];
+        t.constraints(x, &mut g).unwrap();
+        g
+    };
+    let (gd, gp) = (evaluate(&mut td, &xd), evaluate(&mut tp, &xp));
+    for (r, (a, b)) in gd.iter().zip(&gp).enumerate() {
+        assert!((a - b).abs() <= 1e-12 * (1.0 + a.abs()), "row {r}: {a} vs {b}");
+    }
+    assert_eq!(td.objective(&xd).unwrap(), tp.objective(&xp).unwrap());
+    // Point 3 of domain 1 (a midpoint) gets its own period, then its own duration, 1e-3 longer:
+    // the families of the rows that move.
+    let families = tp.assembler.families().to_vec();
+    let copy = *tp.layout.domains[1].copy(3).unwrap();
+    let (joints, dim) = (tp.robot.num_joints(), tp.robot.dim());
+    let mut changed_by = |variable: usize| -> Vec<String> {
+        let mut x = xp.clone();
+        x[variable] = 1e-3;
+        let moved = evaluate(&mut tp, &x);
+        (0..moved.len())
+            .filter(|&r| moved[r] != gp[r])
+            .map(|r| families[tp.assembler.row_family()[r]].clone())
+            .collect()
+    };
+    let changed = changed_by(copy.period);
+    assert_eq!(changed.len(), joints, "{changed:?}");
+    assert!(changed.iter().all(|f| f == "virtual constraint"), "{changed:?}");
+    let changed = changed_by(copy.duration);
+    let collocation = changed.iter().filter(|f| *f == "collocation").count();
+    assert_eq!(collocation, 4 * dim, "the interval's defects, of r and of rdot: {changed:?}");
+    assert_eq!(changed.len() - collocation, joints, "{changed:?}");
 }
 
 #[test]

@@ -168,6 +168,24 @@ fn verify_judges_friction_windows_boxes_and_the_calf_rule_by_the_problems_own_se
     assert!(!window.passed && at.domain == 1 && (4..=6).contains(&at.point.unwrap()), "{report}");
     let boxes = report.check("stance foot boxes (x)").unwrap();
     assert!(!boxes.passed && boxes.at.as_ref().unwrap().domain == 0, "{report}");
+    // Under FROST's anchored rows the box holds the anchor: the feet at a stance's first point
+    // are judged, at the others reported apart.
+    let anchored = pronk_problem_with(|j| {
+        j["stance_foot_boxes"] = serde_json::json!([{"group": "front", "x": [1.0, 2.0]}]);
+        j["stance_rows"] = "anchored".into();
+    });
+    let report = verify_against(solved_pronk(), &anchored, &Tolerances::default()).unwrap();
+    let boxes = report.check("stance foot boxes (x)").unwrap();
+    assert!(!boxes.passed && boxes.at.as_ref().unwrap().point == Some(0), "{report}");
+    let reported = report.check("stance foot boxes (x) after the first point, reported").unwrap();
+    assert!(reported.passed && reported.tolerance.is_none() && reported.value > 0.5, "{report}");
+    let inside = pronk_problem_with(|j| {
+        let x0 = solved_pronk().domains[0].points[0].r[0];
+        j["stance_foot_boxes"] = serde_json::json!([{"group": "front", "x": [x0 - 1.0, x0 + 0.25]}]);
+        j["stance_rows"] = "anchored".into();
+    });
+    let report = verify_against(solved_pronk(), &inside, &Tolerances::default()).unwrap();
+    assert!(report.check("stance foot boxes (x)").unwrap().passed, "{report}");
     // A stance calf at -60 deg: outside the stance range in every stance (the default), inside
     // the calf range where the range applies only in single stance (PF has none).
     let mut solution = solved_pronk().clone();

@@ -253,6 +253,20 @@ pub fn import_entry(
                 }
             }
         }
+        // Per-point copies: each node's own, as its deviation from the first node's.
+        if let Some((first, nodes)) = phase.node_parameters.split_first() {
+            for (copy, node) in vars.copies.iter().zip(nodes) {
+                x[copy.duration] = node.duration() - first.duration();
+                x[copy.period] = node.period() - first.period();
+                x[copy.offset] = node.time[0] - node.ptime[1];
+                for (j, &i) in frost_joint.iter().enumerate() {
+                    for c in 0..COEFFICIENTS {
+                        let at = i + MOTORS * c;
+                        x[copy.coefficients + j * COEFFICIENTS + c] = node.atime[at] - first.atime[at];
+                    }
+                }
+            }
+        }
         for (&g, &anchor) in problem.gait().domains[d].stance.iter().zip(&vars.anchors) {
             let held = group_sum(robot, &problem, g, &spec.stance, |f| {
                 spec.stance.iter().position(|&s| s == f).map(|i| phase.foot_positions[i])

@@ -189,6 +189,7 @@ impl FrostGait {
                 foot_positions: Vec::new(),
                 atime: Vec::new(),
                 ptime: [0.0; 2],
+                node_parameters: Vec::new(),
             };
             for node in 0..spec.nodes() {
                 let time = take(2);
@@ -206,9 +207,14 @@ impl FrostGait {
                 if node == 0 {
                     phase.time = [time[0], time[1]];
                     phase.foot_positions = positions;
-                    phase.atime = atime;
+                    phase.atime = atime.clone();
                     phase.ptime = [ptime[0], ptime[1]];
                 }
+                phase.node_parameters.push(NodeParameters {
+                    time: [time[0], time[1]],
+                    atime,
+                    ptime: [ptime[0], ptime[1]],
+                });
             }
             phases.push(phase);
             jumps.push(Jump {
@@ -244,6 +250,33 @@ pub struct ContinuousPhase {
     pub atime: Vec<f64>,
     /// FROST's phase-variable parameters.
     pub ptime: [f64; 2],
+    /// Every node's own copy of the time and the parameters (unpacked from `sol`; empty in
+    /// FROST's own parse, which keeps the first).
+    pub node_parameters: Vec<NodeParameters>,
+}
+
+/// One node's copy of a phase's time and parameters (FROST's `DistributeTimeVariable` and
+/// `DistributeParameters`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NodeParameters {
+    /// `[t0, tf]`.
+    pub time: [f64; 2],
+    /// Bezier coefficients.
+    pub atime: Vec<f64>,
+    /// Phase-variable parameters `[p0, p1]` (the phase is `(t - p1) / (p0 - p1)`).
+    pub ptime: [f64; 2],
+}
+
+impl NodeParameters {
+    /// The phase's duration by this copy, `tf - t0`, s.
+    pub fn duration(&self) -> f64 {
+        self.time[1] - self.time[0]
+    }
+
+    /// The polynomials' period by this copy, `p0 - p1`, s.
+    pub fn period(&self) -> f64 {
+        self.ptime[0] - self.ptime[1]
+    }
 }
 
 impl ContinuousPhase {
@@ -470,6 +503,7 @@ fn recorded_stride(gait: &FrostGait, value: &Value, path: &str) -> Located<Strid
             foot_positions,
             atime: params.vector("atime", BEZIER_COEFFICIENTS)?,
             ptime: [ptime[0], ptime[1]],
+            node_parameters: Vec::new(),
         });
         let jump = element(2 * i + 1);
         let states = jump.sub("states")?;

@@ -171,31 +171,68 @@ impl BlockFunction for OutputAtStart {
 }
 
 /// FROST's virtual constraint of one joint at one point, with the coefficients as variables: the
-/// output dynamics `d2y/dt2 + k_d dy/dt + k_p y` at the point's time `t = s T` (`s` its place in
-/// the domain, `T` the duration, `P` the period, see [`OutputAtStart`]), with
-/// `y = q - B(t / P)`, `dy/dt = qdot - B'(t / P) / P`, `d2y/dt2 = qddot - B''(t / P) / P^2`.
-/// Inputs `[q, qdot, qddot, alpha (COEFFICIENTS), T, P]`.
+/// output dynamics `d2y/dt2 + k_d dy/dt + k_p y` at the point's phase `tau = (o + s T) / P` (`s`
+/// its place in the domain, `T` the duration, `P` the period, see [`OutputAtStart`], `o` a
+/// per-point copy's phase offset, else 0), with `y = q - B(tau)`, `dy/dt = qdot - B'(tau) / P`,
+/// `d2y/dt2 = qddot - B''(tau) / P^2`. Inputs `[q, qdot, qddot, alpha (COEFFICIENTS), T, P]`;
+/// with `copy`, the point's copy follows: `[d alpha (COEFFICIENTS), dT, dP, o]`, and the row
+/// reads `alpha + d alpha`, `T + dT`, `P + dP`.
 pub struct OutputDynamics {
     /// The point's place in its domain, from 0 to 1.
     pub phase: f64,
     /// The gains `[k_p, k_d]` (FROST's `ep`; 0 and 0 impose `d2y/dt2 = 0`).
     pub gains: [f64; 2],
+    /// Whether the point's copy of the parameters is an input.
+    pub copy: bool,
 }
 
 impl BlockFunction for OutputDynamics {
     fn key(&self) -> String {
-        format!("bezier_output_dynamics(s={:e}, gains={:?})", self.phase, self.gains)
+        format!("bezier_output_dynamics(s={:e}, gains={:?}, copy={})", self.phase, self.gains, self.copy)
     }
     fn num_inputs(&self) -> usize {
-        COEFFICIENTS + 5
+        if self.copy {
+            2 * COEFFICIENTS + 8
+        } else {
+            COEFFICIENTS + 5
+        }
     }
     fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
-        let (duration, period) = (x[3 + COEFFICIENTS], x[4 + COEFFICIENTS]);
-        let [value, first, second] = evaluate(&x[3..3 + COEFFICIENTS], duration * self.phase / period);
+        let mut alpha = [T::zero(); COEFFICIENTS];
+        alpha.copy_from_slice(&x[3..3 + COEFFICIENTS]);
+        let (mut duration, mut period) = (x[3 + COEFFICIENTS], x[4 + COEFFICIENTS]);
+        let mut elapsed_offset = T::zero();
+        if self.copy {
+            let copy = &x[5 + COEFFICIENTS..];
+            for (a, d) in alpha.iter_mut().zip(&copy[..COEFFICIENTS]) {
+                *a += *d;
+            }
+            duration += copy[COEFFICIENTS];
+            period += copy[COEFFICIENTS + 1];
+            elapsed_offset = copy[COEFFICIENTS + 2];
+        }
+        let [value, first, second] = evaluate(&alpha, (elapsed_offset + duration * self.phase) / period);
         let y = x[0] - value;
         let dy = x[1] - first / period;
         let ddy = x[2] - second / (period * period);
         out.push(ddy + dy * self.gains[1] + y * self.gains[0]);
+    }
+}
+
+/// FROST's `TauF` with per-point copies: the phase parameter ends when the domain does, written
+/// as `phase period` is without copies, `(T + dT) + o - (P + dP) = 0` with the last point's copy.
+/// Inputs `[T, P, dT, dP, o]`.
+pub struct PhaseAtEnd;
+
+impl BlockFunction for PhaseAtEnd {
+    fn key(&self) -> String {
+        "bezier_phase_at_end".into()
+    }
+    fn num_inputs(&self) -> usize {
+        5
+    }
+    fn eval<T: Scalar>(&self, x: &[T], _p: &[T], out: &mut Vec<T>) {
+        out.push(x[0] + x[2] + x[4] - x[1] - x[3]);
     }
 }
 
@@ -243,7 +280,7 @@ mod tests {
         assert!(rows(&start, &x0).iter().all(|r| r.abs() < 1e-12), "{:?}", rows(&start, &x0));
         for &s in &[0.0, 0.3, 0.75, 1.0] {
             let [q, qd, qdd] = at(s);
-            let output = OutputDynamics { phase: s, gains };
+            let output = OutputDynamics { phase: s, gains, copy: false };
             let dynamics = |x: &[f64], out: &mut Vec<f64>| output.eval(x, &[], out);
             let x: Vec<f64> = [q, qd, qdd].into_iter().chain(alpha).chain([duration, period]).collect();
             assert!(rows(&dynamics, &x)[0].abs() < 1e-9, "s = {s}: {:?}", rows(&dynamics, &x));
@@ -252,6 +289,25 @@ mod tests {
                 [q + 1e-3, qd - 2e-3, qdd + 0.5].into_iter().chain(alpha).chain([duration, period]).collect();
             let expected = 0.5 + 20.0 * -2e-3 + 100.0 * 1e-3;
             assert!((rows(&dynamics, &moved)[0] - expected).abs() < 1e-9);
+        }
+        // A per-point copy's deviations and phase offset move the polynomial and its phase: the
+        // row vanishes on the polynomial of `alpha + d alpha` at `(o + s (T + dT)) / (P + dP)`.
+        let (deviation, offset) = ([1e-3, -2e-3, 0.0, 5e-3, 0.0, 1e-3], 2e-3);
+        let (dt, dp) = (1e-4, -2e-4);
+        let moved_alpha: Vec<f64> = alpha.iter().zip(&deviation).map(|(a, d)| a + d).collect();
+        for &s in &[0.0, 0.3, 1.0] {
+            let p = period + dp;
+            let [b, db, ddb] = evaluate(&moved_alpha, (offset + s * (duration + dt)) / p);
+            let [q, qd, qdd] = [b, db / p, ddb / (p * p)];
+            let output = OutputDynamics { phase: s, gains, copy: true };
+            let dynamics = |x: &[f64], out: &mut Vec<f64>| output.eval(x, &[], out);
+            let with = |copy: &[f64]| -> Vec<f64> {
+                [q, qd, qdd].into_iter().chain(alpha).chain([duration, period]).chain(copy.iter().copied()).collect()
+            };
+            let copy: Vec<f64> = deviation.iter().copied().chain([dt, dp, offset]).collect();
+            assert!(rows(&dynamics, &with(&copy))[0].abs() < 1e-9, "s = {s}: {:?}", rows(&dynamics, &with(&copy)));
+            let none = vec![0.0; COEFFICIENTS + 3];
+            assert!(rows(&dynamics, &with(&none))[0].abs() > 1e-3, "s = {s}: {:?}", rows(&dynamics, &with(&none)));
         }
     }
 

@@ -2,7 +2,8 @@
 //!
 //! Each collocation point of each domain owns one contiguous run
 //! `[r, rdot, rddot, tau, f_g for g in stance, p, n]`; each domain then owns its duration and its
-//! energy sum (and, under FROST's rows, its Bezier coefficients and its stance feet's anchors);
+//! energy sum (and, under FROST's rows, its Bezier coefficients and its stance feet's anchors,
+//! and with per-point copies each point's deviations from them);
 //! each touch-down owns the impulses of the groups in stance after it (and so does a lift-off
 //! into stance under FROST's lift-off impact). By default the Bezier coefficients are not
 //! variables (see [`super::bezier::AccelerationDifference`]).
@@ -48,6 +49,40 @@ pub struct DomainVars {
     /// With anchored stance rows: the first index of each stance group's anchor (its feet's
     /// position along the force axes at the first point), in the stance order.
     pub anchors: Vec<usize>,
+    /// With per-point parameter copies: the copy of every point but the first (whose copy is
+    /// the domain's coefficients, duration and period above), as its deviations from those;
+    /// empty otherwise. See [`DomainVars::copy`].
+    pub copies: Vec<ParameterCopy>,
+}
+
+impl DomainVars {
+    /// Point `k`'s copy of the parameters, if it has its own (not at the first point).
+    pub fn copy(&self, k: usize) -> Option<&ParameterCopy> {
+        k.checked_sub(1).and_then(|i| self.copies.get(i))
+    }
+}
+
+/// One point's copy of its domain's parameters (FROST's per-node copies), held as deviations
+/// from the domain's, which exact bounds fix at 0.
+#[derive(Clone, Copy, Debug)]
+pub struct ParameterCopy {
+    /// First index of the coefficients' deviations, laid out as [`DomainVars::coefficients`].
+    pub coefficients: usize,
+    /// The duration's deviation.
+    pub duration: usize,
+    /// The period's deviation.
+    pub period: usize,
+    /// The phase offset (FROST's start time minus its phase parameter's start).
+    pub offset: usize,
+}
+
+impl ParameterCopy {
+    /// The copy's indices: the coefficients, then the duration, the period and the offset.
+    pub fn indices(&self, joints: usize) -> Vec<usize> {
+        let mut all = Layout::run(self.coefficients, joints * COEFFICIENTS);
+        all.extend([self.duration, self.period, self.offset]);
+        all
+    }
 }
 
 /// Which optional variables a layout has (FROST's row forms).
@@ -59,6 +94,8 @@ pub struct LayoutOptions {
     pub anchors: bool,
     /// Impulses at a lift-off into a domain with groups in stance.
     pub lift_off_impulses: bool,
+    /// A copy of the coefficients, duration and period at every point (with coefficients).
+    pub per_point_copies: bool,
 }
 
 /// Variable indices of one event.
@@ -114,7 +151,17 @@ impl Layout {
             let coefficients = options.coefficients.then(|| take(joints * COEFFICIENTS));
             let period = options.coefficients.then(|| take(1));
             let anchors = if options.anchors { d.stance.iter().map(|_| take(force_dim)).collect() } else { Vec::new() };
-            domains.push(DomainVars { points, duration, energy, coefficients, period, anchors });
+            let copies_per_point = options.per_point_copies && options.coefficients;
+            let copies = (1..=2 * d.intervals)
+                .filter(|_| copies_per_point)
+                .map(|_| ParameterCopy {
+                    coefficients: take(joints * COEFFICIENTS),
+                    duration: take(1),
+                    period: take(1),
+                    offset: take(1),
+                })
+                .collect();
+            domains.push(DomainVars { points, duration, energy, coefficients, period, anchors, copies });
         }
         let events = gait
             .events
@@ -148,6 +195,9 @@ impl Layout {
             }
             fill(d.duration, 1, s.duration);
             fill(d.energy, 1, s.energy);
+            for copy in &d.copies {
+                fill(copy.duration, 1, s.duration);
+            }
         }
         for e in &self.events {
             for &i in &e.impulses {

@@ -22,13 +22,13 @@ use crate::coords::JointKind;
 use crate::gait::{EventKind, Gait};
 use crate::ipopt::{EvalError, Nlp, Scaling};
 use crate::problem::{
-    ContactFrame, CostIntegral, FrictionModel, ImpactConfiguration, LiftOffMap, ProblemFile, StanceRows,
-    VariableScalingSpec, VirtualConstraintRows,
+    ContactFrame, CostIntegral, FrictionModel, ImpactConfiguration, LiftOffMap, ParameterCopies, ProblemFile,
+    StanceRows, VariableScalingSpec, VirtualConstraintRows,
 };
 use crate::robot::Robot;
 
 use assembler::{Assembler, AssemblerBuilder};
-use bezier::{AccelerationDifference, OutputAtStart, OutputDynamics, COEFFICIENTS, ORDER};
+use bezier::{AccelerationDifference, OutputAtStart, OutputDynamics, PhaseAtEnd, COEFFICIENTS, ORDER};
 use collocation::Collocation;
 use contact::{
     AnchorOffset, BodyFrameFriction, ContactPosition, ContactVelocity, Friction, FrictionCone, FORWARD,
@@ -163,6 +163,7 @@ impl Transcription {
             coefficients: coefficient_rows,
             anchors: anchored,
             lift_off_impulses: file.lift_off_map == LiftOffMap::RigidImpact,
+            per_point_copies: file.parameter_copies == ParameterCopies::PerPoint,
         };
         let layout = Layout::new(gait, n, m, fd, options);
         let (x_lower, x_upper) = variable_bounds(file, gait, &robot, &layout);
@@ -259,13 +260,28 @@ impl Transcription {
                             let mut inputs = vec![p.r + c, p.rd + c, p.rdd + c];
                             inputs.extend(&alpha);
                             inputs.extend([vars.duration, period]);
+                            // With per-point copies, the point's own.
+                            let copy = vars.copy(k);
+                            if let Some(copy) = copy {
+                                inputs.extend(run(copy.coefficients + j * COEFFICIENTS, COEFFICIENTS));
+                                inputs.extend([copy.duration, copy.period, copy.offset]);
+                            }
                             let gains = file.virtual_constraint_gains;
-                            let output = OutputDynamics { phase: k as f64 / last as f64, gains };
+                            let phase = k as f64 / last as f64;
+                            let output = OutputDynamics { phase, gains, copy: copy.is_some() };
                             b.equal("virtual constraint", &output, inputs, vec![]);
                         }
                     }
-                    // FROST's phase parameter: the period is the duration (within a tolerance).
-                    b.equal("phase period", &Difference::plain(1), vec![vars.duration, period], vec![]);
+                    match vars.copies.last() {
+                        // FROST's phase parameter: the period is the duration (within a tolerance).
+                        None => {
+                            b.equal("phase period", &Difference::plain(1), vec![vars.duration, period], vec![]);
+                        }
+                        Some(end) => {
+                            let inputs = vec![vars.duration, period, end.duration, end.period, end.offset];
+                            b.equal("phase period", &PhaseAtEnd, inputs, vec![]);
+                        }
+                    }
                 }
             }
             // FROST's holonomic rows: each stance foot at its anchor, at rest, at the first point.
@@ -277,7 +293,8 @@ impl Transcription {
                 let velocity = ContactVelocity { robot: robot.clone(), group: g, frame: contact_frame };
                 b.equal("stance foot velocity", &velocity, run(first.r, 2 * n), vec![]);
             }
-            let collocation = Collocation { dim: n, intervals: domain.intervals };
+            let deviation = !vars.copies.is_empty();
+            let collocation = Collocation { dim: n, intervals: domain.intervals, deviation };
             for i in 0..domain.intervals {
                 let (a, mid, c) = (&vars.points[2 * i], &vars.points[2 * i + 1], &vars.points[2 * i + 2]);
                 for level in [0, n] {
@@ -286,6 +303,8 @@ impl Transcription {
                         inputs.extend(run(p.r + level, 2 * n));
                     }
                     inputs.push(vars.duration);
+                    // With per-point copies, the midpoint's (FROST's).
+                    inputs.extend(vars.copy(2 * i + 1).map(|c| c.duration));
                     b.equal("collocation", &collocation, inputs, vec![]);
                 }
             }
@@ -535,6 +554,13 @@ fn variable_bounds(file: &ProblemFile, gait: &Gait, robot: &Robot, layout: &Layo
         set(vars.duration, domain.duration_bounds.0, domain.duration_bounds.1);
         if let Some(period) = vars.period {
             set(period, domain.duration_bounds.0, domain.duration_bounds.1);
+        }
+        // FROST links its per-node copies by exact rows, and starts the phase with the domain
+        // (`Tau0`): every copy equals the domain's, each deviation and phase offset is 0.
+        for copy in &vars.copies {
+            for i in copy.indices(layout.joints) {
+                set(i, 0.0, 0.0);
+            }
         }
         // An anchor is on the ground, forward within its group's box.
         for (&g, &anchor) in domain.stance.iter().zip(&vars.anchors) {
