@@ -248,7 +248,7 @@ pub enum ParameterCopies {
     /// interval's collocation reads its midpoint's duration; `phase period` is FROST's `TauF`
     /// with the last point's copy, `P - T - o = 0`. The same feasible set as `per_domain` and,
     /// Ipopt removing fixed variables, the same solve; the copies matter where a point is
-    /// evaluated: an imported solution keeps each node's own (FROST's differ by up to 2e-8, and
+    /// evaluated: an imported solution keeps each node's own (FROST's differ by up to 1e-7, and
     /// its virtual constraints hold only with them).
     PerPoint,
 }
