@@ -533,7 +533,7 @@ pub fn write_library(dir: &Path, study: &Study, done: &HashMap<StartId, StartRec
 /// of `study`) and writes their union into `out` as one study directory: the files are linked
 /// (or copied), the tables and the library made anew.
 pub fn merge(study: &Study, dirs: &[PathBuf], out: &Path) -> Result<HashMap<StartId, StartRecord>, StudyError> {
-    let whole = Plan::new(super::plan::segments(study, Shard::WHOLE), study.file.cold_starts, study.file.give_up_after);
+    let whole = Plan::new(super::plan::segments(study, Shard::WHOLE), study.cold_starts(), study.file.give_up_after);
     let all_kinds: Vec<StartKind> =
         (0..study.file.cold_starts).map(StartKind::Cold).chain([StartKind::FromBelow, StartKind::FromAbove]).collect();
     let mine = Fingerprint::of(study, "merged");

@@ -200,7 +200,7 @@ pub fn run(
     options: &RunOptions,
     observe: &mut dyn FnMut(Event),
 ) -> Result<HashMap<StartId, StartRecord>, StudyError> {
-    let plan = Plan::new(plan::segments(study, options.shard), study.file.cold_starts, study.file.give_up_after);
+    let plan = Plan::new(plan::segments(study, options.shard), study.cold_starts(), study.file.give_up_after);
     std::fs::create_dir_all(dir)
         .map_err(|e| StudyError::Io { file: dir.to_path_buf(), reason: format!("cannot create: {e}") })?;
     let _lock = ledger::Lock::take(dir)?;

@@ -2,7 +2,8 @@
 //! running.
 //!
 //! A gait's speeds are split into segments (one per gait unless sharded), each with its own seed
-//! speed: the one nearest the study's seed. Every speed of a segment gets `K` cold starts; a speed
+//! speed: the one nearest the study's seed. The seed and every `n`-th speed from it (every speed
+//! unless [`ColdStarts::every`] says otherwise) get `K` cold starts; a speed
 //! away from the seed also gets a warm start from its neighbour towards the seed (the outward
 //! pass, from the best of that neighbour's outward and cold starts), and a speed with a neighbour
 //! farther out gets a warm start from it (the pass back, from the best of all that neighbour's
@@ -137,11 +138,37 @@ pub struct Plan {
     /// The starts with their priorities (higher first): the length of the longest chain of
     /// starts that waits on them.
     pub starts: Vec<(StartId, usize)>,
-    /// Cold starts per speed.
-    pub cold_starts: usize,
+    /// Which speeds get cold starts, and how many.
+    pub cold_starts: ColdStarts,
     /// Speeds in a row without a usable start after which a direction gives up (0: never).
     pub give_up_after: usize,
     segment_of: HashMap<(usize, usize), usize>,
+}
+
+/// Which speeds of a segment get cold starts, and how many each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ColdStarts {
+    /// Cold starts at a speed that gets them, `K`.
+    pub per_speed: usize,
+    /// The segment's seed and every `every`-th speed from it get them (1: every speed); the speeds
+    /// between are reached by warm starts alone.
+    pub every: usize,
+}
+
+impl ColdStarts {
+    /// `per_speed` cold starts at every speed.
+    pub fn at_every_speed(per_speed: usize) -> ColdStarts {
+        ColdStarts { per_speed, every: 1 }
+    }
+
+    /// How many cold starts speed `speed` of a segment seeded at `seed` gets.
+    fn at(&self, speed: usize, seed: usize) -> usize {
+        if speed.abs_diff(seed) % self.every.max(1) == 0 {
+            self.per_speed
+        } else {
+            0
+        }
+    }
 }
 
 /// The segments of a study: each gait's grid cut into `ceil(N / gaits)` runs, dealt to the
@@ -165,9 +192,9 @@ fn segments_of(seeds: &[usize], n: usize, shard: Shard) -> Vec<Segment> {
 }
 
 impl Plan {
-    /// The plan of the given segments with `cold_starts` cold starts per speed, giving up a
+    /// The plan of the given segments with the cold starts `cold_starts` says, giving up a
     /// direction after `give_up_after` speeds in a row without a usable start (0: never).
-    pub fn new(segments: Vec<Segment>, cold_starts: usize, give_up_after: usize) -> Plan {
+    pub fn new(segments: Vec<Segment>, cold_starts: ColdStarts, give_up_after: usize) -> Plan {
         let mut starts = Vec::new();
         let mut segment_of = HashMap::new();
         for (u, seg) in segments.iter().enumerate() {
@@ -182,7 +209,7 @@ impl Plan {
                     std::cmp::Ordering::Less => reach_down - (s - i),
                     std::cmp::Ordering::Equal => reach_up.max(reach_down),
                 };
-                for k in 0..cold_starts {
+                for k in 0..cold_starts.at(i, s) {
                     starts.push((id(StartKind::Cold(k)), outward_level));
                 }
                 if i > lo {
@@ -203,7 +230,7 @@ impl Plan {
         let seg = &self.segments[self.segment_of[&(gait, from)]];
         let outward = to.abs_diff(seg.seed) > from.abs_diff(seg.seed);
         let id = |kind| StartId { gait, speed: from, kind };
-        let mut set: Vec<StartId> = (0..self.cold_starts).map(|k| id(StartKind::Cold(k))).collect();
+        let mut set: Vec<StartId> = (0..self.cold_starts.at(from, seg.seed)).map(|k| id(StartKind::Cold(k))).collect();
         if from > seg.lo && (from > seg.seed || !outward) {
             set.push(id(StartKind::FromBelow));
         }
@@ -365,7 +392,7 @@ mod tests {
     #[test]
     fn warm_starts_wait_for_their_neighbours_and_skip_when_none_is_usable() {
         // One gait, speeds 0..=3, seed 1, one cold start each.
-        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 3, seed: 1 }], 1, 0);
+        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 3, seed: 1 }], ColdStarts::at_every_speed(1), 0);
         let id = |speed, kind| StartId { gait: 0, speed, kind };
         let mut done = HashMap::new();
         let r = plan.readiness(&done);
@@ -399,7 +426,7 @@ mod tests {
     #[test]
     fn a_direction_gives_up_after_speeds_in_a_row_without_a_usable_start() {
         // Speeds 0..=5, seed 0, give up after two failed speeds.
-        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 5, seed: 0 }], 1, 2);
+        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 5, seed: 0 }], ColdStarts::at_every_speed(1), 2);
         let id = |speed, kind| StartId { gait: 0, speed, kind };
         let mut done = HashMap::new();
         let r = plan.readiness(&done);
@@ -415,6 +442,46 @@ mod tests {
         assert_eq!(r[&id(2, StartKind::FromBelow)], Readiness::Skipped);
         assert!((3..=5).all(|i| r[&id(i, StartKind::Cold(0))] == Readiness::Skipped));
         assert_eq!(r[&id(4, StartKind::FromBelow)], Readiness::Skipped);
+    }
+
+    #[test]
+    fn sparse_cold_starts_leave_the_speeds_between_to_warm_starts() {
+        // Speeds 0..=6, seed 2, two cold starts at the seed and every third speed from it, give up
+        // after two failed speeds.
+        let cold = ColdStarts { per_speed: 2, every: 3 };
+        let plan = Plan::new(vec![Segment { gait: 0, lo: 0, hi: 6, seed: 2 }], cold, 2);
+        let id = |speed, kind| StartId { gait: 0, speed, kind };
+        let cold_speeds: Vec<usize> =
+            plan.starts.iter().filter(|(s, _)| s.kind == StartKind::Cold(1)).map(|(s, _)| s.speed).collect();
+        assert_eq!(cold_speeds, vec![2, 5]);
+        assert!(plan.starts.iter().all(|(s, _)| !matches!(s.kind, StartKind::Cold(k) if k > 1)));
+        let mut done = HashMap::new();
+        let r = plan.readiness(&done);
+        assert_eq!(r[&id(2, StartKind::Cold(0))], Readiness::Ready(None));
+        assert_eq!(r[&id(3, StartKind::FromBelow)], Readiness::Blocked);
+        assert!(!r.contains_key(&id(3, StartKind::Cold(0))) && !r.contains_key(&id(4, StartKind::Cold(0))));
+        // Speed 5's cold starts wait for the give-up rule, which waits on speeds 3 and 4.
+        assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Blocked);
+        done.insert(id(2, StartKind::Cold(0)), outcome(true, 0.4, "c2"));
+        done.insert(id(2, StartKind::Cold(1)), outcome(true, 0.5, "c2b"));
+        assert_eq!(plan.readiness(&done)[&id(3, StartKind::FromBelow)], Readiness::Ready(Some("c2".into())));
+        // Speed 3 has no cold start: its warm start alone settles what speed 4 starts from.
+        done.insert(id(3, StartKind::FromBelow), outcome(true, 0.38, "w3"));
+        let r = plan.readiness(&done);
+        assert_eq!(r[&id(4, StartKind::FromBelow)], Readiness::Ready(Some("w3".into())));
+        assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Blocked);
+        done.insert(id(4, StartKind::FromBelow), outcome(false, 0.3, "w4"));
+        let r = plan.readiness(&done);
+        assert_eq!(r[&id(5, StartKind::FromBelow)], Readiness::Skipped);
+        assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Ready(None));
+        // Speeds 4 and 5 failed in a row: speed 6 gives up, and nothing comes back to speed 4.
+        done.insert(id(5, StartKind::Cold(0)), outcome(false, 0.3, "c5"));
+        done.insert(id(5, StartKind::Cold(1)), outcome(false, 0.3, "c5b"));
+        let r = plan.readiness(&done);
+        assert_eq!(r[&id(6, StartKind::FromBelow)], Readiness::Skipped);
+        assert_eq!(r[&id(4, StartKind::FromAbove)], Readiness::Skipped);
+        // The seed's pass back would start from speed 3's best, which came from the seed itself.
+        assert_eq!(r[&id(2, StartKind::FromAbove)], Readiness::Skipped);
     }
 
     #[test]

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::plan::ColdStarts;
 use crate::model::{ModelChange, ModelError};
 use crate::problem::Problem;
 
@@ -82,6 +83,11 @@ pub struct StudyFile {
     /// `cold_option_sets[k % S]` (`S` option sets); guess 0 is the problem file's own, the others
     /// vary its durations and heights with a deterministic seed.
     pub cold_starts: usize,
+    /// The seed speed and every `n`-th speed from it get the cold starts; the speeds between are
+    /// reached by warm starts alone (default 1: every speed), for a study whose cold starts cost
+    /// many times its warm ones (the 3-D gaits).
+    #[serde(default = "every_speed")]
+    pub cold_start_every: usize,
     /// After this many speeds in a row where no cold or outward start was usable, the speeds
     /// farther from the seed are not tried (they could not join the feasible range); 0 (the
     /// default) tries every speed.
@@ -105,6 +111,10 @@ pub struct StudyFile {
     /// The authors' library for comparison (read by the report, not by the study).
     #[serde(default)]
     pub reference_library: Option<PathBuf>,
+}
+
+fn every_speed() -> usize {
+    1
 }
 
 fn refine_by_default() -> bool {
@@ -267,6 +277,11 @@ pub fn speed_label(speed: f64) -> String {
 }
 
 impl Study {
+    /// Which speeds get cold starts, and how many (`cold_starts`, `cold_start_every`).
+    pub fn cold_starts(&self) -> ColdStarts {
+        ColdStarts { per_speed: self.file.cold_starts, every: self.file.cold_start_every }
+    }
+
     /// Reads and validates a study file and the problem files it names.
     pub fn load(path: &Path) -> Result<Study, StudyError> {
         let text = read_text(path)?;
@@ -275,6 +290,12 @@ impl Study {
             |field: &str, reason: String| StudyError::Field { file: path.to_path_buf(), field: field.into(), reason };
         if file.gaits.is_empty() {
             return Err(field("gaits", "names no gait".into()));
+        }
+        if file.cold_starts == 0 {
+            return Err(field("cold_starts", "must be at least 1 (the seed speed starts cold)".into()));
+        }
+        if file.cold_start_every == 0 {
+            return Err(field("cold_start_every", "must be at least 1 (1: cold starts at every speed)".into()));
         }
         if let Some(name) = file.gaits.keys().find(|n| !usable_name(n)) {
             return Err(field("gaits", format!("`{name}` is not a usable folder name (letters, digits, _ and -)")));
@@ -534,6 +555,17 @@ mod tests {
         let study = Study::load(&path).unwrap();
         assert_eq!((study.gaits[0].folder.as_str(), study.gaits[0].seed, study.seed), ("PF.heavy", 5, 10));
         assert_eq!(study.gaits[0].problem.file().model_changes.len(), 1);
+        assert_eq!(study.cold_starts(), ColdStarts { per_speed: 1, every: 1 });
+        for (name, value) in [("cold_starts", 0), ("cold_start_every", 0)] {
+            let mut bad = json.clone();
+            bad[name] = value.into();
+            std::fs::write(&path, bad.to_string()).unwrap();
+            let err = Study::load(&path).unwrap_err().to_string();
+            assert!(err.contains(&format!("field `{name}`")) && err.contains("at least 1"), "{err}");
+        }
+        json["cold_start_every"] = 5.into();
+        std::fs::write(&path, json.to_string()).unwrap();
+        assert_eq!(Study::load(&path).unwrap().cold_starts(), ColdStarts { per_speed: 1, every: 5 });
         std::fs::remove_dir_all(&dir).ok();
     }
 }
