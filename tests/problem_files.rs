@@ -51,6 +51,7 @@ fn every_shipped_problem_loads_and_describes_its_cycle() {
         ("trot_2ms.json", "D1 -LO(FR,RL)-> T1 -TD(FL,RR)-> D2 -LO(FL,RR)-> T2 -TD(FR,RL)-> D1"),
         ("trot_half_2ms.json", "D1 -LO(FR,RL)-> T1 -TD(FL,RR)-> D1"),
         ("pace_2ms.json", "D1 -LO(FR,RR)-> T1 -TD(FL,RL)-> D2 -LO(FL,RL)-> T2 -TD(FR,RR)-> D1"),
+        ("pace_half_2ms.json", "D1 -LO(FR,RR)-> T1 -TD(FL,RL)-> D1"),
         ("bg_3d_2ms.json", "F -LO(FR,FL)-> T -TD(RR,RL)-> R -TD(FR,FL)-> A -LO(RR,RL)-> F"),
         ("pf_3d_2ms.json", "A -LO(FR,FL,RR,RL)-> T -TD(FR,FL,RR,RL)-> A"),
         ("b2_3d_2ms.json", "F -LO(FR,FL)-> T1 -TD(RR,RL)-> R -LO(RR,RL)-> T2 -TD(FR,FL)-> F"),
