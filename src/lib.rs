@@ -87,4 +87,4 @@ pub use robot::Robot;
 pub use solution::{SolutionError, SolutionFile, Summary, WarmStartPoint};
 pub use solve::{solve, SolveError, SolveOptions, WarmStart};
 pub use sweep::{sweep, SweepPoint};
-pub use verify::{verify_against, Tolerances, VerifyError, VerifyReport};
+pub use verify::{judge_against, verify_against, Tolerances, VerifyError, VerifyReport};

@@ -138,6 +138,34 @@ pub fn verify_against(
     problem: &Problem,
     tolerances: &Tolerances,
 ) -> Result<VerifyReport, VerifyError> {
+    verify_with(solution, problem, tolerances, Simulation::Run)
+}
+
+/// [`verify_against`] without the forward simulation: the same checks and verdict, an empty
+/// [`VerifyReport::simulation`]. The simulation is report-only and most of verify's work (about
+/// five sixths of its instructions on BG), so a caller that needs only the verdict, as a study's
+/// workers do, saves it.
+pub fn judge_against(
+    solution: &SolutionFile,
+    problem: &Problem,
+    tolerances: &Tolerances,
+) -> Result<VerifyReport, VerifyError> {
+    verify_with(solution, problem, tolerances, Simulation::Skip)
+}
+
+/// Whether a verification simulates the domains forward.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Simulation {
+    Run,
+    Skip,
+}
+
+fn verify_with(
+    solution: &SolutionFile,
+    problem: &Problem,
+    tolerances: &Tolerances,
+    simulation: Simulation,
+) -> Result<VerifyReport, VerifyError> {
     // A problem that relaxes equalities by `equality_tolerance` (the authors' problem) is
     // held to it: an equation to ten times it (a check combines rows: the average speed divides
     // the relaxed distance by the stride), the cost of transport (its slack rows relaxed too) to
@@ -167,7 +195,10 @@ pub fn verify_against(
         let excess = (h.max_abs - h.effort_limit).max(0.0);
         v.checks.record("held joint torque limits (URDF)", "N m", held_tol, excess, h.at.clone());
     }
-    let simulation = v.simulate_domains()?;
+    let simulation = match simulation {
+        Simulation::Run => v.simulate_domains()?,
+        Simulation::Skip => Vec::new(),
+    };
     let checks = v.checks.finish();
     Ok(VerifyReport {
         gait: solution.gait.clone(),

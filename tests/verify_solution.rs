@@ -27,6 +27,23 @@ fn verified(solution: &SolutionFile) -> VerifyReport {
 }
 
 #[test]
+fn judging_without_the_simulation_gives_the_same_checks_and_verdict() {
+    use gaitopt::verify::{judge_against, verify_against, Tolerances};
+    let problem = Problem::load(&solved_pronk().problem).unwrap();
+    let mut broken = solved_pronk().clone();
+    broken.domains[0].points[3].tau[0] += 2.0;
+    for solution in [solved_pronk(), &broken] {
+        let full = verify_against(solution, &problem, &Tolerances::default()).unwrap();
+        let judged = judge_against(solution, &problem, &Tolerances::default()).unwrap();
+        assert!(!full.simulation.is_empty() && judged.simulation.is_empty());
+        assert_eq!(judged.passed, full.passed);
+        let rows = |r: &VerifyReport| r.checks.iter().map(|c| format!("{c:?}")).collect::<Vec<_>>();
+        assert_eq!(rows(&judged), rows(&full));
+        assert!(judged.to_string().contains("forward simulation: not run"));
+    }
+}
+
+#[test]
 fn a_solved_pronk_passes_and_its_recomputed_numbers_agree_with_the_solver() {
     let report = verified(solved_pronk());
     assert!(report.passed, "{report}");

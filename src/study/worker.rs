@@ -21,7 +21,7 @@ use super::spec::StudyError;
 use crate::problem::{InitialGuessSpec, ModelSource, Problem, ProblemError};
 use crate::solution::{SolutionFile, Stop, WarmStartPoint};
 use crate::solve::{solve, SolveOptions, WarmStart};
-use crate::verify::{verify_against, Tolerances};
+use crate::verify::{judge_against, Tolerances};
 
 /// The subcommand name of the worker (hidden from the help).
 pub const WORKER_COMMAND: &str = "study-worker";
@@ -101,7 +101,8 @@ impl Attempt {
         .map_err(|e| e.to_string())?;
         // The problem file sits beside the solution: name it relative to the solution's folder.
         solution.problem = problem_file.file_name().map(PathBuf::from).unwrap_or_default();
-        let verdict = verify_against(&solution, problem, &Tolerances::default())
+        // The verdict alone: the forward simulation is report-only.
+        let verdict = judge_against(&solution, problem, &Tolerances::default())
             .map(|report| {
                 let failures: Vec<String> = report
                     .failures()

@@ -115,7 +115,8 @@ pub struct VerifyReport {
     pub held_joint_torques: Vec<HeldJointTorque>,
     /// The recomputed cost of transport.
     pub cost_of_transport: CostOfTransport,
-    /// Forward simulation of each domain from its first state with the solved torques.
+    /// Forward simulation of each domain from its first state with the solved torques (empty
+    /// from [`super::judge_against`], which does not run it).
     pub simulation: Vec<DomainDrift>,
 }
 
@@ -164,7 +165,14 @@ impl fmt::Display for VerifyReport {
                 c.simpson - c.resistive
             )?;
         }
-        writeln!(f, "forward simulation (RK4, {STEPS_PER_POINT} steps per point, torques quadratic per interval):")?;
+        if self.simulation.is_empty() {
+            writeln!(f, "forward simulation: not run")?;
+        } else {
+            writeln!(
+                f,
+                "forward simulation (RK4, {STEPS_PER_POINT} steps per point, torques quadratic per interval):"
+            )?;
+        }
         for d in &self.simulation {
             writeln!(
                 f,
