@@ -288,8 +288,11 @@ impl Plan {
         settled.then(|| best(set.iter().filter_map(|d| done.get(d).map(|o| (*d, o)))).map(|(id, _)| id))
     }
 
-    /// Whether a start is beyond `give_up_after` speeds in a row (towards the seed) where no
-    /// outward or cold start was usable; `None` while that is open.
+    /// Whether a start is beyond `give_up_after` speeds with cold starts in a row (towards the
+    /// seed; every speed has them unless [`ColdStarts::every`] spaces them) where, as at every
+    /// speed between them, no outward or cold start was usable; `None` while that is open. A
+    /// speed without cold starts whose chain broke does not count: the next speed with cold
+    /// starts begins anew.
     fn given_up(
         &self,
         id: StartId,
@@ -297,17 +300,27 @@ impl Plan {
         memo: &mut HashMap<StartId, Readiness>,
     ) -> Option<bool> {
         let seed = self.segments[self.segment_of[&(id.gait, id.speed)]].seed;
-        if id.speed.abs_diff(seed) <= self.give_up_after {
+        let distance = id.speed.abs_diff(seed);
+        let every = self.cold_starts.every.max(1);
+        // Speeds with cold starts strictly between this one and the seed.
+        if distance == 0 || (distance - 1) / every < self.give_up_after {
             return Some(false);
         }
-        for n in 1..=self.give_up_after {
+        let mut failed_cold_speeds = 0;
+        for n in 1..distance {
             let (from, to) =
                 if id.speed > seed { (id.speed - n, id.speed - n + 1) } else { (id.speed + n, id.speed + n - 1) };
             if self.settled_best(&self.source_set(id.gait, from, to), done, memo)?.is_some() {
                 return Some(false);
             }
+            if self.cold_starts.at(from, seed) > 0 {
+                failed_cold_speeds += 1;
+                if failed_cold_speeds == self.give_up_after {
+                    return Some(true);
+                }
+            }
         }
-        Some(true)
+        Some(false)
     }
 
     /// A warm start's readiness from its neighbour's settled starts: skipped when none is usable,
@@ -460,8 +473,8 @@ mod tests {
         assert_eq!(r[&id(2, StartKind::Cold(0))], Readiness::Ready(None));
         assert_eq!(r[&id(3, StartKind::FromBelow)], Readiness::Blocked);
         assert!(!r.contains_key(&id(3, StartKind::Cold(0))) && !r.contains_key(&id(4, StartKind::Cold(0))));
-        // Speed 5's cold starts wait for the give-up rule, which waits on speeds 3 and 4.
-        assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Blocked);
+        // No speed with cold starts lies between speed 5 and the seed: its cold starts need not wait.
+        assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Ready(None));
         done.insert(id(2, StartKind::Cold(0)), outcome(true, 0.4, "c2"));
         done.insert(id(2, StartKind::Cold(1)), outcome(true, 0.5, "c2b"));
         assert_eq!(plan.readiness(&done)[&id(3, StartKind::FromBelow)], Readiness::Ready(Some("c2".into())));
@@ -469,12 +482,12 @@ mod tests {
         done.insert(id(3, StartKind::FromBelow), outcome(true, 0.38, "w3"));
         let r = plan.readiness(&done);
         assert_eq!(r[&id(4, StartKind::FromBelow)], Readiness::Ready(Some("w3".into())));
-        assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Blocked);
         done.insert(id(4, StartKind::FromBelow), outcome(false, 0.3, "w4"));
         let r = plan.readiness(&done);
         assert_eq!(r[&id(5, StartKind::FromBelow)], Readiness::Skipped);
         assert_eq!(r[&id(5, StartKind::Cold(0))], Readiness::Ready(None));
-        // Speeds 4 and 5 failed in a row: speed 6 gives up, and nothing comes back to speed 4.
+        // Speeds 4 and 5 failed, but 4 has no cold starts: one speed with cold starts failed, so
+        // speed 6 is still tried (its warm start has nothing to start from).
         done.insert(id(5, StartKind::Cold(0)), outcome(false, 0.3, "c5"));
         done.insert(id(5, StartKind::Cold(1)), outcome(false, 0.3, "c5b"));
         let r = plan.readiness(&done);
@@ -482,6 +495,33 @@ mod tests {
         assert_eq!(r[&id(4, StartKind::FromAbove)], Readiness::Skipped);
         // The seed's pass back would start from speed 3's best, which came from the seed itself.
         assert_eq!(r[&id(2, StartKind::FromAbove)], Readiness::Skipped);
+    }
+
+    #[test]
+    fn with_sparse_cold_starts_a_direction_gives_up_after_speeds_with_cold_starts_in_a_row() {
+        // Speeds 0..=12, seed 0, cold starts at 0, 3, 6, 9, 12, give up after two.
+        let plan =
+            Plan::new(vec![Segment { gait: 0, lo: 0, hi: 12, seed: 0 }], ColdStarts { per_speed: 1, every: 3 }, 2);
+        let id = |speed, kind| StartId { gait: 0, speed, kind };
+        let mut done = HashMap::new();
+        done.insert(id(0, StartKind::Cold(0)), outcome(true, 0.4, "c0"));
+        done.insert(id(1, StartKind::FromBelow), outcome(false, 0.4, "w1"));
+        let r = plan.readiness(&done);
+        // Speeds 1 and 2 have nothing usable, but neither has cold starts: speed 3 starts anew.
+        assert_eq!(r[&id(2, StartKind::FromBelow)], Readiness::Skipped);
+        assert_eq!(r[&id(3, StartKind::Cold(0))], Readiness::Ready(None));
+        // One speed with cold starts (3) lies between 6 and the seed: 6 never gives up.
+        assert_eq!(r[&id(6, StartKind::Cold(0))], Readiness::Ready(None));
+        assert_eq!(r[&id(9, StartKind::Cold(0))], Readiness::Blocked);
+        done.insert(id(3, StartKind::Cold(0)), outcome(false, 0.4, "c3"));
+        assert_eq!(plan.readiness(&done)[&id(9, StartKind::Cold(0))], Readiness::Blocked);
+        // Speeds 3 and 6 failed, and everything between: 9 and beyond give up.
+        done.insert(id(6, StartKind::Cold(0)), outcome(false, 0.4, "c6"));
+        let r = plan.readiness(&done);
+        assert!([9, 12].iter().all(|&i| r[&id(i, StartKind::Cold(0))] == Readiness::Skipped));
+        // Had speed 6 converged, 9 would be tried.
+        done.insert(id(6, StartKind::Cold(0)), outcome(true, 0.4, "c6"));
+        assert_eq!(plan.readiness(&done)[&id(9, StartKind::Cold(0))], Readiness::Blocked);
     }
 
     #[test]
