@@ -140,7 +140,8 @@ pub struct Plan {
     pub starts: Vec<(StartId, usize)>,
     /// Which speeds get cold starts, and how many.
     pub cold_starts: ColdStarts,
-    /// Speeds in a row without a usable start after which a direction gives up (0: never).
+    /// Speeds with cold starts in a row without a usable start (nor any speed between them)
+    /// after which a direction gives up (0: never).
     pub give_up_after: usize,
     segment_of: HashMap<(usize, usize), usize>,
 }
@@ -193,7 +194,8 @@ fn segments_of(seeds: &[usize], n: usize, shard: Shard) -> Vec<Segment> {
 
 impl Plan {
     /// The plan of the given segments with the cold starts `cold_starts` says, giving up a
-    /// direction after `give_up_after` speeds in a row without a usable start (0: never).
+    /// direction after `give_up_after` speeds with cold starts in a row without a usable start
+    /// (0: never).
     pub fn new(segments: Vec<Segment>, cold_starts: ColdStarts, give_up_after: usize) -> Plan {
         let mut starts = Vec::new();
         let mut segment_of = HashMap::new();

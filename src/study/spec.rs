@@ -89,8 +89,9 @@ pub struct StudyFile {
     #[serde(default = "every_speed")]
     pub cold_start_every: usize,
     /// After this many speeds in a row where no cold or outward start was usable, the speeds
-    /// farther from the seed are not tried (they could not join the feasible range); 0 (the
-    /// default) tries every speed.
+    /// farther from the seed are not tried (they could not join the feasible range); with
+    /// `cold_start_every` above 1 the count is of speeds with cold starts, every speed between
+    /// them without a usable start too; 0 (the default) tries every speed.
     #[serde(default)]
     pub give_up_after: usize,
     /// Named sets of Ipopt options applied on top of the problem file's.
