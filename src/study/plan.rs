@@ -162,9 +162,14 @@ impl ColdStarts {
         ColdStarts { per_speed, every: 1 }
     }
 
+    /// The spacing of the speeds with cold starts (an `every` of 0 counts as 1).
+    fn spacing(&self) -> usize {
+        self.every.max(1)
+    }
+
     /// How many cold starts speed `speed` of a segment seeded at `seed` gets.
     fn at(&self, speed: usize, seed: usize) -> usize {
-        if speed.abs_diff(seed) % self.every.max(1) == 0 {
+        if speed.abs_diff(seed) % self.spacing() == 0 {
             self.per_speed
         } else {
             0
@@ -303,9 +308,8 @@ impl Plan {
     ) -> Option<bool> {
         let seed = self.segments[self.segment_of[&(id.gait, id.speed)]].seed;
         let distance = id.speed.abs_diff(seed);
-        let every = self.cold_starts.every.max(1);
         // Speeds with cold starts strictly between this one and the seed.
-        if distance == 0 || (distance - 1) / every < self.give_up_after {
+        if distance == 0 || (distance - 1) / self.cold_starts.spacing() < self.give_up_after {
             return Some(false);
         }
         let mut failed_cold_speeds = 0;
