@@ -373,8 +373,6 @@ impl<'a> Solver<'a> {
         })
     }
 
-    /// The defaults, then `warm_start_init_point=yes` for a warm start, then the caller's
-    /// options, each checked.
     /// The wrapper's defaults (a warm start's initial point, a user scaling if the problem has
     /// one), then the caller's options, all checked.
     fn checked_options(
