@@ -207,14 +207,14 @@ impl FrontWorker {
             let block = &stack_values[cb.offset..cb.offset + packed_len(mc)];
             map.clear();
             map.extend(stack_vars[cb.vars..cb.vars + mc].iter().map(|&g| pos[g]));
+            // Checked once per block, so that the scatter below needs no check per entry.
+            assert!(map.iter().all(|&target| target < m), "a child's variable outside its parent's front");
             let mut column = block;
             for jb in 0..mc {
                 let (this, rest) = column.split_at(mc - jb);
                 column = rest;
-                let col = &mut a[map[jb] * m..(map[jb] + 1) * m];
-                for (&target, &v) in map[jb..].iter().zip(this) {
-                    col[target] += v;
-                }
+                // SAFETY: every target is below m, the column's length (checked above).
+                unsafe { scatter_add(&mut a[map[jb] * m..(map[jb] + 1) * m], &map[jb..], this) };
             }
         }
         stack_vars.truncate(children_vars);
@@ -374,6 +374,21 @@ impl SymbolicLdl {
             buffers.push(w.buffers);
         }
         NumericLdl { nodes, parts, buffers, scale, values: compressed, norm, inertia, delayed, factor_entries }
+    }
+}
+
+/// `col[targets[i]] += values[i]` for each `i`: one column of a child's block added into its
+/// parent's front, without a bounds check per entry (the caller checks a whole block's targets
+/// once; the check per entry was 5 % of a factorisation's instructions).
+///
+/// # Safety
+/// Every target must be below `col.len()`.
+#[inline(always)]
+unsafe fn scatter_add(col: &mut [f64], targets: &[usize], values: &[f64]) {
+    for (&target, &v) in targets.iter().zip(values) {
+        debug_assert!(target < col.len());
+        // SAFETY: the caller guarantees that every target is below `col.len()`.
+        unsafe { *col.get_unchecked_mut(target) += v };
     }
 }
 
