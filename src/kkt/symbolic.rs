@@ -440,7 +440,7 @@ pub(super) fn equilibrate(n: usize, col_ptr: &[usize], row_idx: &[usize], values
             break;
         }
         for (f, &l) in factor.iter_mut().zip(&largest) {
-            // Computed for every entry and then selected, so that the loop vectorises.
+            // Computed for every row and then selected, so that the loop vectorises.
             let inverse_root = 1.0 / l.sqrt();
             *f = if l > 0.0 && l.is_finite() { inverse_root } else { 1.0 };
         }
