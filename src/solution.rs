@@ -81,6 +81,10 @@ pub struct Summary {
     pub ipopt_seconds: f64,
     /// Seconds spent in our evaluations of values and derivatives.
     pub evaluation_seconds: f64,
+    /// What gaitopt's KKT solver did inside Ipopt (part of `ipopt_seconds`); absent with MUMPS
+    /// and in files of earlier versions.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt: Option<crate::kkt::KktStatistics>,
     /// Largest violation of any constraint or bound.
     pub max_violation: f64,
     /// Largest violation per constraint family.
@@ -268,6 +272,13 @@ impl std::fmt::Display for SolutionFile {
             s.ipopt_seconds,
             s.evaluation_seconds
         )?;
+        if let Some(kkt) = &s.kkt {
+            writeln!(
+                f,
+                "KKT systems         {} factorisations ({} redone for their inertia) {:.3} s, {} solves {:.3} s",
+                kkt.factorizations, kkt.wrong_inertia, kkt.factor_seconds, kkt.solves, kkt.solve_seconds
+            )?;
+        }
         writeln!(f, "cost of transport   {:.4}", s.cost_of_transport)?;
         writeln!(f, "stride time         {:.4} s", s.stride_time)?;
         let durations: Vec<String> = self.domains.iter().map(|d| format!("{} {:.4}", d.name, d.duration)).collect();

@@ -365,6 +365,7 @@ pub fn solve_prepared(
     solution.summary.setup_seconds = setup_seconds;
     solution.summary.evaluation_seconds = result.callback_seconds;
     solution.summary.ipopt_seconds = result.total_seconds - result.callback_seconds;
+    solution.summary.kkt = result.kkt;
     Ok(solution)
 }
 

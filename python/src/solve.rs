@@ -228,7 +228,9 @@ impl PySolution {
         self.inner.summary.max_violation
     }
 
-    /// Seconds of the solve: `{"setup": ..., "ipopt": ..., "evaluations": ...}`.
+    /// Seconds of the solve: `{"setup": ..., "ipopt": ..., "evaluations": ...}`, and with
+    /// gaitopt's KKT solver the parts of `ipopt` in its factorisations and solves
+    /// (`"kkt_factorizations"`, `"kkt_solves"`).
     #[getter]
     fn seconds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.inner.summary;
@@ -236,6 +238,10 @@ impl PySolution {
         dict.set_item("setup", s.setup_seconds)?;
         dict.set_item("ipopt", s.ipopt_seconds)?;
         dict.set_item("evaluations", s.evaluation_seconds)?;
+        if let Some(kkt) = &s.kkt {
+            dict.set_item("kkt_factorizations", kkt.factor_seconds)?;
+            dict.set_item("kkt_solves", kkt.solve_seconds)?;
+        }
         Ok(dict)
     }
 

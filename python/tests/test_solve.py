@@ -27,6 +27,15 @@ def test_cold_solve_from_file_converges(pf_cold):
     assert math.isclose(pf_cold.summary["cost_of_transport"], pf_cold.cost_of_transport)
 
 
+def test_seconds_split_the_solve_and_the_kkt_solver_counts_its_work(pf_cold):
+    seconds = pf_cold.seconds
+    # pf_2ms.json uses gaitopt's KKT solver: its factorisations and solves are part of Ipopt's time.
+    assert 0 < seconds["kkt_factorizations"] + seconds["kkt_solves"] < seconds["ipopt"]
+    kkt = pf_cold.summary["kkt"]
+    assert kkt["factorizations"] - kkt["wrong_inertia"] > pf_cold.iterations
+    assert kkt["factor_seconds"] == seconds["kkt_factorizations"]
+
+
 def test_arrays_have_the_shapes_of_the_problem(pf_cold):
     n, m = len(pf_cold.coordinates), len(pf_cold.joints)
     problem = pf_dict()

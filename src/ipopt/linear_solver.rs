@@ -4,7 +4,7 @@
 
 use super::options::LockToken;
 use super::sys;
-use crate::kkt::ma27;
+use crate::kkt::{ma27, KktStatistics};
 
 /// The solver of the KKT systems inside Ipopt.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -39,6 +39,11 @@ impl Registration {
         // HSLLoader.h's types); the lock serialises every use of Ipopt.
         unsafe { sys::LSL_setMA27(Some(ma27::ma27ad), Some(ma27::ma27bd), Some(ma27::ma27cd), Some(ma27::ma27id)) };
         Registration
+    }
+
+    /// What the solver has done since the registration.
+    pub(super) fn statistics(&self) -> KktStatistics {
+        ma27::statistics()
     }
 }
 

@@ -21,6 +21,7 @@ use super::options::{self, CheckedOption, CheckedValue, LockToken, OptionValue};
 use super::sys::{self, Bool, Index, Number, UserDataPtr};
 use super::validate::{ProblemData, Triplets};
 use super::{EvalError, IpoptError, LinearSolver, Nlp, Scaling, Status};
+use crate::kkt::KktStatistics;
 
 /// Serialises all use of Ipopt within the process.
 static IPOPT_LOCK: Mutex<()> = Mutex::new(());
@@ -100,6 +101,8 @@ pub struct Solution {
     pub callback_seconds: f64,
     /// The iterate kept by [`Solver::keep_central_iterate`], if one was reached.
     pub central: Option<CentralIterate>,
+    /// What gaitopt's KKT solver did ([`LinearSolver::Faer`] only; Ipopt's MUMPS reports nothing).
+    pub kkt: Option<KktStatistics>,
 }
 
 impl Solution {
@@ -350,6 +353,7 @@ impl<'a> Solver<'a> {
             )
         };
         let total = start.elapsed();
+        let kkt = registration.as_ref().map(Registration::statistics);
         // Freeing the problem closes Ipopt's output file before the caller reads it.
         drop(problem);
         drop(registration);
@@ -370,6 +374,7 @@ impl<'a> Solver<'a> {
             total_seconds: total.as_secs_f64(),
             callback_seconds: state.callback_time.as_secs_f64(),
             central: state.central,
+            kkt,
         })
     }
 

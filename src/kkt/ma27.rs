@@ -21,6 +21,11 @@
 //! crosses into C: each entry point catches it and reports an error (a solve that cannot run
 //! returns NaN, which Ipopt rejects).
 //!
+//! Statistics: every factorisation and solve is counted and timed ([`KktStatistics`], reset by
+//! [`begin_sessions`]), and a factorisation whose inertia Ipopt cannot accept (singular, or not
+//! as many negative eigenvalues as constraints) is counted as redone; the wrapper reads them
+//! before it ends the sessions.
+//!
 //! Capture: with the environment variable `GAITOPT_KKT_CAPTURE` naming a directory, every
 //! factorised matrix is also written there (`kkt_NNNN.txt`: "N NZ", then NZ lines of 1-based
 //! "row col value"), for benchmarks.
@@ -30,6 +35,9 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Mutex, PoisonError};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
 
 use super::{FactorOptions, NumericLdl, Pairing, SymbolicLdl};
 
@@ -54,7 +62,34 @@ struct Session {
     refine_steps: usize,
 }
 
+/// What the solver did for Ipopt during one solve (all its sessions, the restoration phase's
+/// included): how often it factorised, how many of those factors Ipopt could not use, and the
+/// wall time of the factorisations and of the solves with them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KktStatistics {
+    /// Factorisations (`ma27bd` calls that factorised).
+    pub factorizations: usize,
+    /// Those Ipopt had to reject and redo with a larger regularisation: singular, or with a
+    /// number of negative eigenvalues other than the number of constraints.
+    pub wrong_inertia: usize,
+    /// Wall time of the factorisations (the analyses included), s.
+    pub factor_seconds: f64,
+    /// Solves with the factors (`ma27cd` calls).
+    pub solves: usize,
+    /// Wall time of the solves (their refinement included), s.
+    pub solve_seconds: f64,
+}
+
 static SESSIONS: Mutex<Vec<Session>> = Mutex::new(Vec::new());
+/// The statistics of the current solve, reset by [`begin_sessions`].
+static STATISTICS: Mutex<KktStatistics> = Mutex::new(KktStatistics {
+    factorizations: 0,
+    wrong_inertia: 0,
+    factor_seconds: 0.0,
+    solves: 0,
+    solve_seconds: 0.0,
+});
 static CAPTURED: AtomicUsize = AtomicUsize::new(0);
 /// The NLP's number of constraints during a solve: the trailing rows of every KKT matrix Ipopt
 /// hands over, the ones the ordering pairs (the adapter is registered only by a solve, which
@@ -68,6 +103,16 @@ static PARALLEL: AtomicBool = AtomicBool::new(true);
 pub(crate) fn begin_sessions(constraints: usize, parallel: bool) {
     CONSTRAINT_ROWS.store(constraints, Ordering::SeqCst);
     PARALLEL.store(parallel, Ordering::SeqCst);
+    *statistics_mut() = KktStatistics::default();
+}
+
+/// The statistics of the sessions since [`begin_sessions`] (the wrapper, before it ends them).
+pub(crate) fn statistics() -> KktStatistics {
+    *statistics_mut()
+}
+
+fn statistics_mut() -> std::sync::MutexGuard<'static, KktStatistics> {
+    STATISTICS.lock().unwrap_or_else(PoisonError::into_inner)
 }
 
 /// Drops every session (their factors); called by the wrapper after each solve.
@@ -184,6 +229,7 @@ pub(crate) unsafe extern "C" fn ma27bd(
     // SAFETY: as documented.
     let info = unsafe { std::slice::from_raw_parts_mut(info, 20) };
     info.fill(0);
+    let started = Instant::now();
     let result = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: as documented.
         let (n, nz, liw, pivtol) = unsafe { (*n, *nz, *liw, *cntl) };
@@ -234,6 +280,10 @@ pub(crate) unsafe extern "C" fn ma27bd(
             info[1] = rank as c_int;
         }
         info[14] = negative as c_int;
+        let mut statistics = statistics_mut();
+        statistics.factorizations += 1;
+        statistics.wrong_inertia += usize::from(singular || negative != CONSTRAINT_ROWS.load(Ordering::SeqCst));
+        statistics.factor_seconds += started.elapsed().as_secs_f64();
     }
 }
 
@@ -278,6 +328,7 @@ pub(crate) unsafe extern "C" fn ma27cd(
     let n = unsafe { *n }.max(0) as usize;
     // SAFETY: rhs holds n values.
     let rhs = unsafe { std::slice::from_raw_parts_mut(rhs, n) };
+    let started = Instant::now();
     let solved = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: IW was written by ma27bd.
         let key = unsafe { session_key(iw) }?;
@@ -291,7 +342,11 @@ pub(crate) unsafe extern "C" fn ma27cd(
         numeric.solve(symbolic, rhs, session.refine_steps, REFINE_TOLERANCE);
         Some(())
     }));
-    if !matches!(solved, Ok(Some(()))) {
+    if matches!(solved, Ok(Some(()))) {
+        let mut statistics = statistics_mut();
+        statistics.solves += 1;
+        statistics.solve_seconds += started.elapsed().as_secs_f64();
+    } else {
         rhs.fill(f64::NAN);
     }
 }

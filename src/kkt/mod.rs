@@ -16,5 +16,6 @@ pub(crate) mod ma27;
 mod numeric;
 mod symbolic;
 
+pub use ma27::KktStatistics;
 pub use numeric::{FactorOptions, Inertia, NumericLdl};
 pub use symbolic::{KktError, Pairing, SymbolicLdl};
