@@ -65,12 +65,9 @@ use gaitopt::problem::ParameterCopies;
 
 const EXE: &str = env!("CARGO_BIN_EXE_gaitopt");
 
-/// A fresh, empty folder for test `name`.
-fn fresh_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitopt-frost-{name}-{}", std::process::id()));
-    std::fs::remove_dir_all(&dir).ok();
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh, empty folder for test `name`, removed when dropped.
+fn fresh_dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new().prefix(&format!("gaitopt-frost-{name}-")).tempdir().unwrap()
 }
 
 fn a1(urdf: &str) -> Model {
@@ -246,7 +243,8 @@ fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
 
 #[test]
 fn the_command_writes_solutions_that_verify_reads_and_warm_starts_accept() {
-    let dir = fresh_dir("cli");
+    let scratch = fresh_dir("cli");
+    let dir = scratch.path();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (library, urdf) = (data("PF_GaitLibrary.mat"), data("a1Default.urdf"));
     let first = dir.join("first");
@@ -303,7 +301,8 @@ fn the_command_writes_solutions_that_verify_reads_and_warm_starts_accept() {
 
 #[test]
 fn bad_libraries_and_gaits_are_refused_with_the_file_and_field() {
-    let dir = fresh_dir("bad");
+    let scratch = fresh_dir("bad");
+    let dir = scratch.path();
     let out_dir = dir.join("out");
     let out_dir = out_dir.to_str().unwrap();
     let library = data("PF_GaitLibrary.mat");
@@ -344,7 +343,8 @@ fn their_problem_violations(
     problem: &str,
     speeds: &str,
 ) -> Vec<(String, Families, Families)> {
-    let dir = fresh_dir(name);
+    let scratch = fresh_dir(name);
+    let dir = scratch.path();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let (library, urdf) = (data(library), data(urdf));
     let their = root.join("problems/authors_code/full").join(problem);
@@ -426,7 +426,8 @@ fn a_solution_whose_cycle_starts_elsewhere_warm_starts_the_rotated_cycle() {
     // The authors' BG starts at the rear stance (R, A, F, T); our exact BG at the front stance
     // (F, T, R, A). Their solution, imported in their order, starts our problem rotated: each of
     // our domains gets theirs of the same stance, the stride starts at 0 and ends one stride on.
-    let dir = fresh_dir("rotated");
+    let scratch = fresh_dir("rotated");
+    let dir = scratch.path();
     let (library, urdf) = (data("GaitLibrary_BG_f10.mat"), data("a1f10.urdf"));
     let their = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/bg_2ms.json");
     let args = [
@@ -494,7 +495,8 @@ fn a_solution_whose_cycle_starts_elsewhere_warm_starts_the_rotated_cycle() {
 fn lift_offs_into_stance_are_verified_as_frosts_impacts() {
     // B0 lifts off twice, each time into a stance: FROST's lift-off is an impact of the feet that
     // stay down, and their library's impulses balance its velocity jumps.
-    let dir = fresh_dir("b0-lift-off");
+    let scratch = fresh_dir("b0-lift-off");
+    let dir = scratch.path();
     let (library, urdf) = (data("B0_GaitLibrary.mat"), data("a1Default.urdf"));
     let their = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/authors_code/full/b0_1ms.json");
     let args = [library.to_str().unwrap(), "--gait", "B0", "--model", urdf.to_str().unwrap()];

@@ -162,20 +162,22 @@ fn the_mass_matrix_stays_positive_definite_under_changes() {
         .unwrap();
 }
 
-/// The problem file `problems/pf_2ms.json` with `model_changes` set, loaded from a temporary file.
-fn problem_with(changes: serde_json::Value, name: &str) -> (Result<Problem, String>, PathBuf) {
+/// The problem file `problems/pf_2ms.json` with `model_changes` set, loaded from `name`.json in
+/// the folder `dir`.
+fn problem_with(changes: serde_json::Value, dir: &Path, name: &str) -> (Result<Problem, String>, PathBuf) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut problem: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("problems/pf_2ms.json")).unwrap()).unwrap();
     problem["model"] = root.join("models/a1.urdf").to_string_lossy().into_owned().into();
     problem["model_changes"] = changes;
-    let path = std::env::temp_dir().join(format!("gaitopt-model-changes-{name}-{}.json", std::process::id()));
+    let path = dir.join(format!("{name}.json"));
     std::fs::write(&path, serde_json::to_string(&problem).unwrap()).unwrap();
     (Problem::load(&path).map_err(|e| e.to_string()), path)
 }
 
 #[test]
 fn bad_changes_are_refused_naming_the_file_the_field_and_the_reason() {
+    let scratch = tempfile::Builder::new().prefix("gaitopt-model-changes-").tempdir().unwrap();
     let inertia = serde_json::json!({"ixx": 0.1, "iyy": 0.1, "izz": 0.1, "ixy": 0.0, "ixz": 0.0, "iyz": 0.0});
     let not_positive = serde_json::json!({"ixx": 0.1, "iyy": -0.1, "izz": 0.1, "ixy": 0.0, "ixz": 0.0, "iyz": 0.0});
     let cases = [
@@ -208,7 +210,7 @@ fn bad_changes_are_refused_naming_the_file_the_field_and_the_reason() {
         (serde_json::json!([{"link": "trunk", "mas": 1.0}]), "model_changes[0].mas", "unknown field `mas`"),
     ];
     for (i, (changes, field, reason)) in cases.into_iter().enumerate() {
-        let (result, path) = problem_with(changes, &format!("bad{i}"));
+        let (result, path) = problem_with(changes, scratch.path(), &format!("bad{i}"));
         let message = result.expect_err(field);
         assert!(message.contains(&path.display().to_string()), "{message}");
         assert!(message.contains(&format!("field `{field}`")), "case {i}: {message}");
@@ -221,6 +223,7 @@ fn bad_changes_are_refused_naming_the_file_the_field_and_the_reason() {
     // A good change loads, and the problem's model carries it.
     let (good, _) = problem_with(
         serde_json::json!([{"link": "trunk", "com_shift": [0.1, 0, 0]}, {"link": "trunk", "inertia": inertia}]),
+        scratch.path(),
         "good",
     );
     let model = good.unwrap().contact_model().unwrap();

@@ -10,13 +10,13 @@ use gaitopt::model;
 use model_common::{a1, max_diff, model_path, random_q, random_vec, rng};
 use serde_json::{json, Value};
 
-/// Writes `contents` to a fresh file in the temporary directory.
-fn temp_file(name: &str, contents: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("gaitopt_model_cli_{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+/// Writes `contents` to the file `name` in a fresh temporary folder, removed when the folder
+/// (the first value) is dropped.
+fn temp_file(name: &str, contents: &str) -> (tempfile::TempDir, PathBuf) {
+    let dir = tempfile::Builder::new().prefix("gaitopt-model-cli-").tempdir().unwrap();
+    let path = dir.path().join(name);
     std::fs::write(&path, contents).unwrap();
-    path
+    (dir, path)
 }
 
 /// Runs `gaitopt model models/a1.urdf --state STATE EXTRA...`: (success, stdout, stderr).
@@ -44,7 +44,7 @@ fn prints_the_dynamics_terms_of_each_state() {
         .map(|_| (random_q(&model, &mut rng), random_vec(18, 1.0, &mut rng), random_vec(18, 1.0, &mut rng)))
         .collect();
     let file = json!(states.iter().map(|(q, v, a)| json!({"q": q, "v": v, "a": a})).collect::<Vec<_>>());
-    let path = temp_file("states.json", &file.to_string());
+    let (_dir, path) = temp_file("states.json", &file.to_string());
     let (ok, stdout, stderr) = run(&path, &[]);
     assert!(ok, "{stderr}");
     let out: Value = serde_json::from_str(&stdout).unwrap();
@@ -78,7 +78,7 @@ fn prints_the_dynamics_terms_of_each_state() {
 #[test]
 fn accepts_a_single_state_and_a_contact_list() {
     let zero = vec![0.0; 18];
-    let path = temp_file("single.json", &json!({"q": zero, "v": zero, "a": zero}).to_string());
+    let (_dir, path) = temp_file("single.json", &json!({"q": zero, "v": zero, "a": zero}).to_string());
     let (ok, stdout, stderr) = run(&path, &["--contacts", "FL_foot,trunk"]);
     assert!(ok, "{stderr}");
     let out: Value = serde_json::from_str(&stdout).unwrap();
@@ -112,7 +112,7 @@ fn bad_state_files_name_the_file_the_state_and_the_field() {
         ("number.json", "3".to_string(), "expected a state object or a list"),
     ];
     for (name, contents, expected) in cases {
-        let path = temp_file(name, &contents);
+        let (_dir, path) = temp_file(name, &contents);
         let (ok, _, stderr) = run(&path, &[]);
         assert!(!ok, "{name} should fail");
         assert!(stderr.contains(name) && stderr.contains(expected), "{name}: {stderr}");

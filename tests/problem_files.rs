@@ -100,8 +100,8 @@ fn unknown_readings_and_impact_configurations_are_errors() {
     assert!(message.contains("field `impact_configuration`") && message.contains("`post_impact`"), "{message}");
     // A URDF that FROST's rounding leaves without an inertia is an error of the model field that
     // says so: a link whose moments round to 0 but for one.
-    let dir = std::env::temp_dir().join(format!("gaitopt-rounded-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new().prefix("gaitopt-rounded-").tempdir().unwrap();
+    let dir = scratch.path();
     let urdf = std::fs::read_to_string(problems_dir().join("../models/a1.urdf")).unwrap().replacen(
         r#"ixx="0.01683993""#,
         r#"ixx="0.000001""#,
@@ -114,7 +114,6 @@ fn unknown_readings_and_impact_configurations_are_errors() {
         j["urdf_reading"] = "frost".into();
     });
     assert!(message.contains("field `model`") && message.contains("trunk") && message.contains("frost"), "{message}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
@@ -387,8 +386,8 @@ fn the_shipped_study_files_load_with_their_problems() {
 #[test]
 fn bad_study_files_name_the_field_and_the_reason() {
     let problems = problems_dir();
-    let dir = std::env::temp_dir().join(format!("gaitopt-bad-studies-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new().prefix("gaitopt-bad-studies-").tempdir().unwrap();
+    let dir = scratch.path();
     let base = serde_json::json!({
         "gaits": { "BE": problems.join("be_2ms.json") },
         "variants": { "nominal": [], "f10": [{ "link": "trunk", "com_shift": [0.1, 0.0, 0.0] }] },

@@ -18,16 +18,15 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// One B2 solve at 2 m/s for the whole test binary.
+/// One B2 solve at 2 m/s for the whole test binary, saved in the test target's own temporary
+/// folder (under `target/`, one file overwritten by each run).
 fn solved() -> &'static (PathBuf, SolutionFile) {
     static SOLVED: OnceLock<(PathBuf, SolutionFile)> = OnceLock::new();
     SOLVED.get_or_init(|| {
         let problem = Problem::load(&root().join("problems/b2_2ms.json")).unwrap();
         let solution = solve(&problem, &SolveOptions::default(), |_| true).unwrap();
         assert!(solution.converged, "{}", solution.status);
-        let dir = std::env::temp_dir().join(format!("gaitopt-report-solution-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let file = dir.join("b2.solution.json");
+        let file = Path::new(env!("CARGO_TARGET_TMPDIR")).join("report-figures-b2.solution.json");
         solution.save(&file).unwrap();
         (file, solution)
     })
@@ -37,11 +36,12 @@ fn solved() -> &'static (PathBuf, SolutionFile) {
 const GAITS: [(&str, f64, f64); 4] = [("PF", 0.5, 4.0), ("BE", 0.5, 3.5), ("BG", 0.5, 3.5), ("B2", 0.5, 3.5)];
 
 /// A study directory: library.csv with every gait from its first to its last speed in steps of
-/// 0.5 (BG's 1.5 m/s failed), the solution kept at 0.5, 2.0, 3.0 and 3.5 m/s.
-fn study_dir(name: &str) -> PathBuf {
+/// 0.5 (BG's 1.5 m/s failed), the solution kept at 0.5, 2.0, 3.0 and 3.5 m/s; removed when
+/// dropped.
+fn study_dir(name: &str) -> tempfile::TempDir {
     let (file, _) = solved();
-    let dir = std::env::temp_dir().join(format!("gaitopt-report-{name}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new().prefix(&format!("gaitopt-report-{name}-")).tempdir().unwrap();
+    let dir = scratch.path();
     let mut csv = String::from(
         "gait,variant,speed,converged,cost_of_transport,stride_time,duty_factor,iterations,starts,best_start,wall_s,solution\n",
     );
@@ -87,7 +87,7 @@ fn study_dir(name: &str) -> PathBuf {
         "reference_library": "authors_gaitlib.csv"
     });
     std::fs::write(dir.join("study.json"), study.to_string()).unwrap();
-    dir
+    scratch
 }
 
 /// Our hand-made BG f10 costs at 1, 2 and 3 m/s.
@@ -129,7 +129,8 @@ fn solid_polylines(svg: &str, colour: &str) -> Vec<usize> {
 
 #[test]
 fn the_report_writes_every_figure_with_its_series_and_the_tables() {
-    let dir = study_dir("full");
+    let scratch = study_dir("full");
+    let dir = scratch.path().to_path_buf();
     let out = dir.join("report");
     let study = StudyResults::load(std::slice::from_ref(&dir)).unwrap();
     let authors_file = root().join("studies/authors_gaitlib.csv");
@@ -257,12 +258,12 @@ fn the_report_writes_every_figure_with_its_series_and_the_tables() {
     let b2 = md.split("### B2 on trunk centre of mass 100 mm back (b10)").nth(1).unwrap();
     let b2 = b2.split("\n### ").next().unwrap();
     assert!(b2.contains("was not re-solved") && !b2.contains("no converged re-solve"), "{b2}");
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn the_command_line_writes_the_report_and_refuses_a_bad_library() {
-    let dir = study_dir("cli");
+    let scratch = study_dir("cli");
+    let dir = scratch.path();
     let exe = env!("CARGO_BIN_EXE_gaitopt");
     let out = dir.join("out");
     let status = std::process::Command::new(exe)
@@ -286,7 +287,6 @@ fn the_command_line_writes_the_report_and_refuses_a_bad_library() {
         err.contains("library.csv") && err.contains("line 2") && err.contains("`speed`") && err.contains("`fast`"),
         "{err}"
     );
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
