@@ -326,7 +326,8 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
                     "hang_guard_seconds": 600 }
     });
     std::fs::write(dir.join("study.json"), serde_json::to_string_pretty(&spec).unwrap()).unwrap();
-    check_ok(&study(&dir, "out", &[]));
+    let run = study(&dir, "out", &[]);
+    check_ok(&run);
     let out = dir.join("out");
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("PF/0.10.cold0.result.json")).unwrap()).unwrap();
@@ -334,6 +335,19 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
     assert!(status.contains("verification failed (stance foot"), "{status}");
     assert!(status.ends_with("2x intervals: passed"), "{status}");
     assert_eq!(record["verified"], true);
+    // The record accounts for both solves' time, and the KKT solver's work in it.
+    let time = &record["time"];
+    assert_eq!(time["solves"], 2, "{time}");
+    let kkt = &time["kkt"];
+    let accepted = kkt["factorizations"].as_u64().unwrap() - kkt["wrong_inertia"].as_u64().unwrap();
+    assert!(accepted > record["iterations"].as_u64().unwrap(), "{record}");
+    let in_kkt = kkt["factor_seconds"].as_f64().unwrap() + kkt["solve_seconds"].as_f64().unwrap();
+    assert!(0.0 < in_kkt && in_kkt < time["ipopt_s"].as_f64().unwrap(), "{time}");
+    let parts =
+        time["setup_s"].as_f64().unwrap() + time["ipopt_s"].as_f64().unwrap() + time["evaluation_s"].as_f64().unwrap();
+    assert!(parts < record["wall_s"].as_f64().unwrap(), "{record}");
+    let printed = String::from_utf8_lossy(&run.stdout);
+    assert!(printed.contains("their 2 solves:") && printed.contains("KKT factorisations"), "{printed}");
     let refined: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("PF/0.10.cold0.refined.problem.json")).unwrap())
             .unwrap();
@@ -362,6 +376,7 @@ fn a_converged_start_that_fails_verification_is_solved_again_on_a_finer_grid() {
         serde_json::from_str(&std::fs::read_to_string(dir.join("coarse/PF/0.10.cold0.result.json")).unwrap()).unwrap();
     assert_eq!(record["converged"], true);
     assert_eq!(record["verified"], false);
+    assert_eq!(record["time"]["solves"], 1, "{record}");
     assert!(!record["status"].as_str().unwrap().contains("intervals"), "{}", record["status"]);
     assert!(!dir.join("coarse/PF/0.10.cold0.refined.problem.json").exists());
     std::fs::remove_dir_all(&dir).ok();

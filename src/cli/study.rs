@@ -94,7 +94,28 @@ fn print_summary(study: &Study, done: &HashMap<StartId, StartRecord>) -> bool {
         let best = min_cost_of_transport.map(|(c, v)| format!("min COT {c:.4} at {v:.2} m/s")).unwrap_or_default();
         println!("{gait:<4} feasible {range}  {best}");
     }
+    print_time(done);
     all
+}
+
+/// Prints where the starts' time went (the parts the starts' records account for).
+fn print_time(done: &HashMap<StartId, StartRecord>) {
+    let (wall, counted, time) = study::time_spent(done);
+    if counted == 0 {
+        return;
+    }
+    let of =
+        if counted < done.len() { format!(" ({counted} of {} starts accounted)", done.len()) } else { String::new() };
+    println!(
+        "time of the starts: {wall:.1} s of wall{of}; their {} solves: set-up {:.1} s, Ipopt {:.1} s, evaluations {:.1} s",
+        time.solves, time.setup_s, time.ipopt_s, time.evaluation_s
+    );
+    if let Some(kkt) = &time.kkt {
+        println!(
+            "  in Ipopt: KKT factorisations {:.1} s ({}, of them {} redone for their inertia), KKT solves {:.1} s",
+            kkt.factor_seconds, kkt.factorizations, kkt.wrong_inertia, kkt.solve_seconds
+        );
+    }
 }
 
 /// Progress bars on a terminal, one line per finished start otherwise.

@@ -81,6 +81,17 @@ pub struct KktStatistics {
     pub solve_seconds: f64,
 }
 
+impl KktStatistics {
+    /// Adds another solve's statistics to these.
+    pub fn add(&mut self, other: &KktStatistics) {
+        self.factorizations += other.factorizations;
+        self.wrong_inertia += other.wrong_inertia;
+        self.factor_seconds += other.factor_seconds;
+        self.solves += other.solves;
+        self.solve_seconds += other.solve_seconds;
+    }
+}
+
 static SESSIONS: Mutex<Vec<Session>> = Mutex::new(Vec::new());
 /// The statistics of the current solve, reset by [`begin_sessions`].
 static STATISTICS: Mutex<KktStatistics> = Mutex::new(KktStatistics {

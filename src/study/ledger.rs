@@ -26,9 +26,10 @@ use serde::{Deserialize, Serialize};
 use super::plan::{best, fnv1a, Outcome, Plan, Shard, StartId, StartKind};
 use super::spec::{folder_name, speed_label, Study, StudyError, NOMINAL};
 use super::table::LibraryRow;
+use crate::kkt::KktStatistics;
 use crate::library::{GaitEntry, GaitLibrary, Lifter};
 use crate::problem::{InitialGuessSpec, ModelSource};
-use crate::solution::SolutionFile;
+use crate::solution::{SolutionFile, Summary};
 
 /// The copy of a gait's model in its folder.
 const MODEL_FILE: &str = "model.urdf";
@@ -79,6 +80,51 @@ pub struct StartRecord {
     /// budget: the one outcome of a study that depends on the machine.
     #[serde(default)]
     pub hang_guard: bool,
+    /// Where its solves' time went, summed over them (absent when none ran, and in records of
+    /// earlier versions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<SolveTime>,
+}
+
+/// Where the time of one or more solves went (their summaries' seconds and KKT statistics).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolveTime {
+    /// Solves counted.
+    pub solves: usize,
+    /// Building the problems and their start points, s.
+    pub setup_s: f64,
+    /// Inside Ipopt, s (the KKT solver's time included).
+    pub ipopt_s: f64,
+    /// Our evaluations of values and derivatives, s.
+    pub evaluation_s: f64,
+    /// gaitopt's KKT solver, for the solves that used it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub kkt: Option<KktStatistics>,
+}
+
+impl SolveTime {
+    /// Adds one solve's summary.
+    pub fn add_solve(&mut self, summary: &Summary) {
+        self.add(&SolveTime {
+            solves: 1,
+            setup_s: summary.setup_seconds,
+            ipopt_s: summary.ipopt_seconds,
+            evaluation_s: summary.evaluation_seconds,
+            kkt: summary.kkt,
+        });
+    }
+
+    /// Adds another account to this one.
+    pub fn add(&mut self, other: &SolveTime) {
+        self.solves += other.solves;
+        self.setup_s += other.setup_s;
+        self.ipopt_s += other.ipopt_s;
+        self.evaluation_s += other.evaluation_s;
+        if let Some(kkt) = &other.kkt {
+            self.kkt.get_or_insert_with(KktStatistics::default).add(kkt);
+        }
+    }
 }
 
 fn nominal() -> String {

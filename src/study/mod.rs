@@ -23,7 +23,7 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-pub use ledger::StartRecord;
+pub use ledger::{SolveTime, StartRecord};
 pub use plan::{Shard, StartId, StartKind};
 pub use spec::{speed_label, Study, StudyError, StudyFile};
 
@@ -134,6 +134,7 @@ fn job(study: &Study, dir: &Path, id: StartId, source: Option<&str>, single_thre
         solution: Names::start_solution(&gait.folder, speed, id.kind),
         intervals: Vec::new(),
         hang_guard: false,
+        time: None,
     };
     let job = Job {
         problem: dir.join(Names::problem(&gait.folder, speed)),
@@ -287,6 +288,18 @@ pub struct GaitSummary {
     pub feasible_range: Option<[f64; 2]>,
     /// The lowest cost of transport and its speed (m/s).
     pub min_cost_of_transport: Option<(f64, f64)>,
+}
+
+/// Where the finished starts' time went: their summed wall time, how many of them carry an
+/// account of their solves (records of earlier versions do not), and those accounts summed.
+pub fn time_spent(done: &HashMap<StartId, StartRecord>) -> (f64, usize, SolveTime) {
+    let mut total = SolveTime::default();
+    let mut counted = 0;
+    for time in done.values().filter_map(|r| r.time.as_ref()) {
+        total.add(time);
+        counted += 1;
+    }
+    (done.values().map(|r| r.wall_s).sum(), counted, total)
 }
 
 /// Per gait: the feasible range around the seed and the lowest cost of transport, from finished

@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
-use super::ledger::{write_atomic, write_record, StartRecord};
+use super::ledger::{write_atomic, write_record, SolveTime, StartRecord};
 use super::plan::GuessVariation;
 use super::spec::StudyError;
 use crate::problem::{InitialGuessSpec, ModelSource, Problem, ProblemError};
@@ -177,6 +177,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
         }
         Ok(first) => {
             write(&first)?;
+            record.time.get_or_insert_with(SolveTime::default).add_solve(&first.solution.summary);
             let first_hung = first.hung();
             let mut kept = first;
             let mut iterations = kept.solution.summary.iterations;
@@ -197,6 +198,7 @@ pub fn run_job(job: &Job) -> Result<StartRecord, StudyError> {
                 note = match second {
                     Ok(second) => {
                         iterations += second.solution.summary.iterations;
+                        record.time.get_or_insert_with(SolveTime::default).add_solve(&second.solution.summary);
                         record.hang_guard |= second.hung();
                         let outcome = if second.usable() {
                             kept = second;
