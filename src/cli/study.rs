@@ -100,15 +100,19 @@ fn print_summary(study: &Study, done: &HashMap<StartId, StartRecord>) -> bool {
 
 /// Prints where the starts' time went (the parts the starts' records account for).
 fn print_time(done: &HashMap<StartId, StartRecord>) {
-    let (wall, counted, time) = study::time_spent(done);
-    if counted == 0 {
+    let spent = study::time_spent(done);
+    if spent.accounted == 0 {
         return;
     }
-    let of =
-        if counted < done.len() { format!(" ({counted} of {} starts accounted)", done.len()) } else { String::new() };
+    let of = if spent.accounted < done.len() {
+        format!(" ({} of {} starts accounted)", spent.accounted, done.len())
+    } else {
+        String::new()
+    };
+    let time = &spent.solves;
     println!(
-        "time of the starts: {wall:.1} s of wall{of}; their {} solves: set-up {:.1} s, Ipopt {:.1} s, evaluations {:.1} s",
-        time.solves, time.setup_s, time.ipopt_s, time.evaluation_s
+        "time of the starts: {:.1} s of wall{of}; their {} solves: set-up {:.1} s, Ipopt {:.1} s, evaluations {:.1} s",
+        spent.wall_s, time.solves, time.setup_s, time.ipopt_s, time.evaluation_s
     );
     if let Some(kkt) = &time.kkt {
         println!(

@@ -290,16 +290,25 @@ pub struct GaitSummary {
     pub min_cost_of_transport: Option<(f64, f64)>,
 }
 
-/// Where the finished starts' time went: their summed wall time, how many of them carry an
-/// account of their solves (records of earlier versions do not), and those accounts summed.
-pub fn time_spent(done: &HashMap<StartId, StartRecord>) -> (f64, usize, SolveTime) {
-    let mut total = SolveTime::default();
-    let mut counted = 0;
+/// Where the finished starts' time went.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TimeSpent {
+    /// The starts' summed wall time, s.
+    pub wall_s: f64,
+    /// How many of the starts carry an account of their solves (records of earlier versions do not).
+    pub accounted: usize,
+    /// Those accounts, summed.
+    pub solves: SolveTime,
+}
+
+/// Sums the finished starts' wall time and the accounts of their solves.
+pub fn time_spent(done: &HashMap<StartId, StartRecord>) -> TimeSpent {
+    let mut spent = TimeSpent { wall_s: done.values().map(|r| r.wall_s).sum(), ..TimeSpent::default() };
     for time in done.values().filter_map(|r| r.time.as_ref()) {
-        total.add(time);
-        counted += 1;
+        spent.solves.add(time);
+        spent.accounted += 1;
     }
-    (done.values().map(|r| r.wall_s).sum(), counted, total)
+    spent
 }
 
 /// Per gait: the feasible range around the seed and the lowest cost of transport, from finished
